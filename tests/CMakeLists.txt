@@ -80,3 +80,8 @@ foreach(entry IN LISTS maximal_cases)
 endforeach()
 add_subdirectory(analyze)
 add_subdirectory(masks)
+# Reliability (issue 6): the table of bad inputs, interrupted and failing runs, and the fuzz
+# targets (built only with -DPDSGEN_FUZZ=ON and clang).
+add_subdirectory(bad_inputs)
+add_subdirectory(interrupts)
+add_subdirectory(fuzz)

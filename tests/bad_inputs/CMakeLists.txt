@@ -1,0 +1,1 @@
+# Placeholder: filled in by the issue-6 work (reliability).
