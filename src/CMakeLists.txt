@@ -31,6 +31,8 @@ add_library(pdsgen_io STATIC
   io/provenance.cpp
   io/read_points.cpp
   io/staged_files.cpp
+  io/staged_image.cpp
+  io/temporary_files.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)
 # io/ itself is public for read_points.h, which only the CLI uses (pdsgen_io is not installed).
@@ -38,6 +40,13 @@ target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/inclu
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(pdsgen_io PUBLIC pdsgen::core PRIVATE fmt::fmt OpenImageIO::OpenImageIO
                       pdsgen_flags)
+
+# The interrupt watcher of pdsgen's and pdsanalyze's main() (SIGINT/SIGTERM remove the live
+# temporaries); a library of its own so that neither the core nor pdsgen_io depends on it.
+find_package(Threads REQUIRED)
+add_library(pdsgen_interrupt STATIC interrupt/interrupt.cpp)
+target_include_directories(pdsgen_interrupt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/interrupt)
+target_link_libraries(pdsgen_interrupt PUBLIC pdsgen::io PRIVATE Threads::Threads pdsgen_flags)
 
 # Command-line tool: parses options into a struct and calls the library.
 find_package(CLI11 REQUIRED)
@@ -50,8 +59,8 @@ add_library(pdsgen_cli_lib STATIC
   cli/summary.cpp
 )
 target_include_directories(pdsgen_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(pdsgen_cli_lib PUBLIC pdsgen::core pdsgen::io CLI11::CLI11 fmt::fmt
-                      PRIVATE pdsgen_flags)
+target_link_libraries(pdsgen_cli_lib PUBLIC pdsgen::core pdsgen::io pdsgen_interrupt CLI11::CLI11
+                      fmt::fmt PRIVATE pdsgen_flags)
 target_compile_definitions(pdsgen_cli_lib PUBLIC PDSGEN_VERSION="${PROJECT_VERSION}")
 
 add_executable(pdsgen cli/main.cpp)

@@ -3,6 +3,8 @@
 
 #include <ostream>
 
+#include "interrupt.h"
+
 namespace pdsgen::cli {
 namespace {
 constexpr const char* kEraseLine = "\r\033[K";
@@ -10,24 +12,24 @@ constexpr std::size_t kBarWidth = 24;
 }  // namespace
 
 void Progress::status(const std::string& text) {
-  if (!enabled_) return;
+  if (!enabled_ || interrupted()) return;
   err_ << kEraseLine << "pdsgen: " << text << std::flush;
-  drawn_ = true;
+  note_progress_line(drawn_ = true);
 }
 
 void Progress::step(std::size_t done, std::size_t total, const std::string& label) {
-  if (!enabled_ || total == 0) return;
+  if (!enabled_ || total == 0 || interrupted()) return;
   const std::size_t filled = done * kBarWidth / total;
   err_ << kEraseLine << "pdsgen: [" << std::string(filled, '#')
        << std::string(kBarWidth - filled, ' ') << "] " << done << "/" << total << " " << label
        << std::flush;
-  drawn_ = true;
+  note_progress_line(drawn_ = true);
 }
 
 void Progress::clear() {
   if (!drawn_) return;
   err_ << kEraseLine << std::flush;
-  drawn_ = false;
+  note_progress_line(drawn_ = false);
 }
 
 }  // namespace pdsgen::cli

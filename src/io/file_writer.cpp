@@ -1,16 +1,28 @@
 // Checked, buffered file output for the point-list formats.
 #include "file_writer.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 
 #include "pdsgen/error.h"
+#include "pdsgen/io/temporary_files.h"
 
 namespace pdsgen::io::detail {
 
 FileWriter::FileWriter(const std::string& path, std::string destination)
-    : file_(std::fopen(path.c_str(), "wb")), destination_(std::move(destination)) {
-  if (!file_) fail("cannot open");
+    : destination_(std::move(destination)) {
+  // Opened without creating: an interrupt that removed the temporary cannot be undone here.
+  const int fd = open_temporary(path);
+  if (fd < 0) fail("cannot open");
+  file_ = ::fdopen(fd, "wb");
+  if (!file_) {
+    const int saved = errno;
+    ::close(fd);
+    errno = saved;
+    fail("cannot open");
+  }
 }
 
 FileWriter::~FileWriter() {

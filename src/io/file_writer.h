@@ -10,7 +10,8 @@ namespace pdsgen::io::detail {
 
 class FileWriter {
  public:
-  // `path` is the file to write (a staged temporary); `destination` names it in messages.
+  // `path` is the file to write, a temporary from StagedFiles::stage() (opened with
+  // open_temporary(), never created here); `destination` names it in messages.
   FileWriter(const std::string& path, std::string destination);
   FileWriter(const FileWriter&) = delete;
   FileWriter& operator=(const FileWriter&) = delete;

@@ -16,6 +16,7 @@
 #include <memory>
 
 #include "pdsgen/error.h"
+#include "staged_image.h"
 
 namespace pdsgen::io::detail {
 namespace {
@@ -77,9 +78,7 @@ void write_image_file(const ImageFile& file, int width, int height, int channels
   }
   if (file.format == Format::exr) spec.attribute("compression", "zip");
 
-  if (!out->open(file.path, spec)) fail(file, out->geterror());
-  if (!out->write_image(OIIO::TypeDesc::FLOAT, values)) fail(file, out->geterror());
-  if (!out->close()) fail(file, out->geterror());
+  write_staged_image(*out, file.path, file.destination, spec, OIIO::TypeDesc::FLOAT, values);
 }
 
 std::vector<float> atlas_of(const Raster& raster, int& width, int& height, int& columns) {

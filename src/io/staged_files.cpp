@@ -1,5 +1,6 @@
 // Temporary files beside their destinations, renamed into place on commit (POSIX rename(2) is
-// atomic within a directory: readers see the old file or the new one, never a mix).
+// atomic within a directory: readers see the old file or the new one, never a mix). Every
+// temporary is listed in TemporaryFiles while it exists, so that an interrupt can remove it.
 #include "pdsgen/io/staged_files.h"
 
 #include <fcntl.h>
@@ -11,6 +12,7 @@
 #include <cstring>
 
 #include "pdsgen/error.h"
+#include "pdsgen/io/temporary_files.h"
 
 namespace pdsgen::io {
 namespace {
@@ -36,7 +38,11 @@ std::string temporary_name(const std::string& destination) {
 
 StagedFiles::~StagedFiles() {
   if (committed_) return;
-  for (const Entry& entry : entries_) std::remove(entry.temporary.c_str());
+  const TemporaryFiles::Lock held = TemporaryFiles::lock();
+  for (const Entry& entry : entries_) {
+    std::remove(entry.temporary.c_str());
+    TemporaryFiles::forget(held, entry.temporary);
+  }
 }
 
 std::string StagedFiles::stage(const std::string& destination) {
@@ -47,11 +53,15 @@ std::string StagedFiles::stage(const std::string& destination) {
   }
   for (unsigned attempt = 0; attempt < 100; ++attempt) {
     const std::string temporary = temporary_name(destination);
-    // Mode 0666 filtered by the umask: the final file gets the permissions a plain create would.
+    // Created and listed under the registry's lock, so an interrupt removes it or finds it
+    // listed, never misses it. Mode 0666 filtered by the umask: the final file gets the
+    // permissions a plain create would.
+    const TemporaryFiles::Lock held = TemporaryFiles::lock();
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {
       ::close(fd);
       entries_.push_back({temporary, destination});
+      TemporaryFiles::add(held, temporary);
       return temporary;
     }
     if (errno != EEXIST) {
@@ -65,15 +75,23 @@ std::string StagedFiles::stage(const std::string& destination) {
 }
 
 void StagedFiles::commit() {
+  // Under the registry's lock: an interrupt waits for every rename, or comes before the first.
+  const TemporaryFiles::Lock held = TemporaryFiles::lock();
   for (std::size_t i = 0; i < entries_.size(); ++i) {
     const Entry& entry = entries_[i];
     if (std::rename(entry.temporary.c_str(), entry.destination.c_str()) != 0) {
       const std::string reason = std::strerror(errno);
-      for (std::size_t j = i; j < entries_.size(); ++j) std::remove(entries_[j].temporary.c_str());
+      for (std::size_t j = i; j < entries_.size(); ++j) {
+        std::remove(entries_[j].temporary.c_str());
+        TemporaryFiles::forget(held, entries_[j].temporary);
+      }
+      TemporaryFiles::count_committed(held, i);
       committed_ = true;
       throw Error(ErrorCode::io, "output", "cannot replace '" + entry.destination + "': " + reason);
     }
+    TemporaryFiles::forget(held, entry.temporary);
   }
+  TemporaryFiles::count_committed(held, entries_.size());
   committed_ = true;
 }
 
