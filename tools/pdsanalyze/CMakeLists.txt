@@ -49,7 +49,7 @@ target_link_libraries(pdsanalyze_cli PUBLIC pdsanalyze_io PRIVATE CLI11::CLI11 p
 target_compile_definitions(pdsanalyze_cli PRIVATE PDSGEN_VERSION="${PROJECT_VERSION}")
 
 add_executable(pdsanalyze main.cpp)
-target_link_libraries(pdsanalyze PRIVATE pdsanalyze_cli pdsgen_flags)
+target_link_libraries(pdsanalyze PRIVATE pdsanalyze_cli pdsgen_interrupt pdsgen_flags)
 
 install(TARGETS pdsanalyze RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/man/pdsanalyze.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -1,16 +1,23 @@
 // SVG plots and PNG pictures (plots.h). Numbers are formatted by fmt, independent of locale.
+// The pictures of one call are written like pdsgen's outputs: staged beside their destinations
+// and renamed into place together (pdsgen/io/staged_files.h), so a failure or an interrupt
+// leaves no partial picture and existing ones unchanged.
 #include "plots.h"
+
+#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
+#include <memory>
 
 #include <fmt/format.h>
 #include <pdsgen/error.h>
 
-#include "images.h"
+#include "file_writer.h"
+#include "pdsgen/io/staged_files.h"
+#include "staged_image.h"
 
 namespace pdsgen::analyze {
 namespace {
@@ -40,10 +47,21 @@ std::string escape(const std::string& s) {
   return out;
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw Error(ErrorCode::io, "plot", path + ": cannot write");
+void write_text(io::StagedFiles& staging, const std::string& path, const std::string& text) {
+  io::detail::FileWriter out(staging.stage(path), path);
+  out.write(text);
+  out.close();
+}
+
+// An 8-bit greyscale PNG, row 0 on top (what images.h's write_grey_image writes, staged).
+void write_picture(io::StagedFiles& staging, const std::string& path, std::size_t width,
+                   std::size_t height, const std::vector<std::uint8_t>& pixels) {
+  const std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
+  if (!out) throw Error(ErrorCode::io, "plot", path + ": " + OIIO::geterror());
+  OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), 1, OIIO::TypeDesc::UINT8);
+  spec.attribute("Software", "pdsanalyze");
+  io::write_staged_image(*out, staging.stage(path), path, spec, OIIO::TypeDesc::UINT8,
+                         pixels.data());
 }
 
 std::string level_name(double level) {
@@ -170,6 +188,7 @@ std::vector<std::uint8_t> periodogram_picture(const std::vector<double>& p, std:
 std::vector<std::string> write_point_plots(const std::string& dir, const PointMetrics& m,
                                            const std::string& title) {
   std::filesystem::create_directories(dir);
+  io::StagedFiles staging;
   std::vector<std::string> written;
   const std::size_t w = 2 * static_cast<std::size_t>(m.half_modes[0]) + 1;
   const std::size_t h = 2 * static_cast<std::size_t>(m.half_modes[1]) + 1;
@@ -180,7 +199,7 @@ std::vector<std::string> write_point_plots(const std::string& dir, const PointMe
   std::size_t pw = 0, ph = 0;
   const auto picture = periodogram_picture(slice, w, h, 1024, &pw, &ph);
   const std::string png = dir + "/periodogram.png";
-  write_grey_image(png, static_cast<int>(pw), static_cast<int>(ph), picture);
+  write_picture(staging, png, pw, ph, picture);
   written.push_back(png);
 
   LinePlot spectrum;
@@ -195,7 +214,7 @@ std::vector<std::string> write_point_plots(const std::string& dir, const PointMe
   spectrum.series.push_back(std::move(s));
   spectrum.y_max = std::max(2.0, std::min(4.0, m.spectrum_peak * 1.05));
   written.push_back(dir + "/radial_spectrum.svg");
-  write_file(written.back(), svg_line_plot(spectrum));
+  write_text(staging, written.back(), svg_line_plot(spectrum));
 
   LinePlot pair;
   pair.title = fmt::format("Pair correlation: {}", title);
@@ -213,12 +232,14 @@ std::vector<std::string> write_point_plots(const std::string& dir, const PointMe
   // Room for the RSA divergence just above R (g ~ 5 at 1.01 R), not for noise spikes.
   pair.y_max = std::clamp(1.05 * g_max, 2.0, 8.0);
   written.push_back(dir + "/pair_correlation.svg");
-  write_file(written.back(), svg_line_plot(pair));
+  write_text(staging, written.back(), svg_line_plot(pair));
+  staging.commit();
   return written;
 }
 
 std::vector<std::string> write_mask_plots(const std::string& dir, const MaskMetrics& m) {
   std::filesystem::create_directories(dir);
+  io::StagedFiles staging;
   std::vector<std::string> written;
   const std::size_t w = m.size[0], h = m.size[1];
   for (const MaskLevel& level : m.levels) {
@@ -226,15 +247,15 @@ std::vector<std::string> write_mask_plots(const std::string& dir, const MaskMetr
     std::vector<std::uint8_t> pattern(w * h);
     for (std::size_t i = 0; i < w * h; ++i) pattern[i] = level.pattern[i] ? 0 : 255;  // on = black
     const std::string base = dir + "/level_" + level_name(level.level);
-    write_grey_image(base + "_pattern.png", static_cast<int>(w), static_cast<int>(h), pattern);
+    write_picture(staging, base + "_pattern.png", w, h, pattern);
     written.push_back(base + "_pattern.png");
     std::vector<double> p(level.periodogram.begin(), level.periodogram.end());
     std::size_t pw = 0, ph = 0;
     const auto picture = periodogram_picture(p, w, h, 1024, &pw, &ph);
-    write_grey_image(base + "_periodogram.png", static_cast<int>(pw), static_cast<int>(ph),
-                     picture);
+    write_picture(staging, base + "_periodogram.png", pw, ph, picture);
     written.push_back(base + "_periodogram.png");
   }
+  staging.commit();
   return written;
 }
 
