@@ -1,0 +1,460 @@
+// Interrupted and failing runs of the real executables (issue 6): pdsgen and pdsanalyze run as
+// child processes and get SIGINT or SIGTERM while sampling, rasterizing or writing, a file-size
+// limit (a full disk, as the writers see it), or their output directory removed mid-write. Each
+// case checks how fast the process ends after the signal, its status, the one line on stderr,
+// and that the output directory holds no new, partial or temporary file (an existing output keeps
+// its old content).
+//
+// Robust on a loaded machine: the tests wait for what they need to see (a progress line, a
+// temporary file) by polling instead of sleeping fixed times, and fail with a clear message when
+// a job ended before it could be interrupted. The latencies are printed (ctest -V) for the notes.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The bound on the time from the signal to the process's end. The watcher reacts at once (a few
+// milliseconds are typical, most of it the kernel tearing down a large address space); a second
+// leaves room for a loaded 2-core machine and still means "within a second".
+constexpr double kMaxLatency = 1.0;
+// How long a test waits for a phase to begin before giving up.
+constexpr double kPhaseTimeout = 120.0;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// Names in `dir`, sorted; empty when it does not exist.
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code error;
+  for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
+    names.push_back(it->path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+bool is_temporary(const std::string& name) {
+  return name.size() > 1 && name[0] == '.' && name.find(".pdsgen-") != std::string::npos;
+}
+
+std::size_t temporaries_in(const fs::path& dir) {
+  std::size_t n = 0;
+  for (const std::string& name : names_in(dir)) n += is_temporary(name);
+  return n;
+}
+
+// A scratch directory, removed with its content at the end. `out` is where the child writes;
+// stdout and stderr go to files beside it, not into it.
+struct Scratch {
+  fs::path root;
+  fs::path out;
+  Scratch() {
+    std::string pattern = (fs::temp_directory_path() / "pdsgen-interrupt-XXXXXX").string();
+    REQUIRE(::mkdtemp(pattern.data()) != nullptr);
+    root = pattern;
+    out = root / "out";
+    fs::create_directory(out);
+  }
+  ~Scratch() {
+    std::error_code ignored;
+    fs::remove_all(root, ignored);
+  }
+  Scratch(const Scratch&) = delete;
+  Scratch& operator=(const Scratch&) = delete;
+};
+
+// A child process running a real executable.
+class Child {
+ public:
+  // `fsize_limit` > 0 runs the child under RLIMIT_FSIZE of that many bytes (ulimit -f).
+  Child(const std::vector<std::string>& argv, const Scratch& scratch, rlim_t fsize_limit = 0)
+      : err_path_(scratch.root / "stderr"), out_path_(scratch.root / "stdout") {
+    std::vector<char*> args;
+    for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
+    args.push_back(nullptr);
+    const std::string err = err_path_.string(), out = out_path_.string();
+    pid_ = ::fork();
+    REQUIRE(pid_ >= 0);
+    if (pid_ == 0) {
+      // Default dispositions and an empty mask, whatever ctest or a CI shell gave us (a
+      // background job of a non-interactive shell starts with SIGINT ignored).
+      for (const int signo : {SIGINT, SIGTERM, SIGHUP, SIGXFSZ}) ::signal(signo, SIG_DFL);
+      sigset_t none;
+      sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
+      if (fsize_limit > 0) {
+        const rlimit limit{fsize_limit, fsize_limit};
+        if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(126);
+      }
+      const int out_fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      if (out_fd < 0 || err_fd < 0) ::_exit(126);
+      ::dup2(out_fd, STDOUT_FILENO);
+      ::dup2(err_fd, STDERR_FILENO);
+      ::execv(args[0], args.data());
+      ::_exit(127);
+    }
+    started_ = Clock::now();
+  }
+
+  ~Child() {
+    if (!reaped_) {
+      ::kill(pid_, SIGKILL);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool running() {
+    if (reaped_) return false;
+    int status = 0;
+    const pid_t got = ::waitpid(pid_, &status, WNOHANG);
+    if (got == pid_) {
+      reaped_ = true;
+      status_ = status;
+      ended_ = Clock::now();
+    }
+    return !reaped_;
+  }
+
+  // Polls until `condition` holds (true) or the child ended or `timeout` passed (false).
+  bool wait_until(const std::function<bool()>& condition, double timeout = kPhaseTimeout) {
+    const Clock::time_point start = Clock::now();
+    while (running() && seconds_since(start) < timeout) {
+      if (condition()) return true;
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+    return false;
+  }
+
+  // Sends `signo` and returns the seconds until the child ended (polled every 0.2 ms). A child
+  // that outlives `timeout` is killed and reported as taking forever.
+  double signal_and_wait(int signo, double timeout = 20.0) {
+    REQUIRE(running());
+    const Clock::time_point sent = Clock::now();
+    REQUIRE(::kill(pid_, signo) == 0);
+    while (running()) {
+      if (seconds_since(sent) > timeout) {
+        ::kill(pid_, SIGKILL);
+        wait();
+        return 1e9;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    return std::chrono::duration<double>(ended_ - sent).count();
+  }
+
+  // Waits for the end; returns the wait status.
+  int wait(double timeout = kPhaseTimeout) {
+    const Clock::time_point start = Clock::now();
+    while (running()) {
+      if (seconds_since(start) > timeout) ::kill(pid_, SIGKILL);
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return status_;
+  }
+
+  // Whether the interrupt watcher is up: main() starts it first, as a thread named
+  // "pdsgen-signals" (Linux: /proc/PID/task/TID/comm). Before that, while the dynamic loader maps
+  // OpenImageIO's many libraries (most of a second on a loaded machine), a signal ends the
+  // process at once, with no message; it has written nothing yet.
+  bool watching() const {
+    const fs::path tasks = fs::path("/proc") / std::to_string(pid_) / "task";
+    for (const std::string& task : names_in(tasks)) {
+      if (read_text(tasks / task / "comm") == "pdsgen-signals\n") return true;
+    }
+    return false;
+  }
+
+  int status() const { return status_; }
+  double age() const { return seconds_since(started_); }
+  std::string err() const { return read_text(err_path_); }
+  std::string out() const { return read_text(out_path_); }
+
+ private:
+  pid_t pid_ = -1;
+  fs::path err_path_, out_path_;
+  Clock::time_point started_;
+  Clock::time_point ended_;
+  bool reaped_ = false;
+  int status_ = 0;
+};
+
+std::string signal_name(int signo) {
+  return signo == SIGINT ? "SIGINT" : signo == SIGTERM ? "SIGTERM" : "SIGHUP";
+}
+
+// What stderr shows once any progress line has been erased: the text after the last "\r\033[K".
+std::string visible_tail(const std::string& err) {
+  const std::size_t erase = err.rfind("\r\033[K");
+  return erase == std::string::npos ? err : err.substr(erase + 4);
+}
+
+void check_interrupted(Child& child, int signo, double latency, const std::string& program,
+                       const std::string& what) {
+  std::printf("interrupt latency, %s, %s: %.1f ms\n", what.c_str(), signal_name(signo).c_str(),
+              latency * 1000);
+  CHECK(latency < kMaxLatency);
+  INFO("stderr: " << child.err());
+  // Ended by the signal itself, as a shell expects of an interrupted program (status 128 + N).
+  CHECK(WIFSIGNALED(child.status()));
+  if (WIFSIGNALED(child.status())) CHECK(WTERMSIG(child.status()) == signo);
+  const std::string err = child.err();
+  CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+  CHECK(visible_tail(err) ==
+        program + ": interrupted (" + signal_name(signo) + "); no file written\n");
+  CHECK(child.out().empty());
+}
+
+std::string pdsgen() {
+  return PDSGEN_EXECUTABLE;
+}
+
+std::string pdsanalyze() {
+  return PDSANALYZE_EXECUTABLE;
+}
+
+// Progress output (forced with --progress) holds `text`.
+std::function<bool()> progress_shows(const Child& child, const std::string& text) {
+  return [&child, text] { return child.err().find(text) != std::string::npos; };
+}
+
+std::function<bool()> temporaries_at_least(const fs::path& dir, std::size_t n) {
+  return [dir, n] { return temporaries_in(dir) >= n; };
+}
+
+// A 3D job whose writing phase lasts seconds: 128 EXR slices of 512 x 512.
+std::vector<std::string> volume_job(const fs::path& dir) {
+  std::vector<std::string> args{pdsgen(), "--tile", "512x512x128", "--radius", "8"};
+  args.insert(args.end(), {"-o", (dir / "p.csv").string(), "-o", (dir / "vol_%03d.exr").string()});
+  return args;
+}
+
+}  // namespace
+
+TEST_CASE("SIGINT and SIGTERM while sampling end pdsgen within a second, leaving nothing",
+          "[interrupts]") {
+  for (const int signo : {SIGINT, SIGTERM}) {
+    DYNAMIC_SECTION(signal_name(signo)) {
+      Scratch scratch;
+      // About 3 million points: several seconds of sampling on any machine.
+      Child child({pdsgen(), "--progress", "--tile", "2048", "--radius", "1", "-o",
+                   (scratch.out / "p.csv").string(), "-o", (scratch.out / "p.ply").string()},
+                  scratch);
+      // A progress bar drawn: the sampler is running (and the erase before the message is
+      // exercised).
+      REQUIRE(child.wait_until(progress_shows(child, "/1000 sampling")));
+      const double latency = child.signal_and_wait(signo);
+      check_interrupted(child, signo, latency, "pdsgen", "sampling");
+      CHECK(names_in(scratch.out).empty());
+    }
+  }
+}
+
+TEST_CASE("SIGINT while a threshold mask is built ends pdsgen within a second", "[interrupts]") {
+  Scratch scratch;
+  Child child({pdsgen(), "--progress", "--tile", "2048", "--mask", "threshold", "-o",
+               (scratch.out / "t.png").string()},
+              scratch);
+  REQUIRE(child.wait_until(progress_shows(child, "/1000 threshold mask")));
+  const double latency = child.signal_and_wait(SIGINT);
+  check_interrupted(child, SIGINT, latency, "pdsgen", "threshold mask");
+  CHECK(names_in(scratch.out).empty());
+}
+
+TEST_CASE("SIGTERM while a big distance image is rasterized ends pdsgen within a second",
+          "[interrupts]") {
+  Scratch scratch;
+  // Sampling takes a fraction of a second; rasterizing 4096^2 distances several.
+  Child child({pdsgen(), "--progress", "--tile", "4096", "--radius", "16", "--mask", "distance",
+               "-o", (scratch.out / "d.exr").string()},
+              scratch);
+  REQUIRE(child.wait_until(progress_shows(child, "1000/1000 sampling")));
+  const double latency = child.signal_and_wait(SIGTERM);
+  check_interrupted(child, SIGTERM, latency, "pdsgen", "distance rasterization");
+  CHECK(names_in(scratch.out).empty());
+}
+
+TEST_CASE("a signal while files are written removes the temporaries and keeps the old file",
+          "[interrupts]") {
+  for (const int signo : {SIGINT, SIGTERM}) {
+    DYNAMIC_SECTION(signal_name(signo)) {
+      Scratch scratch;
+      write_text(scratch.out / "p.csv", "old\n");
+      Child child(volume_job(scratch.out), scratch);
+      // p.csv's temporary plus a few slices: well inside the writing phase.
+      if (!child.wait_until(temporaries_at_least(scratch.out, 4))) {
+        FAIL("pdsgen ended (status " << child.status() << ") before writing could be "
+                                     << "interrupted: " << child.err());
+      }
+      const double latency = child.signal_and_wait(signo);
+      check_interrupted(child, signo, latency, "pdsgen", "writing 3D slices");
+      CHECK(names_in(scratch.out) == std::vector<std::string>{"p.csv"});
+      CHECK(read_text(scratch.out / "p.csv") == "old\n");
+    }
+  }
+}
+
+TEST_CASE("a signal while one big image is written leaves no partial image", "[interrupts]") {
+  Scratch scratch;
+  write_text(scratch.out / "d.exr", "old");
+  Child child({pdsgen(), "--tile", "4096", "--radius", "16", "--mask", "distance", "-o",
+               (scratch.out / "d.exr").string()},
+              scratch);
+  // The temporary appears once the raster is ready, when OpenImageIO starts writing.
+  if (!child.wait_until(temporaries_at_least(scratch.out, 1))) {
+    FAIL("pdsgen ended before the image was written: " << child.err());
+  }
+  const double latency = child.signal_and_wait(SIGINT);
+  check_interrupted(child, SIGINT, latency, "pdsgen", "writing a 4096^2 EXR");
+  CHECK(names_in(scratch.out) == std::vector<std::string>{"d.exr"});
+  CHECK(read_text(scratch.out / "d.exr") == "old");
+}
+
+TEST_CASE("a full disk (file-size limit) fails the write: exit 1, one line, nothing left",
+          "[interrupts]") {
+  struct Case {
+    std::string file;
+    std::vector<std::string> pattern;
+  };
+  // One case per writer family: buffered point lists, and OpenImageIO's PNG (which reports
+  // success after a failed write unless its writes are checked), EXR and TIFF.
+  const std::vector<Case> cases{
+      {"p.csv", {"--tile", "512", "--radius", "2"}},
+      {"p.ply", {"--tile", "512", "--radius", "2"}},
+      {"m.png", {"--tile", "512", "--radius", "4", "--mask", "distance", "--type", "uint16"}},
+      {"m.exr", {"--tile", "512", "--radius", "4", "--mask", "distance"}},
+      {"m.tif", {"--tile", "512", "--radius", "4", "--mask", "distance"}},
+  };
+  for (const Case& c : cases) {
+    DYNAMIC_SECTION(c.file) {
+      Scratch scratch;
+      write_text(scratch.out / c.file, "old content\n");
+      std::vector<std::string> argv{pdsgen()};
+      argv.insert(argv.end(), c.pattern.begin(), c.pattern.end());
+      argv.insert(argv.end(), {"-o", (scratch.out / c.file).string()});
+      Child child(argv, scratch, 16 * 1024);
+      const int status = child.wait();
+      INFO("stderr: " << child.err());
+      REQUIRE(WIFEXITED(status));
+      CHECK(WEXITSTATUS(status) == 1);
+      CHECK(child.err() == "pdsgen: error: cannot write '" + (scratch.out / c.file).string() +
+                               "': File too large\n");
+      CHECK(names_in(scratch.out) == std::vector<std::string>{c.file});
+      CHECK(read_text(scratch.out / c.file) == "old content\n");
+    }
+  }
+}
+
+TEST_CASE("the output directory removed while writing: exit 1, one line, nothing left",
+          "[interrupts]") {
+  Scratch scratch;
+  const fs::path dir = scratch.out / "sub";
+  fs::create_directory(dir);
+  Child child(volume_job(dir), scratch);
+  if (!child.wait_until(temporaries_at_least(dir, 4))) {
+    FAIL("pdsgen ended before writing could be disturbed: " << child.err());
+  }
+  // pdsgen keeps adding slices while the directory is emptied: retry until rmdir wins.
+  for (std::error_code error; fs::exists(dir) && child.running();) fs::remove_all(dir, error);
+  const int status = child.wait();
+  INFO("stderr: " << child.err());
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
+  const std::string err = child.err();
+  CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+  CHECK(err.rfind("pdsgen: error: cannot write '" + dir.string() + "/vol_", 0) == 0);
+  CHECK(err.find("No such file or directory") != std::string::npos);
+  CHECK(names_in(scratch.out).empty());
+}
+
+TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial picture",
+          "[interrupts]") {
+  Scratch scratch;
+  const fs::path mask = scratch.root / "mask.png";
+  {
+    Child make({pdsgen(), "--tile", "1024", "--radius", "4", "--mask", "cells", "--type", "uint16",
+                "-o", mask.string()},
+               scratch);
+    REQUIRE(make.wait() == 0);
+  }
+  const fs::path figures = scratch.out / "figures";
+  const std::string levels = "0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9";
+  const std::vector<std::string> analyze{pdsanalyze(), mask.string(), "--mask",        "--levels",
+                                         levels,       "--plot",      figures.string()};
+
+  SECTION("SIGINT during the analysis") {
+    Child child(analyze, scratch);
+    // The analysis takes seconds; a moment after main() started it is under way.
+    REQUIRE(child.wait_until([&] { return child.watching(); }));
+    const double started = child.age();
+    REQUIRE(child.wait_until([&] { return child.age() > started + 0.2; }));
+    const double latency = child.signal_and_wait(SIGINT);
+    check_interrupted(child, SIGINT, latency, "pdsanalyze", "pdsanalyze analysis");
+    CHECK(names_in(figures).empty());
+  }
+  SECTION("SIGTERM while the pictures are written") {
+    fs::create_directories(figures);
+    write_text(figures / "level_0.10_pattern.png", "old");
+    Child child(analyze, scratch);
+    if (!child.wait_until(temporaries_at_least(figures, 2))) {
+      FAIL("pdsanalyze ended before its pictures could be interrupted: " << child.err());
+    }
+    const double latency = child.signal_and_wait(SIGTERM);
+    // The report went to stdout before the pictures; only stderr is checked here.
+    std::printf("interrupt latency, pdsanalyze writing pictures, SIGTERM: %.1f ms\n",
+                latency * 1000);
+    CHECK(latency < kMaxLatency);
+    REQUIRE(WIFSIGNALED(child.status()));
+    CHECK(WTERMSIG(child.status()) == SIGTERM);
+    CHECK(child.err() == "pdsanalyze: interrupted (SIGTERM); no file written\n");
+    CHECK(names_in(figures) == std::vector<std::string>{"level_0.10_pattern.png"});
+    CHECK(read_text(figures / "level_0.10_pattern.png") == "old");
+  }
+  SECTION("a file-size limit") {
+    Child child(analyze, scratch, 64 * 1024);
+    const int status = child.wait();
+    INFO("stderr: " << child.err());
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 1);
+    const std::string err = child.err();
+    CHECK(std::count(err.begin(), err.end(), '\n') == 1);
+    CHECK(err.rfind("pdsanalyze: cannot write '" + figures.string() + "/level_", 0) == 0);
+    CHECK(err.find("File too large") != std::string::npos);
+    CHECK(names_in(figures).empty());
+  }
+}
