@@ -11,6 +11,7 @@ enum class ExitCode {
 
 // The same text for the --help epilogue and the tests.
 inline constexpr const char* kExitStatusHelp =
-    "Exit status: 0 success, 1 runtime or I/O failure (no new file is left), 2 usage error.";
+    "Exit status: 0 success, 1 runtime or I/O failure (no new file is left), 2 usage error. "
+    "SIGINT, SIGTERM and SIGHUP end pdsgen at once, killed by the signal (no new file is left).";
 
 }  // namespace pdsgen::cli
