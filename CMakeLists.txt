@@ -18,6 +18,7 @@ add_library(pdsgen_flags INTERFACE)
 target_compile_features(pdsgen_flags INTERFACE cxx_std_17)
 target_compile_options(pdsgen_flags INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -ffp-contract=off>)
+include(cmake/pdsgen_sanitizers.cmake)  # PDSGEN_SANITIZE, PDSGEN_FUZZ
 
 add_subdirectory(src)
 include(cmake/pdsgen_install.cmake)

@@ -7,8 +7,9 @@ set(PDSGEN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/pdsgen)
 
 install(TARGETS pdsgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/man/pdsgen.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
-# pdsgen_flags travels with the export only because a static pdsgen_core names it as a
-# link-only dependency; it adds nothing to a consumer's compile or link lines.
+# pdsgen_flags travels with the export because a static pdsgen_core names it as a link-only
+# dependency; it adds nothing to a consumer's compile line, and to its link line only the
+# sanitizer runtime of a -DPDSGEN_SANITIZE=ON build (cmake/pdsgen_sanitizers.cmake).
 install(TARGETS pdsgen_core pdsgen_flags EXPORT pdsgenTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

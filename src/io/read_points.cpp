@@ -146,11 +146,11 @@ std::vector<std::string_view> split(std::string_view line, bool comma) {
 // Hands out the lines of `data` one by one, counting them from 1 and dropping a final '\r'.
 class Lines {
  public:
-  explicit Lines(const std::string& data) : data_(data) {}
+  explicit Lines(std::string_view data) : data_(data) {}
   bool done() const { return pos_ >= data_.size(); }
   std::string_view next() {
     std::size_t end = data_.find('\n', pos_);
-    if (end == std::string::npos) end = data_.size();
+    if (end == std::string_view::npos) end = data_.size();
     std::string_view line(data_.data() + pos_, end - pos_);
     pos_ = end + 1;
     ++number_;
@@ -161,13 +161,13 @@ class Lines {
   std::size_t offset() const { return std::min(pos_, data_.size()); }
 
  private:
-  const std::string& data_;
+  std::string_view data_;
   std::size_t pos_ = 0;
   std::size_t number_ = 0;
 };
 
 // .csv and .txt: one point per line. A .csv may start with the header x,y or x,y,z.
-int read_text(const std::string& path, const std::string& data, bool comma, Sink& sink) {
+int read_text(const std::string& path, std::string_view data, bool comma, Sink& sink) {
   Lines lines(data);
   int dimension = 0;
   bool first_content = true;
@@ -240,7 +240,7 @@ bool is_ply_float(const std::string& type) {
 // PLY: a "vertex" element of scalar properties, x y [z] (float or double) among them; other
 // elements must come after it or be empty. pdsgen's provenance comments fill `out`'s tile and
 // normalized flag.
-int read_ply(const std::string& path, const std::string& data, PointFile& out, Sink& sink) {
+int read_ply(const std::string& path, std::string_view data, PointFile& out, Sink& sink) {
   Lines lines(data);
   if (lines.done() || lines.next() != "ply") {
     bad(path, line_at(1), "not a PLY file (no 'ply' magic)");
@@ -380,7 +380,7 @@ int read_ply(const std::string& path, const std::string& data, PointFile& out, S
 }
 
 // .npy versions 1 to 3: little-endian '<f8' or '<f4', C order, shape (N, 2) or (N, 3).
-int read_npy(const std::string& path, const std::string& data, Sink& sink) {
+int read_npy(const std::string& path, std::string_view data, Sink& sink) {
   const Where header{Where::Kind::header};
   if (data.size() < 10 || data.compare(0, 6, "\x93NUMPY") != 0) {
     bad(path, header, "not a .npy file (no \\x93NUMPY magic)");
@@ -399,7 +399,7 @@ int read_npy(const std::string& path, const std::string& data, Sink& sink) {
     bad(path, header, fmt::format("unsupported .npy version {}", major));
   }
   if (data.size() < header_start + header_length) bad(path, header, "truncated");
-  const std::string dict = data.substr(header_start, header_length);
+  const std::string dict(data.substr(header_start, header_length));
   // The text after "'key':" (the dictionary np.save writes has no nesting beyond the shape).
   auto value_of = [&](const std::string& key) -> std::string_view {
     const std::size_t at = dict.find("'" + key + "'");
@@ -460,24 +460,30 @@ int read_npy(const std::string& path, const std::string& data, Sink& sink) {
   return dimension;
 }
 
-// Parses `path` into `sink`; `out` receives the dimension and the PLY provenance, not the points.
-void parse(const std::string& path, PointFile& out, Sink& sink) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t dot = path.find_last_of('.');
+// The format named by `name`'s extension (lower case, with the dot), or a content error.
+std::string extension_of(const std::string& name) {
+  const std::size_t slash = name.find_last_of('/');
+  const std::size_t dot = name.find_last_of('.');
   const std::string extension =
       dot == std::string::npos || (slash != std::string::npos && dot < slash)
           ? ""
-          : lower(std::string_view(path).substr(dot));
+          : lower(std::string_view(name).substr(dot));
   if (extension != ".csv" && extension != ".txt" && extension != ".ply" && extension != ".npy") {
-    bad(path, {}, "unknown point-list extension '" + extension + "' (known: .csv .txt .ply .npy)");
+    bad(name, {}, "unknown point-list extension '" + extension + "' (known: .csv .txt .ply .npy)");
   }
-  const std::string data = read_all(path);
+  return extension;
+}
+
+// Parses `data`, in the format of `name`'s extension, into `sink`; `out` receives the dimension
+// and the PLY provenance, not the points.
+void parse(const std::string& name, std::string_view data, PointFile& out, Sink& sink) {
+  const std::string extension = extension_of(name);
   if (extension == ".csv" || extension == ".txt") {
-    out.dimension = read_text(path, data, extension == ".csv", sink);
+    out.dimension = read_text(name, data, extension == ".csv", sink);
   } else if (extension == ".ply") {
-    out.dimension = read_ply(path, data, out, sink);
+    out.dimension = read_ply(name, data, out, sink);
   } else {
-    out.dimension = read_npy(path, data, sink);
+    out.dimension = read_npy(name, data, sink);
   }
 }
 
@@ -526,23 +532,36 @@ class Check final : public Sink {
 
 }  // namespace
 
-PointFile read_point_file(const std::string& path) {
+PointFile parse_point_file(const std::string& name, std::string_view data) {
   PointFile out;
   Collect sink(out);
-  parse(path, out, sink);
+  parse(name, data, out, sink);
   return out;
 }
 
-PointSet read_points(const std::string& path, int dimension, const std::array<double, 3>& extent,
-                     Boundary boundary) {
+PointSet parse_points(const std::string& name, std::string_view data, int dimension,
+                      const std::array<double, 3>& extent, Boundary boundary) {
   PointSet points;
   points.dimension = dimension;
   points.extent = extent;
   points.boundary = boundary;
   PointFile file;
-  Check sink(path, points);
-  parse(path, file, sink);
+  Check sink(name, points);
+  parse(name, data, file, sink);
   return points;
+}
+
+// The extension is checked before the file is opened, so that a wrong one is reported as such
+// even when the file is missing.
+PointFile read_point_file(const std::string& path) {
+  extension_of(path);
+  return parse_point_file(path, read_all(path));
+}
+
+PointSet read_points(const std::string& path, int dimension, const std::array<double, 3>& extent,
+                     Boundary boundary) {
+  extension_of(path);
+  return parse_points(path, read_all(path), dimension, extent, boundary);
 }
 
 std::vector<double> parse_tile(const std::string& text) {

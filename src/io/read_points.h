@@ -1,9 +1,10 @@
 // Reading point lists: .csv (header x,y[,z]), .txt (whitespace, no header), .ply (binary
 // little-endian or ASCII, float or double x y [z], comment lines) and .npy (float64 or float32,
 // shape N x d). Coordinates are in box units, as pdsgen writes them. The one parser of these
-// formats: pdsgen --input (read_points) and pdsanalyze (read_point_file) both use it.
+// formats: pdsgen --input (read_points) and pdsanalyze (read_point_file) both use it; the
+// parse_ functions take the bytes in memory (the fuzz targets in tests/fuzz use them).
 //
-// Errors, the same for both functions:
+// Errors, the same for all four functions (the parse_ ones never report io):
 //   pdsgen::Error(io, "input")                the file cannot be opened or read;
 //   pdsgen::Error(invalid_argument, "input")  bad content, or an extension other than
 //                                             .csv .txt .ply .npy (case-insensitive).
@@ -19,6 +20,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pdsgen/sampler.h"
@@ -51,6 +53,12 @@ PointFile read_point_file(const std::string& path);
 // and inside [0, extent) (reported at the point's line, vertex or row).
 PointSet read_points(const std::string& path, int dimension, const std::array<double, 3>& extent,
                      Boundary boundary);
+
+// read_point_file and read_points on bytes already in memory: `name` stands for the path, in
+// the extension that picks the format and in the messages; nothing is opened.
+PointFile parse_point_file(const std::string& name, std::string_view data);
+PointSet parse_points(const std::string& name, std::string_view data, int dimension,
+                      const std::array<double, 3>& extent, Boundary boundary);
 
 // Parses "N", "WxH" or "WxHxD" (1 to 3 positive finite numbers, 'x' or 'X' between them).
 // Throws pdsgen::Error(invalid_argument, "tile") whose message quotes `text`.

@@ -35,6 +35,7 @@ add_test(NAME cli.install_and_consume
                  -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/tests/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                  -DGENERATOR=${CMAKE_GENERATOR}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
 set_tests_properties(cli.has_help cli.version cli.exit_codes cli.install_and_consume
                      PROPERTIES LABELS cli)

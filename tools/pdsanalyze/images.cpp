@@ -2,8 +2,11 @@
 #include "images.h"
 
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
+#include <limits>
+#include <optional>
 
 #include <OpenImageIO/imageio.h>
 #include <pdsgen/error.h>
@@ -15,21 +18,100 @@ namespace {
   throw Error(ErrorCode::io, "input", path + ": " + message);
 }
 
+[[noreturn]] void refuse(const std::string& path, const std::string& message) {
+  throw Error(ErrorCode::invalid_argument, "input", path + ": " + message);
+}
+
 struct Image {
   int width = 0, height = 0;
   std::uint64_t levels = 0;
   std::vector<double> values;
 };
 
-Image read_one(const std::string& path) {
+// OpenEXR allocates what a header declares while it opens a file: a 1 KB file can declare a
+// 2 GB string attribute, or a data window whose line-offset table alone takes gigabytes, long
+// before read_one can look at the size. So an OpenEXR file (by its magic number, whatever its
+// extension) has its header walked first: every attribute must fit in the file, and every
+// part's data window must be a non-empty box within `budget` pixels. Layout: magic, version
+// word, then per part (name\0 type\0 int32 size, value)... \0, the list of parts ending with
+// one more \0 when the multipart flag is set.
+void check_exr_header(const std::string& path, std::uint64_t budget) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[8];
+  if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f ||
+      head[2] != 0x31 || head[3] != 0x01)
+    return;  // not OpenEXR (or unreadable: OpenImageIO says why)
+  std::error_code error;
+  const std::uint64_t file_size = std::filesystem::file_size(path, error);
+  if (error) return;
+  const bool multipart = (head[5] & 0x10) != 0;  // bit 12 of the version word
+  auto read_name = [&](std::string& name) {
+    name.clear();
+    for (char c; in.get(c) && c != '\0';) {
+      if (name.size() == 255) fail(path, "OpenEXR header: a name longer than 255 bytes");
+      name += c;
+    }
+    if (!in) fail(path, "OpenEXR header: truncated");
+  };
+  auto int32_at = [](const unsigned char* b) {
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) | b[1] << 8 | b[2] << 16 |
+                                     static_cast<std::uint32_t>(b[3]) << 24);
+  };
+  std::string name, type;
+  for (bool first_part = true;; first_part = false) {
+    read_name(name);
+    if (name.empty()) {
+      if (first_part) fail(path, "OpenEXR header: no attribute");
+      return;  // the end of the part list (multipart) or of the only header
+    }
+    for (; !name.empty(); read_name(name)) {
+      read_name(type);
+      unsigned char size_bytes[4];
+      if (!in.read(reinterpret_cast<char*>(size_bytes), 4)) fail(path, "OpenEXR header: truncated");
+      const std::int32_t size = int32_at(size_bytes);
+      const auto at = static_cast<std::uint64_t>(in.tellg());
+      if (size < 0 || static_cast<std::uint64_t>(size) > file_size - at)
+        fail(path, "OpenEXR header: attribute '" + name + "' declares " + std::to_string(size) +
+                       " bytes, more than the file holds");
+      if (name == "dataWindow" && type == "box2i" && size == 16) {
+        unsigned char box[16];
+        if (!in.read(reinterpret_cast<char*>(box), 16)) fail(path, "OpenEXR header: truncated");
+        const std::int64_t width = std::int64_t{int32_at(box + 8)} - int32_at(box) + 1;
+        const std::int64_t height = std::int64_t{int32_at(box + 12)} - int32_at(box + 4) + 1;
+        if (width <= 0 || height <= 0) fail(path, "OpenEXR header: an empty data window");
+        // Both are below 2^32, so the product fits in 64 bits.
+        if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > budget)
+          refuse(path, "the image declares " + std::to_string(width) + "x" +
+                           std::to_string(height) + " pixels, more than the " +
+                           std::to_string(budget) + " a mask may hold (with its other slices)");
+      } else {
+        in.seekg(size, std::ios::cur);
+      }
+    }
+    if (!multipart) return;
+  }
+}
+
+// Opens `path` and checks its declared size against what may still be read (`budget` pixels)
+// before anything is allocated: a 20-byte PNG header can declare 65535 x 65535 pixels.
+Image read_one(const std::string& path, std::uint64_t budget) {
+  check_exr_header(path, budget);
   auto in = OIIO::ImageInput::open(path);
   if (!in) fail(path, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    fail(path, "the image declares no pixels");
+  // Both factors are below 2^31, so the product fits in 64 bits.
+  const std::uint64_t pixels = static_cast<std::uint64_t>(spec.width) * spec.height;
+  if (pixels > budget)
+    refuse(path, "the image declares " + std::to_string(spec.width) + "x" +
+                     std::to_string(spec.height) + " pixels, more than the " +
+                     std::to_string(budget) + " a mask may hold (with its other slices)");
   Image img;
   img.width = spec.width;
   img.height = spec.height;
-  const std::size_t n = static_cast<std::size_t>(spec.width) * spec.height;
+  const std::size_t n = static_cast<std::size_t>(pixels);
   img.values.resize(n);
   const OIIO::TypeDesc::BASETYPE base = static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
   bool ok = false;
@@ -55,47 +137,90 @@ bool exists(const std::string& path) {
   return std::ifstream(path).good();
 }
 
+// A slice counter in the file name: '%', an optional '0', up to two digits of width, 'd'.
+struct Counter {
+  std::size_t begin = 0, end = 0;  // the counter is path[begin, end)
+  bool zero_pad = false;
+  int width = 0;
+};
+
+// The counter of a slice pattern, or nullopt for a plain file name. The path is never used as a
+// printf format: any other '%' in the file name is refused (a '%' in a directory is literal).
+std::optional<Counter> find_counter(const std::string& path) {
+  const std::size_t slash = path.find_last_of('/');
+  const std::size_t name = slash == std::string::npos ? 0 : slash + 1;
+  const std::size_t percent = path.find('%', name);
+  if (percent == std::string::npos) return std::nullopt;
+  Counter counter;
+  counter.begin = percent;
+  std::size_t i = percent + 1;
+  if (i < path.size() && path[i] == '0') {
+    counter.zero_pad = true;
+    ++i;
+  }
+  for (; i < path.size() && path[i] >= '0' && path[i] <= '9' && counter.width <= 32; ++i)
+    counter.width = counter.width * 10 + (path[i] - '0');
+  if (i >= path.size() || path[i] != 'd' || counter.width > 32)
+    refuse(path, "'%' must start a slice counter such as %d or %03d");
+  counter.end = i + 1;
+  if (path.find('%', counter.end) != std::string::npos)
+    refuse(path, "holds more than one '%'; use one slice counter such as %03d");
+  return counter;
+}
+
+std::string slice_name(const std::string& path, const Counter& counter, int z) {
+  std::string number = std::to_string(z);
+  if (number.size() < static_cast<std::size_t>(counter.width))
+    number.insert(0, counter.width - number.size(), counter.zero_pad ? '0' : ' ');
+  return path.substr(0, counter.begin) + number + path.substr(counter.end);
+}
+
 }  // namespace
 
-Mask read_mask(const std::string& path, int atlas_depth) {
+Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixels) {
   Mask mask;
-  if (path.find('%') != std::string::npos) {
+  if (const std::optional<Counter> counter = find_counter(path)) {
     std::vector<Image> slices;
-    for (int z = 0;; ++z) {
-      char name[4096];
-      std::snprintf(name, sizeof name, path.c_str(), z);
+    std::uint64_t budget = max_pixels;
+    for (int z = 0; z < std::numeric_limits<int>::max(); ++z) {
+      const std::string name = slice_name(path, *counter, z);
       if (!exists(name)) break;
-      slices.push_back(read_one(name));
+      slices.push_back(read_one(name, budget));
       const Image& s = slices.back();
       if (s.width != slices[0].width || s.height != slices[0].height ||
           s.levels != slices[0].levels)
         fail(name, "slice size or type differs from slice 0");
+      budget -= s.values.size();
     }
     if (slices.empty()) fail(path, "no slice found (slice 0 is missing)");
     mask.size = {static_cast<std::size_t>(slices[0].width),
                  static_cast<std::size_t>(slices[0].height), slices.size()};
     mask.levels = slices[0].levels;
+    mask.values.reserve(max_pixels - budget);
     for (const Image& s : slices)
       mask.values.insert(mask.values.end(), s.values.begin(), s.values.end());
     return mask;
   }
-  Image img = read_one(path);
+  Image img = read_one(path, max_pixels);
   mask.levels = img.levels;
   if (atlas_depth <= 0) {
     mask.size = {static_cast<std::size_t>(img.width), static_cast<std::size_t>(img.height), 1};
     mask.values = std::move(img.values);
     return mask;
   }
-  const int columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(atlas_depth))));
-  const int rows = (atlas_depth + columns - 1) / columns;
+  // 64-bit: atlas_depth may be as large as an int holds.
+  const std::int64_t depth = atlas_depth;
+  const auto columns = static_cast<std::int64_t>(std::ceil(std::sqrt(static_cast<double>(depth))));
+  const std::int64_t rows = (depth + columns - 1) / columns;
   if (img.width % columns != 0 || img.height % rows != 0)
     fail(path, "a " + std::to_string(img.width) + "x" + std::to_string(img.height) +
                    " image is not an atlas of " + std::to_string(atlas_depth) + " slices (" +
                    std::to_string(columns) + " columns, " + std::to_string(rows) + " rows)");
+  // columns <= width and rows <= height here, so the slices fit in the image.
   const std::size_t w = img.width / columns, h = img.height / rows;
   mask.size = {w, h, static_cast<std::size_t>(atlas_depth)};
   mask.values.resize(w * h * atlas_depth);
-  for (int z = 0; z < atlas_depth; ++z) {
+  for (std::size_t z = 0; z < mask.size[2]; ++z) {
     const std::size_t x0 = (z % columns) * w, y0 = (z / columns) * h;
     for (std::size_t y = 0; y < h; ++y)
       for (std::size_t x = 0; x < w; ++x)

@@ -12,12 +12,21 @@ namespace pdsgen::analyze {
 
 enum class VolumeLayout { slices, atlas };
 
-// Reads the first channel. A path holding a printf counter ("vol_%03d.png") reads slices 0, 1,
-// ... until the next is missing; `atlas_depth` > 0 splits one image into that many slices laid
-// left to right, top to bottom in ceil(sqrt(D)) columns (pdsgen's --layout atlas). Integer
-// images keep their exact values (Mask::levels = 2^bits). Throws pdsgen::Error(io) naming the
-// file.
-Mask read_mask(const std::string& path, int atlas_depth = 0);
+// The most pixels read_mask reads (all slices together): 2^28, e.g. 16384 x 16384 or
+// 512 x 512 x 1024. Reading holds about 20 bytes per pixel at the peak (5 GiB at the cap).
+inline constexpr std::uint64_t kMaxMaskPixels = std::uint64_t{1} << 28;
+
+// Reads the first channel. A file name holding one printf-style counter ("vol_%03d.png": %d,
+// %Nd or %0Nd, N up to 32) reads slices 0, 1, ... until the next is missing; any other '%' in
+// the file name is refused (one in a directory is literal). `atlas_depth` > 0 splits one image
+// into that many slices laid left to right, top to bottom in ceil(sqrt(D)) columns (pdsgen's
+// --layout atlas). Integer images keep their exact values (Mask::levels = 2^bits).
+// Each image's declared size is checked before its pixels are allocated: more than
+// `max_pixels` in all is refused.
+// Throws pdsgen::Error naming the file: io when a file cannot be opened or decoded or is no
+// atlas of `atlas_depth` slices, invalid_argument for a bad pattern or more than `max_pixels`.
+Mask read_mask(const std::string& path, int atlas_depth = 0,
+               std::uint64_t max_pixels = kMaxMaskPixels);
 
 // Writes a 2D mask (size[2] == 1) as a one-channel image: 8 or 16 bit when mask.levels is 256
 // or 65536 (values written as they are), float otherwise. For tests and tools that make masks.

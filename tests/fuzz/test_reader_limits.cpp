@@ -1,0 +1,154 @@
+// Named tests for what fuzzing and review found in the readers of user files (issue 6): the
+// mask reader's slice pattern is never a printf format and declared image sizes are checked
+// before allocation; the in-memory point parsers agree with the file readers.
+#include <catch2/catch.hpp>
+
+#include <climits>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include <unistd.h>
+
+#include "images.h"
+#include "pdsgen/error.h"
+#include "read_points.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using pdsgen::Error;
+using pdsgen::ErrorCode;
+using pdsgen::analyze::Mask;
+using pdsgen::analyze::read_mask;
+
+struct ScratchDir {
+  fs::path path = fs::temp_directory_path() / ("pdsgen_fuzz_tests_" + std::to_string(::getpid()));
+  ScratchDir() { fs::create_directories(path); }
+  ~ScratchDir() { fs::remove_all(path); }
+  std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+// A file of data/fuzz/regressions/, less the fuzz target's selector byte (targets.h).
+std::string regression_input(const std::string& name) {
+  std::ifstream in(std::string(PDSGEN_FUZZ_DATA) + "/regressions/" + name, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(bytes.size() > 1);
+  return bytes.substr(1);
+}
+
+ErrorCode code_of(const std::string& path, int atlas_depth = 0) {
+  try {
+    read_mask(path, atlas_depth);
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find(path) != std::string::npos);
+    return e.code();
+  }
+  FAIL("read_mask accepted " << path);
+  return ErrorCode::io;
+}
+
+Mask tiny_mask(std::size_t w, std::size_t h) {
+  Mask m;
+  m.size = {w, h, 1};
+  m.levels = 256;
+  for (std::size_t i = 0; i < w * h; ++i) m.values.push_back(static_cast<double>(i % 256));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("read_mask refuses a declared image size over the cap before allocating",
+          "[fuzz][mask]") {
+  const ScratchDir dir;
+  // IHDR, a 3-byte IDAT and IEND: 65535 x 65535 16-bit grey.
+  write_bytes(dir / "huge.png", regression_input("mask_image/png_declares_65535x65535"));
+  // 65535^2 pixels would be ~50 GB as doubles plus the 16-bit copy: refused from the header.
+  CHECK_THROWS_WITH(read_mask(dir / "huge.png"), Catch::Contains("huge.png") &&
+                                                     Catch::Contains("65535x65535") &&
+                                                     Catch::Contains("more than the 268435456"));
+  CHECK(code_of(dir / "huge.png") == ErrorCode::invalid_argument);
+  // The cap counts all slices together.
+  pdsgen::analyze::write_mask(dir / "v_0.png", tiny_mask(8, 8));
+  pdsgen::analyze::write_mask(dir / "v_1.png", tiny_mask(8, 8));
+  CHECK(read_mask(dir / "v_%d.png", 0, 128).size[2] == 2);
+  CHECK_THROWS_WITH(read_mask(dir / "v_%d.png", 0, 127), Catch::Contains("v_1.png"));
+}
+
+TEST_CASE("read_mask walks an OpenEXR header before OpenEXR allocates what it declares",
+          "[fuzz][mask]") {
+  const ScratchDir dir;
+  // Found by fuzz_mask_image: a 1.4 KB EXR whose string attribute declares ~2 GB, which
+  // OpenEXR allocated and zeroed before failing.
+  write_bytes(dir / "attr.exr", regression_input("mask_image/openexr_string_attribute_2gb"));
+  CHECK_THROWS_WITH(read_mask(dir / "attr.exr"),
+                    Catch::Contains("attr.exr") && Catch::Contains("more than the file holds"));
+  // A valid float mask, then the same with its data window grown to 2^31 x 2^31 pixels.
+  Mask m = tiny_mask(4, 2);
+  m.levels = 0;
+  pdsgen::analyze::write_mask(dir / "ok.exr", m);
+  CHECK(read_mask(dir / "ok.exr").size == std::array<std::size_t, 3>{4, 2, 1});
+  std::ifstream ok(dir / "ok.exr", std::ios::binary);
+  std::string exr((std::istreambuf_iterator<char>(ok)), std::istreambuf_iterator<char>());
+  const std::size_t window = exr.find(std::string("dataWindow\0box2i\0", 17));
+  REQUIRE(window != std::string::npos);
+  // xmin ymin xmax ymax after the 4-byte size: make xmax and ymax 2^31 - 1 from -2^31 + 1.
+  exr.replace(window + 21, 16,
+              std::string("\x01\x00\x00\x80\x01\x00\x00\x80"
+                          "\xff\xff\xff\x7f\xff\xff\xff\x7f",
+                          16));
+  write_bytes(dir / "window.exr", exr);
+  CHECK_THROWS_WITH(read_mask(dir / "window.exr"),
+                    Catch::Contains("window.exr") && Catch::Contains("4294967295x4294967295"));
+  CHECK(code_of(dir / "window.exr") == ErrorCode::invalid_argument);
+}
+
+TEST_CASE("read_mask takes one %d counter and never uses the path as a format", "[fuzz][mask]") {
+  const ScratchDir dir;
+  for (int z = 0; z < 3; ++z) {
+    pdsgen::analyze::write_mask(dir / ("s_00" + std::to_string(z) + ".png"), tiny_mask(4, 2));
+    pdsgen::analyze::write_mask(dir / ("p_  " + std::to_string(z) + ".png"), tiny_mask(4, 2));
+  }
+  CHECK(read_mask(dir / "s_%03d.png").size == std::array<std::size_t, 3>{4, 2, 3});
+  CHECK(read_mask(dir / "p_%3d.png").size[2] == 3);
+  // Formats that would read a missing argument or write through one: refused, not run.
+  for (const char* name : {"s_%s.png", "s_%n.png", "s_%x.png", "s_%03d_%d.png", "s_%99d.png",
+                           "s_%0123d.png", "s_%.png", "s_%", "s_%%d.png", "s_%-3d.png"}) {
+    CAPTURE(name);
+    CHECK(code_of(dir / name) == ErrorCode::invalid_argument);
+  }
+  // A '%' in a directory is an ordinary character: this is one (missing) file.
+  CHECK(code_of(dir / "100%s/mask.png") == ErrorCode::io);
+}
+
+TEST_CASE("read_mask computes an atlas of any depth without overflow", "[fuzz][mask]") {
+  const ScratchDir dir;
+  pdsgen::analyze::write_mask(dir / "a.png", tiny_mask(6, 4));
+  CHECK(read_mask(dir / "a.png", 6).size == std::array<std::size_t, 3>{2, 2, 6});
+  CHECK(code_of(dir / "a.png", INT_MAX) == ErrorCode::io);  // not an atlas of INT_MAX slices
+}
+
+TEST_CASE("parse_point_file and parse_points read bytes as the file readers read files",
+          "[fuzz][points]") {
+  const ScratchDir dir;
+  const std::string csv = "x,y\n1.5,2\n3,4.25\n";
+  write_bytes(dir / "p.csv", csv);
+  const pdsgen::io::PointFile from_file = pdsgen::io::read_point_file(dir / "p.csv");
+  const pdsgen::io::PointFile from_memory = pdsgen::io::parse_point_file("p.csv", csv);
+  CHECK(from_memory.positions == from_file.positions);
+  CHECK(from_memory.dimension == 2);
+  const pdsgen::PointSet set =
+      pdsgen::io::parse_points("p.csv", csv, 2, {8, 8, 1}, pdsgen::Boundary::periodic);
+  CHECK(set.positions == from_file.positions);
+  CHECK_THROWS_WITH(
+      pdsgen::io::parse_points("in.csv", csv, 2, {2, 8, 1}, pdsgen::Boundary::periodic),
+      Catch::StartsWith("in.csv:3: x = 3 is outside the tile"));
+  CHECK_THROWS_WITH(pdsgen::io::parse_point_file("in.xyz", csv),
+                    Catch::StartsWith("in.xyz: unknown point-list extension"));
+}
