@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <string>
@@ -18,6 +19,7 @@ namespace {
 
 std::atomic<bool> g_line_drawn{false};
 std::atomic<bool> g_interrupted{false};
+pthread_t g_watcher;  // set before the handler below is installed
 
 constexpr int kWatched[] = {SIGINT, SIGTERM, SIGHUP};
 
@@ -39,6 +41,16 @@ void write_all(const std::string& text) {
     if (n <= 0) return;  // stderr closed or broken: nothing more to do about it
     done += static_cast<std::size_t>(n);
   }
+}
+
+// Belt and braces: every thread pdsgen starts blocks the signals, but a thread that a library
+// started before main() (or one that unblocks signals itself) could receive one; instead of
+// the default action killing the process there, with the temporaries left, it is passed on to
+// the watcher. pthread_kill() is async-signal-safe.
+extern "C" void forward_to_watcher(int signo) {
+  const int saved = errno;
+  pthread_kill(g_watcher, signo);
+  errno = saved;
 }
 
 [[noreturn]] void watch(std::string program, sigset_t set) {
@@ -90,10 +102,21 @@ void watch_interrupts(const char* program) {
   if (sigisemptyset(&waited)) return;
   pthread_sigmask(SIG_BLOCK, &waited, nullptr);
   try {
-    std::thread(watch, std::string(program), waited).detach();
+    std::thread watcher(watch, std::string(program), waited);
+    g_watcher = watcher.native_handle();
+    watcher.detach();
   } catch (const std::exception&) {
     // No thread (resource limits): the signals keep their default action, as before.
     pthread_sigmask(SIG_UNBLOCK, &waited, nullptr);
+    return;
+  }
+  struct sigaction forward;
+  std::memset(&forward, 0, sizeof forward);
+  forward.sa_handler = forward_to_watcher;
+  forward.sa_flags = SA_RESTART;
+  sigfillset(&forward.sa_mask);
+  for (const int signo : kWatched) {
+    if (sigismember(&waited, signo)) sigaction(signo, &forward, nullptr);
   }
 }
 
