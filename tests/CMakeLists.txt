@@ -31,6 +31,14 @@ catch_discover_tests(pdsgen_tests
   TEST_LIST pdsgen_statistical_tests
   PROPERTIES LABELS statistical TIMEOUT 3600)
 
+# The memory estimate against the sampler's real heap peak: its own executable, because it
+# replaces operator new to count the bytes.
+add_executable(pdsgen_memory_tests helpers/catch_main.cpp test_memory_estimate.cpp
+               helpers/counting_new.cpp)
+target_include_directories(pdsgen_memory_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pdsgen_memory_tests PRIVATE pdsgen::core Catch2::Catch2 pdsgen_flags)
+catch_discover_tests(pdsgen_memory_tests TEST_PREFIX "memory." PROPERTIES LABELS unit)
+
 # Maximality: the checker needs NumPy and SciPy. A pyenv or virtualenv python3 on PATH often
 # lacks them while the system one has them (Debian: python3-numpy, python3-scipy), so take the
 # first interpreter that imports both.

@@ -11,8 +11,7 @@ std::string option_for_field(const std::string& field) {
   if (field == "count") return "--count";
   if (field == "seed") return "--seed";
   if (field == "boundary") return "--boundary";
-  // The memory budget follows from the tile and the radius; --tile is the usual culprit.
-  if (field == "max_memory_bytes") return "--tile";
+  if (field == "max_memory_bytes") return "--max-memory";
   if (field == "output") return "-o";
   if (field == "type") return "--type";
   if (field == "layout") return "--layout";
@@ -59,7 +58,9 @@ std::string describe(const Error& error) {
     const char axis = "xyz"[(field[7] - '0') % 3];
     message = std::string(1, axis) + " extent: " + message;
   }
-  if (field == "max_memory_bytes") message += " (use a smaller --tile or a larger --radius)";
+  if (field == "max_memory_bytes" && message.rfind("sampling", 0) == 0) {
+    message += " (use a smaller --tile, a larger --radius or a larger --max-memory)";
+  }
   const std::string option = option_for_field(field);
   return option.empty() ? message : option + ": " + message;
 }

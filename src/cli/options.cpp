@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <memory>
@@ -28,9 +30,10 @@ struct Arguments {
   int dimension = 2;
   std::string tile = "512";
   double radius = 4.0;
-  std::uint64_t seed = 1;
+  std::string seed = "1";
   double time = 0.0;
-  std::uint64_t count = 0;
+  std::string count;
+  std::string max_memory = "8G";
   std::string boundary = "periodic";
   std::vector<std::string> outputs;
   std::string type;
@@ -229,6 +232,12 @@ std::unique_ptr<App> build_app() {
   app.add_flag("--no-progress", a.no_progress,
                "Never show progress [default: show it when stderr is a terminal]")
       ->group(misc);
+  app.add_option("--max-memory", a.max_memory,
+                 "Refuse jobs whose estimated peak memory exceeds SIZE: bytes, or a number with "
+                 "K, M, G or T (powers of 1024), e.g. 512M or 1.5G")
+      ->type_name("SIZE")
+      ->capture_default_str()
+      ->group(misc);
   app.set_version_flag("--version", version_text(), "Print 'pdsgen <version>' and exit")
       ->group(misc);
   app.set_help_flag("-h,--help", "Print this help and exit")->group(misc);
@@ -254,6 +263,60 @@ std::vector<double> parse_tile(const std::string& text) {
     ++p;
   }
   throw UsageError{"--tile: '" + text + "' is not N, WxH or WxHxD with positive numbers"};
+}
+
+// A seed: decimal digits, or hexadecimal after 0x, that fit in 64 bits (CLI11 would wrap
+// 2^64 to 0 without a word).
+std::uint64_t parse_seed(const std::string& text) {
+  const bool hex = text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
+  const char* const first = text.data() + (hex ? 2 : 0);
+  const char* const end = text.data() + text.size();
+  std::uint64_t value = 0;
+  const auto [next, error] = std::from_chars(first, end, value, hex ? 16 : 10);
+  if (error == std::errc() && next == end && first != end) return value;
+  throw UsageError{"--seed: '" + text + "' is not an unsigned 64-bit integer (decimal or 0x hex)"};
+}
+
+// A whole number of points: digits, or a real such as 1e6 that is a whole number below 2^64.
+std::uint64_t parse_count(const std::string& text) {
+  const char* const end = text.data() + text.size();
+  std::uint64_t value = 0;
+  const auto [next, error] = std::from_chars(text.data(), end, value);
+  if (error == std::errc() && next == end && !text.empty()) return value;
+  double real = 0;
+  const auto [real_end, real_error] = std::from_chars(text.data(), end, real);
+  if (real_error == std::errc() && real_end == end && !text.empty() && real == std::floor(real) &&
+      real >= 0 && real < 18446744073709551616.0) {
+    return static_cast<std::uint64_t>(real);
+  }
+  throw UsageError{"--count: '" + text + "' is not a whole number of points below 2^64"};
+}
+
+// "8G", "512M", "1.5GiB", "100000000": bytes, with K, M, G or T meaning powers of 1024 (an
+// optional "i" and "B" after the letter, any case). At least 1 byte and below 2^64.
+std::uint64_t parse_byte_size(const std::string& text) {
+  const char* const end = text.data() + text.size();
+  double value = 0;
+  const auto [next, error] = std::from_chars(text.data(), end, value);
+  std::string unit(next, end);
+  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  double scale = 0;
+  if (unit.empty() || unit == "B") scale = 1;
+  const std::string letters = "KMGT";
+  for (std::size_t i = 0; i < letters.size(); ++i) {
+    const std::string letter(1, letters[i]);
+    if (unit == letter || unit == letter + "B" || unit == letter + "IB") {
+      scale = std::ldexp(1.0, 10 * static_cast<int>(i + 1));
+    }
+  }
+  const double bytes = value * scale;
+  if (error != std::errc() || next == text.data() || scale == 0 || !std::isfinite(value)) {
+    throw UsageError{"--max-memory: '" + text + "' is not a size such as 512M, 8G or 1000000000"};
+  }
+  if (!(bytes >= 1 && bytes < 18446744073709551616.0)) {
+    throw UsageError{"--max-memory: '" + text + "' is out of range (1 byte to 16 EiB)"};
+  }
+  return static_cast<std::uint64_t>(bytes);
 }
 
 // Pairs of options that cannot be combined. Checked here rather than with CLI11's excludes(),
@@ -313,15 +376,21 @@ SamplerParams sampler_params(const App& cli) {
     params.extent[axis] = extents.size() == 1 ? extents[0] : extents[axis];
   }
   params.radius = a.radius;
-  params.seed = a.seed;
+  params.seed = parse_seed(a.seed);
+  params.max_memory_bytes = parse_byte_size(a.max_memory);
   // A threshold mask and --input sample no continuous point set: keep the sampler's checks of
-  // the tile without letting its radius rule (extent > 2R) refuse a small tile.
+  // the tile without its radius rules (extent > 2R, the grid's size and memory), with a radius
+  // that makes the grid a few cells. Their own memory is checked with the job's (job_memory.h).
   const bool sampled = value_of(kMasks, a.mask) != io::Mask::threshold && a.input.empty();
   if (!sampled) {
     if (!(std::isfinite(a.radius) && a.radius > 0)) {
       throw UsageError{"--radius: must be a finite number above 0"};
     }
-    params.radius = 0.25;
+    double smallest = params.extent[0];
+    for (int axis = 1; axis < params.dimension; ++axis) {
+      smallest = std::min(smallest, params.extent[axis]);
+    }
+    params.radius = std::isfinite(smallest) && smallest > 0 ? smallest / 4 : 0.25;
   }
   params.boundary = value_of(kBoundaries, a.boundary);
   if (cli.time->count() > 0) {
@@ -329,7 +398,7 @@ SamplerParams sampler_params(const App& cli) {
     params.time = a.time;
   } else if (cli.count->count() > 0) {
     params.stop = StopRule::count;
-    params.count = a.count;
+    params.count = parse_count(a.count);
   }
   params.validate();
   params.radius = a.radius;
@@ -399,7 +468,7 @@ ParseOutcome parse_options(const std::vector<std::string>& args, std::ostream& o
         t.size[axis] = static_cast<int>(extent);
       }
       t.radius = cli->radius->count() > 0 ? cli->args.radius : 0.0;
-      t.seed = cli->args.seed;
+      t.seed = options.sampler.seed;
       t.validate();
       options.sampler.radius = t.radius > 0 ? t.radius : kDefaultMaskRadius;
     }

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "diagnostics.h"
+#include "job_memory.h"
 #include "pdsgen/io/output.h"
 #include "pdsgen/io/provenance.h"
 #include "pdsgen/io/staged_files.h"
@@ -48,6 +49,7 @@ void warn_if_lossy(const Options& options, std::ostream& err) {
 
 ExitCode run(const Options& options, Console& console) {
   try {
+    check_memory_budget(options);
     warn_if_lossy(options, console.err);
     Progress progress(console.err, options.progress.value_or(console.err_is_terminal));
     // One pass per channel; the fraction shown spans all of them.

@@ -98,8 +98,20 @@ constexpr std::size_t kKeptCoverCapacity = 16;
 constexpr std::int64_t kCellsPerProgress = 4096;
 // Per cell: next proposal time, cover state, head of the list of its points.
 constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_t);
-// Per point, besides its d coordinates: the time and the link of its cell's list.
-constexpr std::uint64_t kBytesPerPointBase = sizeof(double) + sizeof(std::uint32_t);
+// Memory (estimated_peak_bytes): the heap peak of sample(), measured with a counting operator
+// new at R = 1 over boxes from 3R to 1000R, both boundaries and every stop rule (the figures
+// are scale-free: everything is sized in units of R). Per point of the saturated set, outputs
+// and the grid included: 2D 54 bytes at saturation or a count (the covers are a thin front
+// behind the sweep), up to 123 when stopped at a time (cells the time limit left partly
+// resolved keep their covers until the end); 3D up to 462 (covers of much of the grid are alive
+// at once); plus fixed pools of at most 0.1 MiB (2D) and 1.1 MiB (3D). The constants below
+// leave about 25 % above those peaks; tests/test_memory_estimate.cpp checks the bound and that
+// it stays within 2x of the peak on large boxes.
+constexpr double kPeakBytesPerPoint2d = 40;        // besides the grid's kBytesPerCell per cell
+constexpr double kPeakBytesPerPoint2dTimed = 128;  // StopRule::time
+constexpr double kPeakBytesPerPoint3d = 544;
+constexpr double kFixedPeakBytes2d = 256 << 10;
+constexpr double kFixedPeakBytes3d = 2 << 20;
 
 // Cover state of a cell; other values index the cell's cover slot.
 constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole cell
@@ -116,15 +128,26 @@ double saturation_coverage(int dimension) {
   return dimension == 2 ? kSaturation2d : kSaturation3d;
 }
 
-// Expected number of points, with headroom, used to reserve the output and estimate memory.
-double expected_points(const SamplerParams& p) {
+// Expected number of points at coverage theta, with headroom (a bounded box packs a little
+// denser along its faces; 5 % covers it for any valid box).
+double points_at_coverage(const SamplerParams& p, double theta) {
   double volume = 1.0;
   for (int a = 0; a < p.dimension; ++a) volume *= p.extent[a];
-  double theta = saturation_coverage(p.dimension);
-  if (p.stop == StopRule::time) theta = std::min(theta, p.time);
-  // A bounded box packs a little denser along its faces; 5 % covers it for any valid box.
   const double mean = theta * volume / ball_volume(p.dimension, p.radius / 2);
   return p.boundary == Boundary::bounded ? 1.05 * mean + 64 : 1.01 * mean + 64;
+}
+
+// Expected number of output points, with headroom, used to reserve the output.
+double expected_points(const SamplerParams& p) {
+  double theta = saturation_coverage(p.dimension);
+  if (p.stop == StopRule::time) theta = std::min(theta, p.time);
+  return points_at_coverage(p, theta);
+}
+
+double grid_cells(const SamplerParams& p) {
+  double cells = 1;
+  for (int a = 0; a < p.dimension; ++a) cells *= cells_per_axis(p.dimension, p.extent[a], p.radius);
+  return cells;
 }
 
 template <int D>
@@ -898,13 +921,6 @@ void keep_earliest(PointSet& set, std::uint64_t count) {
   set.positions.shrink_to_fit();
 }
 
-std::uint64_t estimate_bytes(const SamplerParams& p, double cells) {
-  const double points = expected_points(p);
-  double per_point = sizeof(double) * p.dimension + kBytesPerPointBase;
-  if (p.stop == StopRule::count) per_point += sizeof(double);  // the selection's scratch copy
-  return static_cast<std::uint64_t>(cells * kBytesPerCell + points * per_point);
-}
-
 // A count that may be far beyond 64 bits, without the decimals of std::to_string(double).
 std::string format_count(double count) {
   if (count < 1e15) return std::to_string(static_cast<std::uint64_t>(count));
@@ -918,6 +934,41 @@ std::string format_count(double count) {
 }
 
 }  // namespace
+
+double estimated_peak_bytes(const SamplerParams& p) {
+  // The cover peak follows the saturated set even when a time or count stops the run early.
+  const double saturated = points_at_coverage(p, saturation_coverage(p.dimension));
+  const double per_point = p.dimension == 3           ? kPeakBytesPerPoint3d
+                           : p.stop == StopRule::time ? kPeakBytesPerPoint2dTimed
+                                                      : kPeakBytesPerPoint2d;
+  const double fixed = p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d;
+  return fixed + grid_cells(p) * static_cast<double>(kBytesPerCell) + saturated * per_point;
+}
+
+double estimated_result_bytes(const SamplerParams& p) {
+  double points = expected_points(p);
+  if (p.stop == StopRule::count) points = std::min(points, static_cast<double>(p.count));
+  return points * static_cast<double>(sizeof(double)) * (p.dimension + 1);
+}
+
+std::string describe_bytes(double bytes) {
+  if (!(bytes < 1e300)) return "more than 1e300 bytes";
+  if (bytes < 1024) return format_count(std::max(0.0, std::floor(bytes))) + " bytes";
+  const char* const units[] = {"KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};
+  double value = bytes / 1024;
+  int unit = 0;
+  while (value >= 1024 && unit < 5) {
+    value /= 1024;
+    ++unit;
+  }
+  char text[64];
+  if (value >= 1024) {
+    std::snprintf(text, sizeof text, "%.3g bytes", bytes);
+  } else {
+    std::snprintf(text, sizeof text, value < 10 ? "%.1f %s" : "%.0f %s", value, units[unit]);
+  }
+  return text;
+}
 
 double ball_volume(int dimension, double r) {
   return dimension == 2 ? kPi * r * r : 4.0 / 3.0 * kPi * r * r * r;
@@ -959,19 +1010,21 @@ void SamplerParams::validate() const {
   }
   if (stop == StopRule::count && count == 0) invalid("count", "must be at least 1");
 
-  // Size checks in floating point, before any integer arithmetic can overflow.
-  double cells = 1;
-  for (int a = 0; a < dimension; ++a) cells *= cells_per_axis(dimension, extent[a], radius);
+  // Size checks in floating point, before any integer arithmetic can overflow: first the
+  // budget (whose message gives the figures), then the grid's 32-bit indices.
+  const double bytes = estimated_peak_bytes(*this);
+  if (!(bytes <= static_cast<double>(max_memory_bytes))) {
+    throw Error(ErrorCode::resource_limit, "max_memory_bytes",
+                "max_memory_bytes: sampling needs " + std::string(bytes < 1e300 ? "about " : "") +
+                    describe_bytes(bytes) +
+                    ", over the limit of " +
+                    describe_bytes(static_cast<double>(max_memory_bytes)));
+  }
+  const double cells = grid_cells(*this);
   if (!(cells < static_cast<double>(kMaxCells))) {
     throw Error(ErrorCode::resource_limit, "extent",
                 "the box is too large for this radius: about " + format_count(cells) +
                     " grid cells, at most " + std::to_string(kMaxCells) + " are supported");
-  }
-  const std::uint64_t bytes = estimate_bytes(*this, cells);
-  if (bytes > max_memory_bytes) {
-    throw Error(ErrorCode::resource_limit, "max_memory_bytes",
-                "the job needs about " + std::to_string(bytes >> 20) + " MiB, over the limit of " +
-                    std::to_string(max_memory_bytes >> 20) + " MiB");
   }
   // No packing of balls of radius R/2 fills more than pi/sqrt(12) (2D) or pi/sqrt(18) (3D) of
   // space; in a bounded box they may reach R/2 beyond each face.
@@ -998,10 +1051,7 @@ PointSet sample(const SamplerParams& params, SampleStats* stats, const ProgressC
   } else {
     out = Sampler<3>(params).run(stats, progress);
   }
-  if (stats) {
-    double cells = static_cast<double>(stats->cells);
-    stats->estimated_bytes = estimate_bytes(params, cells);
-  }
+  if (stats) stats->estimated_bytes = static_cast<std::uint64_t>(estimated_peak_bytes(params));
   if (params.stop == StopRule::count) {
     if (out.size() < params.count) {
       throw Error(ErrorCode::unsatisfiable, "count",

@@ -1,6 +1,7 @@
 // Planning outputs (format, type, layout, slice names) and dispatching to the format writers.
 #include "pdsgen/io/output.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -133,7 +134,50 @@ detail::Raster raster_of(const OutputPlan& plan, const Pattern& pattern) {
   return raster;
 }
 
+// Bytes per sample of an image type (float when unset).
+double sample_bytes(std::optional<SampleType> type) {
+  switch (type.value_or(SampleType::float32)) {
+    case SampleType::uint8:
+      return 1;
+    case SampleType::uint16:
+    case SampleType::half:
+      return 2;
+    case SampleType::float32:
+      return 4;
+    case SampleType::float64:
+      return 8;
+  }
+  return 8;
+}
+
+// Codec buffers (a few scanlines or tiles, zlib and EXR compression state).
+constexpr double kImageWriterSlack = 16 << 20;
+// The nearest-point index of rasterize_distance() and rasterize_cells(): per point its cell,
+// its slot and a fill cursor, per cell (about one per point) a start offset, 8 bytes each.
+constexpr double kNearestIndexBytesPerPoint = 32;
+
 }  // namespace
+
+double output_peak_bytes(const OutputPlan& plan, const SamplerParams& params, int channels,
+                         double points) {
+  if (!is_image(plan.format)) return 0;
+  const double index =
+      plan.mask == Mask::distance || plan.mask == Mask::cells ? kNearestIndexBytesPerPoint * points
+                                                              : 0;
+  double pixels = 1;
+  for (int axis = 0; axis < params.dimension; ++axis) pixels *= params.extent[axis];
+  const double c = channels;
+  const double raster = 4 * c * pixels + 4 * pixels;  // floats of every channel, one channel's
+  const double atlas = params.dimension == 3 && plan.layout == VolumeLayout::atlas ? 4 * c * pixels
+                                                                                   : 0;
+  // Slices are written one at a time; a 2D image or an atlas in one piece.
+  const double written = params.dimension == 3 && plan.layout == VolumeLayout::slices
+                             ? pixels / params.extent[2]
+                             : pixels;
+  // OpenImageIO converts through floats when the file's type is narrower.
+  const double converted = std::max(4.0, sample_bytes(plan.type)) * c * written;
+  return raster + index + atlas + converted + kImageWriterSlack;
+}
 
 OutputPlan plan_output(const std::string& path, const SamplerParams& params,
                        const OutputOptions& options) {

@@ -4,6 +4,10 @@
 // locale); binary formats are decoded byte by byte (little-endian on any host).
 #include "read_points.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -11,7 +15,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <string_view>
 
@@ -60,13 +63,34 @@ class Sink {
   virtual void point(const double* p, Where where) = 0;
 };
 
+// The whole file in one allocation of its size (the memory budget counts the file once); a
+// directory is refused here, since reading one would look like an empty file. Pipes and other
+// streams are read in chunks.
 std::string read_all(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(ErrorCode::io, "input", path + ": cannot open: " + std::strerror(errno));
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw Error(ErrorCode::io, "input", path + ": read error");
-  return buffer.str();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(ErrorCode::io, "input", path + ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat info;
+  if (::fstat(fd, &info) != 0) {
+    throw Error(ErrorCode::io, "input", path + ": cannot read: " + std::strerror(errno));
+  }
+  if (S_ISDIR(info.st_mode)) throw Error(ErrorCode::io, "input", path + ": is a directory");
+  std::string data;
+  if (S_ISREG(info.st_mode)) data.reserve(static_cast<std::size_t>(info.st_size));
+  char chunk[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, chunk, sizeof chunk);
+    if (got == 0) break;
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw Error(ErrorCode::io, "input", path + ": cannot read: " + std::strerror(errno));
+    }
+    data.append(chunk, static_cast<std::size_t>(got));
+  }
+  return data;
 }
 
 bool is_blank(char c) {

@@ -2,7 +2,10 @@
 #include "cli.h"
 
 #include <filesystem>
+#include <cmath>
 #include <iostream>
+#include <limits>
+#include <new>
 #include <sstream>
 
 #include <pdsgen/error.h>
@@ -20,11 +23,44 @@
 namespace pdsgen::analyze {
 namespace {
 
-constexpr const char* kSeeHelp = "See 'pdsanalyze --help'.";
+// Every error is one line: "pdsanalyze: <what>." and, for usage errors, " See 'pdsanalyze --help'."
+std::string one_line(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return text;
+}
+
+void report(std::ostream& err, const std::string& what, bool usage) {
+  std::string text = one_line(what);
+  if (usage && !text.empty() && text.back() != '.') text += '.';
+  err << "pdsanalyze: " << text << (usage ? " See 'pdsanalyze --help'." : "") << "\n";
+}
 
 struct UsageError {
   std::string what;
 };
+
+// A number in (0, most]: CLI11's PositiveNumber and Range print their bounds with six decimals
+// (the largest double in 300 digits).
+CLI::Validator positive_up_to(double most) {
+  return CLI::Validator(
+      [most](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double v = 0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !(v > 0 && v <= most))
+          return "'" + text + "' is not a number above 0" +
+                 (std::isinf(most) ? std::string() : " and at most " + CLI::detail::to_string(most));
+        return "";
+      },
+      "");
+}
 
 std::vector<double> parse_levels(const std::string& text) {
   std::vector<double> out;
@@ -72,13 +108,14 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
       ->add_option("--radius", o.points.radius,
                    "Minimum distance R, the scale of spectrum_low, coverage and g(r) (default: "
                    "the measured minimum distance)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_up_to(std::numeric_limits<double>::infinity()));
   points->add_flag("--normalized", o.normalized,
                    "Coordinates are divided by the tile extents (pdsgen --normalize)");
   points
       ->add_option("--max-frequency", o.points.max_frequency,
-                   "Periodogram range in units of 1/a, a = (V/N)^(1/d) the mean spacing")
-      ->check(CLI::PositiveNumber)
+                   "Periodogram range in units of 1/a, a = (V/N)^(1/d) the mean spacing; above "
+                   "0, at most 64")
+      ->check(positive_up_to(kMaxFrequency))
       ->capture_default_str();
   points->add_option("--spectrum", method, "Periodogram method: auto, direct or fft")
       ->check(CLI::IsMember({"auto", "direct", "fft"}))
@@ -90,7 +127,7 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   masks
       ->add_option("--depth", o.atlas_depth,
                    "3D mask stored as an atlas (pdsgen --layout atlas): the number of slices")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 65536));
   auto* output = app.add_option_group("output", "Output");
   output->add_flag("--json", o.json, "Print the report as JSON");
   output->add_option("--plot", o.plot_dir, "Write pictures (PNG, SVG) into this directory");
@@ -112,10 +149,10 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
     out << app.version() << "\n";
     return ExitCode::success;
   } catch (const CLI::ParseError& e) {
-    err << "pdsanalyze: " << e.what() << "\n" << kSeeHelp << "\n";
+    report(err, e.what(), true);
     return ExitCode::usage;
   } catch (const UsageError& e) {
-    err << "pdsanalyze: " << e.what << "\n" << kSeeHelp << "\n";
+    report(err, e.what, true);
     return ExitCode::usage;
   }
   return std::nullopt;
@@ -138,7 +175,7 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       try {
         t = io::parse_tile(o.tile);
       } catch (const Error& e) {
-        err << "pdsanalyze: --tile: " << e.what() << "\n" << kSeeHelp << "\n";
+        report(err, std::string("--tile: ") + e.what(), true);
         return ExitCode::usage;
       }
       if (t.size() == 1) {
@@ -146,16 +183,16 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       } else if (static_cast<int>(t.size()) == file.dimension) {
         pts.extent = {t[0], t[1], t.size() > 2 ? t[2] : 1.0};
       } else {
-        err << "pdsanalyze: --tile " << o.tile << " has " << t.size() << " extents but " << o.input
-            << " holds " << file.dimension << "D points\n"
-            << kSeeHelp << "\n";
+        report(err,
+               "--tile " + o.tile + " has " + std::to_string(t.size()) + " extents but " +
+                   o.input + " holds " + std::to_string(file.dimension) + "D points",
+               true);
         return ExitCode::usage;
       }
     } else if (file.tile) {
       pts.extent = *file.tile;
     } else {
-      err << "pdsanalyze: " << o.input << " records no tile size: give --tile\n"
-          << kSeeHelp << "\n";
+      report(err, o.input + " records no tile size: give --tile", true);
       return ExitCode::usage;
     }
     if (o.normalized || file.normalized)
@@ -168,14 +205,19 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       write_point_plots(o.plot_dir, m, std::filesystem::path(o.input).filename().string());
     return ExitCode::success;
   } catch (const Error& e) {
-    err << "pdsanalyze: " << e.what() << "\n";
-    if (e.code() == ErrorCode::invalid_argument) {
-      err << kSeeHelp << "\n";
-      return ExitCode::usage;
-    }
+    const bool usage = e.code() == ErrorCode::invalid_argument;
+    // The metrics name their fields; say which option that is.
+    const std::string& f = e.field();
+    const std::string option = f == "tile" || f == "radius" || f == "spectrum" ? "--" + f
+                               : f == "max_frequency"                         ? "--max-frequency"
+                                                                              : "";
+    report(err, option.empty() ? e.what() : option + ": " + e.what(), usage);
+    return usage ? ExitCode::usage : ExitCode::failure;
+  } catch (const std::bad_alloc&) {
+    report(err, "out of memory", false);
     return ExitCode::failure;
   } catch (const std::exception& e) {
-    err << "pdsanalyze: " << e.what() << "\n";
+    report(err, e.what(), false);
     return ExitCode::failure;
   }
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <pdsgen/error.h>
@@ -109,6 +110,12 @@ void periodogram(const Points& pts, const PointOptions& opt, double spacing, Poi
   for (int a = 0; a < d; ++a) terms *= 2.0 * half[a] + 1.0;
   bool direct = opt.method == SpectrumMethod::direct ||
                 (opt.method == SpectrumMethod::automatic && terms <= kDirectBudget);
+  if (direct && terms > kDirectLimit)
+    throw Error(ErrorCode::invalid_argument, "spectrum",
+                "direct would sum " + std::to_string(static_cast<long long>(terms)) +
+                    " point-frequency terms, more than the " +
+                    std::to_string(static_cast<long long>(kDirectLimit)) +
+                    " allowed; use --spectrum fft or a lower --max-frequency");
   if (!direct) {
     // Lower the range until the NUFFT grid fits the memory budget.
     while (nufft_bytes(d, half) > opt.max_spectrum_bytes && f_max * spacing > 0.25) {
@@ -281,11 +288,34 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
       throw Error(ErrorCode::invalid_argument, "tile", "tile extents must be positive and finite");
   if (pts.size() < 2)
     throw Error(ErrorCode::invalid_argument, "points", "need at least two points");
-  if (!(opt.max_frequency > 0))
-    throw Error(ErrorCode::invalid_argument, "max_frequency", "max_frequency must be positive");
+  if (!(opt.max_frequency > 0 && opt.max_frequency <= kMaxFrequency))
+    throw Error(ErrorCode::invalid_argument, "max_frequency",
+                "max_frequency must be above 0 and at most 64");
   for (const double x : pts.positions)
     if (!std::isfinite(x))
       throw Error(ErrorCode::invalid_argument, "points", "a coordinate is not finite");
+  double tile_volume = 1.0;
+  for (int a = 0; a < d; ++a) tile_volume *= pts.extent[a];
+  if (!std::isfinite(tile_volume))
+    throw Error(ErrorCode::invalid_argument, "tile", "the tile's volume overflows a double");
+  if (pts.size() >= 64) {
+    for (int a = 0; a < d; ++a) {
+      double low = pts.positions[a], high = low;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        low = std::min(low, pts.positions[i * d + a]);
+        high = std::max(high, pts.positions[i * d + a]);
+      }
+      if (high - low < 0.5 * pts.extent[a]) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "the points span only %.3g to %.3g along %c, less than half the tile "
+                      "(%.6g): the tile does not fit them (coordinates in [0, 1] need "
+                      "--normalized)",
+                      low, high, "xyz"[a], pts.extent[a]);
+        throw Error(ErrorCode::invalid_argument, "tile", text);
+      }
+    }
+  }
 
   PointMetrics m;
   m.dimension = d;

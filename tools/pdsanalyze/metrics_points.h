@@ -26,12 +26,16 @@ enum class SpectrumMethod {
 
 // Direct sums up to this many point-frequency terms (about 0.3 s on one core).
 inline constexpr double kDirectBudget = 1.5e8;
+// --spectrum direct is refused beyond this many terms (about 10 s): the NUFFT is then the way.
+inline constexpr double kDirectLimit = 30 * kDirectBudget;
+// The highest PointOptions::max_frequency accepted, in units of 1 / a (32 times the default).
+inline constexpr double kMaxFrequency = 64;
 
 struct PointOptions {
   // Minimum distance R (box units); 0 means "the measured minimum distance".
   double radius = 0.0;
   // Highest frequency of the periodogram, in units of 1 / a where a = (V / N)^(1/d) is the mean
-  // spacing; > 0. The default covers the blue-noise peak (near 0.7 / a at saturation) and its
+  // spacing; in (0, kMaxFrequency]. The default covers the blue-noise peak (near 0.7 / a at saturation) and its
   // first oscillation.
   double max_frequency = 2.0;
   SpectrumMethod method = SpectrumMethod::automatic;
@@ -77,7 +81,11 @@ struct PointMetrics {
 };
 
 // Throws pdsgen::Error(invalid_argument) for an empty set, a bad dimension or extent, or a zero
-// minimum distance with no radius given.
+// minimum distance with no radius given; for a max_frequency out of range or a direct sum of
+// more than kDirectLimit terms; and when 64 or more points span less than half the tile along
+// an axis: the tile is then almost surely wrong (uniform points fail this with probability
+// about N / 2^(N-1), below 1e-17), and the exact Voronoi search around such a cluster would
+// visit the whole empty tile for every point.
 PointMetrics analyze_points(const Points& points, const PointOptions& options = {});
 
 // Exact largest empty ball and Voronoi volume, exposed for tests. Returns the radius; writes the

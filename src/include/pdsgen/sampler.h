@@ -24,13 +24,16 @@
 // - Complexity: O(N) time and memory: 16 bytes per grid cell (about 1.4 cells per point at
 //   saturation), the output itself (d + 1 doubles per point) and a 4-byte link per point, and
 //   the sub-cell covers of partly resolved cells (in 2D a thin front behind the sweep, in 3D
-//   much of the grid: 430 to 500 bytes per point; see README.md, Performance).
+//   much of the grid: 430 to 500 bytes per point; see README.md, Performance). A job whose
+//   estimated_peak_bytes() exceeds SamplerParams::max_memory_bytes is refused before anything
+//   is allocated.
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace pdsgen {
@@ -63,10 +66,12 @@ struct SamplerParams {
   // With StopRule::count: the number of points, >= 1.
   std::uint64_t count = 0;
   std::uint64_t seed = 1;
-  // Refuse jobs whose estimated peak memory exceeds this many bytes.
+  // Refuse jobs whose estimated_peak_bytes() exceed this many bytes (default 8 GiB).
   std::uint64_t max_memory_bytes = std::uint64_t{8} << 30;
 
-  // Throws pdsgen::Error(ErrorCode::invalid_argument or resource_limit) naming the bad field.
+  // Throws pdsgen::Error(ErrorCode::invalid_argument, resource_limit or unsatisfiable) naming
+  // the bad field. Only arithmetic on doubles: any values, even 1e308 or a denormal radius,
+  // are refused in microseconds.
   void validate() const;
 };
 
@@ -110,6 +115,19 @@ using ProgressCallback = std::function<bool(double fraction)>;
 // and (ErrorCode::cancelled) when `progress` returns false.
 PointSet sample(const SamplerParams& params, SampleStats* stats = nullptr,
                 const ProgressCallback& progress = {});
+
+// The most heap bytes sample(params) holds at once, the returned points included: an upper
+// bound from measurements (sampler.cpp, "Memory"; within 2x of the real peak on large boxes).
+// A double, so that an absurd box gives a huge number or infinity rather than an overflow.
+// Meaningful for parameters whose dimension, extents and radius pass validate().
+double estimated_peak_bytes(const SamplerParams& params);
+
+// The bytes of the PointSet that sample(params) returns, at most (its expected size with
+// headroom), for callers that keep several point sets.
+double estimated_result_bytes(const SamplerParams& params);
+
+// A byte count for messages: "512 bytes", "3.5 MiB", "21 EiB", "more than 1e300 bytes".
+std::string describe_bytes(double bytes);
 
 // Volume of a ball of radius r in `dimension` (2 or 3) dimensions.
 double ball_volume(int dimension, double r);

@@ -57,6 +57,14 @@ struct Pattern {
   int channels() const { return static_cast<int>(masks.empty() ? points.size() : masks.size()); }
 };
 
+// The most heap bytes write_output() holds at once for `plan`, besides the pattern itself:
+// for images every channel's raster, one channel's values, the nearest-point index of distance
+// and cells masks (for `points` points a channel), an atlas copy and the converted copy
+// OpenImageIO may make (at most the whole image in the file's type), plus a fixed slack for
+// its codecs; 0 for point lists, which stream through a buffer. A double: no overflow.
+double output_peak_bytes(const OutputPlan& plan, const SamplerParams& params, int channels,
+                         double points);
+
 // Called before each file is written, with its index among plan.files, for progress reports.
 using FileCallback = std::function<void(std::size_t index, const std::string& file)>;
 

@@ -1,0 +1,93 @@
+// Job memory estimate (job_memory.h). Each phase is the sum of what is alive at once; the job's
+// peak is the largest phase. Figures per part:
+// - sampling: the channels already sampled (estimated_result_bytes each) plus the sampler's
+//   own peak (estimated_peak_bytes, a measured bound);
+// - threshold masks: kThresholdBuildBytesPerPixel while one mask is built, 4 bytes per pixel
+//   for each finished one (its ranks);
+// - --input: the file's bytes (read whole) plus the parsed points, at most one per
+//   kMinBytesPerPoint bytes of file, each (d + 1) doubles in vectors that may have doubled
+//   their capacity while growing;
+// - writing: every channel's points or ranks plus the largest output's buffers
+//   (io::output_peak_bytes).
+#include "job_memory.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+
+#include "pdsgen/error.h"
+#include "pdsgen/io/output.h"
+
+namespace pdsgen::cli {
+namespace {
+
+// Threshold mask construction, per pixel: ranks (4), energies (4), the lattice pass's order (4),
+// marks (1), the tournament tree and shells (below 3): measured 14, with headroom.
+constexpr double kThresholdBuildBytesPerPixel = 20;
+constexpr double kRankBytesPerPixel = 4;
+// The shortest text line holding a point is "0 0\n" (2D) or "0 0 0\n" (3D); binary formats need
+// 4 bytes per coordinate, so text is the worst case.
+double min_bytes_per_point(int dimension) {
+  return 2.0 * dimension;
+}
+// A vector grown by push_back may hold up to twice its size while it reallocates.
+constexpr double kGrowthFactor = 2;
+
+double file_bytes(const std::string& path) {
+  struct stat info;
+  if (::stat(path.c_str(), &info) != 0 || !S_ISREG(info.st_mode)) return 0;
+  return static_cast<double>(info.st_size);
+}
+
+double pixels_of(const SamplerParams& p) {
+  double n = 1;
+  for (int axis = 0; axis < p.dimension; ++axis) n *= p.extent[axis];
+  return n;
+}
+
+}  // namespace
+
+JobMemory job_memory(const Options& options) {
+  const SamplerParams& params = options.sampler;
+  const double channels = options.channels;
+  JobMemory peak;
+  auto consider = [&](double bytes, const std::string& phase) {
+    if (!(bytes <= peak.bytes)) peak = {bytes, phase};  // NaN and inf win, too
+  };
+
+  double per_channel = 0;  // what each finished channel keeps until the end
+  double points = 0;       // points per channel
+  if (options.mask == io::Mask::threshold) {
+    const double pixels = pixels_of(params);
+    per_channel = kRankBytesPerPixel * pixels;
+    consider((channels - 1) * per_channel + kThresholdBuildBytesPerPixel * pixels,
+             "building the threshold mask");
+  } else if (!options.input.empty()) {
+    const double file = file_bytes(options.input);
+    points = file / min_bytes_per_point(params.dimension);
+    per_channel = points * sizeof(double) * (params.dimension + 1);
+    consider(file + kGrowthFactor * per_channel, "reading '" + options.input + "'");
+  } else {
+    per_channel = estimated_result_bytes(params);
+    points = per_channel / (sizeof(double) * (params.dimension + 1));
+    consider((channels - 1) * per_channel + estimated_peak_bytes(params), "sampling");
+  }
+  for (const io::OutputPlan& plan : options.outputs) {
+    consider(channels * per_channel + io::output_peak_bytes(plan, params, options.channels, points),
+             "writing '" + plan.path + "'");
+  }
+  return peak;
+}
+
+void check_memory_budget(const Options& options) {
+  const JobMemory need = job_memory(options);
+  const double limit = static_cast<double>(options.sampler.max_memory_bytes);
+  if (need.bytes <= limit) return;
+  throw Error(ErrorCode::resource_limit, "max_memory_bytes",
+              "the job needs " + std::string(need.bytes < 1e300 ? "about " : "") +
+                  describe_bytes(need.bytes) + " while " + need.phase + ", over the limit of " +
+                  describe_bytes(limit) + " (use a smaller --tile, fewer --channels or a larger " +
+                  "--max-memory)");
+}
+
+}  // namespace pdsgen::cli
