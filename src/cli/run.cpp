@@ -113,9 +113,10 @@ ExitCode run(const Options& options, Console& console) {
     std::size_t done = 0;
     for (const io::OutputPlan& plan : options.outputs) {
       io::write_output(plan, pattern, provenance, staging,
-                       [&](std::size_t, const std::string& file) {
-                         progress.step(done++, total, "writing " + file);
+                       [&](std::size_t index, const std::string& file) {
+                         progress.step(done + index, total, "writing " + file);
                        });
+      done += plan.files.size();
     }
     staging.commit();
     progress.clear();

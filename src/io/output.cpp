@@ -254,6 +254,8 @@ void write_output(const OutputPlan& plan, const Pattern& pattern, const Provenan
       break;
   }
 
+  // Rasterizing a large image takes seconds: say which file it is for before, not after.
+  if (on_file) on_file(0, plan.files.front());
   const detail::Raster raster = raster_of(plan, pattern);
   std::vector<std::pair<std::string, std::string>> extra{{"mask", std::string(name(plan.mask))}};
   if (raster.channels > 1) extra.emplace_back("channels", std::to_string(raster.channels));

@@ -20,7 +20,8 @@ enum class ExitCode {
 };
 
 inline constexpr const char* kExitStatusHelp =
-    "Exit status: 0 success, 1 unreadable input or unwritable picture, 2 usage error.";
+    "Exit status: 0 success, 1 unreadable input or unwritable picture, 2 usage error. SIGINT, "
+    "SIGTERM and SIGHUP end pdsanalyze at once, killed by the signal (no partial picture).";
 
 struct Options {
   std::string input;

@@ -65,7 +65,8 @@ struct Pattern {
 double output_peak_bytes(const OutputPlan& plan, const SamplerParams& params, int channels,
                          double points);
 
-// Called before each file is written, with its index among plan.files, for progress reports.
+// Called before each file is written, with its index among plan.files, for progress reports;
+// for images also once before the rasterizing (index 0), which can take longer than the write.
 using FileCallback = std::function<void(std::size_t index, const std::string& file)>;
 
 // Writes one planned output into `staging` (nothing is visible until staging.commit()).
