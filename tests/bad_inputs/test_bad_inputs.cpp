@@ -245,6 +245,8 @@ std::vector<Case> bad_options() {
       {A, {"@/m.png", "--mask", "--levels", "a,b"}, 2, "--levels"},
       {A, {"@/m.png", "--mask", "--levels", ""}, 2, "--levels"},
       {A, {"@/ok.csv", "--frobnicate"}, 2, "--frobnicate"},
+      {A, {"@/ok.csv", "", "-x"}, 2, "argument 2 is empty"},  // CLI11 looped forever on this
+      {G, {"--tile", "32", "", "-x"}, 2, "-x"},
       {A, {"@/missing.png", "--mask"}, 1, "@/missing.png"},
       {A, {"@/notimage.png", "--mask"}, 1, "@/notimage.png"},
       {A, {"@/v_%s.png", "--mask"}, 2, "@/v_%s.png"},

@@ -168,13 +168,6 @@ void pdsgen_args(const std::uint8_t* data, std::size_t size) {
 
 void pdsanalyze_args(const std::uint8_t* data, std::size_t size) {
   std::vector<std::string> args = split_arguments(data, size);
-  // Known, not yet guarded: CLI11 2.1.2 loops forever on an empty argument after the input
-  // when an option follows ("pdsanalyze p.csv '' -x"), matching it to a nameless option group
-  // (data/fuzz/regressions/pdsanalyze_args/). Skipped until parse_command_line refuses empty
-  // arguments; then this goes.
-  for (const std::string& arg : args) {
-    if (arg.empty()) return;
-  }
   args.insert(args.begin(), "pdsanalyze");
   std::vector<const char*> argv;
   for (const std::string& arg : args) argv.push_back(arg.c_str());

@@ -132,6 +132,18 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   output->add_flag("--json", o.json, "Print the report as JSON");
   output->add_option("--plot", o.plot_dir, "Write pictures (PNG, SVG) into this directory");
 
+  // CLI11 2.1.2 loops forever on an empty argument after the input (it matches a nameless
+  // option group): refuse empty arguments before it sees them. Found by fuzzing
+  // (data/fuzz/regressions/pdsanalyze_args/).
+  for (int i = 1; i < argc; ++i) {
+    if (argv[i][0] == '\0') {
+      report(err,
+             "argument " + std::to_string(i) + " is empty" +
+                 (i > 1 ? " (after '" + std::string(argv[i - 1]) + "')" : std::string()),
+             true);
+      return ExitCode::usage;
+    }
+  }
   try {
     app.parse(argc, argv);
     o.masks.levels = parse_levels(levels);

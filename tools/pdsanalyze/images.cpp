@@ -178,6 +178,9 @@ std::string slice_name(const std::string& path, const Counter& counter, int z) {
 }  // namespace
 
 Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixels) {
+  // Only the documented formats: when the reader its extension names refuses a file,
+  // OpenImageIO would otherwise try every reader it has (LibRaw among them) on the bytes.
+  OIIO::attribute("try_all_readers", 0);
   Mask mask;
   if (const std::optional<Counter> counter = find_counter(path)) {
     std::vector<Image> slices;
