@@ -63,9 +63,15 @@ class Sink {
   virtual void point(const double* p, Where where) = 0;
 };
 
+[[noreturn]] void too_large(const std::string& path) {
+  throw Error(ErrorCode::resource_limit, "input",
+              path + ": larger than " + describe_bytes(static_cast<double>(kMaxPointFileBytes)) +
+                  ", the most a point list may hold");
+}
+
 // The whole file in one allocation of its size (the memory budget counts the file once); a
 // directory is refused here, since reading one would look like an empty file. Pipes and other
-// streams are read in chunks.
+// streams are read in chunks, up to the same limit (a link to /dev/zero must not grow forever).
 std::string read_all(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw Error(ErrorCode::io, "input", path + ": cannot open: " + std::strerror(errno));
@@ -79,7 +85,10 @@ std::string read_all(const std::string& path) {
   }
   if (S_ISDIR(info.st_mode)) throw Error(ErrorCode::io, "input", path + ": is a directory");
   std::string data;
-  if (S_ISREG(info.st_mode)) data.reserve(static_cast<std::size_t>(info.st_size));
+  if (S_ISREG(info.st_mode)) {
+    if (static_cast<std::uint64_t>(info.st_size) > kMaxPointFileBytes) too_large(path);
+    data.reserve(static_cast<std::size_t>(info.st_size));
+  }
   char chunk[1 << 16];
   for (;;) {
     const ssize_t got = ::read(fd, chunk, sizeof chunk);
@@ -88,6 +97,7 @@ std::string read_all(const std::string& path) {
       if (errno == EINTR) continue;
       throw Error(ErrorCode::io, "input", path + ": cannot read: " + std::strerror(errno));
     }
+    if (data.size() + static_cast<std::size_t>(got) > kMaxPointFileBytes) too_large(path);
     data.append(chunk, static_cast<std::size_t>(got));
   }
   return data;

@@ -5,7 +5,9 @@
 // parse_ functions take the bytes in memory (the fuzz targets in tests/fuzz use them).
 //
 // Errors, the same for all four functions (the parse_ ones never report io):
-//   pdsgen::Error(io, "input")                the file cannot be opened or read;
+//   pdsgen::Error(io, "input")                the file cannot be opened or read, or is a
+//                                             directory;
+//   pdsgen::Error(resource_limit, "input")    the file holds more than kMaxPointFileBytes;
 //   pdsgen::Error(invalid_argument, "input")  bad content, or an extension other than
 //                                             .csv .txt .ply .npy (case-insensitive).
 // A content message says where the problem is, so a user can fix a file of a million lines:
@@ -18,6 +20,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -26,6 +29,10 @@
 #include "pdsgen/sampler.h"
 
 namespace pdsgen::io {
+
+// The largest point list read (4 GiB: about 150 million 2D points as text). Checked before the
+// file is read, and while reading a pipe.
+inline constexpr std::uint64_t kMaxPointFileBytes = std::uint64_t{4} << 30;
 
 // A point list as stored, before any check against a tile.
 struct PointFile {

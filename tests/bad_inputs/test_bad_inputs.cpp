@@ -5,6 +5,8 @@
 // one line on stderr starting with the tool's name, no file created, well under a second, and
 // no large allocation (operator new is counted by helpers/counting_new.cpp: a refusal must not
 // touch the memory the job would have needed).
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -318,6 +320,14 @@ std::vector<Case> bad_files() {
                    "@/missing.csv: cannot open"});
   cases.push_back({G, {"--tile", "32", "--input", "@/dir.csv", "-o", "@/m.png"}, 1, "@/dir.csv"});
   cases.push_back({A, {"@/missing.csv", "--tile", "32"}, 1, "@/missing.csv: cannot open"});
+  // A 5 GiB file (sparse: it takes no disk), refused before a byte is read: by the job's
+  // budget, by the point-list limit when the budget is raised, and by pdsanalyze.
+  cases.push_back({G, {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png"}, 2,
+                   "--max-memory: the job needs about 65 GiB while reading '@/big.csv'"});
+  cases.push_back({G, {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png", "--max-memory",
+                       "1T"},
+                   2, "--input: @/big.csv: larger than 4.0 GiB"});
+  cases.push_back({A, {"@/big.csv", "--tile", "32"}, 1, "@/big.csv: larger than 4.0 GiB"});
   return cases;
 }
 
@@ -359,6 +369,8 @@ void check_table(const std::vector<Case>& cases) {
   for (int i = 0; i < 100; ++i) sparse += std::to_string(i % 10) + "," + std::to_string(i / 10) + "\n";
   pdsgen::test::write_file(dir / "sparse.csv", sparse);
   REQUIRE(std::system(("mkdir " + dir / "dir.csv").c_str()) == 0);
+  pdsgen::test::write_file(dir / "big.csv", "x,y\n");
+  REQUIRE(::truncate((dir / "big.csv").c_str(), std::int64_t{5} << 30) == 0);
   // A small valid mask for the pdsanalyze mask rows.
   REQUIRE(pdsgen::test::run_cli({"--tile", "16", "--mask", "threshold", "-o", dir / "m.png"})
               .exit == pdsgen::cli::ExitCode::success);
