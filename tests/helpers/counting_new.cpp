@@ -9,26 +9,59 @@ namespace {
 std::size_t g_live = 0;
 std::size_t g_peak = 0;
 constexpr std::size_t kHeader = alignof(std::max_align_t);
-}  // namespace
 
-void* operator new(std::size_t size) {
+// Every non-aligned form is replaced, so that no block is allocated by one family and freed by
+// another (a sanitizer runtime or libstdc++ provides the forms left out: Catch2 allocates with
+// the nothrow form and frees with the plain one). Aligned forms keep the runtime's pair, uncounted.
+void* counted_new(std::size_t size) noexcept {
   auto* block = static_cast<unsigned char*>(std::malloc(size + kHeader));
-  if (!block) throw std::bad_alloc();
+  if (!block) return nullptr;
   *reinterpret_cast<std::size_t*>(block) = size;
   g_live += size;
   if (g_live > g_peak) g_peak = g_live;
   return block + kHeader;
 }
 
-void operator delete(void* p) noexcept {
+void counted_delete(void* p) noexcept {
   if (!p) return;
   unsigned char* block = static_cast<unsigned char*>(p) - kHeader;
   g_live -= *reinterpret_cast<std::size_t*>(block);
   std::free(block);
 }
 
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (void* p = counted_new(size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  if (void* p = counted_new(size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  return counted_new(size);
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  return counted_new(size);
+}
+void operator delete(void* p) noexcept {
+  counted_delete(p);
+}
+void operator delete[](void* p) noexcept {
+  counted_delete(p);
+}
 void operator delete(void* p, std::size_t) noexcept {
-  operator delete(p);
+  counted_delete(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  counted_delete(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  counted_delete(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  counted_delete(p);
 }
 
 namespace pdsgen::test {
