@@ -30,12 +30,14 @@ add_library(pdsgen_io STATIC
   io/point_text.cpp
   io/provenance.cpp
   io/read_points.cpp
+  io/slice_counter.cpp
   io/staged_files.cpp
   io/staged_image.cpp
   io/temporary_files.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)
-# io/ itself is public for read_points.h, which only the CLI uses (pdsgen_io is not installed).
+# io/ itself is public for read_points.h and slice_counter.h, which only the two CLIs use
+# (pdsgen_io is not installed).
 target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(pdsgen_io PUBLIC pdsgen::core PRIVATE fmt::fmt OpenImageIO::OpenImageIO

@@ -1,9 +1,10 @@
 // estimated_peak_bytes() against the real heap peak of sample(), counted by the operator
-// new/delete replacements of helpers/counting_new.cpp (linked into this executable only). The estimate is what the budget (SamplerParams::max_memory_bytes, pdsgen --max-memory)
-// is checked against before anything is allocated, so it must bound the peak on every kind of
-// box; and it must not be so loose that it refuses jobs that would fit: on boxes of 1e4 points
-// or more it stays within 2x of the peak. The runs are deterministic (fixed seeds), so the
-// peaks are exact, repeatable numbers, not samples.
+// new/delete replacements of helpers/counting_new.cpp (linked into this executable only). The
+// estimate is what the budget (SamplerParams::max_memory_bytes, pdsgen --max-memory) is checked
+// against before anything is allocated, so it must bound the peak on every kind of box; and it must
+// not be so loose that it refuses jobs that would fit: on boxes of 1e4 points or more it stays
+// within 2x of the peak. The runs are deterministic (fixed seeds), so the peaks are exact,
+// repeatable numbers, not samples.
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -56,7 +57,8 @@ void check(const SamplerParams& p, bool large) {
 TEST_CASE("the memory estimate bounds the sampler's heap peak, 2D") {
   // Sides from just above 2R to 1000R; 1.37 makes cells larger than R (floor(extent / R)).
   for (const double side : {2.7, 5.0, 20.0, 100.0}) {
-    for (const Boundary b : {Boundary::periodic, Boundary::bounded}) check(box(2, side, 1, b), false);
+    for (const Boundary b : {Boundary::periodic, Boundary::bounded})
+      check(box(2, side, 1, b), false);
   }
   check(box(2, 600, 1, Boundary::periodic), true);
   check(box(2, 600, 1.37, Boundary::bounded), true);
@@ -74,7 +76,8 @@ TEST_CASE("the memory estimate bounds the sampler's heap peak, 2D") {
 
 TEST_CASE("the memory estimate bounds the sampler's heap peak, 3D") {
   for (const double side : {3.6, 6.0, 15.0}) {
-    for (const Boundary b : {Boundary::periodic, Boundary::bounded}) check(box(3, side, 1, b), false);
+    for (const Boundary b : {Boundary::periodic, Boundary::bounded})
+      check(box(3, side, 1, b), false);
   }
   check(box(3, 45, 1, Boundary::periodic), true);
   check(box(3, 45, 1.37, Boundary::bounded), true);
@@ -115,8 +118,7 @@ TEST_CASE("describe_bytes") {
   CHECK(pdsgen::describe_bytes(300.0 * (1 << 20)) == "300 MiB");
   CHECK(pdsgen::describe_bytes(2.5e19) == "22 EiB");
   CHECK(pdsgen::describe_bytes(1e25) == "1e+25 bytes");
-  CHECK(pdsgen::describe_bytes(std::numeric_limits<double>::infinity()) ==
-        "more than 1e300 bytes");
+  CHECK(pdsgen::describe_bytes(std::numeric_limits<double>::infinity()) == "more than 1e300 bytes");
   CHECK(pdsgen::describe_bytes(std::numeric_limits<double>::quiet_NaN()) ==
         "more than 1e300 bytes");
 }

@@ -1016,8 +1016,7 @@ void SamplerParams::validate() const {
   if (!(bytes <= static_cast<double>(max_memory_bytes))) {
     throw Error(ErrorCode::resource_limit, "max_memory_bytes",
                 "max_memory_bytes: sampling needs " + std::string(bytes < 1e300 ? "about " : "") +
-                    describe_bytes(bytes) +
-                    ", over the limit of " +
+                    describe_bytes(bytes) + ", over the limit of " +
                     describe_bytes(static_cast<double>(max_memory_bytes)));
   }
   const double cells = grid_cells(*this);

@@ -11,6 +11,7 @@
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "point_writers.h"
+#include "slice_counter.h"
 
 namespace pdsgen::io {
 namespace {
@@ -18,53 +19,23 @@ namespace {
 // Images are capped so that a typo (--tile 5120000) is a usage error, not an allocation failure.
 constexpr double kMaxImageSide = 65536;
 
-// A printf-style slice counter in a file name: "%d", "%3d" or "%03d".
-struct Counter {
-  std::size_t begin = 0;  // position of '%'
-  std::size_t end = 0;    // one past 'd'
-  int width = 0;
-  bool zero_pad = false;
-};
-
 [[noreturn]] void bad_output(const std::string& path, const std::string& why) {
   throw Error(ErrorCode::invalid_argument, "output", "'" + path + "': " + why);
 }
 
-// Finds the counter in the file-name part of `path`; nullopt when there is no '%'. A '%' that
-// does not start a counter, a second counter, or one in a directory name is an error: the
-// name would be ambiguous.
-std::optional<Counter> find_counter(const std::string& path) {
+// The slice counter of `path`; nullopt when there is no '%'. A '%' that does not start a
+// counter, a second counter, or one in a directory name is an error: the name would be
+// ambiguous.
+std::optional<SliceCounter> find_counter(const std::string& path) {
   const std::size_t percent = path.find('%');
-  if (percent == std::string::npos) return std::nullopt;
   const std::size_t slash = path.find_last_of('/');
-  if (slash != std::string::npos && percent < slash) {
+  if (percent != std::string::npos && slash != std::string::npos && percent < slash) {
     bad_output(path, "a slice counter must be in the file name, not in a directory");
   }
-  Counter counter;
-  counter.begin = percent;
-  std::size_t i = percent + 1;
-  if (i < path.size() && path[i] == '0') {
-    counter.zero_pad = true;
-    ++i;
-  }
-  while (i < path.size() && path[i] >= '0' && path[i] <= '9' && counter.width < 100) {
-    counter.width = counter.width * 10 + (path[i] - '0');
-    ++i;
-  }
-  if (i >= path.size() || path[i] != 'd' || counter.width > 32) {
-    bad_output(path, "'%' must start a slice counter such as %d or %03d");
-  }
-  counter.end = i + 1;
-  if (path.find('%', counter.end) != std::string::npos) {
-    bad_output(path, "holds more than one '%'; use one slice counter such as %03d");
-  }
+  std::string error;
+  const std::optional<SliceCounter> counter = find_slice_counter(path, error);
+  if (!error.empty()) bad_output(path, error);
   return counter;
-}
-
-std::string slice_name(const std::string& path, const Counter& counter, int z) {
-  const std::string number = counter.zero_pad ? fmt::format("{:0{}}", z, counter.width)
-                                              : fmt::format("{:{}}", z, counter.width);
-  return path.substr(0, counter.begin) + number + path.substr(counter.end);
 }
 
 void check_image_tile(const SamplerParams& params) {
@@ -161,15 +132,15 @@ constexpr double kNearestIndexBytesPerPoint = 32;
 double output_peak_bytes(const OutputPlan& plan, const SamplerParams& params, int channels,
                          double points) {
   if (!is_image(plan.format)) return 0;
-  const double index =
-      plan.mask == Mask::distance || plan.mask == Mask::cells ? kNearestIndexBytesPerPoint * points
-                                                              : 0;
+  const double index = plan.mask == Mask::distance || plan.mask == Mask::cells
+                           ? kNearestIndexBytesPerPoint * points
+                           : 0;
   double pixels = 1;
   for (int axis = 0; axis < params.dimension; ++axis) pixels *= params.extent[axis];
   const double c = channels;
   const double raster = 4 * c * pixels + 4 * pixels;  // floats of every channel, one channel's
-  const double atlas = params.dimension == 3 && plan.layout == VolumeLayout::atlas ? 4 * c * pixels
-                                                                                   : 0;
+  const double atlas =
+      params.dimension == 3 && plan.layout == VolumeLayout::atlas ? 4 * c * pixels : 0;
   // Slices are written one at a time; a 2D image or an atlas in one piece.
   const double written = params.dimension == 3 && plan.layout == VolumeLayout::slices
                              ? pixels / params.extent[2]
@@ -193,7 +164,7 @@ OutputPlan plan_output(const std::string& path, const SamplerParams& params,
     throw Error(ErrorCode::invalid_argument, "mask",
                 "'" + path + "': a threshold mask has no point set to list; write an image");
   }
-  const std::optional<Counter> counter = find_counter(path);
+  const std::optional<SliceCounter> counter = find_counter(path);
   if (!is_image(plan.format) || params.dimension == 2) {
     if (counter) {
       bad_output(path, is_image(plan.format)

@@ -48,9 +48,9 @@ std::string npy(const std::string& dict, const std::string& body) {
 }
 std::string npy(const std::string& descr, const std::string& fortran, const std::string& shape,
                 const std::string& body) {
-  return npy("{'descr': '" + descr + "', 'fortran_order': " + fortran + ", 'shape': " + shape +
-                 ", }",
-             body);
+  return npy(
+      "{'descr': '" + descr + "', 'fortran_order': " + fortran + ", 'shape': " + shape + ", }",
+      body);
 }
 const std::string kZeros(16, '\0');
 
@@ -59,8 +59,9 @@ const std::string kZeros(16, '\0');
 using namespace std::string_literals;
 const std::vector<std::pair<std::string, std::string>> kFiles = {
     {"ok.csv", "x,y\n1,2\n3,4\n"},
-    {"ok.ply", "ply\nformat ascii 1.0\ncomment pdsgen:tile 32x32\nelement vertex 2\n"
-               "property float x\nproperty float y\nend_header\n1 2\n3 4\n"},
+    {"ok.ply",
+     "ply\nformat ascii 1.0\ncomment pdsgen:tile 32x32\nelement vertex 2\n"
+     "property float x\nproperty float y\nend_header\n1 2\n3 4\n"},
     {"word.csv", "x,y\n1,2\nfoo,3\n"},
     {"header.csv", "a,b\n1,2\n"},
     {"fields.csv", "x,y\n1,2\n1,2,3\n"},
@@ -77,24 +78,31 @@ const std::vector<std::pair<std::string, std::string>> kFiles = {
     {"junk.csv", "\x89PNG\r\n\x1a\n\0\0\0\rIHDR"s},
     {"magic.ply", "plx\nformat ascii 1.0\n"},
     {"no_end.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"},
-    {"big_endian.ply", "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\n"
-                       "property float y\nend_header\n12345678"},
+    {"big_endian.ply",
+     "ply\nformat binary_big_endian 1.0\nelement vertex 1\nproperty float x\n"
+     "property float y\nend_header\n12345678"},
     {"no_format.ply", "ply\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n"},
-    {"list.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar int i\n"
-                 "end_header\n"},
+    {"list.ply",
+     "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar int i\n"
+     "end_header\n"},
     {"type.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n"},
-    {"uchar.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\n"
-                  "property float y\nend_header\n1 2\n"},
+    {"uchar.ply",
+     "ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\n"
+     "property float y\nend_header\n1 2\n"},
     {"no_y.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n1\n"},
     {"count.ply", "ply\nformat ascii 1.0\nelement vertex lots\nproperty float x\nend_header\n"},
-    {"declared.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
-                     "property float x\nproperty float y\nend_header\n12345678"},
-    {"body.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
-                 "property double y\nend_header\n0123456789abcdef01234567"},
-    {"ascii_short.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                        "property float y\nend_header\n1 2\n3 4\n"},
-    {"ascii_word.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
-                       "property float y\nend_header\n1 2\nthree 4\n"},
+    {"declared.ply",
+     "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
+     "property float x\nproperty float y\nend_header\n12345678"},
+    {"body.ply",
+     "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+     "property double y\nend_header\n0123456789abcdef01234567"},
+    {"ascii_short.ply",
+     "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+     "property float y\nend_header\n1 2\n3 4\n"},
+    {"ascii_word.ply",
+     "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+     "property float y\nend_header\n1 2\nthree 4\n"},
     {"keyword.ply", "ply\nformat ascii 1.0\nbogus line\nend_header\n"},
     {"magic.npy", "NUMPY\x01\0\x10\0{}"s},
     {"version.npy", "\x93NUMPY\x09\0\x10\0{'descr': '<f8'}\n"s},
@@ -142,12 +150,19 @@ std::vector<Case> bad_options() {
       {G, {"--tile", "1e308"}, 2, "--max-memory: sampling needs more than 1e300 bytes"},
       {G, {"--tile", big, "--radius", "0.001"}, 2, "--max-memory: sampling needs about 38 EiB"},
       {G, {"--tile", "100000", "--radius", "1"}, 2, "over the limit of 8.0 GiB"},
-      {G, {"--tile", "2000", "--radius", "1", "--max-memory", "16M"}, 2, "over the limit of 16 MiB"},
+      {G,
+       {"--tile", "2000", "--radius", "1", "--max-memory", "16M"},
+       2,
+       "over the limit of 16 MiB"},
       {G, {"--tile", "70000", "--radius", "4", "-o", "@/m.png"}, 2, "--tile"},
       {G, {"--tile", "100.5", "-o", "@/m.png"}, 2, "--tile"},
-      {G, {"--tile", "30000", "--mask", "threshold", "-o", "@/m.png"}, 2,
+      {G,
+       {"--tile", "30000", "--mask", "threshold", "-o", "@/m.png"},
+       2,
        "--max-memory: the job needs about 17 GiB while building the threshold mask"},
-      {G, {"--tile", "20000", "--mask", "distance", "--channels", "4", "-o", "@/m.exr"}, 2,
+      {G,
+       {"--tile", "20000", "--mask", "distance", "--channels", "4", "-o", "@/m.exr"},
+       2,
        "--max-memory: the job needs about"},
       // --count and --time
       {G, {"--count", "1e18"}, 2, "--count: 1000000000000000000 points cannot fit"},
@@ -203,8 +218,7 @@ std::vector<Case> bad_options() {
       {G, {"--max-memory", "G"}, 2, "--max-memory"},
       // threshold masks
       {G, {"--mask", "threshold", "--time", "1", "-o", "@/m.png"}, 2, "--mask threshold"},
-      {G, {"--mask", "threshold", "--boundary", "bounded", "-o", "@/m.png"}, 2,
-       "--mask threshold"},
+      {G, {"--mask", "threshold", "--boundary", "bounded", "-o", "@/m.png"}, 2, "--mask threshold"},
       {G, {"--mask", "threshold", "--tile", "10.5", "-o", "@/m.png"}, 2, "--tile"},
       {G, {"--mask", "threshold", "--radius", "0.5", "-o", "@/m.png"}, 2, "--radius"},
       {G, {"--mask", "threshold", "-o", "@/p.csv"}, 2, "--mask"},
@@ -217,11 +231,17 @@ std::vector<Case> bad_options() {
       {G, {"--tile"}, 2, "--tile"},
       // --input: options that cannot apply
       {G, {"--tile", "32", "--input", "@/ok.csv", "--time", "1", "-o", "@/m.png"}, 2, "--input"},
-      {G, {"--tile", "32", "--input", "@/ok.csv", "--mask", "threshold", "-o", "@/m.png"}, 2,
+      {G,
+       {"--tile", "32", "--input", "@/ok.csv", "--mask", "threshold", "-o", "@/m.png"},
+       2,
        "--input"},
-      {G, {"--tile", "32", "--input", "@/ok.csv", "--channels", "2", "-o", "@/m.png"}, 2,
+      {G,
+       {"--tile", "32", "--input", "@/ok.csv", "--channels", "2", "-o", "@/m.png"},
+       2,
        "--channels"},
-      {G, {"--tile", "32", "--input", "@/ok.csv", "--radius", "-1", "-o", "@/m.png"}, 2,
+      {G,
+       {"--tile", "32", "--input", "@/ok.csv", "--radius", "-1", "-o", "@/m.png"},
+       2,
        "--radius"},
 
       // pdsanalyze
@@ -316,17 +336,22 @@ std::vector<Case> bad_files() {
   }
   cases.push_back({A, {"@/nan.csv", "--tile", "32"}, 2, "not finite"});
   // Unreadable: a runtime failure (exit 1) naming the file.
-  cases.push_back({G, {"--tile", "32", "--input", "@/missing.csv", "-o", "@/m.png"}, 1,
+  cases.push_back({G,
+                   {"--tile", "32", "--input", "@/missing.csv", "-o", "@/m.png"},
+                   1,
                    "@/missing.csv: cannot open"});
   cases.push_back({G, {"--tile", "32", "--input", "@/dir.csv", "-o", "@/m.png"}, 1, "@/dir.csv"});
   cases.push_back({A, {"@/missing.csv", "--tile", "32"}, 1, "@/missing.csv: cannot open"});
   // A 5 GiB file (sparse: it takes no disk), refused before a byte is read: by the job's
   // budget, by the point-list limit when the budget is raised, and by pdsanalyze.
-  cases.push_back({G, {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png"}, 2,
+  cases.push_back({G,
+                   {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png"},
+                   2,
                    "--max-memory: the job needs about 65 GiB while reading '@/big.csv'"});
-  cases.push_back({G, {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png", "--max-memory",
-                       "1T"},
-                   2, "--input: @/big.csv: larger than 4.0 GiB"});
+  cases.push_back({G,
+                   {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png", "--max-memory", "1T"},
+                   2,
+                   "--input: @/big.csv: larger than 4.0 GiB"});
   cases.push_back({A, {"@/big.csv", "--tile", "32"}, 1, "@/big.csv: larger than 4.0 GiB"});
   return cases;
 }
@@ -366,14 +391,16 @@ void check_table(const std::vector<Case>& cases) {
   TempDir dir;
   for (const auto& [name, content] : kFiles) pdsgen::test::write_file(dir / name, content);
   std::string sparse = "x,y\n";
-  for (int i = 0; i < 100; ++i) sparse += std::to_string(i % 10) + "," + std::to_string(i / 10) + "\n";
+  for (int i = 0; i < 100; ++i)
+    sparse += std::to_string(i % 10) + "," + std::to_string(i / 10) + "\n";
   pdsgen::test::write_file(dir / "sparse.csv", sparse);
   REQUIRE(std::system(("mkdir " + dir / "dir.csv").c_str()) == 0);
   pdsgen::test::write_file(dir / "big.csv", "x,y\n");
   REQUIRE(::truncate((dir / "big.csv").c_str(), std::int64_t{5} << 30) == 0);
   // A small valid mask for the pdsanalyze mask rows.
-  REQUIRE(pdsgen::test::run_cli({"--tile", "16", "--mask", "threshold", "-o", dir / "m.png"})
-              .exit == pdsgen::cli::ExitCode::success);
+  REQUIRE(
+      pdsgen::test::run_cli({"--tile", "16", "--mask", "threshold", "-o", dir / "m.png"}).exit ==
+      pdsgen::cli::ExitCode::success);
   const std::vector<std::string> before = dir.list();
 
   for (const Case& c : cases) {

@@ -1,8 +1,8 @@
 // Command-line parsing and the analysis run (cli.h).
 #include "cli.h"
 
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <new>
@@ -56,7 +56,8 @@ CLI::Validator positive_up_to(double most) {
         }
         if (used == 0 || used != text.size() || !(v > 0 && v <= most))
           return "'" + text + "' is not a number above 0" +
-                 (std::isinf(most) ? std::string() : " and at most " + CLI::detail::to_string(most));
+                 (std::isinf(most) ? std::string()
+                                   : " and at most " + CLI::detail::to_string(most));
         return "";
       },
       "");
@@ -196,8 +197,8 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
         pts.extent = {t[0], t[1], t.size() > 2 ? t[2] : 1.0};
       } else {
         report(err,
-               "--tile " + o.tile + " has " + std::to_string(t.size()) + " extents but " +
-                   o.input + " holds " + std::to_string(file.dimension) + "D points",
+               "--tile " + o.tile + " has " + std::to_string(t.size()) + " extents but " + o.input +
+                   " holds " + std::to_string(file.dimension) + "D points",
                true);
         return ExitCode::usage;
       }
@@ -221,8 +222,8 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
     // The metrics name their fields; say which option that is.
     const std::string& f = e.field();
     const std::string option = f == "tile" || f == "radius" || f == "spectrum" ? "--" + f
-                               : f == "max_frequency"                         ? "--max-frequency"
-                                                                              : "";
+                               : f == "max_frequency"                          ? "--max-frequency"
+                                                                               : "";
     report(err, option.empty() ? e.what() : option + ": " + e.what(), usage);
     return usage ? ExitCode::usage : ExitCode::failure;
   } catch (const std::bad_alloc&) {

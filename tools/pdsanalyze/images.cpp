@@ -11,6 +11,8 @@
 #include <OpenImageIO/imageio.h>
 #include <pdsgen/error.h>
 
+#include "slice_counter.h"
+
 namespace pdsgen::analyze {
 namespace {
 
@@ -137,42 +139,13 @@ bool exists(const std::string& path) {
   return std::ifstream(path).good();
 }
 
-// A slice counter in the file name: '%', an optional '0', up to two digits of width, 'd'.
-struct Counter {
-  std::size_t begin = 0, end = 0;  // the counter is path[begin, end)
-  bool zero_pad = false;
-  int width = 0;
-};
-
-// The counter of a slice pattern, or nullopt for a plain file name. The path is never used as a
-// printf format: any other '%' in the file name is refused (a '%' in a directory is literal).
-std::optional<Counter> find_counter(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  const std::size_t name = slash == std::string::npos ? 0 : slash + 1;
-  const std::size_t percent = path.find('%', name);
-  if (percent == std::string::npos) return std::nullopt;
-  Counter counter;
-  counter.begin = percent;
-  std::size_t i = percent + 1;
-  if (i < path.size() && path[i] == '0') {
-    counter.zero_pad = true;
-    ++i;
-  }
-  for (; i < path.size() && path[i] >= '0' && path[i] <= '9' && counter.width <= 32; ++i)
-    counter.width = counter.width * 10 + (path[i] - '0');
-  if (i >= path.size() || path[i] != 'd' || counter.width > 32)
-    refuse(path, "'%' must start a slice counter such as %d or %03d");
-  counter.end = i + 1;
-  if (path.find('%', counter.end) != std::string::npos)
-    refuse(path, "holds more than one '%'; use one slice counter such as %03d");
+// The counter of a slice pattern, or nullopt for a plain file name; any other '%' in the file
+// name is refused (a '%' in a directory is literal).
+std::optional<io::SliceCounter> find_counter(const std::string& path) {
+  std::string error;
+  const std::optional<io::SliceCounter> counter = io::find_slice_counter(path, error);
+  if (!error.empty()) refuse(path, error);
   return counter;
-}
-
-std::string slice_name(const std::string& path, const Counter& counter, int z) {
-  std::string number = std::to_string(z);
-  if (number.size() < static_cast<std::size_t>(counter.width))
-    number.insert(0, counter.width - number.size(), counter.zero_pad ? '0' : ' ');
-  return path.substr(0, counter.begin) + number + path.substr(counter.end);
 }
 
 }  // namespace
@@ -182,11 +155,11 @@ Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixel
   // OpenImageIO would otherwise try every reader it has (LibRaw among them) on the bytes.
   OIIO::attribute("try_all_readers", 0);
   Mask mask;
-  if (const std::optional<Counter> counter = find_counter(path)) {
+  if (const std::optional<io::SliceCounter> counter = find_counter(path)) {
     std::vector<Image> slices;
     std::uint64_t budget = max_pixels;
     for (int z = 0; z < std::numeric_limits<int>::max(); ++z) {
-      const std::string name = slice_name(path, *counter, z);
+      const std::string name = io::slice_name(path, *counter, z);
       if (!exists(name)) break;
       slices.push_back(read_one(name, budget));
       const Image& s = slices.back();

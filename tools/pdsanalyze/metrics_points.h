@@ -35,8 +35,8 @@ struct PointOptions {
   // Minimum distance R (box units); 0 means "the measured minimum distance".
   double radius = 0.0;
   // Highest frequency of the periodogram, in units of 1 / a where a = (V / N)^(1/d) is the mean
-  // spacing; in (0, kMaxFrequency]. The default covers the blue-noise peak (near 0.7 / a at saturation) and its
-  // first oscillation.
+  // spacing; in (0, kMaxFrequency]. The default covers the blue-noise peak (near 0.7 / a at
+  // saturation) and its first oscillation.
   double max_frequency = 2.0;
   SpectrumMethod method = SpectrumMethod::automatic;
   // Memory budget for the NUFFT grid in bytes; max_frequency is lowered to fit (reported).
