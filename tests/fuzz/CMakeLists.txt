@@ -23,7 +23,7 @@ include(Catch)
 add_executable(pdsgen_fuzz_tests ${PROJECT_SOURCE_DIR}/tests/helpers/catch_main.cpp
                                  test_reader_limits.cpp)
 target_link_libraries(pdsgen_fuzz_tests PRIVATE pdsanalyze_io pdsgen::io Catch2::Catch2
-                      pdsgen_flags)
+                      OpenImageIO::OpenImageIO pdsgen_flags)
 target_include_directories(pdsgen_fuzz_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/pdsanalyze)
 target_compile_definitions(pdsgen_fuzz_tests PRIVATE PDSGEN_FUZZ_DATA="${PROJECT_SOURCE_DIR}/data/fuzz")
 catch_discover_tests(pdsgen_fuzz_tests TEST_PREFIX "fuzz." PROPERTIES LABELS fuzz)

@@ -9,8 +9,11 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
 
 #include "images.h"
 #include "pdsgen/error.h"
@@ -62,6 +65,49 @@ Mask tiny_mask(std::size_t w, std::size_t h) {
   return m;
 }
 
+// The bytes of `path`.
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::string int32_bytes(std::uint32_t v) {
+  return std::string{static_cast<char>(v), static_cast<char>(v >> 8), static_cast<char>(v >> 16),
+                     static_cast<char>(v >> 24)};
+}
+
+// An OpenEXR attribute as stored: name\0 type\0 int32 size, value.
+std::string exr_attribute(const std::string& name, const std::string& type,
+                          const std::string& value) {
+  return name + '\0' + type + '\0' + int32_bytes(static_cast<std::uint32_t>(value.size())) + value;
+}
+
+// Where the attribute `name` of a single-part OpenEXR file starts, or where its header ends
+// (the terminating \0) when `name` is empty or absent.
+std::size_t exr_attribute_at(const std::string& exr, const std::string& name) {
+  std::size_t at = 8;
+  while (exr.at(at) != '\0') {
+    const std::size_t type = exr.find('\0', at) + 1;
+    const std::size_t size = exr.find('\0', type) + 1;
+    if (!name.empty() && exr.compare(at, name.size() + 1, name + '\0') == 0) return at;
+    const auto length = static_cast<std::uint8_t>(exr[size]) |
+                        static_cast<std::uint8_t>(exr[size + 1]) << 8;  // small headers only
+    at = size + 4 + length;
+  }
+  return at;
+}
+
+// `exr` with the attribute `name` replaced by `attribute` (added at the end if absent).
+std::string with_attribute(std::string exr, const std::string& name, const std::string& attribute) {
+  const std::size_t at = exr_attribute_at(exr, name);
+  if (exr[at] == '\0') return exr.insert(at, attribute);
+  const std::size_t type = exr.find('\0', at) + 1;
+  const std::size_t size = exr.find('\0', type) + 1;
+  const auto length =
+      static_cast<std::uint8_t>(exr[size]) | static_cast<std::uint8_t>(exr[size + 1]) << 8;
+  return exr.replace(at, size + 4 + length - at, attribute);
+}
+
 }  // namespace
 
 TEST_CASE("read_mask refuses a declared image size over the cap before allocating",
@@ -107,6 +153,92 @@ TEST_CASE("read_mask walks an OpenEXR header before OpenEXR allocates what it de
   CHECK_THROWS_WITH(read_mask(dir / "window.exr"),
                     Catch::Contains("window.exr") && Catch::Contains("4294967295x4294967295"));
   CHECK(code_of(dir / "window.exr") == ErrorCode::invalid_argument);
+}
+
+TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against the file",
+          "[fuzz][mask]") {
+  const ScratchDir dir;
+  // Found by fuzz_mask_image: a 600-byte PNG whose text chunk declares 1.9 GB, which libpng
+  // allocated before reading it.
+  write_bytes(dir / "chunk.png", regression_input("mask_image/png_text_chunk_1.9gb"));
+  CHECK_THROWS_WITH(read_mask(dir / "chunk.png"), Catch::Contains("chunk.png") &&
+                                                      Catch::Contains("PNG chunk 'tEXt'") &&
+                                                      Catch::Contains("more than the file holds"));
+  CHECK(code_of(dir / "chunk.png") == ErrorCode::io);
+
+  // Found by fuzz_mask_image: OpenEXR reads the size of a fixed-size type (16 bytes for a
+  // box2i) and a channel list up to its empty name, whatever the attribute declares; the rest
+  // was read as attributes our walk had not seen, one a 2 GB string.
+  write_bytes(dir / "box.exr", regression_input("mask_image/openexr_box2i_declared_80_bytes"));
+  CHECK_THROWS_WITH(read_mask(dir / "box.exr"),
+                    Catch::Contains("'dataWindow' of type box2i declares 80 bytes instead of 16"));
+  write_bytes(dir / "chlist.exr", regression_input("mask_image/openexr_chlist_past_its_attribute"));
+  CHECK_THROWS_WITH(read_mask(dir / "chlist.exr"), Catch::Contains("'channels': a channel"));
+
+  Mask m = tiny_mask(4, 2);
+  m.levels = 0;
+  pdsgen::analyze::write_mask(dir / "ok.exr", m);
+  const std::string exr = read_bytes(dir / "ok.exr");
+  auto refused = [&](const std::string& name, const std::string& bytes) {
+    write_bytes(dir / name, bytes);
+    return code_of(dir / name);
+  };
+  // A string in a string vector declaring 2 GB, in an attribute of 6 bytes.
+  const std::string strings =
+      exr_attribute("names", "stringvector", int32_bytes(0x78000018) + "ab");
+  CHECK(refused("strings.exr", with_attribute(exr, "", strings)) == ErrorCode::io);
+  CHECK_THROWS_WITH(read_mask(dir / "strings.exr"),
+                    Catch::Contains("'names'") && Catch::Contains("a string declares 2013265944"));
+  // A preview image larger than its attribute.
+  const std::string preview =
+      exr_attribute("preview", "preview", int32_bytes(30000) + int32_bytes(30000) + "rgba");
+  CHECK(refused("preview.exr", with_attribute(exr, "", preview)) == ErrorCode::io);
+  // Offset tables that cannot be in a file of a few hundred bytes: a chunkCount, and a data
+  // window of 1 x 2^22 lines within the pixel cap (8 bytes of offset for every chunk of 16
+  // lines, write_mask's ZIP compression).
+  const std::string chunks = exr_attribute("chunkCount", "int", int32_bytes(0x7fffffff));
+  CHECK(refused("chunks.exr", with_attribute(exr, "", chunks)) == ErrorCode::io);
+  CHECK_THROWS_WITH(read_mask(dir / "chunks.exr"),
+                    Catch::Contains("offset tables take 17179869176 bytes"));
+  const std::string tall =
+      exr_attribute("dataWindow", "box2i",
+                    int32_bytes(0) + int32_bytes(0) + int32_bytes(0) + int32_bytes((1u << 22) - 1));
+  CHECK(refused("tall.exr", with_attribute(exr, "dataWindow", tall)) == ErrorCode::io);
+  CHECK_THROWS_WITH(read_mask(dir / "tall.exr"), Catch::Contains("offset tables take 2097152"));
+  // Deep data is no mask (bit 11 of the version word).
+  std::string deep = exr;
+  deep[5] = static_cast<char>(deep[5] | 0x08);
+  CHECK(refused("deep.exr", deep) == ErrorCode::io);
+  // Five float channels are 20 bytes a pixel: more than 16 at the pixel cap, within it when the
+  // image has fewer pixels than the cap allows.
+  std::string channels;
+  for (const char* c : {"A", "B", "G", "R", "Y"})
+    channels += std::string(c) + '\0' + int32_bytes(2) + std::string(4, '\0') + int32_bytes(1) +
+                int32_bytes(1);
+  const std::string five =
+      with_attribute(exr, "channels", exr_attribute("channels", "chlist", channels + '\0'));
+  write_bytes(dir / "five.exr", five);
+  CHECK_THROWS_WITH(read_mask(dir / "five.exr", 0, 8),
+                    Catch::Contains("4x2 pixels of 20 bytes") &&
+                        Catch::Contains("more than the 128 bytes a mask"));
+  CHECK_THROWS_AS(read_mask(dir / "five.exr", 0, 8), Error);
+  // The untouched file still reads, at exactly its size.
+  CHECK(read_mask(dir / "ok.exr", 0, 8).values == m.values);
+  // Other formats are checked from the header OpenImageIO has read: five float channels in a
+  // TIFF, then four.
+  for (const int channels : {5, 4}) {
+    const std::string tif = dir / ("c" + std::to_string(channels) + ".tif");
+    auto out = OIIO::ImageOutput::create(tif);
+    REQUIRE(out);
+    const std::vector<float> pixels(8 * static_cast<std::size_t>(channels), 0.5F);
+    REQUIRE(out->open(tif, OIIO::ImageSpec(4, 2, channels, OIIO::TypeDesc::FLOAT)));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+    REQUIRE(out->close());
+    if (channels == 5)
+      CHECK_THROWS_WITH(read_mask(tif, 0, 8), Catch::Contains("4x2 pixels of 20 bytes"));
+    else
+      CHECK(read_mask(tif, 0, 8).values == std::vector<double>(8, 0.5));
+  }
 }
 
 TEST_CASE("read_mask takes one %d counter and never uses the path as a format", "[fuzz][mask]") {

@@ -37,6 +37,7 @@ else()
 endif()
 
 add_library(pdsanalyze_io STATIC
+  image_headers.cpp
   images.cpp
   plots.cpp
   report.cpp

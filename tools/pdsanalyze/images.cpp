@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -11,6 +10,7 @@
 #include <OpenImageIO/imageio.h>
 #include <pdsgen/error.h>
 
+#include "image_headers.h"
 #include "slice_counter.h"
 
 namespace pdsgen::analyze {
@@ -30,74 +30,10 @@ struct Image {
   std::vector<double> values;
 };
 
-// OpenEXR allocates what a header declares while it opens a file: a 1 KB file can declare a
-// 2 GB string attribute, or a data window whose line-offset table alone takes gigabytes, long
-// before read_one can look at the size. So an OpenEXR file (by its magic number, whatever its
-// extension) has its header walked first: every attribute must fit in the file, and every
-// part's data window must be a non-empty box within `budget` pixels. Layout: magic, version
-// word, then per part (name\0 type\0 int32 size, value)... \0, the list of parts ending with
-// one more \0 when the multipart flag is set.
-void check_exr_header(const std::string& path, std::uint64_t budget) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[8];
-  if (!in.read(reinterpret_cast<char*>(head), 8) || head[0] != 0x76 || head[1] != 0x2f ||
-      head[2] != 0x31 || head[3] != 0x01)
-    return;  // not OpenEXR (or unreadable: OpenImageIO says why)
-  std::error_code error;
-  const std::uint64_t file_size = std::filesystem::file_size(path, error);
-  if (error) return;
-  const bool multipart = (head[5] & 0x10) != 0;  // bit 12 of the version word
-  auto read_name = [&](std::string& name) {
-    name.clear();
-    for (char c; in.get(c) && c != '\0';) {
-      if (name.size() == 255) fail(path, "OpenEXR header: a name longer than 255 bytes");
-      name += c;
-    }
-    if (!in) fail(path, "OpenEXR header: truncated");
-  };
-  auto int32_at = [](const unsigned char* b) {
-    return static_cast<std::int32_t>(static_cast<std::uint32_t>(b[0]) | b[1] << 8 | b[2] << 16 |
-                                     static_cast<std::uint32_t>(b[3]) << 24);
-  };
-  std::string name, type;
-  for (bool first_part = true;; first_part = false) {
-    read_name(name);
-    if (name.empty()) {
-      if (first_part) fail(path, "OpenEXR header: no attribute");
-      return;  // the end of the part list (multipart) or of the only header
-    }
-    for (; !name.empty(); read_name(name)) {
-      read_name(type);
-      unsigned char size_bytes[4];
-      if (!in.read(reinterpret_cast<char*>(size_bytes), 4)) fail(path, "OpenEXR header: truncated");
-      const std::int32_t size = int32_at(size_bytes);
-      const auto at = static_cast<std::uint64_t>(in.tellg());
-      if (size < 0 || static_cast<std::uint64_t>(size) > file_size - at)
-        fail(path, "OpenEXR header: attribute '" + name + "' declares " + std::to_string(size) +
-                       " bytes, more than the file holds");
-      if (name == "dataWindow" && type == "box2i" && size == 16) {
-        unsigned char box[16];
-        if (!in.read(reinterpret_cast<char*>(box), 16)) fail(path, "OpenEXR header: truncated");
-        const std::int64_t width = std::int64_t{int32_at(box + 8)} - int32_at(box) + 1;
-        const std::int64_t height = std::int64_t{int32_at(box + 12)} - int32_at(box + 4) + 1;
-        if (width <= 0 || height <= 0) fail(path, "OpenEXR header: an empty data window");
-        // Both are below 2^32, so the product fits in 64 bits.
-        if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > budget)
-          refuse(path, "the image declares " + std::to_string(width) + "x" +
-                           std::to_string(height) + " pixels, more than the " +
-                           std::to_string(budget) + " a mask may hold (with its other slices)");
-      } else {
-        in.seekg(size, std::ios::cur);
-      }
-    }
-    if (!multipart) return;
-  }
-}
-
 // Opens `path` and checks its declared size against what may still be read (`budget` pixels)
 // before anything is allocated: a 20-byte PNG header can declare 65535 x 65535 pixels.
 Image read_one(const std::string& path, std::uint64_t budget) {
-  check_exr_header(path, budget);
+  check_image_header(path, budget);
   auto in = OIIO::ImageInput::open(path);
   if (!in) fail(path, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
@@ -110,6 +46,7 @@ Image read_one(const std::string& path, std::uint64_t budget) {
     refuse(path, "the image declares " + std::to_string(spec.width) + "x" +
                      std::to_string(spec.height) + " pixels, more than the " +
                      std::to_string(budget) + " a mask may hold (with its other slices)");
+  check_decoded_size(path, spec.width, spec.height, spec.pixel_bytes(true), budget);
   Image img;
   img.width = spec.width;
   img.height = spec.height;

@@ -1,0 +1,34 @@
+// Checks of what an image file's header declares, made before a decoder trusts it (images.cpp).
+// libpng and OpenEXR allocate what a header declares while a file is opened, long before the
+// image size is known to the caller: a 1 KB file can make them allocate gigabytes.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace pdsgen::analyze {
+
+// The most bytes a pixel of a mask may take decoded, all channels together: four 32-bit
+// floats (RGBA). A mask of `max_pixels` pixels (read_mask) may decode to this many bytes each;
+// a smaller one may have more channels. Decoders buffer whole chunks of every channel, so an
+// image declaring thousands of channels is refused before they allocate.
+inline constexpr std::uint64_t kMaxBytesPerPixel = 16;
+
+// Throws pdsgen::Error(invalid_argument) naming the file when width x height pixels of
+// `bytes_per_pixel` bytes are more than kMaxBytesPerPixel * `max_pixels` bytes.
+void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,
+                        std::uint64_t bytes_per_pixel, std::uint64_t max_pixels);
+
+// Walks the header of a PNG or OpenEXR file (recognised by its magic number, whatever its
+// extension; any other file passes) and throws pdsgen::Error naming the file when:
+//   io                a PNG chunk, an OpenEXR attribute or a string inside one declares more
+//                     bytes than the file holds; an OpenEXR attribute's size differs from what
+//                     OpenEXR reads for its type (it would read past it, or short of it);
+//                     OpenEXR's chunk-offset tables would not fit in the file; an OpenEXR
+//                     part is deep, or its data window empty;
+//   invalid_argument  an OpenEXR part declares more than `max_pixels` pixels, or pixels and
+//                     channels that decode to more than kMaxBytesPerPixel * `max_pixels` bytes.
+// Reads only the header (and, for PNG, the eight bytes that start each chunk).
+void check_image_header(const std::string& path, std::uint64_t max_pixels);
+
+}  // namespace pdsgen::analyze
