@@ -82,18 +82,20 @@ std::string exr_attribute(const std::string& name, const std::string& type,
   return name + '\0' + type + '\0' + int32_bytes(static_cast<std::uint32_t>(value.size())) + value;
 }
 
+// Where the OpenEXR attribute starting at `at` ends (values under 64 KiB: small headers only).
+std::size_t exr_attribute_end(const std::string& exr, std::size_t at) {
+  const std::size_t type = exr.find('\0', at) + 1;
+  const std::size_t size = exr.find('\0', type) + 1;
+  return size + 4 +
+         (static_cast<std::uint8_t>(exr[size]) | static_cast<std::uint8_t>(exr[size + 1]) << 8);
+}
+
 // Where the attribute `name` of a single-part OpenEXR file starts, or where its header ends
 // (the terminating \0) when `name` is empty or absent.
 std::size_t exr_attribute_at(const std::string& exr, const std::string& name) {
   std::size_t at = 8;
-  while (exr.at(at) != '\0') {
-    const std::size_t type = exr.find('\0', at) + 1;
-    const std::size_t size = exr.find('\0', type) + 1;
-    if (!name.empty() && exr.compare(at, name.size() + 1, name + '\0') == 0) return at;
-    const auto length = static_cast<std::uint8_t>(exr[size]) |
-                        static_cast<std::uint8_t>(exr[size + 1]) << 8;  // small headers only
-    at = size + 4 + length;
-  }
+  while (exr.at(at) != '\0' && (name.empty() || exr.compare(at, name.size() + 1, name + '\0') != 0))
+    at = exr_attribute_end(exr, at);
   return at;
 }
 
@@ -101,11 +103,7 @@ std::size_t exr_attribute_at(const std::string& exr, const std::string& name) {
 std::string with_attribute(std::string exr, const std::string& name, const std::string& attribute) {
   const std::size_t at = exr_attribute_at(exr, name);
   if (exr[at] == '\0') return exr.insert(at, attribute);
-  const std::size_t type = exr.find('\0', at) + 1;
-  const std::size_t size = exr.find('\0', type) + 1;
-  const auto length =
-      static_cast<std::uint8_t>(exr[size]) | static_cast<std::uint8_t>(exr[size + 1]) << 8;
-  return exr.replace(at, size + 4 + length - at, attribute);
+  return exr.replace(at, exr_attribute_end(exr, at) - at, attribute);
 }
 
 }  // namespace
