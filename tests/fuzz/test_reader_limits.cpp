@@ -239,6 +239,44 @@ TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against 
   }
 }
 
+TEST_CASE("read_mask's header checks accept every OpenEXR layout OpenImageIO writes",
+          "[fuzz][mask]") {
+  // The offset-table rule counts the fewest chunks a file can have: a count too high would
+  // refuse valid files. Every compression (its lines per chunk), scanline and tiled, single
+  // part and multipart, on an image of more chunks than the header's size.
+  const ScratchDir dir;
+  const int width = 37, height = 300;
+  std::vector<float> pixels(static_cast<std::size_t>(width) * height);
+  for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<float>(i % 251) / 251;
+  for (const char* compression :
+       {"none", "rle", "zips", "zip", "piz", "pxr24", "b44", "b44a", "dwaa", "dwab"}) {
+    for (const int tile : {0, 16}) {
+      for (const int parts : {1, 2}) {
+        CAPTURE(compression, tile, parts);
+        const std::string path = dir / "layout.exr";
+        OIIO::ImageSpec spec(width, height, 1, OIIO::TypeDesc::FLOAT);
+        spec.attribute("compression", compression);
+        spec.tile_width = spec.tile_height = tile;
+        std::vector<OIIO::ImageSpec> specs(static_cast<std::size_t>(parts), spec);
+        auto out = OIIO::ImageOutput::create(path);
+        REQUIRE(out);
+        REQUIRE(out->open(path, parts, specs.data()));
+        for (int part = 0; part < parts; ++part) {
+          if (part > 0) REQUIRE(out->open(path, specs[1], OIIO::ImageOutput::AppendSubimage));
+          REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()));
+        }
+        REQUIRE(out->close());
+        // The version word says multipart (bit 12) or, for one part, tiled (bit 9).
+        const std::string bytes = read_bytes(path);
+        CHECK((bytes[5] & 0x10) == (parts == 2 ? 0x10 : 0));
+        if (parts == 1) CHECK((bytes[5] & 0x02) == (tile > 0 ? 0x02 : 0));
+        const Mask mask = read_mask(path);
+        CHECK(mask.size == std::array<std::size_t, 3>{width, height, 1});
+      }
+    }
+  }
+}
+
 TEST_CASE("read_mask takes one %d counter and never uses the path as a format", "[fuzz][mask]") {
   const ScratchDir dir;
   for (int z = 0; z < 3; ++z) {
