@@ -253,6 +253,16 @@ std::function<bool()> progress_shows(const Child& child, const std::string& text
   return [&child, text] { return child.err().find(text) != std::string::npos; };
 }
 
+// Waits until the progress line shows `progress`, sends `signo`, and checks that pdsgen ended
+// interrupted within a second during `phase`, leaving nothing in the output directory.
+void interrupt_after_progress(Child& child, const Scratch& scratch, const std::string& progress,
+                              int signo, const std::string& phase) {
+  REQUIRE(child.wait_until(progress_shows(child, progress)));
+  const double latency = child.signal_and_wait(signo);
+  check_interrupted(child, signo, latency, "pdsgen", phase);
+  CHECK(names_in(scratch.out).empty());
+}
+
 std::function<bool()> temporaries_at_least(const fs::path& dir, std::size_t n) {
   return [dir, n] { return temporaries_in(dir) >= n; };
 }
@@ -277,10 +287,7 @@ TEST_CASE("SIGINT and SIGTERM while sampling end pdsgen within a second, leaving
                   scratch);
       // A progress bar drawn: the sampler is running (and the erase before the message is
       // exercised).
-      REQUIRE(child.wait_until(progress_shows(child, "/1000 sampling")));
-      const double latency = child.signal_and_wait(signo);
-      check_interrupted(child, signo, latency, "pdsgen", "sampling");
-      CHECK(names_in(scratch.out).empty());
+      interrupt_after_progress(child, scratch, "/1000 sampling", signo, "sampling");
     }
   }
 }
@@ -290,10 +297,7 @@ TEST_CASE("SIGINT while a threshold mask is built ends pdsgen within a second", 
   Child child({pdsgen(), "--progress", "--tile", "2048", "--mask", "threshold", "-o",
                (scratch.out / "t.png").string()},
               scratch);
-  REQUIRE(child.wait_until(progress_shows(child, "/1000 threshold mask")));
-  const double latency = child.signal_and_wait(SIGINT);
-  check_interrupted(child, SIGINT, latency, "pdsgen", "threshold mask");
-  CHECK(names_in(scratch.out).empty());
+  interrupt_after_progress(child, scratch, "/1000 threshold mask", SIGINT, "threshold mask");
 }
 
 TEST_CASE("SIGTERM while a big distance image is rasterized ends pdsgen within a second",
@@ -303,10 +307,7 @@ TEST_CASE("SIGTERM while a big distance image is rasterized ends pdsgen within a
   Child child({pdsgen(), "--progress", "--tile", "4096", "--radius", "16", "--mask", "distance",
                "-o", (scratch.out / "d.exr").string()},
               scratch);
-  REQUIRE(child.wait_until(progress_shows(child, "1000/1000 sampling")));
-  const double latency = child.signal_and_wait(SIGTERM);
-  check_interrupted(child, SIGTERM, latency, "pdsgen", "distance rasterization");
-  CHECK(names_in(scratch.out).empty());
+  interrupt_after_progress(child, scratch, "1000/1000 sampling", SIGTERM, "distance rasterization");
 }
 
 TEST_CASE("a signal while files are written removes the temporaries and keeps the old file",

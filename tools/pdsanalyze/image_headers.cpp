@@ -127,23 +127,30 @@ int fixed_value_size(const std::string& type) {
   return 0;
 }
 
-// Why OpenEXR 3.1 would not read exactly `value` for a value of a variable-size type, or ""
-// when it would: it reads a channel list up to its empty name, a string vector while bytes
-// remain (each string's length first), float vectors four bytes at a time and a preview as its
-// width and height declare. Strings and unknown (opaque) types are read as declared.
+// The bytes a pixel of a channel list takes (before subsampling), or nullopt when OpenEXR 3.1
+// would not read exactly `value`: it reads channels up to an empty name, each a name\0, an
+// int32 pixel type (0 uint, 1 half, 2 float) and 12 more bytes, wherever that ends.
+std::optional<std::uint64_t> channel_bytes(const std::vector<unsigned char>& value) {
+  const std::size_t size = value.size();
+  std::uint64_t bytes = 0;
+  std::size_t i = 0;
+  while (i < size && value[i] != 0) {
+    const auto end = std::find(value.begin() + static_cast<std::ptrdiff_t>(i), value.end(), 0);
+    const auto next = static_cast<std::size_t>(end - value.begin()) + 1;
+    if (end == value.end() || next - i > 256 || size - next < 16) return std::nullopt;
+    bytes += little_endian_i32(&value[next]) == 1 ? 2 : 4;
+    i = next + 16;  // pixel type, linear flag, 3 reserved bytes, x and y sampling
+  }
+  if (i + 1 != size) return std::nullopt;  // the empty name must end the attribute
+  return bytes;
+}
+
+// Why OpenEXR 3.1 would not read exactly `value` for a value of a variable-size type other
+// than a channel list (channel_bytes), or "" when it would: it reads a string vector while
+// bytes remain (each string's length first), float vectors four bytes at a time and a preview
+// as its width and height declare. Strings and unknown (opaque) types are read as declared.
 std::string layout_problem(const std::string& type, const std::vector<unsigned char>& value) {
   const std::size_t size = value.size();
-  if (type == "chlist") {
-    std::size_t i = 0;
-    while (i < size && value[i] != 0) {
-      const auto end = std::find(value.begin() + static_cast<std::ptrdiff_t>(i), value.end(), 0);
-      const auto next = static_cast<std::size_t>(end - value.begin()) + 1;
-      if (end == value.end() || next - i > 256 || size - next < 16)
-        return "a channel runs past the attribute";
-      i = next + 16;  // pixel type, linear flag, 3 reserved bytes, x and y sampling
-    }
-    return i + 1 == size ? "" : "the channel list does not end where the attribute does";
-  }
   if (type == "stringvector") {
     for (std::size_t i = 0; i < size;) {
       if (size - i < 4) return "a string length runs past the attribute";
@@ -234,12 +241,7 @@ void check_exr(std::ifstream& in, const std::string& path, std::uint64_t file_si
             std::int64_t{little_endian_i32(&value[12])} - little_endian_i32(&value[4]) + 1;
         if (width <= 0 || height <= 0) fail(path, "OpenEXR header: an empty data window");
         part.window = {width, height};
-        // Both are below 2^32, so the product fits in 64 bits.
-        if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > max_pixels)
-          throw Error(ErrorCode::invalid_argument, "input",
-                      path + ": the image declares " + std::to_string(width) + "x" +
-                          std::to_string(height) + " pixels, more than the " +
-                          std::to_string(max_pixels) + " a mask may hold (with its other slices)");
+        check_pixel_count(path, width, height, max_pixels);
       } else if (name == "compression" && type == "compression") {
         part.compression = value[0];
       } else if (name == "tiles" && type == "tiledesc") {
@@ -251,16 +253,9 @@ void check_exr(std::ifstream& in, const std::string& path, std::uint64_t file_si
       } else if (name == "type" && type == "string") {
         part.type.assign(value.begin(), value.end());
       } else if (type == "chlist") {
-        // Per channel: name\0, int32 pixel type (0 uint, 1 half, 2 float), 12 more bytes; the
-        // layout has been checked by layout_problem.
-        for (std::size_t i = 0; value[i] != 0;) {
-          i = static_cast<std::size_t>(
-                  std::find(value.begin() + static_cast<std::ptrdiff_t>(i), value.end(), 0) -
-                  value.begin()) +
-              1;
-          part.bytes_per_pixel += little_endian_i32(&value[i]) == 1 ? 2 : 4;
-          i += 16;
-        }
+        const std::optional<std::uint64_t> bytes = channel_bytes(value);
+        if (!bytes) fail(path, what + ": a channel list that does not fit its attribute");
+        part.bytes_per_pixel += *bytes;
       }
     }
     if (!multipart) break;
@@ -283,6 +278,16 @@ void check_exr(std::ifstream& in, const std::string& path, std::uint64_t file_si
 }
 
 }  // namespace
+
+void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t height,
+                       std::uint64_t max_pixels) {
+  // Both are below 2^32 (an OpenEXR box, OpenImageIO's ints), so the product fits in 64 bits.
+  if (static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) > max_pixels)
+    throw Error(ErrorCode::invalid_argument, "input",
+                path + ": the image declares " + std::to_string(width) + "x" +
+                    std::to_string(height) + " pixels, more than the " +
+                    std::to_string(max_pixels) + " a mask may hold (with its other slices)");
+}
 
 void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,
                         std::uint64_t bytes_per_pixel, std::uint64_t max_pixels) {

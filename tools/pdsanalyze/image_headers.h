@@ -14,6 +14,11 @@ namespace pdsgen::analyze {
 // image declaring thousands of channels is refused before they allocate.
 inline constexpr std::uint64_t kMaxBytesPerPixel = 16;
 
+// Throws pdsgen::Error(invalid_argument) naming the file when width x height (both positive
+// and below 2^32) is more than `max_pixels`.
+void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t height,
+                       std::uint64_t max_pixels);
+
 // Throws pdsgen::Error(invalid_argument) naming the file when width x height pixels of
 // `bytes_per_pixel` bytes are more than kMaxBytesPerPixel * `max_pixels` bytes.
 void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,

@@ -40,17 +40,13 @@ Image read_one(const std::string& path, std::uint64_t budget) {
   if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
     fail(path, "the image declares no pixels");
-  // Both factors are below 2^31, so the product fits in 64 bits.
-  const std::uint64_t pixels = static_cast<std::uint64_t>(spec.width) * spec.height;
-  if (pixels > budget)
-    refuse(path, "the image declares " + std::to_string(spec.width) + "x" +
-                     std::to_string(spec.height) + " pixels, more than the " +
-                     std::to_string(budget) + " a mask may hold (with its other slices)");
+  check_pixel_count(path, spec.width, spec.height, budget);
   check_decoded_size(path, spec.width, spec.height, spec.pixel_bytes(true), budget);
   Image img;
   img.width = spec.width;
   img.height = spec.height;
-  const std::size_t n = static_cast<std::size_t>(pixels);
+  const std::size_t n =
+      static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height);
   img.values.resize(n);
   const OIIO::TypeDesc::BASETYPE base = static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
   bool ok = false;
