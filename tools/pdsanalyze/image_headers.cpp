@@ -1,6 +1,6 @@
 // Header walks of PNG and OpenEXR files (image_headers.h). Each rule is one the format itself
 // imposes on a valid file (what is declared must be in the file), so no valid mask is refused;
-// the one policy limit is pdsanalyze's pixel cap.
+// the policy limits are pdsanalyze's: the pixel cap, 16 bytes a pixel decoded, no deep data.
 #include "image_headers.h"
 
 #include <algorithm>
@@ -44,7 +44,7 @@ std::int32_t little_endian_i32(const unsigned char* b) {
 
 // PNG: an 8-byte signature, then chunks of length (4 bytes, big-endian, at most 2^31 - 1),
 // type (4), data (length) and CRC (4), up to IEND. libpng allocates a chunk's declared length
-// before reading it (a text chunk declaring 1.8 GB in a 1 KB file was found by fuzzing), so
+// before reading it (fuzzing found a text chunk declaring 1.9 GB in a 600-byte file), so
 // every chunk must fit in what is left of the file.
 void check_png(std::ifstream& in, const std::string& path, std::uint64_t file_size) {
   std::uint64_t at = 8;
