@@ -6,6 +6,7 @@
 #include <iostream>
 #include <limits>
 #include <new>
+#include <optional>
 #include <sstream>
 
 #include <pdsgen/error.h>
@@ -42,19 +43,26 @@ struct UsageError {
   std::string what;
 };
 
+// `text` as a number when all of it is one (std::stod's syntax), nullopt otherwise.
+std::optional<double> whole_number(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used != text.size()) return std::nullopt;
+  return v;
+}
+
 // A number in (0, most]: CLI11's PositiveNumber and Range print their bounds with six decimals
 // (the largest double in 300 digits).
 CLI::Validator positive_up_to(double most) {
   return CLI::Validator(
       [most](std::string& text) -> std::string {
-        std::size_t used = 0;
-        double v = 0;
-        try {
-          v = std::stod(text, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used == 0 || used != text.size() || !(v > 0 && v <= most))
+        const std::optional<double> v = whole_number(text);
+        if (!v || !(*v > 0 && *v <= most))
           return "'" + text + "' is not a number above 0" +
                  (std::isinf(most) ? std::string()
                                    : " and at most " + CLI::detail::to_string(most));
@@ -68,16 +76,10 @@ std::vector<double> parse_levels(const std::string& text) {
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !(v > 0 && v < 1))
+    const std::optional<double> v = whole_number(item);
+    if (!v || !(*v > 0 && *v < 1))
       throw UsageError{"--levels: '" + item + "' is not a fraction in (0, 1)"};
-    out.push_back(v);
+    out.push_back(*v);
   }
   if (out.empty()) throw UsageError{"--levels: empty list"};
   return out;
