@@ -13,13 +13,17 @@
 // 7.1. A cell keeps a list of its points. Cell c keeps a cover S_c: a set of dyadic sub-cells that
 // contains the free part F_c of the cell (the points farther than R from every kept point). The
 // cell proposes darts as a Poisson process of rate |S_c| uniform on S_c; `time_[c]` is its next
-// proposal time.
+// proposal time. Until its first dart S_c is the whole cell; then a bit mask of boxes (8 per
+// axis) that no single ball contains, plus a tail of finer sub-cells where darts were wasted:
+// a box hit by a wasted dart leaves the mask and its children that may hold free space join the
+// tail. Building the mask from the balls at once costs less than splitting the whole cell down
+// to that size, which is where most of the work went.
 //
 // Exactness, in three steps:
 // 1. Thinning. The darts of the RSA process that fall in cell c form a Poisson process of rate
 //    |cell|. Restricted to S_c they form one of rate |S_c| uniform on S_c; darts outside S_c lie
-//    in covered space and would be rejected anyway. S_c only ever loses sub-cells that lie
-//    entirely inside one exclusion ball (tested with the sub-cell's farthest corner) or inside
+//    in covered space and would be rejected anyway. S_c only ever loses boxes and sub-cells that
+//    lie entirely inside one exclusion ball (tested with the sub-cell's farthest corner) or inside
 //    the union of two (cover_geometry.h: the box's vertices and edge crossings decide it), each
 //    test with a relative margin of 1e-12 so rounding can only keep a sub-cell, never drop a
 //    free one, and covered space stays covered, so S_c contains F_c at all later times. Changing
@@ -65,6 +69,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <limits>
 #include <string>
 
@@ -92,6 +97,10 @@ constexpr int kEagerLevels = 1;
 constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 31;
 // The key word of a cell's first proposal: the bits of a NaN, which no proposal time has.
 constexpr std::uint64_t kInitialKey = 0x7ff8dead5eed0001ULL;
+// The first level of every cover: a bit mask of 2^(kMaskLevel * D) boxes (8 x 8 in 2D, 8^3 in
+// 3D, side about R/8), built from every ball reaching into the cell when the cell first needs a
+// cover. Finer dyadic sub-cells appear only where a wasted dart hits a box (the tail).
+constexpr int kMaskLevel = 3;
 // Released cover slots keep buffers up to this many sub-cells.
 constexpr std::size_t kKeptCoverCapacity = 16;
 // How often sample() calls its progress callback, in swept cells.
@@ -101,15 +110,16 @@ constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_
 // Memory (estimated_peak_bytes): the heap peak of sample(), measured with a counting operator
 // new at R = 1 over boxes from 3R to 1000R, both boundaries and every stop rule (the figures
 // are scale-free: everything is sized in units of R). Per point of the saturated set, outputs
-// and the grid included: 2D 54 bytes at saturation or a count (the covers are a thin front
-// behind the sweep), up to 123 when stopped at a time (cells the time limit left partly
-// resolved keep their covers until the end); 3D up to 462 (covers of much of the grid are alive
-// at once); plus fixed pools of at most 0.1 MiB (2D) and 1.1 MiB (3D). The constants below
-// leave about 25 % above those peaks; tests/test_memory_estimate.cpp checks the bound and that
-// it stays within 2x of the peak on large boxes.
+// and the grid included: 2D about 54 bytes at saturation or a count (the covers are a thin front
+// behind the sweep), up to 95 when stopped at a time (cells the time limit left partly resolved
+// keep their covers until the end); 3D up to 270 (the first cells' resolution leaves covers on
+// most of the grid, see README.md, Performance); plus fixed pools of at most 0.1 MiB (2D) and
+// 1.1 MiB (3D). The constants below leave about 25 % above those peaks;
+// tests/test_memory_estimate.cpp checks the bound and that it stays within 2x of the peak on
+// large boxes.
 constexpr double kPeakBytesPerPoint2d = 40;        // besides the grid's kBytesPerCell per cell
 constexpr double kPeakBytesPerPoint2dTimed = 128;  // StopRule::time
-constexpr double kPeakBytesPerPoint3d = 544;
+constexpr double kPeakBytesPerPoint3d = 320;
 constexpr double kFixedPeakBytes2d = 256 << 10;
 constexpr double kFixedPeakBytes3d = 2 << 20;
 
@@ -174,6 +184,10 @@ class Sampler {
     double grown = 1.0;
     for (int a = 0; a < D; ++a) grown *= side_[a] + params.radius;
     max_per_cell_ = static_cast<std::size_t>(grown / ball_volume(D, params.radius / 2)) + 1;
+    for (int a = 0; a < D; ++a) {
+      // The same arithmetic as SubCell::corner() * side, so a box and its children agree.
+      for (int i = 0; i <= kMaskSide; ++i) box_edge_[a][i] = (i * (1.0 / kMaskSide)) * side_[a];
+    }
     build_offsets();
     build_wrap_tables();
   }
@@ -232,6 +246,16 @@ class Sampler {
  private:
   using Index = std::array<std::int64_t, D>;
   // The 3^D lattice of children's corners: digits of each point, and each child's corners.
+  // The cover's mask: kMaskSide boxes per axis, bit index x + side * (y + side * z); a row of
+  // kMaskSide boxes along x lies in one word.
+  static constexpr int kMaskSide = 1 << kMaskLevel;
+  static constexpr int kMaskRows = D == 2 ? kMaskSide : kMaskSide * kMaskSide;
+  static constexpr int kMaskWords = (kMaskRows * kMaskSide + 63) / 64;
+  static constexpr double kBoxesPerCell = D == 2 ? kMaskSide * kMaskSide : kMaskRows * kMaskSide;
+  static constexpr std::uint64_t kFullWord =
+      kMaskRows * kMaskSide >= 64 ? ~std::uint64_t{0}
+                                  : (std::uint64_t{1} << (kMaskRows * kMaskSide)) - 1;
+  static constexpr std::size_t kNoTail = ~std::size_t{0};
   static constexpr int kLatticePoints = D == 2 ? 9 : 27;
   static constexpr std::array<std::array<int, D>, kLatticePoints> kLatticeDigit = [] {
     std::array<std::array<int, D>, kLatticePoints> digit{};
@@ -281,6 +305,14 @@ class Sampler {
   struct Image {
     std::array<double, D> x;
     std::uint32_t point;
+  };
+  // The cover S_c of an active cell: the boxes of its mask and the sub-cells of its tail.
+  struct Cover {
+    std::uint64_t mask[kMaskWords];
+    std::vector<SubCell> tail;  // dyadic sub-cells finer than the boxes
+    double measure = 0;         // |S_c| in cell volumes
+    std::uint32_t boxes = 0;    // boxes set in the mask
+    std::uint32_t seen = 0;     // points kept when the cover was last pruned
   };
 
   void advance(Index& index) const {
@@ -535,33 +567,31 @@ class Sampler {
   // thinning). Returns whether the cell is still active.
   bool prune(std::int64_t m, std::size_t count, SplitMix64& rng) {
     const std::uint32_t slot = state_[m];
-    std::vector<SubCell>& cover = covers_[slot];
+    Cover& cover = covers_[slot];
     // Only points kept since the cover was last pruned can drop more of it; point indices
     // grow in the order points are kept.
     std::size_t fresh = 0;
     for (std::size_t n = 0; n < count; ++n) {
-      if (images_[n].point >= cover_seen_[slot]) fresh_images_[fresh++] = images_[n];
+      if (images_[n].point >= cover.seen) fresh_images_[fresh++] = images_[n];
     }
-    cover_seen_[slot] = static_cast<std::uint32_t>(times_.size());
+    cover.seen = static_cast<std::uint32_t>(times_.size());
     if (fresh == 0) return true;
-    const double old_measure = cover_measure_[slot];
-    double measure = 0;
+    for (std::size_t n = 0; n < fresh; ++n) clear_ball(cover.mask, fresh_images_[n].x.data());
+    std::vector<SubCell>& tail = cover.tail;
     std::size_t kept = 0;
-    for (const SubCell& s : cover) {
-      if (covers_subcell(s, fresh_images_.data(), fresh)) continue;
-      cover[kept++] = s;
-      measure += kLevelMeasure[s.level];
+    for (const SubCell& s : tail) {
+      if (!covers_subcell(s, fresh_images_.data(), fresh)) tail[kept++] = s;
     }
-    if (kept == cover.size()) return true;
-    live_subcells_ -= cover.size() - kept;
-    cover.resize(kept);
-    if (kept == 0) {
+    shrink_tail(tail, kept);
+    const double old_measure = cover.measure;
+    const double measure = update_measure(cover);
+    if (measure == old_measure) return true;
+    if (measure == 0) {
       release_cover(slot);
       state_[m] = kDone;
       time_[m] = kInfinity;
       return false;
     }
-    cover_measure_[slot] = measure;
     thin(m, old_measure, measure, rng);
     return true;
   }
@@ -580,63 +610,250 @@ class Sampler {
   bool propose(std::int64_t m, const Index& im, std::size_t& count, SplitMix64& rng) {
     ++darts_;
     const std::uint32_t tag = state_[m];
-    std::vector<SubCell>* cover = nullptr;
-    std::uint32_t slot = 0;
-    std::size_t hit = 0;
-    SubCell whole{};
-    const SubCell* cell = &whole;
+    // The sub-cell the dart lands in: the whole cell, a box of the mask or one of the tail.
+    SubCell hit{};
+    std::size_t tail_hit = kNoTail;
     if (tag != kFresh) {
-      slot = tag;
-      cover = &covers_[slot];
-      double r = rng.uniform() * cover_measure_[slot];
-      hit = cover->size() - 1;
-      for (std::size_t s = 0; s < cover->size(); ++s) {
-        r -= kLevelMeasure[(*cover)[s].level];
-        if (r < 0) {
-          hit = s;
-          break;
+      const Cover& cover = covers_[tag];
+      const std::vector<SubCell>& tail = cover.tail;
+      const std::uint64_t boxes = cover.boxes;
+      const double mask_measure = static_cast<double>(boxes) * kLevelMeasure[kMaskLevel];
+      double r = rng.uniform() * cover.measure;
+      if (r < mask_measure || tail.empty()) {
+        // r / box measure is uniform on [0, boxes): the box is the k-th one set.
+        const std::uint64_t k = std::min(static_cast<std::uint64_t>(r * kBoxesPerCell), boxes - 1);
+        hit = box(select_bit(cover.mask, k));
+      } else {
+        r -= mask_measure;
+        tail_hit = tail.size() - 1;
+        for (std::size_t s = 0; s < tail.size(); ++s) {
+          r -= kLevelMeasure[tail[s].level];
+          if (r < 0) {
+            tail_hit = s;
+            break;
+          }
         }
+        hit = tail[tail_hit];
       }
-      cell = &(*cover)[hit];
     }
     std::array<double, D> local;
-    const double size = kLevelSize[cell->level];
-    for (int a = 0; a < D; ++a) local[a] = (cell->corner(a) + size * rng.uniform()) * side_[a];
+    const double size = kLevelSize[hit.level];
+    for (int a = 0; a < D; ++a) local[a] = (hit.corner(a) + size * rng.uniform()) * side_[a];
 
     if (!covers_point(local, images_.data(), count) && keep(m, im, local, count)) {
       return refine_after_keep(m, im, count, rng);
     }
 
     // Wasted dart: refine the hit sub-cell and draw the next proposal on the new cover.
-    if (!cover) {
-      slot = acquire_cover();
-      cover_seen_[slot] = static_cast<std::uint32_t>(times_.size());
-      state_[m] = slot;
-      cover = &covers_[slot];
-      cover->push_back(whole);
-      ++live_subcells_;
-      hit = 0;
+    std::uint32_t slot = tag;
+    if (tag == kFresh) {
+      slot = activate(m, count);
+      // The box the dart fell in, unless one ball contains it (then the mask has dropped it).
+      std::uint32_t index = 0;
+      for (int a = D - 1; a >= 0; --a) {
+        const double scaled = local[a] / side_[a] * kMaskSide;
+        const std::uint32_t i = static_cast<std::uint32_t>(
+            std::min(std::max(scaled, 0.0), static_cast<double>(kMaskSide - 1)));
+        index = index * kMaskSide + i;
+      }
+      hit = box(index);
     }
-    const SubCell parent = (*cover)[hit];
-    (*cover)[hit] = cover->back();
-    cover->pop_back();
-    --live_subcells_;
-    if (parent.level < kMaxLevel) {
-      split(parent, images_.data(), count, kEagerLevels, *cover);
+    Cover& cover = covers_[slot];
+    std::vector<SubCell>& tail = cover.tail;
+    std::uint64_t* mask = cover.mask;
+    bool refine = true;
+    if (hit.level == kMaskLevel) {
+      const std::uint32_t index = box_index(hit);
+      const std::uint64_t bit = std::uint64_t{1} << (index % 64);
+      refine = (mask[index / 64] & bit) != 0;
+      mask[index / 64] &= ~bit;
     } else {
-      ++dropped_;
+      tail[tail_hit] = tail.back();
+      tail.pop_back();
+      --live_subcells_;
     }
-    if (cover->empty()) {
+    if (refine) {
+      if (hit.level < kMaxLevel) {
+        split(hit, images_.data(), count, kEagerLevels, tail);
+      } else {
+        ++dropped_;
+      }
+    }
+    const double measure = update_measure(cover);
+    if (measure == 0) {
       release_cover(slot);
       state_[m] = kDone;
       time_[m] = kInfinity;
       return false;
     }
-    double measure = 0;
-    for (const SubCell& s : *cover) measure += kLevelMeasure[s.level];
-    cover_measure_[slot] = measure;
     advance_time(m, measure * cell_volume_, rng);
     return true;
+  }
+
+  // Gives fresh cell m its first cover: the mask of boxes that no single ball of the `count`
+  // gathered points contains, and an empty tail.
+  std::uint32_t activate(std::int64_t m, std::size_t count) {
+    const std::uint32_t slot = acquire_cover();
+    state_[m] = slot;
+    Cover& cover = covers_[slot];
+    for (std::uint64_t& word : cover.mask) word = kFullWord;
+    for (std::size_t n = 0; n < count; ++n) clear_ball(cover.mask, images_[n].x.data());
+    cover.seen = static_cast<std::uint32_t>(times_.size());
+    return slot;
+  }
+
+  // Per axis, for one ball: each box's squared distance from the ball's centre to its farther
+  // face, in ascending order (value), which box that is (box), and a sentinel +inf at the end.
+  struct AxisOrder {
+    double value[kMaskSide + 1];
+    int box[kMaskSide];
+  };
+
+  // The squared farther-face distance is V-shaped along the axis (it falls towards the box
+  // nearest the centre and rises beyond), so the order is a merge outwards from that box.
+  void order_axis(int a, double x, AxisOrder& order) const {
+    double far[kMaskSide];
+    int nearest = 0;
+    for (int i = 0; i < kMaskSide; ++i) {
+      const double lo = box_edge_[a][i] - x;
+      const double hi = box_edge_[a][i + 1] - x;
+      far[i] = std::max(lo * lo, hi * hi);
+      nearest = far[i] < far[nearest] ? i : nearest;
+    }
+    int left = nearest - 1, right = nearest + 1;
+    order.value[0] = far[nearest];
+    order.box[0] = nearest;
+    for (int n = 1; n < kMaskSide; ++n) {
+      const bool take_left = right >= kMaskSide || (left >= 0 && far[left] <= far[right]);
+      const int i = take_left ? left-- : right++;
+      order.value[n] = far[i];
+      order.box[n] = i;
+    }
+    order.value[kMaskSide] = kInfinity;
+  }
+
+  // Clears from `mask` the boxes that the ball of radius R around x (cell frame) contains: a box
+  // is inside when its farther faces' squared distances, summed over the axes, are below the
+  // margin-reduced R^2 (its farthest corner is inside). Only rows that hold such a box are
+  // visited, and a row's boxes are found by counting sorted distances, without a scan.
+  void clear_ball(std::uint64_t* mask, const double* x) const {
+    // A box can lie inside the ball only if its farther face on every axis is within R; that
+    // face is at least a box width away when the centre lies outside the cell's slab along the
+    // axis, half a width when inside. Many balls gathered from neighbours fail this at once.
+    double reach2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double width = box_edge_[a][1];
+      const double gap = std::max(std::max(-x[a], x[a] - side_[a]), 0.0);
+      const double nearest_far = gap > 0 ? gap + width : 0.5 * width;
+      reach2 += nearest_far * nearest_far;
+    }
+    if (reach2 >= cover_limit2_) return;
+    if constexpr (D == 2) {
+      // 64 boxes: comparing each box is cheaper than ordering the axes.
+      double far[D][kMaskSide];
+      for (int a = 0; a < D; ++a) {
+        for (int i = 0; i < kMaskSide; ++i) {
+          const double lo = box_edge_[a][i] - x[a];
+          const double hi = box_edge_[a][i + 1] - x[a];
+          far[a][i] = std::max(lo * lo, hi * hi);
+        }
+      }
+      double nearest_x = far[0][0];
+      for (int i = 1; i < kMaskSide; ++i) nearest_x = std::min(nearest_x, far[0][i]);
+      for (int row = 0; row < kMaskSide; ++row) {
+        const double limit = cover_limit2_ - far[1][row];
+        if (limit <= nearest_x) continue;
+        std::uint64_t bits = 0;
+        for (int i = 0; i < kMaskSide; ++i) bits |= std::uint64_t{far[0][i] < limit} << i;
+        mask[0] &= ~(bits << (row * kMaskSide));
+      }
+      return;
+    }
+    AxisOrder order[D];
+    for (int a = 0; a < D; ++a) order_axis(a, x[a], order[a]);
+    // The boxes along x whose distance is among the m smallest, for every m.
+    std::uint64_t smallest[kMaskSide + 1];
+    smallest[0] = 0;
+    for (int m = 0; m < kMaskSide; ++m) {
+      smallest[m + 1] = smallest[m] | std::uint64_t{1} << order[0].box[m];
+    }
+    const double* along_x = order[0].value;
+    static_assert(kMaskSide == 8, "clear_ball's search is written for 8 boxes per axis");
+    const double limit = cover_limit2_ - along_x[0];
+    for (int k = 0; order[D - 1].value[k] + order[1].value[0] < limit; ++k) {
+      const double plane = cover_limit2_ - order[D - 1].value[k];
+      const int z = order[D - 1].box[k] * kMaskSide;
+      for (int n = 0; order[1].value[n] < plane - along_x[0]; ++n) {
+        const double row_limit = plane - order[1].value[n];
+        // How many x distances are below the limit: a branch-free binary search over 8 values.
+        int m = along_x[3] < row_limit ? 4 : 0;
+        m += along_x[m + 1] < row_limit ? 2 : 0;
+        m += along_x[m] < row_limit ? 1 : 0;
+        m += along_x[m] < row_limit ? 1 : 0;
+        const int first = (z + order[1].box[n]) * kMaskSide;
+        mask[first / 64] &= ~(smallest[m] << (first % 64));
+      }
+    }
+  }
+
+  // Set bits of a word. Written out because the builtin calls libgcc without -mpopcnt.
+  static int popcount(std::uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ULL);
+    x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+    x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    return static_cast<int>((x * 0x0101010101010101ULL) >> 56);
+  }
+
+  // The index of the k-th set bit of the mask (k < mask_count(mask)).
+  static std::uint32_t select_bit(const std::uint64_t* mask, std::uint64_t k) {
+    int w = 0;
+    for (;; ++w) {
+      const std::uint64_t n = static_cast<std::uint64_t>(popcount(mask[w]));
+      if (k < n) break;
+      k -= n;
+    }
+    std::uint64_t word = mask[w];
+    int base = 0;
+    for (int width = 32; width >= 8; width /= 2) {
+      const std::uint64_t low = word & ((std::uint64_t{1} << width) - 1);
+      const std::uint64_t n = static_cast<std::uint64_t>(popcount(low));
+      if (k >= n) {
+        k -= n;
+        word >>= width;
+        base += width;
+      } else {
+        word = low;
+      }
+    }
+    for (; k > 0; --k) word &= word - 1;
+    return static_cast<std::uint32_t>(w * 64 + base + __builtin_ctzll(word));
+  }
+
+  // The box of the mask with this index (x fastest) as a sub-cell.
+  static SubCell box(std::uint32_t index) {
+    SubCell s;
+    s.level = kMaskLevel;
+    for (int a = 0; a < D; ++a) {
+      s.lo[a] = (index % kMaskSide) * child_step(kMaskLevel);
+      index /= kMaskSide;
+    }
+    return s;
+  }
+  static std::uint32_t box_index(const SubCell& s) {
+    std::uint32_t index = 0;
+    for (int a = D - 1; a >= 0; --a) index = index * kMaskSide + s.lo[a] / child_step(kMaskLevel);
+    return index;
+  }
+
+  // Recounts the cover's boxes and its volume, in cell volumes, from its mask and tail.
+  static double update_measure(Cover& cover) {
+    int boxes = 0;
+    for (const std::uint64_t word : cover.mask) boxes += popcount(word);
+    cover.boxes = static_cast<std::uint32_t>(boxes);
+    double measure = boxes * kLevelMeasure[kMaskLevel];
+    for (const SubCell& s : cover.tail) measure += kLevelMeasure[s.level];
+    cover.measure = measure;
+    return measure;
   }
 
   // Splits `parent` into its 2^D children. A child inside one ball is dropped; a child with a
@@ -794,33 +1011,37 @@ class Sampler {
     image.point = point;
     std::uint32_t slot = state_[m];
     if (slot == kFresh) {
-      slot = acquire_cover();
-      state_[m] = slot;
-      split(SubCell{}, images_.data(), count, kEagerLevels, covers_[slot]);
+      slot = activate(m, count);
     } else {
-      std::vector<SubCell>& cover = covers_[slot];
+      clear_ball(covers_[slot].mask, image.x.data());
+      std::vector<SubCell>& tail = covers_[slot].tail;
       std::size_t kept = 0;
-      for (const SubCell& s : cover) {
-        if (!covers_subcell(s, &image, 1)) cover[kept++] = s;
+      for (const SubCell& s : tail) {
+        if (!covers_subcell(s, &image, 1)) tail[kept++] = s;
       }
-      live_subcells_ -= cover.size() - kept;
-      cover.resize(kept);
+      shrink_tail(tail, kept);
     }
     // Every earlier point was tested against this cover: at a visit's start (prune) or when
     // it was kept here.
-    cover_seen_[slot] = static_cast<std::uint32_t>(times_.size());
-    std::vector<SubCell>& cover = covers_[slot];
-    if (cover.empty()) {
+    covers_[slot].seen = static_cast<std::uint32_t>(times_.size());
+    const double measure = update_measure(covers_[slot]);
+    if (measure == 0) {
       release_cover(slot);
       state_[m] = kDone;
       time_[m] = kInfinity;
       return false;
     }
-    double measure = 0;
-    for (const SubCell& s : cover) measure += kLevelMeasure[s.level];
-    cover_measure_[slot] = measure;
     advance_time(m, measure * cell_volume_, rng);
     return true;
+  }
+
+  // Cuts a tail down to its first `kept` sub-cells. Splits grow tails by doubling and prunes
+  // shrink them, so a tail far below its capacity gives the rest back (in 3D most of the grid
+  // holds a cover at once, and the slack would otherwise be most of the memory).
+  void shrink_tail(std::vector<SubCell>& tail, std::size_t kept) {
+    live_subcells_ -= tail.size() - kept;
+    tail.resize(kept);
+    if (tail.capacity() > 2 * kept + 4) tail.shrink_to_fit();
   }
 
   std::uint32_t acquire_cover() {
@@ -831,20 +1052,19 @@ class Sampler {
       return slot;
     }
     covers_.emplace_back();
-    cover_measure_.push_back(0.0);
-    cover_seen_.push_back(0);
     return static_cast<std::uint32_t>(covers_.size() - 1);
   }
 
   void release_cover(std::uint32_t slot) {
     --live_covers_;
-    live_subcells_ -= covers_[slot].size();
+    std::vector<SubCell>& tail = covers_[slot].tail;
+    live_subcells_ -= tail.size();
     // A released slot keeps a small buffer for reuse; large ones go back to the heap, or the
     // slots of a 3D run would hold several times the live sub-cells.
-    if (covers_[slot].capacity() > kKeptCoverCapacity) {
-      std::vector<SubCell>().swap(covers_[slot]);
+    if (tail.capacity() > kKeptCoverCapacity) {
+      std::vector<SubCell>().swap(tail);
     } else {
-      covers_[slot].clear();
+      tail.clear();
     }
     free_covers_.push_back(slot);
   }
@@ -878,10 +1098,11 @@ class Sampler {
   std::vector<std::uint32_t> state_;  // kFresh, kDone or the cell's cover slot
   std::vector<std::uint32_t> head_;   // first of the cell's points, kNoPoint if none
   std::vector<std::uint32_t> next_;   // per point: the next point of its cell
-  std::vector<std::vector<SubCell>> covers_;
-  std::vector<double> cover_measure_;      // volume of each cover, in cell volumes
-  std::vector<std::uint32_t> cover_seen_;  // points kept when each cover was last pruned
-  std::vector<Image> fresh_images_;        // prune(): the points kept since then
+  // Slots of cell covers, reused through free_covers_; a deque, so that growing it never copies
+  // (or holds twice) the covers alive.
+  std::deque<Cover> covers_;
+  std::array<std::array<double, kMaskSide + 1>, D> box_edge_{};  // box faces, cell frame
+  std::vector<Image> fresh_images_;  // prune(): the points kept since then
   std::vector<std::uint32_t> free_covers_;
   std::vector<double> positions_;
   std::vector<double> times_;
