@@ -38,6 +38,18 @@
 // (each command on one line; the line breaks here only keep the comment narrow).
 //   callgrind_annotate cg.2d | head -30                  # where the instructions go
 // For the baseline use '--toggle-collect=pdsgen::bench::bridson_sample(*' and --only baseline.
+//
+// Peers. thinks/tph_poisson (one C header, MIT; v0.4) is the Poisson-disk library C and C++
+// users usually pick. It is not part of this repository: fetch a copy yourself, outside the
+// checkout, and point the benchmark at the directory that holds thinks/tph_poisson.h:
+//   cmake -S . -B build-bench -DPDSGEN_BENCH_TPH_POISSON=/path/to/tph_poisson/include
+//   cmake --build build-bench --target pdsgen_bench
+//   build-bench/tools/pdsgen_bench --peers --max-3d 1e6
+// Its row uses its defaults (float coordinates, 30 attempts, a plain box: it has no periodic
+// mode), its peak is what it allocates through its allocator interface, and its darts/pt are
+// its 30 attempts per point. Instructions per point:
+//   valgrind --tool=callgrind '--toggle-collect=tph_poisson_create' build-bench/tools/pdsgen_bench
+//       --case 2d:1e5 --only tph
 #include <pdsgen/error.h>
 #include <pdsgen/sampler.h>
 
@@ -56,6 +68,9 @@
 #include <vector>
 
 #include "bridson_baseline.h"
+#ifdef PDSGEN_BENCH_HAVE_TPH
+#include "bench_peer_tph.h"
+#endif
 
 // ---------------------------------------------------------------------------------------------
 // Heap accounting. Every operator new stores the requested size in a header in front of the
@@ -202,6 +217,7 @@ struct Options {
   double max_3d = 1e6;
   bool run_pdsgen = true;
   bool run_baseline = true;
+  bool run_tph = false;  // --peers, or --only tph
   bool check = false;
   std::uint64_t seed = 1;
 };
@@ -249,7 +265,8 @@ void print_row(const Row& r) {
 
 // Independent check of the minimum distance (outside the timed region): buckets of side >= R,
 // each point against the 3^d neighbouring buckets, with the library's torus distance.
-bool min_distance_holds(int dimension, double side, const std::vector<double>& pos) {
+bool min_distance_holds(int dimension, double side, const std::vector<double>& pos,
+                        pdsgen::Boundary boundary) {
   const std::size_t count = pos.size() / dimension;
   const int n = static_cast<int>(std::floor(side / kRadius));
   if (n < 3) return true;  // never for the benchmark's boxes; an all-pairs test would do
@@ -288,12 +305,17 @@ bool min_distance_holds(int dimension, double side, const std::vector<double>& p
         for (int dx = -1; dx <= 1; ++dx) {
           const int d[3] = {dx, dy, dz};
           int nb[3] = {0, 0, 0};
-          for (int a = 0; a < dimension; ++a) nb[a] = (b[a] + d[a] + n) % n;
+          bool outside = false;
+          for (int a = 0; a < dimension; ++a) {
+            nb[a] = (b[a] + d[a] + n) % n;
+            outside = outside || nb[a] != b[a] + d[a];
+          }
+          if (outside && boundary == pdsgen::Boundary::bounded) continue;
           const std::size_t k = index(nb);
           for (std::uint32_t s = start[k]; s < start[k + 1]; ++s) {
             const std::uint32_t j = order[s];
             if (j == i) continue;
-            if (pdsgen::box_distance2(dimension, extent, pdsgen::Boundary::periodic, p,
+            if (pdsgen::box_distance2(dimension, extent, boundary, p,
                                       &pos[std::size_t{j} * dimension]) < r2)
               return false;
           }
@@ -302,18 +324,22 @@ bool min_distance_holds(int dimension, double side, const std::vector<double>& p
   return true;
 }
 
+enum class Method { pdsgen, baseline, tph };
+
 // Runs one method on one case; false if it failed (reported on stderr).
-bool run_one(const Options& opt, const Case& c, bool pdsgen_method) {
+bool run_one(const Options& opt, const Case& c, Method method) {
   const double side = box_side(c);
   Row row;
-  row.method = pdsgen_method ? "pdsgen" : "bridson k=30";
+  row.method = method == Method::pdsgen     ? "pdsgen"
+               : method == Method::baseline ? "bridson k=30"
+                                            : "tph_poisson 0.4";
   row.dimension = c.dimension;
   row.side = side;
   std::vector<double> positions;
   try {
     const std::size_t before = g_heap_current;
     g_heap_peak = g_heap_current;
-    if (pdsgen_method) {
+    if (method == Method::pdsgen) {
       pdsgen::SamplerParams params;
       params.dimension = c.dimension;
       params.extent = {side, side, side};
@@ -328,6 +354,18 @@ bool run_one(const Options& opt, const Case& c, bool pdsgen_method) {
       row.darts = static_cast<double>(stats.darts);
       row.splits = static_cast<double>(stats.splits);
       if (opt.check) positions = std::move(set.positions);
+    } else if (method == Method::tph) {
+#ifdef PDSGEN_BENCH_HAVE_TPH
+      const double t0 = cpu_seconds();
+      pdsgen::bench::TphResult result =
+          pdsgen::bench::tph_sample(c.dimension, side, kRadius, opt.seed);
+      row.seconds = cpu_seconds() - t0;
+      // Its own allocations (through its allocator) plus the doubles this adapter copies out.
+      row.peak_bytes = result.peak_bytes;
+      row.points = result.positions.size() / c.dimension;
+      row.darts = static_cast<double>(row.points) * 30;  // it makes 30 attempts per point
+      if (opt.check) positions = std::move(result.positions);
+#endif
     } else {
       pdsgen::bench::BridsonParams params;
       params.dimension = c.dimension;
@@ -349,7 +387,9 @@ bool run_one(const Options& opt, const Case& c, bool pdsgen_method) {
     return false;
   }
   print_row(row);
-  if (opt.check && !min_distance_holds(c.dimension, side, positions)) {
+  const pdsgen::Boundary boundary =
+      method == Method::tph ? pdsgen::Boundary::bounded : pdsgen::Boundary::periodic;
+  if (opt.check && !min_distance_holds(c.dimension, side, positions, boundary)) {
     std::fprintf(stderr, "pdsgen_bench: %s, %dD, %g points: two points closer than R\n", row.method,
                  c.dimension, c.nominal);
     return false;
@@ -359,12 +399,13 @@ bool run_one(const Options& opt, const Case& c, bool pdsgen_method) {
 
 const char* kUsage =
     "usage: pdsgen_bench [--quick] [--max-2d N] [--max-3d N] [--case 2d:1e6 ...]\n"
-    "                    [--only pdsgen|baseline] [--seed S] [--check]\n"
+    "                    [--only pdsgen|baseline|tph] [--peers] [--seed S] [--check]\n"
     "  --quick         only the 1e4 and 1e5 cases (a smoke test, a few seconds)\n"
     "  --max-2d N      skip 2D cases above N points (default 1e7)\n"
     "  --max-3d N      skip 3D cases above N points (default 1e6)\n"
     "  --case DIM:N    run this case only (repeatable), e.g. 2d:1e6 or 3d:2e5\n"
-    "  --only M        run one method: pdsgen or baseline (Bridson, k = 30)\n"
+    "  --only M        run one method: pdsgen, baseline (Bridson, k = 30) or tph\n"
+    "  --peers         also run thinks/tph_poisson (needs -DPDSGEN_BENCH_TPH_POISSON=DIR)\n"
     "  --seed S        seed of both methods (default 1)\n"
     "  --check         verify the minimum distance of every output (untimed)\n";
 
@@ -407,9 +448,14 @@ int parse(int argc, char** argv, Options* opt) {
     } else if (arg == "--only") {
       const char* v = value();
       const std::string m = v ? v : "";
-      if (m != "pdsgen" && m != "baseline") return bad("needs pdsgen or baseline");
+      if (m != "pdsgen" && m != "baseline" && m != "tph") {
+        return bad("needs pdsgen, baseline or tph");
+      }
       opt->run_pdsgen = m == "pdsgen";
       opt->run_baseline = m == "baseline";
+      opt->run_tph = m == "tph";
+    } else if (arg == "--peers") {
+      opt->run_tph = true;
     } else if (arg == "--seed") {
       const char* v = value();
       char* end = nullptr;
@@ -422,6 +468,15 @@ int parse(int argc, char** argv, Options* opt) {
       return bad("unknown option");
     }
   }
+#ifndef PDSGEN_BENCH_HAVE_TPH
+  if (opt->run_tph) {
+    std::fprintf(stderr,
+                 "pdsgen_bench: built without tph_poisson; configure with "
+                 "-DPDSGEN_BENCH_TPH_POISSON=DIR (see the comment at the top of "
+                 "tools/bench_sampler.cpp)\n");
+    return 2;
+  }
+#endif
   if (opt->cases.empty()) {
     for (double n : {1e4, 1e5, 1e6, 1e7})
       if (n <= opt->max_2d) opt->cases.push_back({2, n});
@@ -444,8 +499,9 @@ int main(int argc, char** argv) {
   print_header();
   bool ok = true;
   for (const Case& c : opt.cases) {
-    if (opt.run_pdsgen) ok = run_one(opt, c, true) && ok;
-    if (opt.run_baseline) ok = run_one(opt, c, false) && ok;
+    if (opt.run_pdsgen) ok = run_one(opt, c, Method::pdsgen) && ok;
+    if (opt.run_baseline) ok = run_one(opt, c, Method::baseline) && ok;
+    if (opt.run_tph) ok = run_one(opt, c, Method::tph) && ok;
   }
   return ok ? 0 : 1;
 }
