@@ -3,6 +3,7 @@ add_library(pdsgen_core
   core/mask_raster.cpp
   core/mask_threshold.cpp
   core/sampler.cpp
+  core/sampler_params.cpp
 )
 add_library(pdsgen::core ALIAS pdsgen_core)
 set_target_properties(pdsgen_core PROPERTIES OUTPUT_NAME pdsgen EXPORT_NAME core)

@@ -3,7 +3,7 @@
 //
 // This work is based on: Jones & Karger, "Linear-Time Poisson-Disk Patterns" (2011,
 // arXiv 1107.3013), generalised to the torus and to 3D, with the free region of each cell
-// represented by sub-cells and sampled by thinning (see src/core/sampler.cpp for the exactness
+// represented by sub-cells and sampled by thinning (src/core/SAMPLER.md gives the exactness
 // argument).
 //
 // Guarantees of sample(params):
@@ -12,7 +12,7 @@
 // - Law: the output is distributed as random sequential adsorption (naive dart throwing of a
 //   Poisson process, rate 1 per unit volume per unit time, a dart kept if it is at least
 //   `radius` from every kept point), stopped at saturation, at a given time or after a given
-//   number of kept points. The only departure is documented in sampler.cpp: free slivers
+//   number of kept points. The only departure is documented in src/core/SAMPLER.md: free slivers
 //   narrower than 2^-32 of a grid cell are dropped, a bounded and counted event
 //   (SampleStats::dropped_slivers), which is zero in practically every run.
 // - Maximal at saturation: every point of the box lies within `radius` of an output point.
@@ -100,7 +100,7 @@ struct SampleStats {
   std::uint64_t scans = 0;            // neighbourhood scans for the earliest neighbour
   std::uint64_t visits = 0;           // times a cell was found locally earliest
   std::uint64_t splits = 0;           // sub-cells split into 2^d children
-  std::uint64_t dropped_slivers = 0;  // finest sub-cells dropped while possibly free (see .cpp)
+  std::uint64_t dropped_slivers = 0;  // finest sub-cells dropped while possibly free (SAMPLER.md)
   std::uint64_t peak_subcells = 0;    // most sub-cells held at once, all cells together
   std::uint64_t estimated_bytes = 0;  // the memory estimate checked against max_memory_bytes
 };
@@ -117,8 +117,8 @@ PointSet sample(const SamplerParams& params, SampleStats* stats = nullptr,
                 const ProgressCallback& progress = {});
 
 // The most heap bytes sample(params) holds at once, the returned points included: an upper
-// bound from measurements (sampler.cpp, "Memory"; within 2x of the real peak on large boxes).
-// A double, so that an absurd box gives a huge number or infinity rather than an overflow.
+// bound from measurements (sampler_params.cpp, "Memory"; within 2x of the real peak on large
+// boxes). A double, so that an absurd box gives a huge number or infinity rather than an overflow.
 // Meaningful for parameters whose dimension, extents and radius pass validate().
 double estimated_peak_bytes(const SamplerParams& params);
 

@@ -1,0 +1,187 @@
+// Internal to the core: the first level of a cell's cover, a bit mask of 8 boxes per axis (64
+// in 2D, 512 in 3D), and the operations the sampler needs on it: drop the boxes one exclusion
+// ball contains, count them, and find the k-th one for a dart.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cstdint>
+#include <limits>
+
+namespace pdsgen::detail {
+
+template <int D>
+class BoxMask {
+ public:
+  // Boxes per axis, as a dyadic level of the cell (side 2^-kLevel of the cell's side).
+  static constexpr int kLevel = 3;
+  static constexpr int kSide = 1 << kLevel;
+  // Bit index x + kSide * (y + kSide * z): a row of kSide boxes along x lies in one word.
+  static constexpr int kRows = D == 2 ? kSide : kSide * kSide;
+  static constexpr int kBoxes = kRows * kSide;
+  static constexpr int kWords = (kBoxes + 63) / 64;
+  static constexpr std::uint64_t kFullWord =
+      kBoxes >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kBoxes) - 1;
+  static_assert(kSide == 8, "clear_ball's search is written for 8 boxes per axis");
+
+  // Boxes of a cell with the given sides; a box is dropped when its farthest corner is nearer
+  // than sqrt(limit2) to a ball's centre (the caller's margin-reduced R^2).
+  BoxMask(const std::array<double, D>& side, double limit2) : side_(side), limit2_(limit2) {
+    for (int a = 0; a < D; ++a) {
+      // The same arithmetic as a dyadic sub-cell's corner times the side, so that a box and
+      // its children agree on their faces.
+      for (int i = 0; i <= kSide; ++i) edge_[a][i] = (i * (1.0 / kSide)) * side_[a];
+    }
+  }
+
+  // The box that holds the point x of the cell's frame.
+  std::uint32_t box_of(const double* x) const {
+    std::uint32_t index = 0;
+    for (int a = D - 1; a >= 0; --a) {
+      const double scaled = x[a] / side_[a] * kSide;
+      const auto i = static_cast<std::uint32_t>(
+          std::min(std::max(scaled, 0.0), static_cast<double>(kSide - 1)));
+      index = index * kSide + i;
+    }
+    return index;
+  }
+
+  // Clears from `mask` the boxes that the ball of radius R around x (cell frame) contains: a box
+  // is inside when its farther faces' squared distances, summed over the axes, are below the
+  // margin-reduced R^2 (its farthest corner is inside). Only rows that hold such a box are
+  // visited, and a row's boxes are found by counting sorted distances, without a scan.
+  void clear_ball(std::uint64_t* mask, const double* x) const {
+    // A box can lie inside the ball only if its farther face on every axis is within R; that
+    // face is at least a box width away when the centre lies outside the cell's slab along the
+    // axis, half a width when inside. Many balls gathered from neighbours fail this at once.
+    double reach2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double width = edge_[a][1];
+      const double gap = std::max(std::max(-x[a], x[a] - side_[a]), 0.0);
+      const double nearest_far = gap > 0 ? gap + width : 0.5 * width;
+      reach2 += nearest_far * nearest_far;
+    }
+    if (reach2 >= limit2_) return;
+    if constexpr (D == 2) {
+      // 64 boxes: comparing each box is cheaper than ordering the axes.
+      double far[D][kSide];
+      for (int a = 0; a < D; ++a) {
+        for (int i = 0; i < kSide; ++i) {
+          const double lo = edge_[a][i] - x[a];
+          const double hi = edge_[a][i + 1] - x[a];
+          far[a][i] = std::max(lo * lo, hi * hi);
+        }
+      }
+      double nearest_x = far[0][0];
+      for (int i = 1; i < kSide; ++i) nearest_x = std::min(nearest_x, far[0][i]);
+      for (int row = 0; row < kSide; ++row) {
+        const double limit = limit2_ - far[1][row];
+        if (limit <= nearest_x) continue;
+        std::uint64_t bits = 0;
+        for (int i = 0; i < kSide; ++i) bits |= std::uint64_t{far[0][i] < limit} << i;
+        mask[0] &= ~(bits << (row * kSide));
+      }
+      return;
+    }
+    AxisOrder order[D];
+    for (int a = 0; a < D; ++a) order_axis(a, x[a], order[a]);
+    // The boxes along x whose distance is among the m smallest, for every m.
+    std::uint64_t smallest[kSide + 1];
+    smallest[0] = 0;
+    for (int m = 0; m < kSide; ++m) {
+      smallest[m + 1] = smallest[m] | std::uint64_t{1} << order[0].box[m];
+    }
+    const double* along_x = order[0].value;
+    const double limit = limit2_ - along_x[0];
+    for (int k = 0; order[D - 1].value[k] + order[1].value[0] < limit; ++k) {
+      const double plane = limit2_ - order[D - 1].value[k];
+      const int z = order[D - 1].box[k] * kSide;
+      for (int n = 0; order[1].value[n] < plane - along_x[0]; ++n) {
+        const double row_limit = plane - order[1].value[n];
+        // How many x distances are below the limit: a branch-free binary search over 8 values.
+        int m = along_x[3] < row_limit ? 4 : 0;
+        m += along_x[m + 1] < row_limit ? 2 : 0;
+        m += along_x[m] < row_limit ? 1 : 0;
+        m += along_x[m] < row_limit ? 1 : 0;
+        const int first = (z + order[1].box[n]) * kSide;
+        mask[first / 64] &= ~(smallest[m] << (first % 64));
+      }
+    }
+  }
+
+  // Set bits of a word. Written out because the builtin calls libgcc without -mpopcnt.
+  static int popcount(std::uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ULL);
+    x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+    x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+    return static_cast<int>((x * 0x0101010101010101ULL) >> 56);
+  }
+
+  // The index of the k-th set bit of the mask (k below its count of set bits).
+  static std::uint32_t select_bit(const std::uint64_t* mask, std::uint64_t k) {
+    int w = 0;
+    assert([&] {
+      std::uint64_t set = 0;
+      for (int i = 0; i < kWords; ++i) set += static_cast<std::uint64_t>(popcount(mask[i]));
+      return k < set;
+    }());
+    for (;; ++w) {
+      const std::uint64_t n = static_cast<std::uint64_t>(popcount(mask[w]));
+      if (k < n) break;
+      k -= n;
+    }
+    std::uint64_t word = mask[w];
+    int base = 0;
+    for (int width = 32; width >= 8; width /= 2) {
+      const std::uint64_t low = word & ((std::uint64_t{1} << width) - 1);
+      const std::uint64_t n = static_cast<std::uint64_t>(popcount(low));
+      if (k >= n) {
+        k -= n;
+        word >>= width;
+        base += width;
+      } else {
+        word = low;
+      }
+    }
+    for (; k > 0; --k) word &= word - 1;
+    return static_cast<std::uint32_t>(w * 64 + base + __builtin_ctzll(word));
+  }
+
+ private:
+  // Per axis, for one ball: each box's squared distance from the ball's centre to its farther
+  // face, in ascending order (value), which box that is (box), and a sentinel +inf at the end.
+  struct AxisOrder {
+    double value[kSide + 1];
+    int box[kSide];
+  };
+
+  // The squared farther-face distance is V-shaped along the axis (it falls towards the box
+  // nearest the centre and rises beyond), so the order is a merge outwards from that box.
+  void order_axis(int a, double x, AxisOrder& order) const {
+    double far[kSide];
+    int nearest = 0;
+    for (int i = 0; i < kSide; ++i) {
+      const double lo = edge_[a][i] - x;
+      const double hi = edge_[a][i + 1] - x;
+      far[i] = std::max(lo * lo, hi * hi);
+      nearest = far[i] < far[nearest] ? i : nearest;
+    }
+    int left = nearest - 1, right = nearest + 1;
+    order.value[0] = far[nearest];
+    order.box[0] = nearest;
+    for (int n = 1; n < kSide; ++n) {
+      const bool take_left = right >= kSide || (left >= 0 && far[left] <= far[right]);
+      const int i = take_left ? left-- : right++;
+      order.value[n] = far[i];
+      order.box[n] = i;
+    }
+    order.value[kSide] = std::numeric_limits<double>::infinity();
+  }
+
+  std::array<double, D> side_;
+  double limit2_;
+  std::array<std::array<double, kSide + 1>, D> edge_{};
+};
+
+}  // namespace pdsgen::detail

@@ -1,0 +1,154 @@
+// Internal to the core: the sampler's grid of cells over a periodic or bounded box, and the
+// neighbourhood of a cell (every cell that can hold a point within R of it), with the shifts
+// that bring a neighbour's points next to the cell across the periodic seams.
+#pragma once
+
+#include <pdsgen/sampler.h>
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <vector>
+
+#include "sampler_model.h"
+
+namespace pdsgen::detail {
+
+template <int D>
+class CellGrid {
+ public:
+  using Index = std::array<std::int64_t, D>;
+
+  CellGrid(const SamplerParams& params) {
+    std::uint64_t cells = 1;
+    for (int a = 0; a < D; ++a) {
+      cells_[a] = static_cast<std::int64_t>(cells_per_axis(params.extent[a], params.radius));
+      extent_[a] = params.extent[a];
+      side_[a] = extent_[a] / static_cast<double>(cells_[a]);
+      stride_[a] = static_cast<std::int64_t>(cells);
+      cells *= static_cast<std::uint64_t>(cells_[a]);
+      cell_volume_ *= side_[a];
+      reach_[a] = static_cast<int>(std::ceil(params.radius / side_[a]));
+    }
+    count_ = cells;
+    periodic_ = params.boundary == Boundary::periodic;
+    build_offsets(params.radius * params.radius);
+    build_wrap_tables();
+  }
+
+  std::uint64_t count() const { return count_; }
+  double side(int axis) const { return side_[axis]; }
+  double cell_volume() const { return cell_volume_; }
+  // Neighbours of an interior cell: the size of every neighbourhood at most.
+  std::size_t neighbours() const { return offsets_.size(); }
+
+  // The next multi-index in flat (x fastest) order.
+  void advance(Index& index) const {
+    for (int a = 0; a < D; ++a) {
+      if (++index[a] < cells_[a]) return;
+      index[a] = 0;
+    }
+  }
+
+  Index unflatten(std::int64_t c) const {
+    Index i;
+    for (int a = 0; a < D; ++a) {
+      i[a] = c % cells_[a];
+      c /= cells_[a];
+    }
+    return i;
+  }
+
+  // A cell whose neighbourhood needs no wrapping: its neighbours are c + flat_offsets().
+  bool interior(const Index& i) const {
+    for (int a = 0; a < D; ++a) {
+      if (i[a] < reach_[a] || i[a] >= cells_[a] - reach_[a]) return false;
+    }
+    return true;
+  }
+  const std::vector<std::int64_t>& flat_offsets() const { return flat_offsets_; }
+
+  // Calls visit(cell, image_shift) for every neighbour of the cell c at multi-index i; the shift
+  // (a multiple of the extents) maps the neighbour's coordinates to the image next to i.
+  template <typename Visit>
+  void for_each_neighbour(std::int64_t c, const Index& i, Visit&& visit) const {
+    static const std::array<double, D> kNoShift{};
+    if (interior(i)) {
+      for (std::int64_t delta : flat_offsets_) visit(c + delta, kNoShift);
+      return;
+    }
+    for (const auto& k : offsets_) {
+      std::int64_t j = 0;
+      std::array<double, D> shift;
+      bool inside = true;
+      for (int a = 0; a < D; ++a) {
+        const std::size_t e = static_cast<std::size_t>(i[a] + k[a] + reach_[a]);
+        const std::int64_t x = wrap_cell_[a][e];
+        inside = inside && x >= 0;
+        j += x * stride_[a];
+        shift[a] = wrap_shift_[a][e];
+      }
+      assert(!inside || (j >= 0 && static_cast<std::uint64_t>(j) < count_));
+      if (inside) visit(j, shift);
+    }
+  }
+
+ private:
+  // Neighbour offsets: every cell offset whose box can hold a point within R of the cell.
+  void build_offsets(double radius2) {
+    std::array<int, D> k;
+    for (int a = 0; a < D; ++a) k[a] = -reach_[a];
+    for (;;) {
+      double gap2 = 0;
+      bool zero = true;
+      for (int a = 0; a < D; ++a) {
+        const double gap = std::max(0, std::abs(k[a]) - 1) * side_[a];
+        gap2 += gap * gap;
+        zero = zero && k[a] == 0;
+      }
+      if (!zero && gap2 < radius2) {
+        offsets_.push_back(k);
+        std::int64_t delta = 0;
+        for (int a = 0; a < D; ++a) delta += k[a] * stride_[a];
+        flat_offsets_.push_back(delta);
+      }
+      int a = 0;
+      while (a < D && ++k[a] > reach_[a]) {
+        k[a] = -reach_[a];
+        ++a;
+      }
+      if (a == D) break;
+    }
+  }
+
+  // Per axis, for coordinates -reach .. n + reach - 1 (offset by reach): the cell they wrap to
+  // (-1 outside a bounded box) and the shift that maps that cell's points next to them.
+  void build_wrap_tables() {
+    for (int a = 0; a < D; ++a) {
+      for (std::int64_t x = -reach_[a]; x < cells_[a] + reach_[a]; ++x) {
+        const std::int64_t wraps = x < 0 ? -((-x + cells_[a] - 1) / cells_[a]) : x / cells_[a];
+        const bool outside = wraps != 0 && !periodic_;
+        wrap_cell_[a].push_back(outside ? -1 : x - wraps * cells_[a]);
+        wrap_shift_[a].push_back(static_cast<double>(wraps) * extent_[a]);
+      }
+    }
+  }
+
+  std::array<std::int64_t, D> cells_{};
+  std::array<std::int64_t, D> stride_{};
+  std::array<double, D> side_{};
+  std::array<double, D> extent_{};
+  std::array<int, D> reach_{};
+  std::uint64_t count_ = 0;
+  double cell_volume_ = 1.0;
+  bool periodic_ = true;
+  std::vector<std::array<int, D>> offsets_;
+  std::vector<std::int64_t> flat_offsets_;
+  std::array<std::vector<std::int64_t>, D> wrap_cell_;
+  std::array<std::vector<double>, D> wrap_shift_;
+};
+
+}  // namespace pdsgen::detail

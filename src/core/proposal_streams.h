@@ -1,0 +1,49 @@
+// Internal to the core: the random numbers of the sampler. Every proposal of a cell draws from
+// its own short stream, keyed by the seed, the cell and the proposal's time, so what a proposal
+// does depends on nothing but the points kept before it: the output is the same whatever order
+// the cells are resolved in (src/core/SAMPLER.md, "Order independence").
+#pragma once
+
+#include <pdsgen/rng.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+namespace pdsgen::detail {
+
+class ProposalStreams {
+ public:
+  explicit ProposalStreams(std::uint64_t seed) : seed_key_(mix64(seed ^ 0x5851f42d4c957f2dULL)) {}
+
+  // The stream of cell c's first proposal time.
+  SplitMix64 first(std::int64_t c) const { return SplitMix64(cell_key(c, kInitialKey)); }
+
+  // The stream of cell c's proposal at `time`.
+  SplitMix64 at(std::int64_t c, double time) const {
+    std::uint64_t bits;
+    std::memcpy(&bits, &time, sizeof bits);
+    return SplitMix64(mix64(cell_key(c, bits)));
+  }
+
+  // The time of the next proposal after `time` at `rate`: time + Exp(rate), and strictly later,
+  // so that no two proposals of a cell share a stream (an increment below the time's last bit
+  // rounds up to one ulp).
+  static double next_time(double time, double rate, SplitMix64& rng) {
+    const double next = time + rng.exponential() / rate;
+    return next > time ? next : std::nextafter(time, std::numeric_limits<double>::infinity());
+  }
+
+ private:
+  // The key word of a cell's first proposal: the bits of a NaN, which no proposal time has.
+  static constexpr std::uint64_t kInitialKey = 0x7ff8dead5eed0001ULL;
+
+  std::uint64_t cell_key(std::int64_t c, std::uint64_t word) const {
+    return mix64(seed_key_ ^ mix64(static_cast<std::uint64_t>(c) + 0x632be59bd9b4e019ULL)) + word;
+  }
+
+  std::uint64_t seed_key_;
+};
+
+}  // namespace pdsgen::detail

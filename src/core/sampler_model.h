@@ -1,0 +1,36 @@
+// Internal to the core: the sampler's size model, shared by the engine (sampler.cpp) and by
+// parameter validation and the memory estimate (sampler_params.cpp): how the box is cut into
+// cells, how many points to expect, and what a job costs.
+#pragma once
+
+#include <pdsgen/sampler.h>
+
+#include <cstdint>
+#include <string>
+
+namespace pdsgen::detail {
+
+// Saturation coverages (src/core/SAMPLER.md, "Reference values"), used only to size buffers and
+// the memory estimate.
+constexpr double kSaturation2d = 0.547070;
+constexpr double kSaturation3d = 0.38413;
+// Grids of more cells are refused. Cell and point indices are 32-bit; at this size saturation
+// holds about 1.5e9 points, and the engine refuses to keep more than 2^32 - 2.
+constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 31;
+// Per cell: next proposal time, cover state, head of the list of its points.
+constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_t);
+
+// Cells per axis: the most whose side is still at least R, so that every point within R of a
+// cell lies in the 3^d block around it. A cell holds several points.
+double cells_per_axis(double extent, double radius);
+
+// Cells of the whole grid, as a double so that an absurd box cannot overflow.
+double grid_cells(const SamplerParams& p);
+
+// Expected number of output points, with headroom, used to reserve the output.
+double expected_points(const SamplerParams& p);
+
+// A count that may be far beyond 64 bits, without the decimals of std::to_string(double).
+std::string format_count(double count);
+
+}  // namespace pdsgen::detail
