@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace pdsgen::detail {
 
@@ -25,14 +27,17 @@ class BoxMask {
       kBoxes >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << kBoxes) - 1;
   static_assert(kSide == 8, "clear_ball's search is written for 8 boxes per axis");
 
-  // Boxes of a cell with the given sides; a box is dropped when its farthest corner is nearer
-  // than sqrt(limit2) to a ball's centre (the caller's margin-reduced R^2).
-  BoxMask(const std::array<double, D>& side, double limit2) : side_(side), limit2_(limit2) {
+  // Boxes of a cell with the given sides, for balls of the given radius; a box is dropped when
+  // its farthest corner is nearer than sqrt(limit2) to a ball's centre (the caller's
+  // margin-reduced R^2, at least 1e-12 R^2 below it).
+  BoxMask(const std::array<double, D>& side, double radius, double limit2)
+      : side_(side), limit2_(limit2) {
     for (int a = 0; a < D; ++a) {
       // The same arithmetic as a dyadic sub-cell's corner times the side, so that a box and
       // its children agree on their faces.
       for (int i = 0; i <= kSide; ++i) edge_[a][i] = (i * (1.0 / kSide)) * side_[a];
     }
+    if constexpr (D == 2) build_table(radius);
   }
 
   // The box that holds the point x of the cell's frame.
@@ -52,6 +57,10 @@ class BoxMask {
   // margin-reduced R^2 (its farthest corner is inside). Only rows that hold such a box are
   // visited, and a row's boxes are found by counting sorted distances, without a scan.
   void clear_ball(std::uint64_t* mask, const double* x) const {
+    if constexpr (D == 2) {
+      mask[0] &= ~table_boxes(x);
+      return;
+    }
     // A box can lie inside the ball only if its farther face on every axis is within R; that
     // face is at least a box width away when the centre lies outside the cell's slab along the
     // axis, half a width when inside. Many balls gathered from neighbours fail this at once.
@@ -63,27 +72,6 @@ class BoxMask {
       reach2 += nearest_far * nearest_far;
     }
     if (reach2 >= limit2_) return;
-    if constexpr (D == 2) {
-      // 64 boxes: comparing each box is cheaper than ordering the axes.
-      double far[D][kSide];
-      for (int a = 0; a < D; ++a) {
-        for (int i = 0; i < kSide; ++i) {
-          const double lo = edge_[a][i] - x[a];
-          const double hi = edge_[a][i + 1] - x[a];
-          far[a][i] = std::max(lo * lo, hi * hi);
-        }
-      }
-      double nearest_x = far[0][0];
-      for (int i = 1; i < kSide; ++i) nearest_x = std::min(nearest_x, far[0][i]);
-      for (int row = 0; row < kSide; ++row) {
-        const double limit = limit2_ - far[1][row];
-        if (limit <= nearest_x) continue;
-        std::uint64_t bits = 0;
-        for (int i = 0; i < kSide; ++i) bits |= std::uint64_t{far[0][i] < limit} << i;
-        mask[0] &= ~(bits << (row * kSide));
-      }
-      return;
-    }
     AxisOrder order[D];
     for (int a = 0; a < D; ++a) order_axis(a, x[a], order[a]);
     // The boxes along x whose distance is among the m smallest, for every m.
@@ -149,6 +137,68 @@ class BoxMask {
   }
 
  private:
+  // 2D: the boxes that a ball contains come from a table over the ball centre's position
+  // relative to the cell's centre, folded into one quadrant by symmetry (mirroring the mask
+  // gives the other three). An entry holds the boxes that the ball contains for every centre in
+  // its bin, so it clears a few boxes fewer than the centre's own test near the ball's edge,
+  // never more. Bins of R/64 on each axis: at most 129^2 entries, built once per run.
+  static constexpr int kBinsPerRadius = 64;
+
+  void build_table(double radius) {
+    bin_width_ = radius / kBinsPerRadius;
+    for (int a = 0; a < D; ++a) {
+      centre_[a] = 0.5 * side_[a];
+      // A centre farther than side/2 + R from the cell's centre along an axis contains no box.
+      bins_[a] = static_cast<int>(std::ceil((centre_[a] + radius) / bin_width_));
+    }
+    table_.assign(static_cast<std::size_t>(bins_[0]) * bins_[1], 0);
+    double far[D][kSide];
+    for (int by = 0; by < bins_[1]; ++by) {
+      for (int bx = 0; bx < bins_[0]; ++bx) {
+        const int bin[D] = {bx, by};
+        for (int a = 0; a < D; ++a) {
+          // Over every centre of the bin and every point of the box, the largest distance
+          // along the axis.
+          const double lo = centre_[a] + bin[a] * bin_width_;
+          const double hi = lo + bin_width_;
+          for (int i = 0; i < kSide; ++i) {
+            const double d = std::max(edge_[a][i + 1] - lo, hi - edge_[a][i]);
+            far[a][i] = d * d;
+          }
+        }
+        std::uint64_t inside = 0;
+        for (int j = 0; j < kSide; ++j) {
+          for (int i = 0; i < kSide; ++i) {
+            inside |= std::uint64_t{far[0][i] + far[1][j] < limit2_} << (j * kSide + i);
+          }
+        }
+        table_[static_cast<std::size_t>(by) * bins_[0] + bx] = inside;
+      }
+    }
+  }
+
+  // The table's boxes for a ball around x. A centre that rounding puts in a neighbouring bin is
+  // within 1e-15 R of it, far inside the margin of limit2.
+  std::uint64_t table_boxes(const double* x) const {
+    const double dx = x[0] - centre_[0];
+    const double dy = x[1] - centre_[1];
+    const double bx = std::fabs(dx) / bin_width_;
+    const double by = std::fabs(dy) / bin_width_;
+    if (!(bx < bins_[0] && by < bins_[1])) return 0;
+    std::uint64_t boxes =
+        table_[static_cast<std::size_t>(by) * bins_[0] + static_cast<std::size_t>(bx)];
+    if (dx < 0) boxes = mirror_rows(boxes);
+    if (dy < 0) boxes = __builtin_bswap64(boxes);  // rows (bytes) in reverse order
+    return boxes;
+  }
+
+  // Reverses the 8 bits of every byte: box i of each row becomes box 7 - i.
+  static std::uint64_t mirror_rows(std::uint64_t x) {
+    x = ((x >> 1) & 0x5555555555555555ULL) | ((x & 0x5555555555555555ULL) << 1);
+    x = ((x >> 2) & 0x3333333333333333ULL) | ((x & 0x3333333333333333ULL) << 2);
+    return ((x >> 4) & 0x0f0f0f0f0f0f0f0fULL) | ((x & 0x0f0f0f0f0f0f0f0fULL) << 4);
+  }
+
   // Per axis, for one ball: each box's squared distance from the ball's centre to its farther
   // face, in ascending order (value), which box that is (box), and a sentinel +inf at the end.
   struct AxisOrder {
@@ -182,6 +232,11 @@ class BoxMask {
   std::array<double, D> side_;
   double limit2_;
   std::array<std::array<double, kSide + 1>, D> edge_{};
+  // The 2D table (build_table): bin width, the cell's centre, bins per axis, entries by row.
+  double bin_width_ = 0;
+  double centre_[D] = {};
+  int bins_[D] = {};
+  std::vector<std::uint64_t> table_;
 };
 
 }  // namespace pdsgen::detail

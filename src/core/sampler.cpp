@@ -60,7 +60,7 @@ class Sampler {
         side_(sides(grid_)),
         radius2_(params.radius * params.radius),
         cover_limit2_(radius2_ * (1.0 - kCoverMargin)),
-        mask_(side_, cover_limit2_),
+        mask_(side_, params.radius, cover_limit2_),
         streams_(params.seed) {
     for (int a = 0; a < D; ++a) extent_[a] = params.extent[a];
     cell_volume_ = grid_.cell_volume();
