@@ -68,10 +68,14 @@ TEST_CASE("the memory estimate bounds the sampler's heap peak, 2D") {
     p.time = tau;
     check(p, false);
   }
-  SamplerParams p = box(2, 600, 1, Boundary::periodic);
-  p.stop = StopRule::count;
-  p.count = 1000;
-  check(p, true);
+  // Counts stop at a time first: a small one far below the estimate (made for any count), one
+  // at 0.85 of saturation (188 000 points here), which takes three sweeps, within 2x of it.
+  for (const std::uint64_t count : {1000, 160000}) {
+    SamplerParams p = box(2, 600, 1, Boundary::periodic);
+    p.stop = StopRule::count;
+    p.count = count;
+    check(p, count > 1000);
+  }
 }
 
 TEST_CASE("the memory estimate bounds the sampler's heap peak, 3D") {
@@ -85,6 +89,12 @@ TEST_CASE("the memory estimate bounds the sampler's heap peak, 3D") {
     SamplerParams p = box(3, 40, 1, Boundary::periodic);
     p.stop = StopRule::time;
     p.time = tau;
+    check(p, false);
+  }
+  for (const std::uint64_t count : {500, 11000}) {
+    SamplerParams p = box(3, 40, 1, Boundary::periodic);
+    p.stop = StopRule::count;
+    p.count = count;
     check(p, false);
   }
 }

@@ -76,6 +76,44 @@ class Sampler {
     lattice_masks_.resize(scratch_.size());
   }
 
+  // A limit above every finite time: the run goes on to saturation.
+  static constexpr double kNoLimit = std::numeric_limits<double>::max();
+  // Count mode (first_limit): each further sweep multiplies the limit by this; past
+  // kSaturateAbove, or when the count is near saturation, it saturates instead.
+  static constexpr double kCountLimitGrowth = 4;
+  static constexpr double kSaturateAbove = 1e4;
+
+  // The first stop time of the sweep. For a count, theta_N = count * v / V: theta(tau) <= tau,
+  // and tau = 1.5 theta_N / (1 - theta_N / theta_J) holds it in one sweep in 2D up to about half
+  // saturation (fewer in 3D); more takes a further sweep or two. Near saturation the extra sweeps,
+  // each over a grid whose cells all hold covers, cost more than saturating: from 0.9 theta_J on
+  // the run saturates (measured at 0.1 to 0.96 theta_J, 2D and 3D).
+  double first_limit() const {
+    if (params_.stop == StopRule::time) return params_.time;
+    if (params_.stop != StopRule::count) return kNoLimit;
+    double volume = 1;
+    for (int a = 0; a < D; ++a) volume *= extent_[a];
+    const double theta = static_cast<double>(params_.count) * tau_per_time_ / volume;
+    const double saturated = D == 2 ? detail::kSaturation2d : detail::kSaturation3d;
+    if (!(theta < 0.9 * saturated)) return kNoLimit;
+    return 1.5 * theta / (1 - theta / saturated);
+  }
+
+  // Resolves every cell's proposals up to tau_limit_, reporting progress in [base, base + span].
+  void sweep(const ProgressCallback& progress, double base, double span) {
+    Index index{};
+    const std::int64_t cells = static_cast<std::int64_t>(cell_count_);
+    for (std::int64_t c = 0; c < cells; ++c) {
+      // A few thousand cells take well under a millisecond.
+      if (progress && c % kCellsPerProgress == 0 &&
+          !progress(base + span * static_cast<double>(c) / static_cast<double>(cells))) {
+        throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
+      }
+      resolve(c, index);
+      grid_.advance(index);
+    }
+  }
+
   static std::array<double, D> sides(const detail::CellGrid<D>& grid) {
     std::array<double, D> side;
     for (int a = 0; a < D; ++a) side[a] = grid.side(a);
@@ -85,7 +123,7 @@ class Sampler {
   PointSet run(SampleStats* stats, const ProgressCallback& progress) {
     // Done cells hold +inf, which must never be within the limit.
     tau_per_time_ = ball_volume(D, params_.radius / 2);
-    tau_limit_ = params_.stop == StopRule::time ? params_.time : std::numeric_limits<double>::max();
+    tau_limit_ = first_limit();
     time_.resize(cell_count_);
     state_.assign(cell_count_, kFresh);
     head_.assign(cell_count_, kNoPoint);
@@ -94,21 +132,30 @@ class Sampler {
       time_[c] = first.exponential() / cell_volume_;
     }
 
-    const double reserve = expected_points(params_);
+    double reserve = expected_points(params_);
+    // A count's sweeps stop a little past it (vectors grow if they do not).
+    if (params_.stop == StopRule::count) {
+      reserve = std::min(reserve, 1.25 * static_cast<double>(params_.count) + 64);
+    }
     positions_.reserve(static_cast<std::size_t>(reserve) * D);
     times_.reserve(static_cast<std::size_t>(reserve));
     next_.reserve(static_cast<std::size_t>(reserve));
 
-    Index index{};
-    const std::int64_t cells = static_cast<std::int64_t>(cell_count_);
-    for (std::int64_t c = 0; c < cells; ++c) {
-      // A few thousand cells take well under a millisecond.
-      if (progress && c % kCellsPerProgress == 0 &&
-          !progress(static_cast<double>(c) / static_cast<double>(cells))) {
-        throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
+    // A count need not wait for saturation: sweep to a time that probably holds `count` points
+    // and raise the limit when short. Resolving to a higher limit continues the same run (order
+    // independence), so the earliest `count` points are those of the saturated run. Progress
+    // stays monotone: each further sweep takes a quarter of what is left of the bar.
+    double progress_base = 0;
+    double progress_span = params_.stop == StopRule::count ? 0.75 : 1.0;
+    for (;;) {
+      sweep(progress, progress_base, progress_span);
+      if (params_.stop != StopRule::count || times_.size() >= params_.count ||
+          tau_limit_ == kNoLimit) {
+        break;
       }
-      resolve(c, index);
-      grid_.advance(index);
+      tau_limit_ = tau_limit_ < kSaturateAbove ? kCountLimitGrowth * tau_limit_ : kNoLimit;
+      progress_base += progress_span;
+      progress_span *= 0.25;
     }
     if (progress) progress(1.0);
 

@@ -20,15 +20,15 @@ constexpr double kPi = 3.14159265358979323846;
 // Memory (estimated_peak_bytes): the heap peak of sample(), measured with a counting operator
 // new at R = 1 over boxes from 3R to 1000R, both boundaries and every stop rule (the figures
 // are scale-free: everything is sized in units of R). Per point of the saturated set, outputs
-// and the grid included: 2D about 54 bytes at saturation or a count (the covers are a thin front
-// behind the sweep), up to 95 when stopped at a time (cells the time limit left partly resolved
-// keep their covers until the end); 3D up to 270 (the first cells' resolution leaves covers on
-// most of the grid, see README.md, Performance); plus fixed pools of at most 0.1 MiB (2D) and
-// 1.1 MiB (3D). The constants below leave about 25 % above those peaks;
+// and the grid included: 2D about 54 bytes at saturation (the covers are a thin front behind
+// the sweep), up to 95 when stopped at a time or a count (cells the time limit left partly
+// resolved keep their covers until the end); 3D up to 270 (the first cells' resolution leaves
+// covers on most of the grid, see README.md, Performance); plus fixed pools of at most 0.1 MiB (2D)
+// and 1.1 MiB (3D). The constants below leave about 25 % above those peaks;
 // tests/test_memory_estimate.cpp checks the bound and that it stays within 2x of the peak on
 // large boxes.
 constexpr double kPeakBytesPerPoint2d = 40;        // besides the grid's kBytesPerCell per cell
-constexpr double kPeakBytesPerPoint2dTimed = 128;  // StopRule::time
+constexpr double kPeakBytesPerPoint2dTimed = 128;  // StopRule::time and count
 constexpr double kPeakBytesPerPoint3d = 320;
 constexpr double kFixedPeakBytes2d = 256 << 10;
 constexpr double kFixedPeakBytes3d = 2 << 20;
@@ -88,9 +88,10 @@ using detail::kMaxCells;
 double estimated_peak_bytes(const SamplerParams& p) {
   // The cover peak follows the saturated set even when a time or count stops the run early.
   const double saturated = points_at_coverage(p, saturation_coverage(p.dimension));
-  const double per_point = p.dimension == 3           ? kPeakBytesPerPoint3d
-                           : p.stop == StopRule::time ? kPeakBytesPerPoint2dTimed
-                                                      : kPeakBytesPerPoint2d;
+  // A count stops at a time first (sampler.cpp, first_limit), and leaves covers as a time does.
+  const double per_point = p.dimension == 3                 ? kPeakBytesPerPoint3d
+                           : p.stop == StopRule::saturation ? kPeakBytesPerPoint2d
+                                                            : kPeakBytesPerPoint2dTimed;
   const double fixed = p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d;
   return fixed + grid_cells(p) * static_cast<double>(kBytesPerCell) + saturated * per_point;
 }
