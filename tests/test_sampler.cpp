@@ -476,3 +476,20 @@ TEST_CASE("the progress callback reports the sweep and can cancel it", "[sampler
   }
   CHECK(calls == 2);
 }
+
+TEST_CASE("progress comes every 1024 visits, also while the first cells' resolution spreads",
+          "[sampler][progress]") {
+  // In 3D the resolution of the first cells reaches most of the grid before a second cell is
+  // swept: seconds of work on large boxes, which a per-cell report would not interrupt. Every
+  // 1024 visits (and every 4096 cells, initialising and sweeping) there is a report, so the
+  // count of calls bounds the work between two of them whatever the box.
+  const SamplerParams p = make_params(3, {30, 30, 30}, 1, Boundary::periodic, 3);
+  pdsgen::SampleStats stats;
+  std::uint64_t calls = 0;
+  pdsgen::sample(p, &stats, [&](double) {
+    ++calls;
+    return true;
+  });
+  INFO(calls << " calls, " << stats.visits << " visits, " << stats.cells << " cells");
+  CHECK(calls >= stats.visits / 1024 + 2 * (stats.cells / 4096));
+}

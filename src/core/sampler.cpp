@@ -21,6 +21,7 @@
 #include <cstring>
 #include <deque>
 #include <limits>
+#include <memory>
 #include <string>
 
 namespace pdsgen {
@@ -44,8 +45,11 @@ constexpr double kCoverMargin = 1e-12;
 constexpr int kEagerLevels = 1;
 // Released cover slots keep buffers up to this many sub-cells.
 constexpr std::size_t kKeptCoverCapacity = 16;
-// How often sample() calls its progress callback, in swept cells.
+// How often sample() calls its progress callback: every so many cells swept or initialised,
+// and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
+// of work without a new cell swept). A few thousand of either take about a millisecond.
 constexpr std::int64_t kCellsPerProgress = 4096;
+constexpr std::uint64_t kVisitsPerProgress = 1024;
 // Cover state of a cell; other values index the cell's cover slot.
 constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole cell
 constexpr std::uint32_t kDone = 0xfffffffeu;     // no free space left (or past the time limit)
@@ -104,13 +108,19 @@ class Sampler {
     Index index{};
     const std::int64_t cells = static_cast<std::int64_t>(cell_count_);
     for (std::int64_t c = 0; c < cells; ++c) {
-      // A few thousand cells take well under a millisecond.
-      if (progress && c % kCellsPerProgress == 0 &&
-          !progress(base + span * static_cast<double>(c) / static_cast<double>(cells))) {
-        throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
+      if (progress && c % kCellsPerProgress == 0) {
+        progress_fraction_ = base + span * static_cast<double>(c) / static_cast<double>(cells);
+        report(progress);
       }
       resolve(c, index);
       grid_.advance(index);
+    }
+  }
+
+  // Calls the progress callback with the fraction reached; throws when it cancels.
+  void report(const ProgressCallback& progress) const {
+    if (progress && !progress(progress_fraction_)) {
+      throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
     }
   }
 
@@ -124,12 +134,18 @@ class Sampler {
     // Done cells hold +inf, which must never be within the limit.
     tau_per_time_ = ball_volume(D, params_.radius / 2);
     tau_limit_ = first_limit();
-    time_.resize(cell_count_);
-    state_.assign(cell_count_, kFresh);
-    head_.assign(cell_count_, kNoPoint);
+    // Allocated without initialising and filled here, with progress on the way: first touching
+    // the pages of a large grid takes a noticeable time (0.6 s for 9e6 cells on a small VM).
+    time_.reset(new double[cell_count_]);
+    state_.reset(new std::uint32_t[cell_count_]);
+    head_.reset(new std::uint32_t[cell_count_]);
+    progress_ = &progress;
     for (std::uint64_t c = 0; c < cell_count_; ++c) {
+      if (c % kCellsPerProgress == 0) report(progress);
       SplitMix64 first = streams_.first(static_cast<std::int64_t>(c));
       time_[c] = first.exponential() / cell_volume_;
+      state_[c] = kFresh;
+      head_[c] = kNoPoint;
     }
 
     double reserve = expected_points(params_);
@@ -275,7 +291,7 @@ class Sampler {
   // branchless scan of times alone; only an exact tie with m needs the index order.
   void find_rival(std::int64_t m, const Index& im, std::int64_t& rival, double& rival_time) const {
     if (grid_.interior(im)) {
-      const double* time = time_.data() + m;
+      const double* time = time_.get() + m;
       double best = kInfinity;
       std::int64_t best_delta = 0;
       for (std::int64_t delta : grid_.flat_offsets()) {
@@ -367,7 +383,7 @@ class Sampler {
   // proposal between them, and a prune removes whatever the balls of the points kept so far
   // contain, however the points are grouped.
   void visit(std::int64_t m, const Index& im, std::int64_t rival, double rival_time) {
-    ++visits_;
+    if (++visits_ % kVisitsPerProgress == 0) report(*progress_);
     std::size_t count = gather(m, im);
     SplitMix64 rng = streams_.at(m, time_[m]);
     if (state_[m] != kFresh) {
@@ -779,16 +795,19 @@ class Sampler {
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
   double tau_limit_ = kInfinity;
+  const ProgressCallback* progress_ = nullptr;  // run()'s, for report() during a sweep
+  double progress_fraction_ = 0;                // the fraction last reported
 
   std::vector<Image> images_;
   std::vector<Step> path_;
   std::vector<Image> scratch_;                // per level: the balls reaching into a sub-cell
   std::vector<std::uint32_t> lattice_masks_;  // per level and near ball: lattice points covered
 
-  std::vector<double> time_;
-  std::vector<std::uint32_t> state_;  // kFresh, kDone or the cell's cover slot
-  std::vector<std::uint32_t> head_;   // first of the cell's points, kNoPoint if none
-  std::vector<std::uint32_t> next_;   // per point: the next point of its cell
+  // Per cell (cell_count_ entries).
+  std::unique_ptr<double[]> time_;          // next proposal time, +inf when done
+  std::unique_ptr<std::uint32_t[]> state_;  // kFresh, kDone or the cell's cover slot
+  std::unique_ptr<std::uint32_t[]> head_;   // first of the cell's points, kNoPoint if none
+  std::vector<std::uint32_t> next_;         // per point: the next point of its cell
   // Slots of cell covers, reused through free_covers_; a deque, so that growing it never copies
   // (or holds twice) the covers alive.
   std::deque<Cover> covers_;
