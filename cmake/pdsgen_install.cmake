@@ -1,5 +1,6 @@
-# Install rules: bin/pdsgen, the man page, the core library with its public headers, and a
-# package config so that another project can find_package(pdsgen) and link pdsgen::core.
+# Install rules: bin/pdsgen, the man page, the licence (share/doc/pdsgen/LICENSE), the core
+# library with its public headers, and a package config so that another project can
+# find_package(pdsgen) and link pdsgen::core.
 # The I/O and CLI libraries are internal to the tool and are not installed.
 include(CMakePackageConfigHelpers)
 
@@ -7,6 +8,7 @@ set(PDSGEN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/pdsgen)
 
 install(TARGETS pdsgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/man/pdsgen.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # pdsgen_flags travels with the export because a static pdsgen_core names it as a link-only
 # dependency; it adds nothing to a consumer's compile line, and to its link line only the
 # sanitizer runtime of a -DPDSGEN_SANITIZE=ON build (cmake/pdsgen_sanitizers.cmake).

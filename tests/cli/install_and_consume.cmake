@@ -14,7 +14,8 @@ function(step)
 endfunction()
 
 step(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
-foreach(installed bin/pdsgen include/pdsgen/sampler.h share/man/man1/pdsgen.1)
+foreach(installed bin/pdsgen include/pdsgen/sampler.h share/man/man1/pdsgen.1
+                  share/doc/pdsgen/LICENSE)
   if(NOT EXISTS "${WORK_DIR}/prefix/${installed}")
     message(FATAL_ERROR "not installed: ${installed}")
   endif()
