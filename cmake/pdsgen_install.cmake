@@ -18,6 +18,8 @@ install(TARGETS pdsgen_core pdsgen_flags EXPORT pdsgenTargets
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/include/pdsgen
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES ${PROJECT_BINARY_DIR}/include/pdsgen/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pdsgen)
 install(EXPORT pdsgenTargets NAMESPACE pdsgen:: DESTINATION ${PDSGEN_INSTALL_CMAKEDIR})
 
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/pdsgenConfig.cmake.in

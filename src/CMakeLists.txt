@@ -6,8 +6,11 @@ add_library(pdsgen_core
 )
 add_library(pdsgen::core ALIAS pdsgen_core)
 set_target_properties(pdsgen_core PROPERTIES OUTPUT_NAME pdsgen EXPORT_NAME core)
+# pdsgen/version.h is generated from the project version into the build tree (and installed).
+configure_file(include/pdsgen/version.h.in ${PROJECT_BINARY_DIR}/include/pdsgen/version.h @ONLY)
 target_include_directories(pdsgen_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pdsgen_core PRIVATE pdsgen_flags)
 target_compile_features(pdsgen_core PUBLIC cxx_std_17)
@@ -64,7 +67,6 @@ add_library(pdsgen_cli_lib STATIC
 target_include_directories(pdsgen_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(pdsgen_cli_lib PUBLIC pdsgen::core pdsgen::io pdsgen_interrupt CLI11::CLI11
                       fmt::fmt PRIVATE pdsgen_flags)
-target_compile_definitions(pdsgen_cli_lib PUBLIC PDSGEN_VERSION="${PROJECT_VERSION}")
 
 add_executable(pdsgen cli/main.cpp)
 target_link_libraries(pdsgen PRIVATE pdsgen_cli_lib pdsgen_flags)

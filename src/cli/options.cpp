@@ -16,6 +16,7 @@
 #include "command_line.h"
 #include "diagnostics.h"
 #include "pdsgen/rng.h"
+#include "pdsgen/version.h"
 
 namespace pdsgen::cli {
 namespace {
@@ -431,7 +432,7 @@ std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& pa
 }  // namespace
 
 std::string version_text() {
-  return std::string("pdsgen ") + PDSGEN_VERSION;
+  return std::string("pdsgen ") + PDSGEN_VERSION_STRING;
 }
 
 std::uint64_t channel_seed(std::uint64_t seed, int channel) {

@@ -14,7 +14,8 @@ function(step)
 endfunction()
 
 step(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
-foreach(installed bin/pdsgen include/pdsgen/sampler.h share/man/man1/pdsgen.1
+foreach(installed bin/pdsgen include/pdsgen/sampler.h include/pdsgen/version.h
+                  share/man/man1/pdsgen.1
                   share/doc/pdsgen/LICENSE)
   if(NOT EXISTS "${WORK_DIR}/prefix/${installed}")
     message(FATAL_ERROR "not installed: ${installed}")
@@ -23,5 +24,15 @@ endforeach()
 step(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -G "${GENERATOR}"
      "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
 step(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
-step("${WORK_DIR}/build/pdsgen_consumer")
-step("${WORK_DIR}/prefix/bin/pdsgen" --version)
+# One version: the installed header's (printed by the consumer) is the executable's.
+execute_process(COMMAND "${WORK_DIR}/build/pdsgen_consumer" RESULT_VARIABLE result
+                OUTPUT_VARIABLE consumer_out)
+if(NOT result EQUAL 0)
+  message(FATAL_ERROR "the consumer failed (${result}): ${consumer_out}")
+endif()
+execute_process(COMMAND "${WORK_DIR}/prefix/bin/pdsgen" --version RESULT_VARIABLE result
+                OUTPUT_VARIABLE version_out)
+string(REGEX MATCH "version ([0-9.]+)" header_version "${consumer_out}")
+if(NOT result EQUAL 0 OR NOT version_out STREQUAL "pdsgen ${CMAKE_MATCH_1}\n")
+  message(FATAL_ERROR "pdsgen --version says '${version_out}', version.h '${CMAKE_MATCH_1}'")
+endif()

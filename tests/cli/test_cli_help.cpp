@@ -5,6 +5,7 @@
 #include <set>
 
 #include "harness.h"
+#include "pdsgen/version.h"
 
 using pdsgen::test::run_cli;
 
@@ -44,7 +45,7 @@ TEST_CASE("help lists groups with units and defaults and the exit status and exi
 TEST_CASE("version prints pdsgen and the version") {
   const auto result = run_cli({"--version"});
   CHECK(result.exit == pdsgen::cli::ExitCode::success);
-  CHECK(result.out == "pdsgen " PDSGEN_VERSION "\n");
+  CHECK(result.out == "pdsgen " PDSGEN_VERSION_STRING "\n");
   CHECK(std::regex_match(result.out, std::regex("pdsgen [0-9]+\\.[0-9]+\\.[0-9]+\n")));
 }
 

@@ -3,6 +3,7 @@
 #include <regex>
 
 #include "harness.h"
+#include "pdsgen/version.h"
 
 using pdsgen::test::run_cli;
 using pdsgen::test::sample_for;
@@ -30,7 +31,7 @@ TEST_CASE("json summary is one object with the parameters and counts and files")
   CHECK(result.exit == pdsgen::cli::ExitCode::success);
   CHECK(pdsgen::test::count_lines(result.out) == 1);
   CHECK(result.out.front() == '{');
-  CHECK(result.out.find("\"software\": \"pdsgen " PDSGEN_VERSION "\"") != std::string::npos);
+  CHECK(result.out.find("\"software\": \"pdsgen " PDSGEN_VERSION_STRING "\"") != std::string::npos);
   CHECK(result.out.find("\"points\": 20,") != std::string::npos);
   CHECK(result.out.find("\"stop\": \"count\", \"count\": 20") != std::string::npos);
   CHECK(result.out.find("\"tile\": [40, 40]") != std::string::npos);

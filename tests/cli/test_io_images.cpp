@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "harness.h"
+#include "pdsgen/version.h"
 
 using pdsgen::test::run_cli;
 using pdsgen::test::sample_for;
@@ -126,7 +127,7 @@ TEST_CASE("images carry the provenance and no timestamp") {
   for (const std::string name : {"m.exr", "m.png", "m.tif"}) {
     INFO(name);
     const Image image = read_image(dir / name);
-    CHECK(attribute(image, "Software") == "pdsgen " PDSGEN_VERSION);
+    CHECK(attribute(image, "Software") == "pdsgen " PDSGEN_VERSION_STRING);
     const std::string description = attribute(image, "ImageDescription");
     CHECK(description.find("seed=77\n") != std::string::npos);
     CHECK(description.find("radius=3\n") != std::string::npos);

@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "harness.h"
+#include "pdsgen/version.h"
 
 using pdsgen::test::read_file;
 using pdsgen::test::run_cli;
@@ -152,7 +153,7 @@ std::vector<double> parse_npy(const std::string& bytes, std::size_t count, int d
 }
 
 void check_provenance_text(const std::string& text, const std::vector<std::string>& args) {
-  CHECK(text.find("pdsgen " PDSGEN_VERSION) != std::string::npos);
+  CHECK(text.find("pdsgen " PDSGEN_VERSION_STRING) != std::string::npos);
   CHECK(text.find(args[1]) != std::string::npos);              // the tile
   CHECK(text.find("--seed " + args[5]) != std::string::npos);  // inside the command line
 }
@@ -202,7 +203,7 @@ TEST_CASE("point lists carry the provenance where the format allows it") {
           pdsgen::cli::ExitCode::success);
   const std::string json = read_file(dir / "p.json");
   check_provenance_text(json, pattern);
-  CHECK(json.find("\"software\": \"pdsgen " PDSGEN_VERSION "\"") != std::string::npos);
+  CHECK(json.find("\"software\": \"pdsgen " PDSGEN_VERSION_STRING "\"") != std::string::npos);
   CHECK(json.find("\"parameters\": {\"dimension\": 2, \"tile\": [40, 27.5], \"radius\": 2, "
                   "\"seed\": 11, \"boundary\": \"periodic\", \"stop\": \"saturation\"}") !=
         std::string::npos);

@@ -1,7 +1,13 @@
-// Samples a small periodic tile through the installed library and checks the minimum distance.
+// Samples a small periodic tile through the installed library and checks the minimum distance;
+// prints the installed version.h's version (install_and_consume.cmake compares it with pdsgen's).
 #include <pdsgen/sampler.h>
+#include <pdsgen/version.h>
 
 #include <cstdio>
+#include <cstring>
+#include <string>
+
+static_assert(PDSGEN_VERSION_MAJOR >= 0 && PDSGEN_VERSION_MINOR >= 0 && PDSGEN_VERSION_PATCH >= 0);
 
 int main() {
   pdsgen::SamplerParams params;
@@ -18,6 +24,14 @@ int main() {
       }
     }
   }
-  std::printf("%zu points, coverage %.4f\n", points.size(), points.coverage());
+  const std::string composed = std::to_string(PDSGEN_VERSION_MAJOR) + "." +
+                               std::to_string(PDSGEN_VERSION_MINOR) + "." +
+                               std::to_string(PDSGEN_VERSION_PATCH);
+  if (composed != PDSGEN_VERSION_STRING) {
+    std::printf("version.h: %s != %s\n", composed.c_str(), PDSGEN_VERSION_STRING);
+    return 1;
+  }
+  std::printf("%zu points, coverage %.4f\nversion %s\n", points.size(), points.coverage(),
+              PDSGEN_VERSION_STRING);
   return points.size() > 20 ? 0 : 1;
 }

@@ -47,7 +47,6 @@ target_link_libraries(pdsanalyze_io PUBLIC pdsanalyze_metrics pdsgen::io PRIVATE
 
 add_library(pdsanalyze_cli STATIC cli.cpp)
 target_link_libraries(pdsanalyze_cli PUBLIC pdsanalyze_io PRIVATE CLI11::CLI11 pdsgen_flags)
-target_compile_definitions(pdsanalyze_cli PRIVATE PDSGEN_VERSION="${PROJECT_VERSION}")
 
 add_executable(pdsanalyze main.cpp)
 target_link_libraries(pdsanalyze PRIVATE pdsanalyze_cli pdsgen_interrupt pdsgen_flags)

@@ -10,16 +10,13 @@
 #include <sstream>
 
 #include <pdsgen/error.h>
+#include <pdsgen/version.h>
 #include <CLI/CLI.hpp>
 
 #include "images.h"
 #include "plots.h"
 #include "read_points.h"
 #include "report.h"
-
-#ifndef PDSGEN_VERSION
-#define PDSGEN_VERSION "unknown"
-#endif
 
 namespace pdsgen::analyze {
 namespace {
@@ -96,7 +93,7 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
                          "  pdsanalyze points.ply --plot figures\n"
                          "  pdsanalyze mask.png --mask --levels 0.1,0.5\n\n") +
              kExitStatusHelp);
-  app.set_version_flag("--version", std::string("pdsanalyze ") + PDSGEN_VERSION);
+  app.set_version_flag("--version", std::string("pdsanalyze ") + PDSGEN_VERSION_STRING);
   std::string levels = "0.1,0.25,0.5,0.75,0.9";
   std::string method = "auto";
   app.add_option("input", o.input,
