@@ -70,3 +70,4 @@ target_link_libraries(pdsgen_cli_lib PUBLIC pdsgen::core pdsgen::io pdsgen_inter
 
 add_executable(pdsgen cli/main.cpp)
 target_link_libraries(pdsgen PRIVATE pdsgen_cli_lib pdsgen_flags)
+add_subdirectory(python)

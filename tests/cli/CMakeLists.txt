@@ -36,6 +36,8 @@ add_test(NAME cli.install_and_consume
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                  -DGENERATOR=${CMAKE_GENERATOR}
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 "-DPYTHON=$<$<TARGET_EXISTS:pdsgen_python>:${Python_EXECUTABLE}>"
+                 -DPYTHON_SITE=${PDSGEN_PYTHON_INSTALL_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
 set_tests_properties(cli.has_help cli.version cli.exit_codes cli.install_and_consume
                      PROPERTIES LABELS cli)

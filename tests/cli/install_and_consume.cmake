@@ -2,7 +2,8 @@
 # project in tests/consumer against it: proof that find_package(pdsgen) works from an install.
 # Arguments: BUILD_DIR, SOURCE_DIR (tests/consumer), WORK_DIR (scratch), GENERATOR, CXX_COMPILER
 # (pdsgen's own: a sanitizer build's pdsgen::core needs the same compiler's sanitizer runtime,
-# whose link flags the exported pdsgen_flags carries).
+# whose link flags the exported pdsgen_flags carries), and, when the Python module is built,
+# PYTHON (its interpreter) and PYTHON_SITE (its site directory under the prefix).
 file(REMOVE_RECURSE "${WORK_DIR}")
 
 function(step)
@@ -33,6 +34,20 @@ endif()
 execute_process(COMMAND "${WORK_DIR}/prefix/bin/pdsgen" --version RESULT_VARIABLE result
                 OUTPUT_VARIABLE version_out)
 string(REGEX MATCH "version ([0-9.]+)" header_version "${consumer_out}")
-if(NOT result EQUAL 0 OR NOT version_out STREQUAL "pdsgen ${CMAKE_MATCH_1}\n")
-  message(FATAL_ERROR "pdsgen --version says '${version_out}', version.h '${CMAKE_MATCH_1}'")
+set(header_version "${CMAKE_MATCH_1}")
+if(NOT result EQUAL 0 OR NOT version_out STREQUAL "pdsgen ${header_version}\n")
+  message(FATAL_ERROR "pdsgen --version says '${version_out}', version.h '${header_version}'")
+endif()
+
+# The Python module: installed into the site directory, importable by a fresh interpreter that
+# looks there, with the same version.
+if(PYTHON)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${WORK_DIR}/prefix/${PYTHON_SITE}"
+                          ${PYTHON} -c "import pdsgen; print(pdsgen.__file__, pdsgen.__version__, sep='\\n')"
+                  RESULT_VARIABLE result OUTPUT_VARIABLE python_out ERROR_VARIABLE python_err)
+  string(FIND "${python_out}" "${WORK_DIR}/prefix/${PYTHON_SITE}/pdsgen." from_prefix)
+  string(FIND "${python_out}" ".so\n${header_version}\n" version_at)
+  if(NOT result EQUAL 0 OR NOT from_prefix EQUAL 0 OR version_at LESS 0)
+    message(FATAL_ERROR "the installed Python module: '${python_out}' ${python_err}")
+  endif()
 endif()

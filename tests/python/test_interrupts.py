@@ -1,0 +1,95 @@
+# Ctrl-C (SIGINT) stops a long call with KeyboardInterrupt within a fraction of a second; the GIL
+# is released while the library works; progress= is called and may stop the call.
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+
+import pytest
+
+import pdsgen
+
+# Each takes seconds. The sampler reports progress every 4096 grid cells of its sweep, but not
+# while it sets the grid up (about 0.5 s for these 2D tiles, and seconds at the start of a 3D
+# sweep), so the signal is sent once the sweep runs.
+LONG_CALLS = {
+    "sample": "pdsgen.sample(tile=(3000, 3000), radius=1.5)",
+    "threshold": "pdsgen.mask('threshold', tile=(2048, 2048))",
+    "mask_dots": "pdsgen.mask('dots', tile=(3000, 3000), radius=1.5, channels=2)",
+}
+
+
+@pytest.mark.parametrize("call", sorted(LONG_CALLS))
+def test_sigint_raises_keyboard_interrupt_quickly(call):
+    script = textwrap.dedent(f"""
+        import sys, time, pdsgen
+        print("ready", flush=True)
+        start = time.perf_counter()
+        try:
+            {LONG_CALLS[call]}
+        except KeyboardInterrupt:
+            print("interrupted after", time.perf_counter() - start, flush=True)
+            raise
+        print("finished", flush=True)
+    """)
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, env=os.environ)
+    assert child.stdout.readline() == "ready\n"
+    time.sleep(1.5)
+    sent = time.perf_counter()
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=30)
+    latency = time.perf_counter() - sent
+    print(f"{call}: exited {latency * 1000:.0f} ms after SIGINT")
+    assert "interrupted after" in out, (out, err)
+    # Python ends an uncaught KeyboardInterrupt by the signal itself.
+    assert "KeyboardInterrupt" in err and child.returncode == -signal.SIGINT
+    assert latency < 0.5
+
+
+def test_the_gil_is_released():
+    ticks = 0
+    done = threading.Event()
+
+    def count():
+        nonlocal ticks
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0.001)
+
+    thread = threading.Thread(target=count)
+    thread.start()
+    start = time.perf_counter()
+    pdsgen.sample(tile=(40, 40, 40), radius=1)
+    elapsed = time.perf_counter() - start
+    done.set()
+    thread.join()
+    # Held, the other thread would get the GIL only at the switch interval's requests (5 ms);
+    # released, it ticks about once a millisecond.
+    assert elapsed > 0.2 and ticks > elapsed * 1000 * 0.3, (elapsed, ticks)
+
+
+def test_progress_reports_fractions_up_to_one():
+    seen = []
+    pdsgen.sample(tile=(40, 40, 40), radius=1, progress=seen.append)
+    assert seen and seen[-1] == 1.0
+    assert all(0 <= a <= b <= 1 for a, b in zip(seen, seen[1:]))
+    masks = []
+    pdsgen.mask("threshold", tile=(512, 512), channels=2, progress=masks.append)
+    assert masks[-1] == 1.0 and any(0.5 < f < 1 for f in masks)
+
+
+def test_an_exception_in_progress_stops_the_call():
+    calls = []
+
+    def stop(fraction):
+        calls.append(time.perf_counter())
+        if fraction > 0.2:
+            raise RuntimeError("enough")
+
+    with pytest.raises(RuntimeError, match="enough"):
+        pdsgen.sample(tile=(3000, 3000), radius=1.5, progress=stop)
+    assert time.perf_counter() - calls[-1] < 0.2
