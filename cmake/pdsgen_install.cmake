@@ -7,6 +7,8 @@ include(CMakePackageConfigHelpers)
 set(PDSGEN_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/pdsgen)
 
 install(TARGETS pdsgen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# Where pdsgen looks for it, relative to itself (src/CMakeLists.txt).
+install(TARGETS pdsgen_image LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/pdsgen)
 install(FILES ${PROJECT_SOURCE_DIR}/man/pdsgen.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # pdsgen_flags travels with the export because a static pdsgen_core names it as a link-only

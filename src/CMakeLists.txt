@@ -15,8 +15,9 @@ target_include_directories(pdsgen_core PUBLIC
 target_link_libraries(pdsgen_core PRIVATE pdsgen_flags)
 target_compile_features(pdsgen_core PUBLIC cxx_std_17)
 
-# I/O library: point-list formats and images (OpenImageIO), for the pdsgen executable; the core
-# stays free of file formats. Not installed.
+# I/O library: point-list formats and the planning and rasterizing of images, for the pdsgen
+# executable; the core stays free of file formats. Not installed. Images are encoded by the
+# image module below, which pdsgen_io loads only when it writes one (io/image_module.h).
 find_package(fmt REQUIRED)
 find_package(OpenImageIO REQUIRED)
 include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_drop_missing_includes.cmake)
@@ -25,7 +26,7 @@ add_library(pdsgen_io STATIC
   io/atlas.cpp
   io/file_writer.cpp
   io/formats.cpp
-  io/image_writer.cpp
+  io/image_loader.cpp
   io/json.cpp
   io/output.cpp
   io/point_json.cpp
@@ -36,7 +37,6 @@ add_library(pdsgen_io STATIC
   io/read_points.cpp
   io/slice_counter.cpp
   io/staged_files.cpp
-  io/staged_image.cpp
   io/temporary_files.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)
@@ -44,8 +44,37 @@ add_library(pdsgen::io ALIAS pdsgen_io)
 # (pdsgen_io is not installed).
 target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
-target_link_libraries(pdsgen_io PUBLIC pdsgen::core PRIVATE fmt::fmt OpenImageIO::OpenImageIO
+target_link_libraries(pdsgen_io PUBLIC pdsgen::core PRIVATE fmt::fmt ${CMAKE_DL_LIBS} pdsgen_flags)
+
+# OpenImageIO output through a checked descriptor (io/staged_image.h): for the image module and
+# pdsanalyze's pictures.
+add_library(pdsgen_image_io STATIC io/staged_image.cpp)
+target_link_libraries(pdsgen_image_io PUBLIC pdsgen::io OpenImageIO::OpenImageIO PRIVATE
                       pdsgen_flags)
+
+# The image module, pdsgen_image.so: the OpenImageIO writers, loaded with dlopen from
+# LIBDIR/pdsgen, found relative to the executable (the install layout's BINDIR -> LIBDIR/pdsgen,
+# and in the build tree LIBDIR/pdsgen of the build directory, where it is built).
+# It compiles the two sources of pdsgen_io it needs rather than linking pdsgen_io, which
+# depends on it being built; open_temporary() comes from the loading process (image_module.cpp).
+add_library(pdsgen_image MODULE io/image_module.cpp io/image_writer.cpp io/provenance.cpp
+            io/staged_image.cpp)
+set_target_properties(pdsgen_image PROPERTIES PREFIX "" OUTPUT_NAME pdsgen_image
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/pdsgen
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(pdsgen_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/include
+                           ${CMAKE_CURRENT_SOURCE_DIR}/io)
+target_link_libraries(pdsgen_image PRIVATE pdsgen::core fmt::fmt OpenImageIO::OpenImageIO
+                      pdsgen_flags)
+foreach(library pdsgen_core pdsgen_io pdsgen_image_io)
+  set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endforeach()
+file(RELATIVE_PATH image_module_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/pdsgen/pdsgen_image.so)
+set_source_files_properties(io/image_loader.cpp PROPERTIES COMPILE_DEFINITIONS
+  "PDSGEN_IMAGE_MODULE_FROM_BINDIR=\"${image_module_from_bindir}\";PDSGEN_IMAGE_MODULE_FROM_PREFIX=\"${CMAKE_INSTALL_LIBDIR}/pdsgen/pdsgen_image.so\"")
+# Whatever links pdsgen_io can write images, so the module is built first.
+add_dependencies(pdsgen_io pdsgen_image)
 
 # The interrupt watcher of pdsgen's and pdsanalyze's main() (SIGINT/SIGTERM remove the live
 # temporaries); a library of its own so that neither the core nor pdsgen_io depends on it.

@@ -50,6 +50,9 @@ void warn_if_lossy(const Options& options, std::ostream& err) {
 ExitCode run(const Options& options, Console& console) {
   try {
     check_memory_budget(options);
+    for (const io::OutputPlan& plan : options.outputs) {
+      if (io::is_image(plan.format)) io::load_image_writer(plan.path);
+    }
     warn_if_lossy(options, console.err);
     Progress progress(console.err, options.progress.value_or(console.err_is_terminal));
     // One pass per channel; the fraction shown spans all of them.

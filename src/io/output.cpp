@@ -225,6 +225,7 @@ void write_output(const OutputPlan& plan, const Pattern& pattern, const Provenan
       break;
   }
 
+  load_image_writer(destination);  // before anything is staged: loading can fail
   // Rasterizing a large image takes seconds: say which file it is for before, not after.
   if (on_file) on_file(0, plan.files.front());
   const detail::Raster raster = raster_of(plan, pattern);

@@ -1,7 +1,7 @@
 # The Python module `pdsgen` (pybind11 against NumPy's runtime API): sample(), mask() and
 # rasterize() over pdsgen::core, installed into the interpreter's site directory under the
-# install prefix. Built by default when pybind11 and the interpreter's headers are found;
-# -DPDSGEN_BUILD_PYTHON=OFF turns it off.
+# install prefix. Built by default when pybind11 and the interpreter's headers are found and
+# the build is not sanitized; -DPDSGEN_BUILD_PYTHON=OFF turns it off.
 #
 # The interpreter: -DPython_EXECUTABLE=..., else Debian's /usr/bin/python3 where it exists (the
 # one python3-numpy and python3-pybind11 install for; a python3 earlier on PATH, such as a
@@ -14,8 +14,14 @@ if(Python_FOUND)
   set(PYBIND11_FINDPYTHON ON)
   find_package(pybind11 2.6 CONFIG QUIET)
 endif()
+# Not with sanitizers: an instrumented module cannot be imported by an uninstrumented python3.
+if(pybind11_FOUND AND NOT PDSGEN_SANITIZE)
+  set(python_default ON)
+else()
+  set(python_default OFF)
+endif()
 option(PDSGEN_BUILD_PYTHON "Build the Python module (needs pybind11 and Python's headers)"
-       ${pybind11_FOUND})
+       ${python_default})
 if(NOT PDSGEN_BUILD_PYTHON)
   return()
 endif()

@@ -20,6 +20,21 @@ target_compile_definitions(pdsgen_cli_tests PRIVATE
   PDSGEN_MAN_PAGE="${PROJECT_SOURCE_DIR}/man/pdsgen.1")
 catch_discover_tests(pdsgen_cli_tests TEST_PREFIX "cli." PROPERTIES LABELS cli)
 
+# Start-up cost and the image module, measured on the real executable. RUN_SERIAL: CPU and
+# memory of one child process, not of a machine that ctest -j fills.
+add_executable(pdsgen_startup_tests catch_main.cpp test_startup.cpp)
+target_link_libraries(pdsgen_startup_tests PRIVATE Catch2::Catch2 pdsgen_flags)
+target_compile_definitions(pdsgen_startup_tests PRIVATE PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>")
+add_dependencies(pdsgen_startup_tests pdsgen)
+# Sanitizer runtimes cost more than the whole budget: there, only the module's behaviour.
+if(PDSGEN_SANITIZE)
+  set(startup_spec "~[cost]")
+else()
+  set(startup_spec "")
+endif()
+catch_discover_tests(pdsgen_startup_tests TEST_PREFIX "cli." TEST_SPEC ${startup_spec}
+                     PROPERTIES LABELS cli RUN_SERIAL TRUE)
+
 # The real executable, as a shell or a build system sees it.
 add_test(NAME cli.has_help COMMAND pdsgen --help)
 add_test(NAME cli.version COMMAND pdsgen --version)

@@ -15,7 +15,8 @@ function(step)
 endfunction()
 
 step(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
-foreach(installed bin/pdsgen include/pdsgen/sampler.h include/pdsgen/version.h
+foreach(installed bin/pdsgen lib/pdsgen/pdsgen_image.so include/pdsgen/sampler.h
+                  include/pdsgen/version.h
                   share/man/man1/pdsgen.1
                   share/doc/pdsgen/LICENSE)
   if(NOT EXISTS "${WORK_DIR}/prefix/${installed}")
@@ -37,6 +38,12 @@ string(REGEX MATCH "version ([0-9.]+)" header_version "${consumer_out}")
 set(header_version "${CMAKE_MATCH_1}")
 if(NOT result EQUAL 0 OR NOT version_out STREQUAL "pdsgen ${header_version}\n")
   message(FATAL_ERROR "pdsgen --version says '${version_out}', version.h '${header_version}'")
+endif()
+
+# The installed pdsgen finds its image module relative to itself.
+step("${WORK_DIR}/prefix/bin/pdsgen" --tile 16 --radius 2 -o "${WORK_DIR}/mask.png")
+if(NOT EXISTS "${WORK_DIR}/mask.png")
+  message(FATAL_ERROR "the installed pdsgen wrote no mask.png")
 endif()
 
 # The Python module: installed into the site directory, importable by a fresh interpreter that

@@ -43,7 +43,7 @@ add_library(pdsanalyze_io STATIC
   report.cpp
 )
 target_link_libraries(pdsanalyze_io PUBLIC pdsanalyze_metrics pdsgen::io PRIVATE fmt::fmt
-                      OpenImageIO::OpenImageIO pdsgen_flags)
+                      pdsgen_image_io OpenImageIO::OpenImageIO pdsgen_flags)
 
 add_library(pdsanalyze_cli STATIC cli.cpp)
 target_link_libraries(pdsanalyze_cli PUBLIC pdsanalyze_io PRIVATE CLI11::CLI11 pdsgen_flags)

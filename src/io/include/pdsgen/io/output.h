@@ -69,6 +69,13 @@ double output_peak_bytes(const OutputPlan& plan, const SamplerParams& params, in
 // for images also once before the rasterizing (index 0), which can take longer than the write.
 using FileCallback = std::function<void(std::size_t index, const std::string& file)>;
 
+// Loads the image module that encodes images (src/io/image_module.h) unless it is loaded: the
+// image libraries cost most of a run's start-up, so only runs that write images load them.
+// write_output() calls it before staging an image; run() calls it before sampling, so that a
+// missing module costs no work. Throws pdsgen::Error(io, "output") "cannot write 'DESTINATION':
+// REASON" when the module cannot be loaded.
+void load_image_writer(const std::string& destination);
+
 // Writes one planned output into `staging` (nothing is visible until staging.commit()).
 // Throws pdsgen::Error(io) when a file cannot be written.
 void write_output(const OutputPlan& plan, const Pattern& pattern, const Provenance& provenance,

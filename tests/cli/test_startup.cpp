@@ -1,0 +1,148 @@
+// Start-up cost of the real pdsgen executable: a run that reads and writes no image (--version,
+// --help, a summary line, point lists, a usage error) must not load the image libraries, so it
+// costs at most 20 ms of CPU and 10 MiB of resident memory; an image run loads the image module
+// and writes the image; without the module an image run fails with one line and a point-list run
+// still works.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Child {
+  int status = -1;
+  double cpu_seconds = 0;
+  double max_rss_mib = 0;
+  std::string err;
+};
+
+// Runs `program` with `args` in `dir`, stdout to /dev/null, stderr captured through a file.
+Child run(const std::string& program, const std::vector<std::string>& args, const fs::path& dir) {
+  const fs::path err_file = dir / "stderr.txt";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> argv{const_cast<char*>(program.c_str())};
+  for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+  argv.push_back(nullptr);
+  const fs::path previous = fs::current_path();
+  fs::current_path(dir);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
+  fs::current_path(previous);
+  posix_spawn_file_actions_destroy(&actions);
+  REQUIRE(spawned == 0);
+  Child child;
+  struct rusage usage {};
+  REQUIRE(wait4(pid, &child.status, 0, &usage) == pid);
+  child.cpu_seconds = usage.ru_utime.tv_sec + usage.ru_utime.tv_usec * 1e-6 +
+                      usage.ru_stime.tv_sec + usage.ru_stime.tv_usec * 1e-6;
+  child.max_rss_mib = usage.ru_maxrss / 1024.0;  // KiB on Linux
+  std::ifstream in(err_file);
+  std::ostringstream text;
+  text << in.rdbuf();
+  child.err = text.str();
+  return child;
+}
+
+int exit_status(const Child& child) {
+  return WIFEXITED(child.status) ? WEXITSTATUS(child.status) : -1;
+}
+
+struct Scratch {
+  fs::path path;
+  Scratch() {
+    char name[] = "/tmp/pdsgen-startup-XXXXXX";
+    REQUIRE(mkdtemp(name) != nullptr);
+    path = name;
+  }
+  ~Scratch() { fs::remove_all(path); }
+};
+
+const std::vector<std::vector<std::string>> kRunsWithoutImages{
+    {"--version"},
+    {"--help"},
+    {"--tile", "64", "--radius", "4"},
+    {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "p.npy", "-o", "p.ply", "--json"},
+    {"--radius", "-1"},
+};
+
+}  // namespace
+
+TEST_CASE("a run without images costs at most 20 ms of CPU and 10 MiB", "[startup][cost]") {
+  const Scratch dir;
+  for (const std::vector<std::string>& args : kRunsWithoutImages) {
+    // The median of five runs: a shared machine can stall any one of them.
+    std::vector<double> cpu, rss;
+    int status = -1;
+    for (int i = 0; i < 5; ++i) {
+      const Child child = run(PDSGEN_EXECUTABLE, args, dir.path);
+      status = exit_status(child);
+      cpu.push_back(child.cpu_seconds);
+      rss.push_back(child.max_rss_mib);
+    }
+    std::sort(cpu.begin(), cpu.end());
+    std::sort(rss.begin(), rss.end());
+    std::string command = "pdsgen";
+    for (const std::string& arg : args) command += " " + arg;
+    INFO(command << ": exit " << status << ", median " << cpu[2] * 1000 << " ms CPU, " << rss[2]
+                 << " MiB");
+    std::printf("startup: %s: %.1f ms CPU, %.1f MiB\n", command.c_str(), cpu[2] * 1000, rss[2]);
+    CHECK(status == (args.front() == "--radius" ? 2 : 0));
+    CHECK(cpu[2] <= 0.020);
+    CHECK(rss[2] <= 10.0);
+  }
+}
+
+TEST_CASE("an image run loads the image module", "[startup]") {
+  const Scratch dir;
+  const Child child =
+      run(PDSGEN_EXECUTABLE, {"--tile", "64", "--radius", "4", "-o", "m.png"}, dir.path);
+  std::printf("startup: pdsgen --tile 64 --radius 4 -o m.png: %.0f ms CPU, %.1f MiB\n",
+              child.cpu_seconds * 1000, child.max_rss_mib);
+  CHECK(exit_status(child) == 0);
+  CHECK(child.err.empty());
+  CHECK(fs::file_size(dir.path / "m.png") > 100);
+}
+
+TEST_CASE("without the image module, images fail with one line and point lists work", "[startup]") {
+  const Scratch dir;
+  // A copy of the executable with no lib/pdsgen/ beside it.
+  fs::create_directories(dir.path / "prefix/bin");
+  const fs::path copy = dir.path / "prefix/bin/pdsgen";
+  fs::copy_file(PDSGEN_EXECUTABLE, copy);
+  const Child image = run(copy, {"--tile", "64", "--radius", "4", "-o", "m.png"}, dir.path);
+  CHECK(exit_status(image) == 1);
+  CHECK(std::count(image.err.begin(), image.err.end(), '\n') == 1);
+  CHECK(image.err.find("pdsgen: error: cannot write 'm.png': the image module is missing: no ") ==
+        0);
+  CHECK(image.err.find("/lib/pdsgen/pdsgen_image.so") != std::string::npos);
+  CHECK(!fs::exists(dir.path / "m.png"));
+  const Child points = run(copy, {"--tile", "64", "--radius", "4", "-o", "p.csv"}, dir.path);
+  CHECK(exit_status(points) == 0);
+  CHECK(fs::file_size(dir.path / "p.csv") > 100);
+  // Only temporaries pdsgen made are gone; the directory holds what the runs left.
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir.path)) {
+    names.push_back(entry.path().filename());
+  }
+  std::sort(names.begin(), names.end());
+  CHECK(names == std::vector<std::string>{"p.csv", "prefix", "stderr.txt"});
+}
