@@ -284,6 +284,9 @@ py::array rasterize(py::handle points_arg, py::handle tile, py::handle kind_name
 PYBIND11_MODULE(pdsgen, m) {
   namespace py = pybind11;
   using namespace pdsgen::python;
+  // The docstrings give the signatures in Python terms (pybind11's would show py::handle).
+  py::options options;
+  options.disable_function_signatures();
   m.doc() = kModuleDoc;
   m.attr("__version__") = PDSGEN_VERSION_STRING;
   m.def("sample", &sample, kSampleDoc, py::arg("tile") = 512, py::arg("radius") = 4.0,
