@@ -23,6 +23,7 @@ endif()
 option(PDSGEN_BUILD_PYTHON "Build the Python module (needs pybind11 and Python's headers)"
        ${python_default})
 if(NOT PDSGEN_BUILD_PYTHON)
+  message(STATUS "pdsgen: the Python module is not built (PDSGEN_BUILD_PYTHON is OFF)")
   return()
 endif()
 if(NOT pybind11_FOUND)
