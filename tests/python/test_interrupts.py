@@ -52,24 +52,26 @@ def test_sigint_raises_keyboard_interrupt_quickly(call):
 
 def test_the_gil_is_released():
     ticks = 0
+    started = threading.Event()
     done = threading.Event()
 
     def count():
         nonlocal ticks
+        started.set()
         while not done.is_set():
             ticks += 1
-            time.sleep(0.001)
 
     thread = threading.Thread(target=count)
     thread.start()
-    start = time.perf_counter()
+    started.wait()
+    before = ticks
     pdsgen.sample(tile=(40, 40, 40), radius=1)
-    elapsed = time.perf_counter() - start
+    during = ticks - before
     done.set()
     thread.join()
-    # Held, the other thread would get the GIL only at the switch interval's requests (5 ms);
-    # released, it ticks about once a millisecond.
-    assert elapsed > 0.2 and ticks > elapsed * 1000 * 0.3, (elapsed, ticks)
+    # Held for the whole call, the GIL would let the other thread count only between the
+    # progress callbacks' brief acquisitions; released, it counts freely (millions a second).
+    assert during > 100_000, during
 
 
 def test_progress_reports_fractions_up_to_one():
