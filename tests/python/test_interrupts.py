@@ -69,9 +69,9 @@ def test_the_gil_is_released():
     during = ticks - before
     done.set()
     thread.join()
-    # Held for the whole call, the GIL would let the other thread count only between the
-    # progress callbacks' brief acquisitions; released, it counts freely (millions a second).
-    assert during > 100_000, during
+    # Released, the other thread counts freely: about 1.4e7 during this call here. A call that
+    # holds the GIL (sum(range(6e7)), 2.3 s) lets it count under 1e5.
+    assert during > 1_000_000, during
 
 
 def test_progress_reports_fractions_up_to_one():
