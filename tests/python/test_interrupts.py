@@ -24,14 +24,25 @@ LONG_CALLS = {
 
 @pytest.mark.parametrize("call", sorted(LONG_CALLS))
 def test_sigint_raises_keyboard_interrupt_quickly(call):
+    # The child notes its CPU time when the signal arrives (the C-level handler writes to the
+    # wakeup fd at once; a thread waits on it while the call runs without the GIL) and when the
+    # call raises: the latency in the child's own CPU seconds, which a loaded machine does not
+    # stretch as it stretches wall time.
     script = textwrap.dedent(f"""
-        import sys, time, pdsgen
+        import os, signal, threading, time, pdsgen
+        read, write = os.pipe()
+        os.set_blocking(write, False)
+        signal.set_wakeup_fd(write)
+        arrived = []
+        def wait():
+            os.read(read, 1)
+            arrived.append(time.process_time())
+        threading.Thread(target=wait, daemon=True).start()
         print("ready", flush=True)
-        start = time.perf_counter()
         try:
             {LONG_CALLS[call]}
         except KeyboardInterrupt:
-            print("interrupted after", time.perf_counter() - start, flush=True)
+            print("interrupted", time.process_time() - arrived[0], flush=True)
             raise
         print("finished", flush=True)
     """)
@@ -41,13 +52,19 @@ def test_sigint_raises_keyboard_interrupt_quickly(call):
     time.sleep(1.5)
     sent = time.perf_counter()
     child.send_signal(signal.SIGINT)
+    line = child.stdout.readline()  # when the call has raised, before interpreter teardown
+    wall = time.perf_counter() - sent
     out, err = child.communicate(timeout=30)
-    latency = time.perf_counter() - sent
-    print(f"{call}: exited {latency * 1000:.0f} ms after SIGINT")
-    assert "interrupted after" in out, (out, err)
+    assert line.startswith("interrupted "), (line, out, err)
+    cpu = float(line.split()[1])
+    print(f"{call}: KeyboardInterrupt after {cpu * 1000:.0f} ms of CPU, {wall * 1000:.0f} ms")
     # Python ends an uncaught KeyboardInterrupt by the signal itself.
     assert "KeyboardInterrupt" in err and child.returncode == -signal.SIGINT
-    assert latency < 0.5
+    # Signals are checked at the library's progress reports: every 4096 grid cells while
+    # sampling (about a millisecond), every 65536 pixels of a threshold mask (0.1 to 0.44 s of
+    # CPU apart at 2048^2, measured).
+    assert cpu < (0.6 if call == "threshold" else 0.1)
+    assert wall < 5
 
 
 def test_the_gil_is_released():
