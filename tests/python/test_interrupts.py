@@ -12,14 +12,20 @@ import pytest
 
 import pdsgen
 
-# Each takes seconds. The sampler reports progress every 4096 grid cells of its sweep, but not
-# while it sets the grid up (about 0.5 s for these 2D tiles, and seconds at the start of a 3D
-# sweep), so the signal is sent once the sweep runs.
+# Each takes seconds of CPU. The sampler reports progress every 4096 grid cells of its sweep,
+# but not while it sets the grid up (about 0.5 s of CPU for these 2D tiles, and seconds at the
+# start of a 3D sweep), so the signal is sent after 1 s of the child's CPU, in the sweep.
 LONG_CALLS = {
     "sample": "pdsgen.sample(tile=(3000, 3000), radius=1.5)",
     "threshold": "pdsgen.mask('threshold', tile=(2048, 2048))",
     "mask_dots": "pdsgen.mask('dots', tile=(3000, 3000), radius=1.5, channels=2)",
 }
+
+
+def cpu_seconds(pid):
+    with open(f"/proc/{pid}/stat") as stat:
+        fields = stat.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
 
 
 @pytest.mark.parametrize("call", sorted(LONG_CALLS))
@@ -49,7 +55,8 @@ def test_sigint_raises_keyboard_interrupt_quickly(call):
     child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True, env=os.environ)
     assert child.stdout.readline() == "ready\n"
-    time.sleep(1.5)
+    while cpu_seconds(child.pid) < 1.0:
+        time.sleep(0.01)
     sent = time.perf_counter()
     child.send_signal(signal.SIGINT)
     line = child.stdout.readline()  # when the call has raised, before interpreter teardown
