@@ -118,3 +118,10 @@ def test_arrays_free_their_buffer():
 def test_version():
     major, minor, patch = (int(x) for x in pdsgen.__version__.split("."))
     assert major >= 0 and minor >= 0 and patch >= 0
+
+
+def test_no_image_library_is_loaded():
+    pdsgen.mask("distance", tile=32, radius=4)
+    with open("/proc/self/maps") as maps:
+        loaded = maps.read()
+    assert "OpenImageIO" not in loaded and "pdsgen_image" not in loaded
