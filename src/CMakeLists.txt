@@ -55,8 +55,9 @@ target_link_libraries(pdsgen_image_io PUBLIC pdsgen::io OpenImageIO::OpenImageIO
 # The image module, pdsgen_image.so: the OpenImageIO writers, loaded with dlopen from
 # LIBDIR/pdsgen, found relative to the executable (the install layout's BINDIR -> LIBDIR/pdsgen,
 # and in the build tree LIBDIR/pdsgen of the build directory, where it is built).
-# It compiles the two sources of pdsgen_io it needs rather than linking pdsgen_io, which
-# depends on it being built; open_temporary() comes from the loading process (image_module.cpp).
+# It compiles provenance.cpp and staged_image.cpp itself rather than linking pdsgen_io (which
+# depends on the module being built) or pdsgen_image_io (which links pdsgen_io);
+# open_temporary() comes from the loading process (image_module.cpp).
 add_library(pdsgen_image MODULE io/image_module.cpp io/image_writer.cpp io/provenance.cpp
             io/staged_image.cpp)
 set_target_properties(pdsgen_image PROPERTIES PREFIX "" OUTPUT_NAME pdsgen_image

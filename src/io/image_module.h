@@ -5,7 +5,7 @@
 //
 // Both sides are built from this tree with the same compiler, so the interface passes C++
 // types; the entry point checks that the module is from the same pdsgen version. Exceptions do
-// not cross the boundary: the module reports failures in a ImageModuleResult.
+// not cross the boundary: the module reports failures in an ImageModuleResult.
 #pragma once
 
 #include <string>
