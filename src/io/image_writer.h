@@ -35,7 +35,8 @@ struct ImageFile {
 // Writes one image of width x height pixels of `channels` interleaved values (rows top first),
 // scaled to the type's range, with the provenance as metadata plus `extra` (key, value) pairs.
 // Channels are named Y (one), R G (two), R G B (three) or R G B A (four).
-// Throws pdsgen::Error(io) on failure.
+// Throws pdsgen::Error(io) on failure. Defined in the image module by image_writer.cpp, and in
+// pdsgen_io by image_loader.cpp, which loads the module and forwards the call to it.
 void write_image_file(const ImageFile& file, int width, int height, int channels,
                       const float* values, const Provenance& provenance,
                       const std::vector<std::pair<std::string, std::string>>& extra);
