@@ -20,6 +20,21 @@ target_compile_definitions(pdsgen_cli_tests PRIVATE
   PDSGEN_MAN_PAGE="${PROJECT_SOURCE_DIR}/man/pdsgen.1")
 catch_discover_tests(pdsgen_cli_tests TEST_PREFIX "cli." PROPERTIES LABELS cli)
 
+# Start-up cost and the image module, measured on the real executable. RUN_SERIAL: CPU and
+# memory of one child process, not of a machine that ctest -j fills.
+add_executable(pdsgen_startup_tests catch_main.cpp test_startup.cpp)
+target_link_libraries(pdsgen_startup_tests PRIVATE Catch2::Catch2 pdsgen_flags)
+target_compile_definitions(pdsgen_startup_tests PRIVATE PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>")
+add_dependencies(pdsgen_startup_tests pdsgen)
+# Sanitizer runtimes cost more than the whole budget: there, only the module's behaviour.
+if(PDSGEN_SANITIZE)
+  set(startup_spec "~[cost]")
+else()
+  set(startup_spec "")
+endif()
+catch_discover_tests(pdsgen_startup_tests TEST_PREFIX "cli." TEST_SPEC ${startup_spec}
+                     PROPERTIES LABELS cli RUN_SERIAL TRUE)
+
 # The real executable, as a shell or a build system sees it.
 add_test(NAME cli.has_help COMMAND pdsgen --help)
 add_test(NAME cli.version COMMAND pdsgen --version)
@@ -36,6 +51,8 @@ add_test(NAME cli.install_and_consume
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
                  -DGENERATOR=${CMAKE_GENERATOR}
                  -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                 "-DPYTHON=$<$<TARGET_EXISTS:pdsgen_python>:${Python_EXECUTABLE}>"
+                 -DPYTHON_SITE=${PDSGEN_PYTHON_INSTALL_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.cmake)
 set_tests_properties(cli.has_help cli.version cli.exit_codes cli.install_and_consume
                      PROPERTIES LABELS cli)
