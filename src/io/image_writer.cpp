@@ -65,7 +65,11 @@ void write_image_file(const ImageFile& file, int width, int height, int channels
   const std::vector<std::string> names[] = {
       {"Y"}, {"R", "G"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
   spec.channelnames = names[channels - 1];
-  if (channels == 4) spec.alpha_channel = -1;  // four independent patterns, not colour + alpha
+  // Every channel is an independent pattern, none is alpha. OpenImageIO's PNG writer takes the
+  // last of 2 or 4 channels as alpha whatever alpha_channel says, and divides the others by it
+  // (it assumes premultiplied input) unless told the values are unassociated already.
+  spec.alpha_channel = -1;
+  spec.attribute("oiio:UnassociatedAlpha", 1);
   std::vector<std::pair<std::string, std::string>> fields = provenance_fields(provenance);
   fields.insert(fields.end(), extra.begin(), extra.end());
   std::string description;

@@ -24,4 +24,13 @@ if(TARGET pdsanalyze_cli)
                    -DMAN=${PROJECT_SOURCE_DIR}/man/pdsanalyze.1
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_man_page.cmake)
   set_tests_properties(analyze.man_page_lists_every_option PROPERTIES LABELS analyze)
+
+  # Channel 0 of a multi-channel PNG, as pdsgen writes it, measures as the one-channel mask.
+  if(TARGET pdsgen)
+    add_test(NAME analyze.mask_channel0_as_stored
+             COMMAND ${CMAKE_COMMAND} -DPDSGEN=$<TARGET_FILE:pdsgen>
+                     -DPDSANALYZE=$<TARGET_FILE:pdsanalyze> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mask_channel0.cmake)
+    set_tests_properties(analyze.mask_channel0_as_stored PROPERTIES LABELS analyze)
+  endif()
 endif()

@@ -3,11 +3,17 @@
 # takes a few seconds; everything else uses small sizes.
 find_package(OpenImageIO REQUIRED)
 pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
+# The engine-style readers of raw_images.cpp, linked here only: libpng, libtiff, OpenEXR.
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
 
 add_executable(pdsgen_mask_tests
   ../cli/catch_main.cpp
   ../cli/harness.cpp
   mask_metrics.cpp
+  raw_images.cpp
+  test_mask_channels.cpp
   test_mask_cli.cpp
   test_mask_input.cpp
   test_mask_raster.cpp
@@ -15,5 +21,6 @@ add_executable(pdsgen_mask_tests
 )
 target_include_directories(pdsgen_mask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli)
 target_link_libraries(pdsgen_mask_tests PRIVATE pdsgen_cli_lib pdsgen::io
-                      OpenImageIO::OpenImageIO Catch2::Catch2 pdsgen_flags)
+                      OpenImageIO::OpenImageIO PNG::PNG TIFF::TIFF OpenEXR::OpenEXR
+                      Catch2::Catch2 pdsgen_flags)
 catch_discover_tests(pdsgen_mask_tests TEST_PREFIX "masks." PROPERTIES LABELS masks)

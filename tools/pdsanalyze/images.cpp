@@ -34,7 +34,11 @@ struct Image {
 // before anything is allocated: a 20-byte PNG header can declare 65535 x 65535 pixels.
 Image read_one(const std::string& path, std::uint64_t budget) {
   check_image_header(path, budget);
-  auto in = OIIO::ImageInput::open(path);
+  // The samples as stored: OpenImageIO would otherwise multiply a PNG's (or an unassociated
+  // TIFF's) other channels by the last one, taking it for alpha.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path, &config);
   if (!in) fail(path, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
