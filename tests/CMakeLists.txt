@@ -16,6 +16,7 @@ add_executable(pdsgen_tests
   test_sampler.cpp
   test_sampler_statistics.cpp
   test_cover_geometry.cpp
+  test_plain_exp.cpp
 )
 target_link_libraries(pdsgen_tests PRIVATE pdsgen::core pdsgen_test_reference Catch2::Catch2
                                            pdsgen_flags)

@@ -19,6 +19,8 @@
 //    Energies are updated incrementally (k kernel pixels per step) and the minimum is kept by
 //    per-block minima under a tournament tree, so a step costs O(k + block + log N) instead of
 //    the O(N) scan and O(N) energy update of the textbook method.
+// No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
+// plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -28,6 +30,7 @@
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/rng.h"
+#include "plain_exp.h"
 
 namespace pdsgen {
 namespace {
@@ -215,7 +218,7 @@ class Builder {
         for (int dx = -reach_xy; dx <= reach_xy; ++dx) {
           const double d2 = static_cast<double>(dx) * dx + dy * dy + dz * dz;
           if (d2 > cutoff2) continue;
-          const auto weight = static_cast<float>(std::exp(-d2 / (2 * sigma * sigma)));
+          const auto weight = static_cast<float>(detail::plain_exp(-d2 / (2 * sigma * sigma)));
           const std::ptrdiff_t linear =
               (static_cast<std::ptrdiff_t>(dz) * lat_.h + dy) * lat_.w + dx;
           offsets.push_back({dx, dy, dz, linear, weight});

@@ -109,6 +109,23 @@ TEST_CASE("threshold masks are deterministic and differ between seeds") {
   CHECK(a.rank != c.rank);
 }
 
+TEST_CASE("threshold masks give the same ranks on every machine (known hashes)") {
+  // FNV-1a of the ranks, recorded when the kernel's exp() became plain arithmetic (the bytes
+  // did not change then). Nothing that decides a rank may call libm, whose results differ
+  // between CPUs: a machine where this fails makes other masks than the one that recorded it.
+  // A deliberate change of the algorithm records new values here.
+  auto fnv = [](const std::vector<std::uint32_t>& rank) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (std::uint32_t r : rank) {
+      for (int byte = 0; byte < 4; ++byte) h = (h ^ ((r >> (8 * byte)) & 0xff)) * 1099511628211ull;
+    }
+    return h;
+  };
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0x12289a4a0c70ca8dull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0x3cba431480a5b7f1ull);
+  CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0xc0af777091b39b69ull);
+}
+
 TEST_CASE("threshold parameters are validated with the field named") {
   auto field_of = [](const ThresholdParams& p) {
     try {
