@@ -34,23 +34,52 @@ bool has_image(const Options& options) {
 
 // Below R = sqrt(2) two points can fall into one pixel: the image then shows fewer dots than
 // there are points.
-void warn_if_lossy(const Options& options, std::ostream& err) {
+std::string lossy_dots_warning(const Options& options) {
   if (options.quiet || !has_image(options) || options.mask != io::Mask::dots ||
       !options.input.empty() || options.sampler.radius >= std::sqrt(2.0)) {
-    return;
+    return "";
   }
-  err << fmt::format(
+  return fmt::format(
       "pdsgen: warning: --radius {} < sqrt(2): two points can share a pixel, so an image can "
       "show fewer dots than there are points\n",
       options.sampler.radius);
 }
 
+// A threshold mask stores rank r of N as (r + 0.5) / N. A type with b significant bits keeps
+// those apart only while N < 2^b: from N = 2^b on, neighbouring ranks in [0.5, 1) round to one
+// value (half: b = 11, 2048 pixels; float: b = 24, 4096 x 4096). Integer types hold levels by
+// design, not ranks.
+std::string merged_ranks_warnings(const Options& options) {
+  std::string out;
+  if (options.quiet || options.mask != io::Mask::threshold) return out;
+  const ThresholdParams& t = options.threshold;
+  const double pixels =
+      static_cast<double>(t.size[0]) * t.size[1] * (t.dimension == 3 ? t.size[2] : 1);
+  for (const io::OutputPlan& plan : options.outputs) {
+    if (!plan.type || !io::is_image(plan.format)) continue;
+    const int bits = *plan.type == io::SampleType::half      ? 11
+                     : *plan.type == io::SampleType::float32 ? 24
+                                                             : 0;
+    if (bits == 0 || pixels < std::ldexp(1.0, bits)) continue;
+    out += fmt::format(
+        "pdsgen: warning: {}: {} keeps threshold ranks distinct only below {} pixels; this mask "
+        "has {}, so neighbouring ranks share a value{}\n",
+        plan.path, io::name(*plan.type), std::ldexp(1.0, bits), pixels,
+        bits == 11 ? " (--type float keeps them below 4096x4096)" : "");
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string warnings(const Options& options) {
+  return lossy_dots_warning(options) + merged_ranks_warnings(options);
+}
 
 ExitCode run(const Options& options, Console& console) {
   try {
     check_memory_budget(options);
-    warn_if_lossy(options, console.err);
+    console.err << warnings(options);
     Progress progress(console.err, options.progress.value_or(console.err_is_terminal));
     // One pass per channel; the fraction shown spans all of them.
     std::size_t shown = 0;

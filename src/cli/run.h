@@ -2,6 +2,8 @@
 #pragma once
 
 #include <iosfwd>
+#include <string>
+#include <string>
 
 #include "exit_code.h"
 #include "options.h"
@@ -18,5 +20,10 @@ struct Console {
 // Samples the pattern and writes every output (all or none: see io::StagedFiles). Never throws;
 // problems are reported on console.err as one line and turned into the exit code.
 ExitCode run(const Options& options, Console& console);
+
+// What run() warns about before it starts, one line each (empty under --quiet): dots that can
+// share a pixel (--radius < sqrt(2)), and an image type that cannot keep every rank of a
+// threshold mask distinct (half from 2048 pixels, float from 4096 x 4096).
+std::string warnings(const Options& options);
 
 }  // namespace pdsgen::cli

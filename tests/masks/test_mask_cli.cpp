@@ -9,6 +9,8 @@
 #include <set>
 
 #include "harness.h"
+#include "raw_images.h"
+#include "run.h"
 
 using pdsgen::cli::ExitCode;
 using pdsgen::test::run_cli;
@@ -132,6 +134,47 @@ TEST_CASE("threshold masks in half and float hold (rank + 0.5) / N for a permuta
     CHECK(ranks.size() == n);
     CHECK(*ranks.rbegin() == n - 1);
   }
+}
+
+TEST_CASE("a type that cannot keep every threshold rank distinct is warned about per file") {
+  TempDir dir;
+  // Half (11 significant bits): 89 x 23 = 2047 pixels keep distinct values, 64 x 32 = 2048 do
+  // not (read back raw, through OpenEXR). One warning line, naming the file, exactly then.
+  for (const auto& [tile, merges] : {std::pair<std::string, bool>{"89x23", false},
+                                     std::pair<std::string, bool>{"64x32", true}}) {
+    INFO(tile);
+    const auto result = run_cli({"--tile", tile, "--mask", "threshold", "-o", dir / "h.exr"});
+    REQUIRE(result.exit == ExitCode::success);
+    const pdsgen::test::RawImage image = pdsgen::test::read_exr_raw(dir / "h.exr");
+    REQUIRE(image.bits == 16);
+    const std::set<double> distinct(image.samples.begin(), image.samples.end());
+    CHECK((distinct.size() < image.samples.size()) == merges);
+    CHECK(pdsgen::test::count_lines(result.err) == (merges ? 1 : 0));
+    CHECK((result.err.find("warning: " + dir / "h.exr" + ": half") != std::string::npos) == merges);
+  }
+  // Float (24 bits): from 2^24 pixels on, (r + 0.5) / N for r = 2^23 + 1 and 2^23 + 2 lie
+  // halfway on both sides of one float and both round to it (ties to even). Too large to build
+  // here: the warnings of the parsed options, which run() prints before it builds anything.
+  const double n = 16777216.0;
+  CHECK(static_cast<float>((8388609 + 0.5) / n) == static_cast<float>((8388610 + 0.5) / n));
+  auto warned = [](std::vector<std::string> args) {
+    return pdsgen::cli::warnings(pdsgen::test::parse_ok(args));
+  };
+  const std::string two = warned(
+      {"--tile", "4096", "--mask", "threshold", "--type", "float", "-o", "f.exr", "-o", "g.tif"});
+  CHECK(pdsgen::test::count_lines(two) == 2);
+  CHECK(two.find("f.exr: float") != std::string::npos);
+  CHECK(two.find("g.tif: float") != std::string::npos);
+  CHECK(pdsgen::test::count_lines(warned({"--tile", "256x256x256", "--mask", "threshold", "--type",
+                                          "float", "-o", "v.exr", "--layout", "atlas"})) == 1);
+  // 4095 x 4097 = 2^24 - 1 pixels: still distinct. Integer types hold levels, not ranks; dots
+  // have no ranks; --quiet silences warnings.
+  CHECK(warned({"--tile", "4095x4097", "--mask", "threshold", "--type", "float", "-o", "f.exr"})
+            .empty());
+  CHECK(
+      warned({"--tile", "4096", "--mask", "threshold", "--type", "uint16", "-o", "f.png"}).empty());
+  CHECK(warned({"--tile", "64", "--radius", "3", "-o", "d.exr"}).empty());
+  CHECK(warned({"--tile", "64", "--mask", "threshold", "-q", "-o", "h.exr"}).empty());
 }
 
 TEST_CASE("the same mask command gives the same bytes; another seed does not") {
