@@ -158,6 +158,61 @@ TEST_CASE("FFT-based mask metrics equal the direct definitions", "[mask]") {
   }
 }
 
+TEST_CASE("ring peak and grey-value band equal their direct definitions", "[mask]") {
+  // 45 x 52: not square (rings are 1/45 wide, frequencies per axis), odd and even extents.
+  const std::size_t w = 45, h = 52, n = w * h;
+  Mask mask;
+  mask.size = {w, h, 1};
+  mask.values = permutation(n, 4512);
+  for (double& v : mask.values) v = (v + 0.5) / double(n);
+  const auto on = threshold(mask, 0.3);
+  double g = 0, mean = 0, variance = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    g += on[i];
+    mean += mask.values[i];
+  }
+  g /= double(n);
+  mean /= double(n);
+  for (const double v : mask.values) variance += (v - mean) * (v - mean) / double(n);
+  std::vector<double> ring_sum(w / 2 + 1, 0), ring_n(w / 2 + 1, 0);
+  double grey = 0, grey_n = 0;
+  for (std::size_t ky = 0; ky < h; ++ky)
+    for (std::size_t kx = 0; kx < w; ++kx) {
+      if (kx == 0 && ky == 0) continue;
+      std::complex<double> b = 0, v = 0;
+      for (std::size_t y = 0; y < h; ++y)
+        for (std::size_t x = 0; x < w; ++x) {
+          const auto e = std::polar(1.0, -2 * kPi * (double(kx * x) / w + double(ky * y) / h));
+          b += (on[y * w + x] - g) * e;
+          v += (mask.values[y * w + x] - mean) * e;
+        }
+      const double fx = double(wrap_delta(long(kx), long(w))) / w;
+      const double fy = double(wrap_delta(long(ky), long(h))) / h;
+      const double f = std::sqrt(fx * fx + fy * fy);
+      const auto ring = static_cast<std::size_t>(std::floor(f * double(w) + 0.5));
+      if (ring >= 1 && ring <= w / 2) {
+        ring_sum[ring] += std::norm(b) / (double(n) * g * (1 - g));
+        ring_n[ring] += 1;
+      }
+      if (f < 0.125) {
+        grey += std::norm(v) / (double(n) * variance);
+        grey_n += 1;
+      }
+    }
+  double peak = -1, at = 0;
+  for (std::size_t r = 1; r <= w / 2; ++r) {
+    if (ring_n[r] >= double(kMinRingFrequencies) && ring_sum[r] / ring_n[r] > peak) {
+      peak = ring_sum[r] / ring_n[r];
+      at = double(r) / double(w);
+    }
+  }
+  REQUIRE(peak > 0);
+  const MaskLevel l = pattern_metrics(mask.size, on, 1.5, false);
+  CHECK(l.ring_peak == Approx(peak).epsilon(1e-9));
+  CHECK(l.ring_peak_frequency == at);
+  CHECK(grey_low_band(mask) == Approx(grey / grey_n).epsilon(1e-9));
+}
+
 TEST_CASE("random permutation mask is white noise", "[mask]") {
   const std::size_t side = 256, n = side * side;
   Mask mask;
@@ -189,7 +244,121 @@ TEST_CASE("random permutation mask is white noise", "[mask]") {
     // A random pattern is stationary on the torus: the seam line is like any other. Close
     // pairs crossing one line per axis: >= ~230 (Poisson); sd of the ratio ~0.05; 5 sigma.
     CHECK(std::abs(l.seam - 1) < 0.25);
+    // In 2D the 8 neighbours are the offsets within sqrt(2).
+    CHECK(l.touching == l.adjacent_fraction);
+    // Every ring's mean is about 1 with sd sqrt(2 / count) <= sqrt(2 / 64) = 0.18: the
+    // largest of the ~118 rings lies above 1 (all below has probability ~2^-118) and below
+    // 1 + 5 sd of the smallest ring.
+    CHECK(l.ring_peak > 1.0);
+    CHECK(l.ring_peak < 1 + 5 * std::sqrt(2.0 / 64));
   }
+  // The values as a signal: ~pi 32^2 = 3217 frequencies below 1/8, half of them independent
+  // exponentials of mean N / (N - 1): sd 0.025; 5 sigma.
+  CHECK(std::abs(m.grey_low_band - 1) < 5 * std::sqrt(2.0 / 3217));
+  // A 2x2 window of a random half-density pattern is one of the 2 checkerboards of 16 with
+  // probability 1/8; the 65536 windows overlap 8 others each, so their count's variance is at
+  // most 9 times the binomial one: sd <= 3 sqrt(p (1 - p) / N) = 0.0039; 5 sigma.
+  CHECK(std::abs(m.checkerboard - 0.125) < 5 * 3 * std::sqrt(0.125 * 0.875 / double(n)));
+}
+
+// A Bayer (ordered-dither) matrix of side 2^bits, values 0 .. 4^bits - 1.
+std::vector<double> bayer(int bits) {
+  std::vector<double> m{0};
+  for (int b = 0, side = 1; b < bits; ++b, side *= 2) {
+    std::vector<double> next(4 * m.size());
+    const int offsets[2][2] = {{0, 2}, {3, 1}};  // [y][x]
+    for (int y = 0; y < 2 * side; ++y)
+      for (int x = 0; x < 2 * side; ++x)
+        next[y * 2 * side + x] = 4 * m[(y % side) * side + x % side] + offsets[y / side][x / side];
+    m = std::move(next);
+  }
+  return m;
+}
+
+TEST_CASE("known answers: Bayer matrices, a sawtooth, stripes, a checkerboard", "[mask]") {
+  // A 16x16 Bayer matrix: a permutation whose f = 0.5 level is a perfect checkerboard.
+  Mask b16;
+  b16.size = {16, 16, 1};
+  b16.levels = 256;
+  b16.values = bayer(4);
+  const MaskMetrics m16 = analyze_mask(b16, MaskOptions{{0.5}, 1.5, false});
+  CHECK(m16.permutation);
+  CHECK(m16.checkerboard == 1.0);
+  // An 8x8 Bayer matrix tiled 4 x 4 times: period 8 on a 32-pixel torus puts all its power
+  // on frequencies that are multiples of 4 / 32 = 1/8 per axis, none of them below 1/8.
+  Mask tiled;
+  tiled.size = {32, 32, 1};
+  tiled.levels = 64;
+  const std::vector<double> b8 = bayer(3);
+  for (std::size_t y = 0; y < 32; ++y)
+    for (std::size_t x = 0; x < 32; ++x) tiled.values.push_back(b8[(y % 8) * 8 + x % 8]);
+  const MaskMetrics mt = analyze_mask(tiled, MaskOptions{{0.5}, 1.5, false});
+  CHECK_FALSE(mt.permutation);
+  CHECK(mt.grey_low_band < 1e-25);
+  CHECK(mt.checkerboard == 1.0);
+
+  // A sawtooth v = x / W on a W x W float mask: sum_x x w^x = W / (w - 1) for w = e^(-2 pi i
+  // k / W), so |V(k, 0)|^2 = W^2 / (4 sin^2(pi k / W)) (the rows add up W times, over W for
+  // the values' scale) and 0 where k_y != 0; the variance of x / W is (W^2 - 1) / (12 W^2).
+  const std::size_t w = 64;
+  Mask saw;
+  saw.size = {w, w, 1};
+  for (std::size_t y = 0; y < w; ++y)
+    for (std::size_t x = 0; x < w; ++x) saw.values.push_back(double(x) / double(w));
+  double sum = 0, count = 0;
+  for (long ky = -31; ky <= 32; ++ky)
+    for (long kx = -31; kx <= 32; ++kx) {
+      if ((kx == 0 && ky == 0) || 64 * (kx * kx + ky * ky) >= long(w * w)) continue;
+      count += 1;
+      if (ky == 0) {
+        const double s = std::sin(kPi * double(kx) / double(w));
+        sum += double(w * w) / (4 * s * s) / (double(w * w) * (double(w * w) - 1) / (12.0 * w * w));
+      }
+    }
+  CHECK(grey_low_band(saw) == Approx(sum / count).epsilon(1e-9));
+
+  // Vertical stripes two on, two off, at 64x64: b - 1/2 = +-1/2 with period 4 has, per row, the
+  // transform (1 - i) W / 4 at k_x = 16 and its conjugate at -16, nothing else; so P is
+  // |(1 - i) 64 * 64 / 4|^2 / (N / 4) = N / 2 at (+-16, 0) and 0 elsewhere. The ring peak is
+  // ring 16 (|k| 64 rounds to 16): 2 (N / 2) over the frequencies of that ring, at 16 / 64.
+  std::vector<std::uint8_t> stripes;
+  for (std::size_t y = 0; y < w; ++y)
+    for (std::size_t x = 0; x < w; ++x) stripes.push_back(x % 4 < 2);
+  double ring16 = 0;
+  for (long ky = -31; ky <= 32; ++ky)
+    for (long kx = -31; kx <= 32; ++kx) {
+      const double r = std::sqrt(double(kx * kx + ky * ky));
+      ring16 += r >= 15.5 && r < 16.5;
+    }
+  REQUIRE(ring16 >= double(kMinRingFrequencies));
+  const MaskLevel ls = pattern_metrics({w, w, 1}, stripes, 1.5, false);
+  CHECK(ls.ring_peak == Approx(double(w * w) / ring16).epsilon(1e-9));
+  CHECK(ls.ring_peak_frequency == 0.25);
+  CHECK(checkerboard_fraction({w, w, 1}, stripes) == 0.0);
+
+  // A hand-counted 4x4 pattern: rows 1100 / 0011 repeated. The windows starting at x = 1 and
+  // x = 3 are checkerboards in every row (1 0 / 0 1 and 0 1 / 1 0), the others start with two
+  // equal pixels: 8 of 16. In 3D every z slice's windows count: two slices, one of them blank.
+  const std::vector<std::uint8_t> hand{1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0, 0, 1, 1};
+  CHECK(checkerboard_fraction({4, 4, 1}, hand) == 0.5);
+  std::vector<std::uint8_t> two = hand;
+  two.resize(32, 0);
+  CHECK(checkerboard_fraction({4, 4, 2}, two) == 0.25);
+}
+
+TEST_CASE("touching counts the 26 neighbours in 3D", "[mask]") {
+  // Ranks 0 and 1 at (0,0,0) and (1,1,1) of a 4x4x4 permutation: at f = 2/64 they are the
+  // minority, sqrt(3) apart: they touch (26-neighbourhood) but are not within sqrt(2).
+  Mask mask;
+  mask.size = {4, 4, 4};
+  mask.levels = 64;
+  mask.values.resize(64);
+  std::iota(mask.values.begin(), mask.values.end(), 0.0);
+  std::swap(mask.values[1], mask.values[(1 * 4 + 1) * 4 + 1]);
+  const MaskMetrics m = analyze_mask(mask, MaskOptions{{2.0 / 64}, 1.5, false});
+  REQUIRE(m.levels[0].on == 2);
+  CHECK(m.levels[0].touching == 1.0);
+  CHECK(m.levels[0].adjacent_fraction == 0.0);
 }
 
 TEST_CASE("a mask that does not tile shows it in the seam statistic", "[mask]") {
@@ -299,8 +468,9 @@ TEST_CASE("random permutation volume is white noise in 3D", "[mask]") {
     const double g = std::min(l.fraction, 1 - l.fraction);
     CHECK(std::abs(l.lf - 1) < 5 / std::sqrt(2.0 / 3 * kPi * g * double(n)));
     CHECK(std::abs(l.vc_energy - 1) < 0.06);
-    // 18 neighbours within sqrt(2) in 3D.
+    // 18 neighbours within sqrt(2) in 3D, 26 touching.
     CHECK(std::abs(l.adjacent_fraction - (1 - std::pow(1 - g, 18))) < 0.03);
+    CHECK(std::abs(l.touching - (1 - std::pow(1 - g, 26))) < 0.03);
     CHECK(std::abs(l.seam - 1) < 0.25);
   }
 }

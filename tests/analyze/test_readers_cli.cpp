@@ -14,6 +14,7 @@
 #include <pdsgen/sampler.h>
 
 #include "cli.h"
+#include "images.h"
 #include "read_points.h"
 
 using namespace pdsgen::analyze;
@@ -218,5 +219,36 @@ TEST_CASE("cli: --json prints the documented keys and --plot writes the pictures
   const std::string text((std::istreambuf_iterator<char>(svg)), std::istreambuf_iterator<char>());
   CHECK(text.find("power P(f)") != std::string::npos);  // labelled axes
   CHECK(text.find("<path d=\" M") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("cli: --mask --json and the text report carry every mask measure", "[cli]") {
+  const fs::path dir = scratch();
+  Mask mask;
+  mask.size = {32, 24, 1};
+  mask.levels = 65536;
+  for (std::size_t i = 0; i < 32 * 24; ++i) mask.values.push_back(double((i * 97) % 768 * 80));
+  write_mask((dir / "m.png").string(), mask);
+  std::string json, text;
+  REQUIRE(run_args({(dir / "m.png").string(), "--mask", "--json"}, &json) == ExitCode::success);
+  REQUIRE(run_args({(dir / "m.png").string(), "--mask"}, &text) == ExitCode::success);
+  std::set<std::string> top, level;
+  const std::regex top_line("^  \"([a-z_]+)\":"), level_key("\"([A-Za-z_0-9]+)\": ");
+  std::istringstream lines(json);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch match;
+    if (std::regex_search(line, match, top_line)) top.insert(match[1]);
+    if (line.rfind("    {", 0) == 0) {
+      for (std::sregex_iterator it(line.begin(), line.end(), level_key), end; it != end; ++it)
+        level.insert((*it)[1]);
+    }
+  }
+  CHECK(top == std::set<std::string>{"width", "height", "depth", "permutation", "flat",
+                                     "grey_low_band", "checkerboard", "levels"});
+  CHECK(level == std::set<std::string>{"level", "fraction", "LF", "LF_half", "vc_energy",
+                                       "adjacent_fraction", "touching", "ring_peak",
+                                       "ring_peak_frequency", "rho_p01", "seam"});
+  for (const char* name : {"grey_low_band", "checkerboard", "touching", "ring_peak", "LF_half"})
+    CHECK(text.find(name) != std::string::npos);
   fs::remove_all(dir);
 }

@@ -19,6 +19,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Size = std::array<std::size_t, 3>;
 using Offset = std::array<long, 3>;
 
+// The smallest extent of the axes in use (a 2D mask has size[2] == 1).
+std::size_t smallest_extent(const Size& size) {
+  return size[2] > 1 ? std::min({size[0], size[1], size[2]}) : std::min(size[0], size[1]);
+}
+
 long signed_index(std::size_t k, std::size_t n) {
   return k <= n / 2 ? static_cast<long>(k) : static_cast<long>(k) - static_cast<long>(n);
 }
@@ -96,6 +101,7 @@ MaskLevel pattern_metrics_with(const Size& size, const std::vector<std::uint8_t>
   const double g = out.fraction;
   if (out.on == 0 || out.on == total) {
     out.lf = out.lf_half = out.vc_energy = out.adjacent_fraction = out.rho_p01 = out.seam = kNaN;
+    out.touching = out.ring_peak = out.ring_peak_frequency = kNaN;
     return out;
   }
   const bool minority_on = g <= 0.5;
@@ -123,6 +129,10 @@ MaskLevel pattern_metrics_with(const Size& size, const std::vector<std::uint8_t>
   }
   double lf_sum = 0, lf_n = 0, half_sum = 0, half_n = 0;
   double energy_sum = 0;  // sum over k != 0 of |M(k)|^2 G^(k)
+  // Rings of the radial average: ring b holds |k| L in [b - 1/2, b + 1/2), b = 1 .. L/2.
+  const double ring_scale = static_cast<double>(smallest_extent(size));
+  const std::size_t rings = smallest_extent(size) / 2;
+  std::vector<double> ring_sum(rings + 1, 0.0), ring_n(rings + 1, 0.0);
   if (keep_images) out.periodogram.assign(size[0] * size[1], 0.0f);
   for (std::size_t z = 0; z < size[2]; ++z)
     for (std::size_t y = 0; y < size[1]; ++y) {
@@ -135,6 +145,11 @@ MaskLevel pattern_metrics_with(const Size& size, const std::vector<std::uint8_t>
         energy_sum += power2 * g_hat[i];
         const double p = power2 / norm;
         const double ff = f2[0][x] + fyz;
+        const auto ring = static_cast<std::size_t>(std::sqrt(ff) * ring_scale + 0.5);
+        if (ring >= 1 && ring <= rings) {
+          ring_sum[ring] += p;
+          ring_n[ring] += 1;
+        }
         if (ff < fg2) {
           lf_sum += p;
           lf_n += 1;
@@ -150,6 +165,15 @@ MaskLevel pattern_metrics_with(const Size& size, const std::vector<std::uint8_t>
       }
     }
   out.lf = lf_n > 0 ? lf_sum / lf_n : kNaN;
+  out.ring_peak = out.ring_peak_frequency = kNaN;
+  for (std::size_t b = 1; b <= rings; ++b) {
+    if (ring_n[b] < static_cast<double>(kMinRingFrequencies)) continue;
+    const double mean = ring_sum[b] / ring_n[b];
+    if (std::isnan(out.ring_peak) || mean > out.ring_peak) {
+      out.ring_peak = mean;
+      out.ring_peak_frequency = static_cast<double>(b) / ring_scale;
+    }
+  }
   out.lf_half = half_n > 0 ? half_sum / half_n : kNaN;
   // Void-and-cluster energy of the minority pixels m: E = sum_{p != q} m_p m_q G(p - q)
   // = (1/N) sum_k |M(k)|^2 G^(k) - n_m G(0), with |M(k)| = |FFT(b - g)(k)| for k != 0 and
@@ -180,7 +204,7 @@ MaskLevel pattern_metrics_with(const Size& size, const std::vector<std::uint8_t>
   auto away_from_edges = [&](std::size_t c, std::size_t n) {
     return static_cast<long>(c) >= reach && static_cast<long>(c) + reach < static_cast<long>(n);
   };
-  std::size_t adjacent = 0;
+  std::size_t adjacent = 0, touching = 0;
   std::vector<float>& nearest = work.nearest;
   nearest.clear();
   nearest.reserve(n_minority);
@@ -236,9 +260,12 @@ MaskLevel pattern_metrics_with(const Size& size, const std::vector<std::uint8_t>
         if (!std::isnan(nn)) {
           nearest.push_back(static_cast<float>(nn));
           if (nn * nn <= 2.0 + 1e-9) ++adjacent;
+          // The 3^d - 1 neighbours are exactly the offsets with |d|^2 <= d.
+          if (nn * nn <= d + 1e-9) ++touching;
         }
       }
   out.adjacent_fraction = static_cast<double>(adjacent) / nm;
+  out.touching = static_cast<double>(touching) / nm;
   if (!nearest.empty()) {
     const std::size_t k = static_cast<std::size_t>(0.01 * static_cast<double>(nearest.size() - 1));
     std::nth_element(nearest.begin(), nearest.begin() + static_cast<long>(k), nearest.end());
@@ -277,6 +304,58 @@ MaskLevel pattern_metrics(const Size& size, const std::vector<std::uint8_t>& on,
   return pattern_metrics_with(size, on, gaussian_spectrum(size, sigma), keep_images, work);
 }
 
+double grey_low_band(const Mask& mask) {
+  const Size& size = mask.size;
+  const std::size_t total = size[0] * size[1] * size[2];
+  double mean = 0;
+  for (std::size_t i = 0; i < total; ++i) mean += mask_value(mask, i);
+  mean /= static_cast<double>(total);
+  std::vector<Complex> spectrum(total);
+  double variance = 0;
+  for (std::size_t i = 0; i < total; ++i) {
+    const double v = mask_value(mask, i) - mean;
+    spectrum[i] = v;
+    variance += v * v;
+  }
+  variance /= static_cast<double>(total);
+  if (!(variance > 0)) return kNaN;
+  fft_nd(spectrum, size, false);
+  // |k|^2 < 1/64 per axis in cycles per pixel, tested as 64 |k|^2 < 1.
+  double sum = 0, count = 0;
+  for (std::size_t z = 0; z < size[2]; ++z)
+    for (std::size_t y = 0; y < size[1]; ++y)
+      for (std::size_t x = 0; x < size[0]; ++x) {
+        const std::size_t i = (z * size[1] + y) * size[0] + x;
+        if (i == 0) continue;
+        double ff = 0;
+        const std::size_t k[3] = {x, y, z};
+        for (int a = 0; a < 3; ++a) {
+          const double f =
+              static_cast<double>(signed_index(k[a], size[a])) / static_cast<double>(size[a]);
+          ff += f * f;
+        }
+        if (64 * ff >= 1) continue;
+        sum += std::norm(spectrum[i]);
+        count += 1;
+      }
+  return count > 0 ? sum / count / (static_cast<double>(total) * variance) : kNaN;
+}
+
+double checkerboard_fraction(const Size& size, const std::vector<std::uint8_t>& on) {
+  std::size_t count = 0;
+  for (std::size_t z = 0; z < size[2]; ++z)
+    for (std::size_t y = 0; y < size[1]; ++y) {
+      const std::uint8_t* row = on.data() + (z * size[1] + y) * size[0];
+      const std::uint8_t* next = on.data() + (z * size[1] + (y + 1) % size[1]) * size[0];
+      for (std::size_t x = 0; x < size[0]; ++x) {
+        const std::size_t x1 = (x + 1) % size[0];
+        const bool a = row[x], b = row[x1], c = next[x], d = next[x1];
+        count += a == d && b == c && a != b;
+      }
+    }
+  return static_cast<double>(count) / static_cast<double>(on.size());
+}
+
 MaskMetrics analyze_mask(const Mask& mask, const MaskOptions& options) {
   const std::size_t total = mask.size[0] * mask.size[1] * mask.size[2];
   if (total == 0 || mask.values.size() != total)
@@ -308,6 +387,8 @@ MaskMetrics analyze_mask(const Mask& mask, const MaskOptions& options) {
     }
   }
   out.flat = ks;
+  out.grey_low_band = grey_low_band(mask);
+  out.checkerboard = checkerboard_fraction(mask.size, threshold(mask, 0.5));
 
   const std::vector<double> g_hat = gaussian_spectrum(mask.size, options.sigma);
   Workspace work;

@@ -36,17 +36,33 @@ struct MaskLevel {
   double lf_half = 0;    // mean P over 0 < |k| < f_g / 2
   double vc_energy = 0;  // Gaussian energy of the minority pixels / white-noise expectation
   double adjacent_fraction = 0;  // minority pixels with another within sqrt(2)
-  double rho_p01 = 0;            // 1st percentile of minority nearest-neighbour distances / d_hex
-  double seam = 0;               // close pairs across the wrap seam / mean across interior lines
+  double touching = 0;           // minority pixels with another among their 8 (3D: 26) neighbours
+  // The largest radially averaged P: rings 1/L wide (L the smallest extent) over
+  // 0 < |k| <= 1/2, skipping rings of fewer than kMinRingFrequencies; and its |k|.
+  double ring_peak = 0;
+  double ring_peak_frequency = 0;
+  double rho_p01 = 0;  // 1st percentile of minority nearest-neighbour distances / d_hex
+  double seam = 0;     // close pairs across the wrap seam / mean across interior lines
   // With keep_images: the pattern (0/1, x fastest) and its periodogram with DC centred.
   std::vector<std::uint8_t> pattern;
   std::vector<float> periodogram;
 };
 
+// Rings of the radial average with fewer frequencies are left out of ring_peak: the noise of
+// their mean (a white pattern's sd is sqrt(2 / count)) would decide the maximum.
+inline constexpr std::size_t kMinRingFrequencies = 64;
+
 struct MaskMetrics {
   std::array<std::size_t, 3> size{1, 1, 1};
   bool permutation = false;  // every value occurs once
   double flat = 0;           // Kolmogorov-Smirnov distance of the value distribution from uniform
+  // The mask's values as a signal (a per-pixel random number): the periodogram of the values
+  // with the mean removed, over N times their variance (white noise: 1), averaged over
+  // 0 < |k| < 1/8 cycles per pixel.
+  double grey_low_band = 0;
+  // The share of the periodic 2x2 windows (every z slice in 3D) of the f = 0.5 level whose
+  // diagonal pixels are equal and whose adjacent pixels differ (white noise: 1/8).
+  double checkerboard = 0;
   std::vector<MaskLevel> levels;
 };
 
@@ -58,5 +74,8 @@ double mask_value(const Mask& mask, std::size_t i);  // normalised value in [0, 
 std::vector<std::uint8_t> threshold(const Mask& mask, double level);
 MaskLevel pattern_metrics(const std::array<std::size_t, 3>& size,
                           const std::vector<std::uint8_t>& on, double sigma, bool keep_images);
+double grey_low_band(const Mask& mask);
+double checkerboard_fraction(const std::array<std::size_t, 3>& size,
+                             const std::vector<std::uint8_t>& on);
 
 }  // namespace pdsgen::analyze

@@ -83,30 +83,39 @@ std::string points_text(const PointMetrics& m) {
 std::string mask_json(const MaskMetrics& m) {
   std::string o = fmt::format(
       "{{\n  \"width\": {},\n  \"height\": {},\n  \"depth\": {},\n  \"permutation\": {},\n"
-      "  \"flat\": {},\n  \"levels\": [\n",
-      m.size[0], m.size[1], m.size[2], boolean(m.permutation), number(m.flat));
+      "  \"flat\": {},\n  \"grey_low_band\": {},\n  \"checkerboard\": {},\n  \"levels\": [\n",
+      m.size[0], m.size[1], m.size[2], boolean(m.permutation), number(m.flat),
+      number(m.grey_low_band), number(m.checkerboard));
   for (std::size_t i = 0; i < m.levels.size(); ++i) {
     const MaskLevel& l = m.levels[i];
     o += fmt::format(
         "    {{\"level\": {}, \"fraction\": {}, \"LF\": {}, \"LF_half\": {}, \"vc_energy\": {}, "
-        "\"adjacent_fraction\": {}, \"rho_p01\": {}, \"seam\": {}}}{}\n",
+        "\"adjacent_fraction\": {}, \"touching\": {}, \"ring_peak\": {}, "
+        "\"ring_peak_frequency\": {}, \"rho_p01\": {}, \"seam\": {}}}{}\n",
         number(l.level), number(l.fraction), number(l.lf), number(l.lf_half), number(l.vc_energy),
-        number(l.adjacent_fraction), number(l.rho_p01), number(l.seam),
+        number(l.adjacent_fraction), number(l.touching), number(l.ring_peak),
+        number(l.ring_peak_frequency), number(l.rho_p01), number(l.seam),
         i + 1 < m.levels.size() ? "," : "");
   }
   return o + "  ]\n}\n";
 }
 
 std::string mask_text(const MaskMetrics& m) {
-  std::string o = fmt::format("size         {}x{}{}\npermutation  {}\nflat         {}\n", m.size[0],
-                              m.size[1], m.size[2] > 1 ? fmt::format("x{}", m.size[2]) : "",
-                              boolean(m.permutation), number(m.flat));
-  o += fmt::format("{:>7} {:>9} {:>8} {:>8} {:>9} {:>9} {:>8} {:>7}\n", "level", "fraction", "LF",
-                   "LF_half", "vc_energy", "adjacent", "rho_p01", "seam");
+  std::string o = fmt::format(
+      "size           {}x{}{}\npermutation    {}\nflat           {}\n"
+      "grey_low_band  {}  (mean P of the values, 0 < |k| < 1/8)\n"
+      "checkerboard   {}  (2x2 windows at f = 0.5)\n",
+      m.size[0], m.size[1], m.size[2] > 1 ? fmt::format("x{}", m.size[2]) : "",
+      boolean(m.permutation), number(m.flat), number(m.grey_low_band), number(m.checkerboard));
+  o += fmt::format("{:>7} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>7}\n", "level",
+                   "fraction", "LF", "LF_half", "vc_energy", "adjacent", "touching", "ring_peak",
+                   "at_freq", "rho_p01", "seam");
   for (const MaskLevel& l : m.levels)
-    o += fmt::format("{:>7.3f} {:>9.5f} {:>8.4f} {:>8.4f} {:>9.4f} {:>9.4f} {:>8.4f} {:>7.3f}\n",
-                     l.level, l.fraction, l.lf, l.lf_half, l.vc_energy, l.adjacent_fraction,
-                     l.rho_p01, l.seam);
+    o += fmt::format(
+        "{:>7.3f} {:>9.5f} {:>8.4f} {:>8.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>8.4f} "
+        "{:>7.3f}\n",
+        l.level, l.fraction, l.lf, l.lf_half, l.vc_energy, l.adjacent_fraction, l.touching,
+        l.ring_peak, l.ring_peak_frequency, l.rho_p01, l.seam);
   return o;
 }
 
