@@ -10,4 +10,5 @@ add_executable(pdsgen_bench_masks
   bench_masks.cpp
   void_and_cluster_reference.cpp
 )
-target_link_libraries(pdsgen_bench_masks PRIVATE pdsgen::core pdsgen_flags)
+# The quality table uses pdsanalyze's mask metrics (standard library only).
+target_link_libraries(pdsgen_bench_masks PRIVATE pdsgen::core pdsanalyze_metrics pdsgen_flags)

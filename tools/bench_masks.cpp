@@ -1,23 +1,30 @@
 // pdsgen_bench_masks: CPU seconds of pdsgen::threshold_mask() next to a textbook
 // void-and-cluster (tools/void_and_cluster_reference.h: full toroidal Gaussian, sigma 1.5,
-// O(N^2)), one thread, printed as a markdown table. Nothing here asserts on time.
+// O(N^2)), one thread, and the quality table of both, measured with pdsanalyze's mask metrics
+// (tools/pdsanalyze/metrics_mask.h) on 8- and 16-bit masks over seeds 1-4, printed as markdown
+// tables. Nothing here asserts on time or quality.
 //
-// The reference runs at 128^2 and 256^2 only; its cost grows as N^2, so the 512^2 entry is
+// The reference runs at 64^2 to 256^2 only; its cost grows as N^2, so the 512^2 timing is
 // extrapolated as 16 x its 256^2 time (marked "extrapolated"); --reference-512 runs it.
-// --write DIR writes each 2D mask as a 16-bit PGM (flat levels, pdsanalyze --mask reads it
-// through OpenImageIO) so that both are measured with the same ruler.
+// --write DIR writes each 2D mask of seed 1 as a 16-bit PGM (flat levels, pdsanalyze --mask
+// reads it through OpenImageIO).
 //
 //   cmake --build build-masks --target pdsgen_bench_masks
-//   build-masks/tools/pdsgen_bench_masks [--quick] [--reference-512] [--write DIR]
+//   build-masks/tools/pdsgen_bench_masks [--quick] [--timing-only | --quality-only] [--seeds N]
+//                                        [--reference-512] [--write DIR]
 #include <time.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "metrics_mask.h"
 #include "pdsgen/mask.h"
 #include "void_and_cluster_reference.h"
 
@@ -45,57 +52,202 @@ void write_pgm(const std::string& path, int width, int height,
   }
 }
 
+using Ranks = std::vector<std::uint32_t>;
+
+// Masks made once and shared by the timing and quality tables: (method, side, seed) -> ranks.
+struct Masks {
+  std::map<std::string, Ranks> made;
+  std::map<std::string, double> seconds;
+
+  const Ranks& get(const std::string& method, int dimension, int side, std::uint64_t seed) {
+    const std::string key = method + " " + std::to_string(dimension) + " " + std::to_string(side) +
+                            " " + std::to_string(seed);
+    auto found = made.find(key);
+    if (found != made.end()) return found->second;
+    Ranks rank;
+    const double s = timed([&] {
+      if (method == "pdsgen") {
+        pdsgen::ThresholdParams params;
+        params.dimension = dimension;
+        params.size = {side, side, dimension == 3 ? side : 1};
+        params.seed = seed;
+        rank = pdsgen::threshold_mask(params).rank;
+      } else {
+        rank = pdsgen::bench::void_and_cluster_reference(side, side, 1.5, seed);
+      }
+    });
+    seconds[key] = s;
+    return made[key] = std::move(rank);
+  }
+  // The CPU seconds of making the mask; `keep` false forgets the mask (the large ones are not
+  // measured for quality).
+  double time_of(const std::string& method, int dimension, int side, std::uint64_t seed,
+                 bool keep = true) {
+    const std::string key = method + " " + std::to_string(dimension) + " " + std::to_string(side) +
+                            " " + std::to_string(seed);
+    get(method, dimension, side, seed);
+    if (!keep) made.erase(key);
+    return seconds[key];
+  }
+};
+
+const double kLevels[] = {0.1, 0.25, 0.5, 0.75, 0.9};
+
+// The figures of one row: means over seeds, except where a worst case or a range is named.
+struct Quality {
+  double lf_half[5] = {0, 0, 0, 0, 0};
+  double lf_mean = 0;
+  double touching_01 = 0, touching_09 = 0;  // the worst seed
+  double grey = 0;
+  double ring_low = 1e300, ring_high = 0;  // over levels, of the seeds' means
+  double checkerboard = 0;
+  bool flat = true, permutation = true;  // every seed
+  double seam_low = 1e300, seam_high = 0;
+};
+
+Quality measure(const std::vector<const Ranks*>& seeds, int side, std::uint64_t levels) {
+  Quality q;
+  double ring[5] = {0, 0, 0, 0, 0};
+  const double count = static_cast<double>(seeds.size());
+  for (const Ranks* rank : seeds) {
+    pdsgen::analyze::Mask mask;
+    mask.size = {static_cast<std::size_t>(side), static_cast<std::size_t>(side), 1};
+    mask.levels = levels;
+    for (std::uint32_t r : *rank) {
+      mask.values.push_back(
+          pdsgen::rank_level(r, rank->size(), static_cast<std::uint32_t>(levels)));
+    }
+    const pdsgen::analyze::MaskMetrics m = pdsgen::analyze::analyze_mask(mask);
+    for (int i = 0; i < 5; ++i) {
+      const pdsgen::analyze::MaskLevel& l = m.levels[i];
+      q.lf_half[i] += l.lf_half / count;
+      q.lf_mean += l.lf_half / (5 * count);
+      ring[i] += l.ring_peak / count;
+      q.seam_low = std::min(q.seam_low, l.seam);
+      q.seam_high = std::max(q.seam_high, l.seam);
+    }
+    q.touching_01 = std::max(q.touching_01, m.levels[0].touching);
+    q.touching_09 = std::max(q.touching_09, m.levels[4].touching);
+    q.grey += m.grey_low_band / count;
+    q.checkerboard += m.checkerboard / count;
+    q.flat = q.flat && m.flat == 0;
+    q.permutation = q.permutation && m.permutation;
+  }
+  for (double r : ring) {
+    q.ring_low = std::min(q.ring_low, r);
+    q.ring_high = std::max(q.ring_high, r);
+  }
+  return q;
+}
+
+void print_quality_header(int seeds) {
+  std::printf(
+      "\nQuality (pdsanalyze --mask metrics; means over seeds 1-%d, touching the worst seed, ring "
+      "peak the range over the five levels):\n\n"
+      "| mask | bits | LF_half 0.1 | 0.25 | 0.5 | 0.75 | 0.9 | mean | touching 0.1 / 0.9 | grey "
+      "band | ring peak | checkerboard 0.5 | levels | seam |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|\n",
+      seeds);
+}
+
+// Integer levels are flat when each holds N / levels pixels, +-1; with fewer pixels than levels
+// (16 bit below 256^2) each pixel has a level of its own instead.
+const char* levels_text(const Quality& q) {
+  if (q.permutation) return q.flat ? "flat, all distinct" : "all distinct";
+  return q.flat ? "flat" : "not flat";
+}
+
+void print_quality_row(const std::string& name, int bits, const Quality& q) {
+  std::printf(
+      "| %s | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f | %.2f %% / %.2f %% | %.5f | "
+      "%.2f-%.2f | %.3f | %s | %.2f-%.2f |\n",
+      name.c_str(), bits, q.lf_half[0], q.lf_half[1], q.lf_half[2], q.lf_half[3], q.lf_half[4],
+      q.lf_mean, 100 * q.touching_01, 100 * q.touching_09, q.grey, q.ring_low, q.ring_high,
+      q.checkerboard, levels_text(q), q.seam_low, q.seam_high);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, reference_512 = false;
+  bool quick = false, reference_512 = false, timing = true, quality = true;
+  int seed_count = 4;
   std::string write_dir;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick"))
+    if (!std::strcmp(argv[i], "--quick")) {
       quick = true;
-    else if (!std::strcmp(argv[i], "--reference-512"))
+    } else if (!std::strcmp(argv[i], "--reference-512")) {
       reference_512 = true;
-    else if (!std::strcmp(argv[i], "--write") && i + 1 < argc)
+    } else if (!std::strcmp(argv[i], "--timing-only")) {
+      quality = false;
+    } else if (!std::strcmp(argv[i], "--quality-only")) {
+      timing = false;
+    } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+      seed_count = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--write") && i + 1 < argc) {
       write_dir = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: %s [--quick] [--reference-512] [--write DIR]\n", argv[0]);
-      return 2;
+    } else {
+      seed_count = 0;
     }
   }
-  struct Case {
-    int dimension, side;
-  };
-  std::vector<Case> cases{{2, 128}, {2, 256}, {2, 512}};
-  if (!quick) cases.insert(cases.end(), {{2, 4096}, {3, 64}, {3, 128}});
-  std::printf("| mask | pdsgen CPU s | reference void-and-cluster CPU s |\n|---|---|---|\n");
-  double reference_256 = 0;
-  for (const Case& c : cases) {
-    pdsgen::ThresholdParams params;
-    params.dimension = c.dimension;
-    params.size = {c.side, c.side, c.dimension == 3 ? c.side : 1};
-    pdsgen::ThresholdMask mask;
-    const double ours = timed([&] { mask = pdsgen::threshold_mask(params); });
-    std::string reference = "-";
-    if (c.dimension == 2 && (c.side <= 256 || (c.side == 512 && reference_512))) {
-      std::vector<std::uint32_t> rank;
-      const double seconds =
-          timed([&] { rank = pdsgen::bench::void_and_cluster_reference(c.side, c.side, 1.5, 1); });
-      if (c.side == 256) reference_256 = seconds;
-      reference = std::to_string(seconds).substr(0, 6);
-      if (!write_dir.empty()) {
-        write_pgm(write_dir + "/reference_" + std::to_string(c.side) + ".pgm", c.side, c.side,
-                  rank);
+  if (seed_count < 1 || (!timing && !quality)) {
+    std::fprintf(stderr,
+                 "usage: %s [--quick] [--timing-only | --quality-only] [--seeds N>=1] "
+                 "[--reference-512] [--write DIR]\n",
+                 argv[0]);
+    return 2;
+  }
+  Masks masks;
+  if (timing) {
+    struct Case {
+      int dimension, side;
+    };
+    std::vector<Case> cases{{2, 128}, {2, 256}, {2, 512}};
+    if (!quick) cases.insert(cases.end(), {{2, 4096}, {3, 64}, {3, 128}});
+    std::printf("| mask | pdsgen CPU s | reference void-and-cluster CPU s |\n|---|---|---|\n");
+    for (const Case& c : cases) {
+      const bool keep = c.dimension == 2 && c.side <= 512;
+      const double ours = masks.time_of("pdsgen", c.dimension, c.side, 1, keep);
+      std::string reference = "-";
+      if (c.dimension == 2 && (c.side <= 256 || (c.side == 512 && reference_512))) {
+        reference = std::to_string(masks.time_of("reference", 2, c.side, 1)).substr(0, 6);
+      } else if (c.dimension == 2 && c.side == 512) {
+        reference = "~" + std::to_string(16 * masks.time_of("reference", 2, 256, 1)).substr(0, 5) +
+                    " (extrapolated)";
       }
-    } else if (c.dimension == 2 && c.side == 512 && reference_256 > 0) {
-      reference = "~" + std::to_string(16 * reference_256).substr(0, 5) + " (extrapolated)";
+      const std::string name = std::to_string(c.side) + (c.dimension == 3 ? "^3" : "^2");
+      std::printf("| %s | %.3f | %s |\n", name.c_str(), ours, reference.c_str());
+      std::fflush(stdout);
     }
-    if (!write_dir.empty() && c.dimension == 2 && c.side <= 512) {
-      write_pgm(write_dir + "/pdsgen_" + std::to_string(c.side) + ".pgm", c.side, c.side,
-                mask.rank);
+  }
+  if (quality) {
+    print_quality_header(seed_count);
+    for (int side : {64, 128, 256, 512}) {
+      for (const std::string method : {"pdsgen", "reference"}) {
+        if (method == "reference" && side == 512 && !reference_512) continue;
+        std::vector<const Ranks*> seeds;
+        for (int seed = 1; seed <= seed_count; ++seed) {
+          seeds.push_back(&masks.get(method, 2, side, static_cast<std::uint64_t>(seed)));
+        }
+        const std::string name =
+            (method == "pdsgen" ? "pdsgen " : "reference sigma 1.5 ") + std::to_string(side) + "^2";
+        for (int bits : {8, 16}) {
+          print_quality_row(name, bits, measure(seeds, side, std::uint64_t{1} << bits));
+        }
+      }
     }
-    const std::string name = std::to_string(c.side) + (c.dimension == 3 ? "^3" : "^2");
-    std::printf("| %s | %.3f | %s |\n", name.c_str(), ours, reference.c_str());
-    std::fflush(stdout);
+  }
+  if (!write_dir.empty()) {
+    for (const auto& [key, rank] : masks.made) {
+      char method[16];
+      int dimension = 0, side = 0;
+      unsigned long long seed = 0;
+      if (std::sscanf(key.c_str(), "%15s %d %d %llu", method, &dimension, &side, &seed) != 4 ||
+          dimension != 2 || seed != 1 || side > 512) {
+        continue;
+      }
+      write_pgm(write_dir + "/" + method + "_" + std::to_string(side) + ".pgm", side, side, rank);
+    }
   }
   return 0;
 }
