@@ -9,7 +9,9 @@
 //    Poisson-disk set of radius R on the lattice. Ranks follow the order of acceptance.
 // 2. Sparse levels: nested subsets of the R set, each a maximal set of radius sqrt(2) times the
 //    previous one among the points of the previous subset (McCool & Fiume's hierarchy, built
-//    downwards so that the R level stays untouched); the sparsest subset gets the lowest ranks.
+//    downwards so that the R level stays untouched); the sparsest subset gets the lowest ranks,
+//    and each shell (a set minus its subset) is ranked by void-and-cluster among its own pixels,
+//    so that the levels inside a shell are blue as well.
 // 3. Void-and-cluster (Ulichney 1993) from the densest lattice set up to every pixel: the
 //    empty pixel with the least Gaussian energy (the largest void) gets the next rank. The
 //    energy is linear in the pattern, so beyond half density this is also Ulichney's "tightest
@@ -25,6 +27,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <queue>
 #include <string>
 
 #include "pdsgen/error.h"
@@ -36,6 +39,11 @@ namespace pdsgen {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+// The Gaussian width of fill_shell()'s kernel in units of the radius of the set being
+// completed. Measured at 128^2 and 256^2 (grey-value low band, pdsanalyze): 0.3 changes
+// nothing, 0.5-0.8 are best and alike, 1.0 is a little worse.
+constexpr double kShellSigma = 0.6;
 
 struct Lattice {
   int dim = 2;
@@ -132,8 +140,10 @@ class Builder {
 
     // Stage 2: nested sparser subsets of the R set; rank the sparsest first.
     std::vector<std::vector<std::uint32_t>> shells;  // R set minus subset, per level, dense first
+    std::vector<double> shell_radii;                 // the radius of the set each shell completes
     std::vector<std::uint32_t> current = passes.front();
     for (double r = top * std::sqrt(2.0); current.size() > 1; r *= std::sqrt(2.0)) {
+      shell_radii.push_back(r / std::sqrt(2.0));
       std::vector<std::uint32_t> subset, rest;
       std::vector<std::uint32_t> order = current;
       shuffle(order, rng_);
@@ -150,9 +160,16 @@ class Builder {
       current = std::move(subset);
     }
     std::uint32_t next = 0;
-    for (std::uint32_t p : current) mask_.rank[p] = next++;
-    for (auto shell = shells.rbegin(); shell != shells.rend(); ++shell) {
-      for (std::uint32_t p : *shell) mask_.rank[p] = next++;
+    std::vector<std::uint32_t> ranked;
+    for (std::uint32_t p : current) {
+      mask_.rank[p] = next++;
+      ranked.push_back(p);
+    }
+    for (std::size_t level = shells.size(); level-- > 0;) {
+      for (std::uint32_t p : fill_shell(shells[level], ranked, shell_radii[level])) {
+        mask_.rank[p] = next++;
+        ranked.push_back(p);
+      }
     }
     for (std::size_t pass = 1; pass < passes.size(); ++pass) {
       for (std::uint32_t p : passes[pass]) mask_.rank[p] = next++;
@@ -180,6 +197,108 @@ class Builder {
       mark_disk(lat_, p, r2, marks);
     }
     return accepted;
+  }
+
+  // Wrap table of an axis: coordinate + offset + r -> wrapped coordinate, for |offset| <= r.
+  std::vector<int> wrap_table(int size, int r) const {
+    std::vector<int> t(static_cast<std::size_t>(size) + 2 * r);
+    for (int i = 0; i < size + 2 * r; ++i) t[i] = lat_.wrap(i - r, size);
+    return t;
+  }
+
+  // The order in which a shell's pixels join the `ranked` ones: void-and-cluster restricted to
+  // the shell (the empty shell pixel of least Gaussian energy first), so that the levels
+  // between two nested sets are blue too; in acceptance order they would be the coarser set
+  // plus a random part of the shell. The kernel's width follows the spacing of the set the
+  // shell completes (its radius r). Energies only grow, so a heap with stale entries
+  // re-pushed when popped yields the least energy.
+  std::vector<std::uint32_t> fill_shell(const std::vector<std::uint32_t>& shell,
+                                        const std::vector<std::uint32_t>& ranked, double r) {
+    const double sigma = kShellSigma * r;
+    // Cut off at 3 sigma, and at half the tile: the sparse levels' kernels would otherwise wrap
+    // around it many times (and cost their size in exponentials).
+    const int reach = static_cast<int>(std::floor(3 * sigma));
+    const int rx = std::min(reach, (lat_.w - 1) / 2), ry = std::min(reach, (lat_.h - 1) / 2),
+              rz = lat_.dim == 3 ? std::min(reach, (lat_.d - 1) / 2) : 0;
+    const double cutoff2 = 9 * sigma * sigma;
+    struct Near {
+      int dx, dy, dz;
+      std::ptrdiff_t linear;
+      float weight;
+    };
+    // The Gaussian is separable: one exponential per axis offset, not per kernel pixel (the
+    // sparse levels' kernels span the tile).
+    std::vector<double> axis(static_cast<std::size_t>(std::max({rx, ry, rz})) + 1);
+    for (std::size_t a = 0; a < axis.size(); ++a) {
+      axis[a] = detail::plain_exp(-static_cast<double>(a * a) / (2 * sigma * sigma));
+    }
+    std::vector<Near> kernel;
+    kernel.reserve(static_cast<std::size_t>(2 * rx + 1) * (2 * ry + 1) * (2 * rz + 1));
+    for (int dz = -rz; dz <= rz; ++dz)
+      for (int dy = -ry; dy <= ry; ++dy)
+        for (int dx = -rx; dx <= rx; ++dx) {
+          const double d2 = static_cast<double>(dx) * dx + dy * dy + dz * dz;
+          if (d2 > cutoff2) continue;
+          const std::ptrdiff_t linear =
+              (static_cast<std::ptrdiff_t>(dz) * lat_.h + dy) * lat_.w + dx;
+          const double weight = axis[std::abs(dx)] * axis[std::abs(dy)] * axis[std::abs(dz)];
+          kernel.push_back({dx, dy, dz, linear, static_cast<float>(weight)});
+        }
+    const std::vector<int> wrap_x = wrap_table(lat_.w, rx), wrap_y = wrap_table(lat_.h, ry),
+                           wrap_z = wrap_table(lat_.d, rz);
+    // slot[p]: the shell index of pixel p, or kNone.
+    std::vector<std::uint32_t> slot(lat_.n, kNone);
+    for (std::size_t i = 0; i < shell.size(); ++i) slot[shell[i]] = static_cast<std::uint32_t>(i);
+    std::vector<float> energy(shell.size(), 0.0f);
+    std::vector<char> taken(shell.size(), 0);
+    auto splat = [&](std::uint32_t p) {
+      const int x = static_cast<int>(p % lat_.w);
+      const int y = static_cast<int>((p / lat_.w) % lat_.h);
+      const int z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
+      if (x >= rx && x + rx < lat_.w && y >= ry && y + ry < lat_.h && z >= rz && z + rz < lat_.d) {
+        for (const Near& k : kernel) {
+          const std::uint32_t i = slot[static_cast<std::size_t>(p + k.linear)];
+          if (i != kNone) energy[i] += k.weight;
+        }
+        return;
+      }
+      for (const Near& k : kernel) {
+        const std::size_t q =
+            (static_cast<std::size_t>(wrap_z[z + k.dz + rz]) * lat_.h + wrap_y[y + k.dy + ry]) *
+                lat_.w +
+            wrap_x[x + k.dx + rx];
+        if (slot[q] != kNone) energy[slot[q]] += k.weight;
+      }
+    };
+    for (std::uint32_t p : ranked) splat(p);
+    struct Entry {
+      float energy;
+      std::uint64_t tie;
+      std::uint32_t index;
+      bool operator<(const Entry& o) const {  // the least energy on top
+        return energy != o.energy ? energy > o.energy : tie > o.tie;
+      }
+    };
+    const std::uint64_t key = derive_seed(params_.seed, 2);
+    std::priority_queue<Entry> heap;
+    for (std::uint32_t i = 0; i < shell.size(); ++i) {
+      heap.push({energy[i], mix64(key ^ shell[i]), i});
+    }
+    std::vector<std::uint32_t> order;
+    order.reserve(shell.size());
+    while (!heap.empty()) {
+      const Entry top = heap.top();
+      heap.pop();
+      if (taken[top.index]) continue;
+      if (top.energy != energy[top.index]) {
+        heap.push({energy[top.index], top.tie, top.index});
+        continue;
+      }
+      taken[top.index] = 1;
+      order.push_back(shell[top.index]);
+      splat(shell[top.index]);
+    }
+    return order;
   }
 
   struct Offset {
@@ -225,14 +344,9 @@ class Builder {
         }
       }
     }
-    // Wrap tables: coordinate + offset + reach -> wrapped coordinate.
-    auto table = [&](int size, int r) {
-      std::vector<int> t(static_cast<std::size_t>(size) + 2 * r);
-      for (int i = 0; i < size + 2 * r; ++i) t[i] = lat_.wrap(i - r, size);
-      return t;
-    };
-    const std::vector<int> wrap_x = table(lat_.w, reach_xy), wrap_y = table(lat_.h, reach_xy),
-                           wrap_z = table(lat_.d, reach_z);
+    const std::vector<int> wrap_x = wrap_table(lat_.w, reach_xy),
+                           wrap_y = wrap_table(lat_.h, reach_xy),
+                           wrap_z = wrap_table(lat_.d, reach_z);
 
     // Blocks of 64 pixels: small enough to rescan, few enough for a shallow tree.
     const int bw = lat_.dim == 3 ? 4 : 8, bh = bw, bd = lat_.dim == 3 ? 4 : 1;

@@ -110,10 +110,10 @@ TEST_CASE("threshold masks are deterministic and differ between seeds") {
 }
 
 TEST_CASE("threshold masks give the same ranks on every machine (known hashes)") {
-  // FNV-1a of the ranks, recorded when the kernel's exp() became plain arithmetic (the bytes
-  // did not change then). Nothing that decides a rank may call libm, whose results differ
-  // between CPUs: a machine where this fails makes other masks than the one that recorded it.
-  // A deliberate change of the algorithm records new values here.
+  // FNV-1a of the ranks, recorded on the development machine when the sparse levels' shells
+  // were ordered by void-and-cluster. Nothing that decides a rank may call libm, whose results
+  // differ between CPUs: a machine where this fails makes other masks than the one that
+  // recorded them. A deliberate change of the algorithm records new values here.
   auto fnv = [](const std::vector<std::uint32_t>& rank) {
     std::uint64_t h = 14695981039346656037ull;
     for (std::uint32_t r : rank) {
@@ -121,9 +121,9 @@ TEST_CASE("threshold masks give the same ranks on every machine (known hashes)")
     }
     return h;
   };
-  CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0x12289a4a0c70ca8dull);
-  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0x3cba431480a5b7f1ull);
-  CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0xc0af777091b39b69ull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0xba1b66ed67ee648dull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0xab0e3fec7b50df8dull);
+  CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0x937cc36de2a9ed99ull);
 }
 
 TEST_CASE("threshold parameters are validated with the field named") {
@@ -179,6 +179,24 @@ TEST_CASE("threshold masks meet the quality figures at 256^2 (regression bounds)
     INFO("seed " << seed << " mean LF_half " << mean);
     CHECK(mean < 0.0875);
     CHECK(mean <= 0.12);
+  }
+}
+
+// Between the nested sparse sets (below radius_level) each shell is ranked by void-and-cluster,
+// not in acceptance order (which made the levels inside a shell the coarser set plus a random
+// part of the shell: LF_half 0.25-0.35 at these levels, measured before the change). Seeds 1-4
+// give 0.086-0.117, seed-to-seed sd at most 0.004 per level; 0.135 is five of them above the
+// worst level's mean (0.113 at f = 0.01).
+TEST_CASE("the sparse levels between nested Poisson-disk sets are blue") {
+  for (std::uint64_t seed : {1, 2, 3, 4}) {
+    const pdsgen::ThresholdMask mask = pdsgen::threshold_mask(params(2, 256, 256, 1, 0, seed));
+    for (double level : {0.01, 0.02, 0.03, 0.045, 0.06}) {
+      REQUIRE(level * 65536 < static_cast<double>(mask.radius_level));
+      const double lf =
+          pdsgen::test::lf_half(pdsgen::test::threshold_pattern(mask.rank, level), 256);
+      INFO("seed " << seed << " level " << level << " LF_half " << lf);
+      CHECK(lf < 0.135);
+    }
   }
 }
 
