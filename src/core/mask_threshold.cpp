@@ -171,8 +171,13 @@ class Builder {
         ranked.push_back(p);
       }
     }
+    // The denser lattice passes (--radius above the default) likewise: each adds pixels to the
+    // ranked set, in void-and-cluster order.
     for (std::size_t pass = 1; pass < passes.size(); ++pass) {
-      for (std::uint32_t p : passes[pass]) mask_.rank[p] = next++;
+      for (std::uint32_t p : fill_shell(passes[pass], ranked, radii[pass])) {
+        mask_.rank[p] = next++;
+        ranked.push_back(p);
+      }
     }
     marks = {};
     void_and_cluster(next);

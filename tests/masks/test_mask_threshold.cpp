@@ -122,7 +122,7 @@ TEST_CASE("threshold masks give the same ranks on every machine (known hashes)")
     return h;
   };
   CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0xba1b66ed67ee648dull);
-  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0xab0e3fec7b50df8dull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0xfd63442e3f326c6dull);
   CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0x937cc36de2a9ed99ull);
 }
 
