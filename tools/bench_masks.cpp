@@ -7,11 +7,13 @@
 // The reference runs at 64^2 to 256^2 only; its cost grows as N^2, so the 512^2 timing is
 // extrapolated as 16 x its 256^2 time (marked "extrapolated"); --reference-512 runs it.
 // --write DIR writes each 2D mask of seed 1 as a 16-bit PGM (flat levels, pdsanalyze --mask
-// reads it through OpenImageIO).
+// reads it through OpenImageIO). --frontier prints the quality of 256^2 masks over the kernel
+// width of the schedule's half-density stage (the one knob that trades LF_half at 0.5 against
+// the grey-value band and the checkerboard fraction).
 //
 //   cmake --build build-masks --target pdsgen_bench_masks
 //   build-masks/tools/pdsgen_bench_masks [--quick] [--timing-only | --quality-only] [--seeds N]
-//                                        [--reference-512] [--write DIR]
+//                                        [--reference-512] [--write DIR] [--frontier]
 #include <time.h>
 
 #include <algorithm>
@@ -59,6 +61,9 @@ struct Masks {
   std::map<std::string, Ranks> made;
   std::map<std::string, double> seconds;
 
+  // The default schedule, or with its half-density stage's sigma replaced (`middle_sigma` > 0).
+  double middle_sigma = 0;
+
   const Ranks& get(const std::string& method, int dimension, int side, std::uint64_t seed) {
     const std::string key = method + " " + std::to_string(dimension) + " " + std::to_string(side) +
                             " " + std::to_string(seed);
@@ -71,7 +76,7 @@ struct Masks {
         params.dimension = dimension;
         params.size = {side, side, dimension == 3 ? side : 1};
         params.seed = seed;
-        rank = pdsgen::threshold_mask(params).rank;
+        rank = pdsgen::detail::threshold_mask(params, kernel()).rank;
       } else {
         rank = pdsgen::bench::void_and_cluster_reference(side, side, 1.5, seed);
       }
@@ -79,6 +84,21 @@ struct Masks {
     seconds[key] = s;
     return made[key] = std::move(rank);
   }
+  // The default schedule; with middle_sigma, the stages around half density get that width
+  // (the neighbouring stages at least as wide), cutoffs at 3 sigma or more.
+  pdsgen::detail::MaskKernel kernel() const {
+    pdsgen::detail::MaskKernel k = pdsgen::detail::default_mask_kernel();
+    if (middle_sigma <= 0) return k;
+    for (pdsgen::detail::MaskStage& stage : k.stages) {
+      if (stage.until > 0.2 && stage.until < 0.9) {
+        const bool middle = stage.until > 0.5 && stage.until < 0.8;
+        stage.sigma = middle ? middle_sigma : std::max(stage.sigma, middle_sigma);
+        stage.cutoff = std::max(stage.cutoff, 3 * stage.sigma);
+      }
+    }
+    return k;
+  }
+
   // The CPU seconds of making the mask; `keep` false forgets the mask (the large ones are not
   // measured for quality).
   double time_of(const std::string& method, int dimension, int side, std::uint64_t seed,
@@ -170,7 +190,7 @@ void print_quality_row(const std::string& name, int bits, const Quality& q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, reference_512 = false, timing = true, quality = true;
+  bool quick = false, reference_512 = false, timing = true, quality = true, frontier = false;
   int seed_count = 4;
   std::string write_dir;
   for (int i = 1; i < argc; ++i) {
@@ -182,6 +202,9 @@ int main(int argc, char** argv) {
       quality = false;
     } else if (!std::strcmp(argv[i], "--quality-only")) {
       timing = false;
+    } else if (!std::strcmp(argv[i], "--frontier")) {
+      frontier = true;
+      timing = quality = false;
     } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       seed_count = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--write") && i + 1 < argc) {
@@ -190,10 +213,10 @@ int main(int argc, char** argv) {
       seed_count = 0;
     }
   }
-  if (seed_count < 1 || (!timing && !quality)) {
+  if (seed_count < 1 || (!timing && !quality && !frontier)) {
     std::fprintf(stderr,
                  "usage: %s [--quick] [--timing-only | --quality-only] [--seeds N>=1] "
-                 "[--reference-512] [--write DIR]\n",
+                 "[--reference-512] [--write DIR] [--frontier]\n",
                  argv[0]);
     return 2;
   }
@@ -235,6 +258,23 @@ int main(int argc, char** argv) {
           print_quality_row(name, bits, measure(seeds, side, std::uint64_t{1} << bits));
         }
       }
+    }
+  }
+  if (frontier) {
+    std::printf("Frontier over the half-density stage's sigma (256^2, 8 bit):\n");
+    print_quality_header(seed_count);
+    for (double sigma : {1.05, 1.15, 1.25, 1.35, 1.5}) {
+      Masks tuned;
+      tuned.middle_sigma = sigma;
+      std::vector<const Ranks*> seeds;
+      double seconds = 0;
+      for (int seed = 1; seed <= seed_count; ++seed) {
+        seconds += tuned.time_of("pdsgen", 2, 256, static_cast<std::uint64_t>(seed));
+        seeds.push_back(&tuned.get("pdsgen", 2, 256, static_cast<std::uint64_t>(seed)));
+      }
+      char name[64];
+      std::snprintf(name, sizeof name, "sigma %.2f (%.3f CPU s)", sigma, seconds / seed_count);
+      print_quality_row(name, 8, measure(seeds, 256, 256));
     }
   }
   if (!write_dir.empty()) {
