@@ -44,6 +44,10 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // completed. Measured at 128^2 and 256^2 (grey-value low band, pdsanalyze): 0.3 changes
 // nothing, 0.5-0.8 are best and alike, 1.0 is a little worse.
 constexpr double kShellSigma = 0.6;
+// ... and at most this many pixels, so that a kernel holds at most about 4000 pixels (the time
+// and memory of a shell stay proportional to its size). Only shells of radius above 20, below
+// level 0.002, get a kernel narrower than 0.6 r.
+constexpr double kMaxShellSigma = 12;
 
 struct Lattice {
   int dim = 2;
@@ -219,9 +223,8 @@ class Builder {
   // re-pushed when popped yields the least energy.
   std::vector<std::uint32_t> fill_shell(const std::vector<std::uint32_t>& shell,
                                         const std::vector<std::uint32_t>& ranked, double r) {
-    const double sigma = kShellSigma * r;
-    // Cut off at 3 sigma, and at half the tile: the sparse levels' kernels would otherwise wrap
-    // around it many times (and cost their size in exponentials).
+    const double sigma = std::min(kShellSigma * r, kMaxShellSigma);
+    // Cut off at 3 sigma, and at half the tile, which a kernel would otherwise wrap around.
     const int reach = static_cast<int>(std::floor(3 * sigma));
     const int rx = std::min(reach, (lat_.w - 1) / 2), ry = std::min(reach, (lat_.h - 1) / 2),
               rz = lat_.dim == 3 ? std::min(reach, (lat_.d - 1) / 2) : 0;
@@ -231,8 +234,7 @@ class Builder {
       std::ptrdiff_t linear;
       float weight;
     };
-    // The Gaussian is separable: one exponential per axis offset, not per kernel pixel (the
-    // sparse levels' kernels span the tile).
+    // The Gaussian is separable: one exponential per axis offset, not per kernel pixel.
     std::vector<double> axis(static_cast<std::size_t>(std::max({rx, ry, rz})) + 1);
     for (std::size_t a = 0; a < axis.size(); ++a) {
       axis[a] = detail::plain_exp(-static_cast<double>(a * a) / (2 * sigma * sigma));
