@@ -24,3 +24,31 @@ target_link_libraries(pdsgen_mask_tests PRIVATE pdsgen_cli_lib pdsgen::io
                       OpenImageIO::OpenImageIO PNG::PNG TIFF::TIFF OpenEXR::OpenEXR
                       Catch2::Catch2 pdsgen_flags)
 catch_discover_tests(pdsgen_mask_tests TEST_PREFIX "masks." PROPERTIES LABELS masks)
+
+# The same property as a consumer's fresh Python sees it: pypng, no OpenImageIO, no alpha
+# handling. Needs an interpreter with pytest and png (Debian: python3-pytest, python3-png).
+if(NOT PDSGEN_PNG_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  foreach(candidate IN ITEMS "${Python3_EXECUTABLE}" /usr/bin/python3)
+    if(candidate AND NOT PDSGEN_PNG_PYTHON)
+      execute_process(COMMAND "${candidate}" -c "import pytest, png"
+                      RESULT_VARIABLE import_failed OUTPUT_QUIET ERROR_QUIET)
+      if(NOT import_failed)
+        set(PDSGEN_PNG_PYTHON "${candidate}" CACHE FILEPATH
+            "Python 3 with pytest and png, for the PNG channel test")
+      endif()
+    endif()
+  endforeach()
+endif()
+if(PDSGEN_PNG_PYTHON)
+  add_test(NAME masks.png_channels_read_by_pypng
+           COMMAND ${CMAKE_COMMAND} -E env PDSGEN=$<TARGET_FILE:pdsgen>
+                   ${PDSGEN_PNG_PYTHON} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_png_channels.py)
+else()
+  # Registered anyway, so a missing module shows up as a failure rather than a silent gap.
+  add_test(NAME masks.png_channels_read_by_pypng COMMAND ${CMAKE_COMMAND} -E echo
+           "no python3 with pytest and png found; set PDSGEN_PNG_PYTHON")
+  set_tests_properties(masks.png_channels_read_by_pypng PROPERTIES WILL_FAIL TRUE)
+endif()
+set_tests_properties(masks.png_channels_read_by_pypng PROPERTIES LABELS masks)
