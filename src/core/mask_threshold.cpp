@@ -153,6 +153,7 @@ class Builder {
       shuffle(order, rng_);
       std::fill(marks.begin(), marks.end(), 0);
       for (std::uint32_t p : order) {
+        tick();
         if (marks[p]) {
           rest.push_back(p);
         } else {
@@ -201,6 +202,7 @@ class Builder {
     shuffle(order, rng_);
     std::vector<std::uint32_t> accepted;
     for (std::uint32_t p : order) {
+      tick();
       if (marks[p]) continue;
       accepted.push_back(p);
       mark_disk(lat_, p, r2, marks);
@@ -277,7 +279,10 @@ class Builder {
         if (slot[q] != kNone) energy[slot[q]] += k.weight;
       }
     };
-    for (std::uint32_t p : ranked) splat(p);
+    for (std::uint32_t p : ranked) {
+      tick();
+      splat(p);
+    }
     struct Entry {
       float energy;
       std::uint64_t tie;
@@ -294,6 +299,7 @@ class Builder {
     std::vector<std::uint32_t> order;
     order.reserve(shell.size());
     while (!heap.empty()) {
+      tick();
       const Entry top = heap.top();
       heap.pop();
       if (taken[top.index]) continue;
@@ -432,10 +438,8 @@ class Builder {
     std::vector<std::size_t> dirty;
     const std::size_t total = lat_.n;
     for (; next < until; ++next) {
-      if ((next & 0xffff) == 0 && progress_ &&
-          !progress_(static_cast<double>(next) / static_cast<double>(total))) {
-        throw Error(ErrorCode::cancelled, "", "mask generation cancelled");
-      }
+      fraction_ = static_cast<double>(next) / static_cast<double>(total);
+      tick();
       const std::uint32_t p = tree[1];
       mask_.rank[p] = next;
       dirty.clear();
@@ -455,6 +459,18 @@ class Builder {
   const ThresholdParams& params_;
   detail::MaskKernel kernel_;
   const ProgressCallback& progress_;
+  // Progress (tick()): the fraction of pixels ranked by void-and-cluster so far, and a count of
+  // steps, so that every stage reports every kStepsPerReport steps (a step is one pixel
+  // visited, splatted or ranked: well under a millisecond for a few thousand).
+  static constexpr std::uint64_t kStepsPerReport = 4096;
+  double fraction_ = 0;
+  std::uint64_t steps_ = 0;
+
+  void tick() {
+    if (++steps_ % kStepsPerReport == 0 && progress_ && !progress_(fraction_)) {
+      throw Error(ErrorCode::cancelled, "", "mask generation cancelled");
+    }
+  }
   Xoshiro256pp rng_;
   Lattice lat_;
   ThresholdMask mask_;

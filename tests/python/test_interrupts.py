@@ -67,10 +67,10 @@ def test_sigint_raises_keyboard_interrupt_quickly(call):
     print(f"{call}: KeyboardInterrupt after {cpu * 1000:.0f} ms of CPU, {wall * 1000:.0f} ms")
     # Python ends an uncaught KeyboardInterrupt by the signal itself.
     assert "KeyboardInterrupt" in err and child.returncode == -signal.SIGINT
-    # Signals are checked at the library's progress reports: every 4096 grid cells while
-    # sampling (about a millisecond), every 65536 pixels of a threshold mask (0.1 to 0.44 s of
-    # CPU apart at 2048^2, measured).
-    assert cpu < (0.6 if call == "threshold" else 0.1)
+    # Signals are checked at the library's progress reports: every 4096 cells and 1024 visits
+    # while sampling, every 4096 steps of a threshold mask (each about a millisecond; 8-32 ms
+    # from signal to exception measured here, on a loaded machine).
+    assert cpu < 0.1
     assert wall < 5
 
 
