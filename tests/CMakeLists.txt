@@ -46,19 +46,9 @@ catch_discover_tests(pdsgen_memory_tests TEST_PREFIX "memory." PROPERTIES LABELS
 add_executable(pdsgen_dump_points helpers/dump_points.cpp)
 target_link_libraries(pdsgen_dump_points PRIVATE pdsgen::core pdsgen_flags)
 
-if(NOT PDSGEN_TEST_PYTHON)
-  find_package(Python3 COMPONENTS Interpreter QUIET)
-  foreach(candidate IN ITEMS "${Python3_EXECUTABLE}" /usr/bin/python3)
-    if(candidate AND NOT PDSGEN_TEST_PYTHON)
-      execute_process(COMMAND "${candidate}" -c "import numpy, scipy.spatial"
-                      RESULT_VARIABLE import_failed OUTPUT_QUIET ERROR_QUIET)
-      if(NOT import_failed)
-        set(PDSGEN_TEST_PYTHON "${candidate}" CACHE FILEPATH
-            "Python 3 with NumPy and SciPy, for the maximality tests")
-      endif()
-    endif()
-  endforeach()
-endif()
+include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_test_python.cmake)
+pdsgen_find_test_python(PDSGEN_TEST_PYTHON "numpy, scipy.spatial"
+                        "Python 3 with NumPy and SciPy, for the maximality tests")
 
 set(check_maximal ${CMAKE_CURRENT_SOURCE_DIR}/helpers/check_maximal.py)
 # name, then the checker's arguments: DIM BOUNDARY EXTENT... RADIUS FIRST_SEED SEEDS CONTROLS.

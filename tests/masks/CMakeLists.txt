@@ -27,19 +27,9 @@ catch_discover_tests(pdsgen_mask_tests TEST_PREFIX "masks." PROPERTIES LABELS ma
 
 # The same property as a consumer's fresh Python sees it: pypng, no OpenImageIO, no alpha
 # handling. Needs an interpreter with pytest and png (Debian: python3-pytest, python3-png).
-if(NOT PDSGEN_PNG_PYTHON)
-  find_package(Python3 COMPONENTS Interpreter QUIET)
-  foreach(candidate IN ITEMS "${Python3_EXECUTABLE}" /usr/bin/python3)
-    if(candidate AND NOT PDSGEN_PNG_PYTHON)
-      execute_process(COMMAND "${candidate}" -c "import pytest, png"
-                      RESULT_VARIABLE import_failed OUTPUT_QUIET ERROR_QUIET)
-      if(NOT import_failed)
-        set(PDSGEN_PNG_PYTHON "${candidate}" CACHE FILEPATH
-            "Python 3 with pytest and png, for the PNG channel test")
-      endif()
-    endif()
-  endforeach()
-endif()
+include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_test_python.cmake)
+pdsgen_find_test_python(PDSGEN_PNG_PYTHON "pytest, png"
+                        "Python 3 with pytest and png, for the PNG channel test")
 if(PDSGEN_PNG_PYTHON)
   add_test(NAME masks.png_channels_read_by_pypng
            COMMAND ${CMAKE_COMMAND} -E env PDSGEN=$<TARGET_FILE:pdsgen>
