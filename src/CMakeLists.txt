@@ -33,6 +33,7 @@ add_library(pdsgen_io STATIC
   io/slice_counter.cpp
   io/staged_files.cpp
   io/staged_image.cpp
+  io/standard_output.cpp
   io/temporary_files.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)

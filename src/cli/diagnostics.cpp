@@ -14,6 +14,7 @@ std::string option_for_field(const std::string& field) {
   if (field == "max_memory_bytes") return "--max-memory";
   if (field == "output") return "-o";
   if (field == "type") return "--type";
+  if (field == "format") return "--format";
   if (field == "layout") return "--layout";
   if (field == "mask") return "--mask";
   if (field == "input") return "--input";

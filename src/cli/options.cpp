@@ -37,6 +37,7 @@ struct Arguments {
   std::string boundary = "periodic";
   std::vector<std::string> outputs;
   std::string type;
+  std::string format;
   std::string mask = "dots";
   int channels = 1;
   std::string input;
@@ -62,6 +63,9 @@ const Names<io::Mask> kMasks{{"dots", io::Mask::dots},
                              {"distance", io::Mask::distance},
                              {"cells", io::Mask::cells},
                              {"threshold", io::Mask::threshold}};
+// Formats standard output (-o -) can take.
+const Names<io::Format> kStreamFormats{
+    {"csv", io::Format::csv}, {"txt", io::Format::txt}, {"json", io::Format::json}};
 const Names<io::VolumeLayout> kLayouts{{"slices", io::VolumeLayout::slices},
                                        {"atlas", io::VolumeLayout::atlas}};
 
@@ -116,6 +120,7 @@ struct App {
   CLI::Option* time = nullptr;
   CLI::Option* count = nullptr;
   CLI::Option* type = nullptr;
+  CLI::Option* format = nullptr;
   CLI::Option* layout = nullptr;
 };
 
@@ -181,10 +186,16 @@ std::unique_ptr<App> build_app() {
                  "format: " +
                      io::known_extensions() +
                      ". A 3D image name needs a slice counter such as vol_%03d.png, or --layout "
-                     "atlas [default: print a summary line]")
+                     "atlas; - writes a point list to standard output (see --format) [default: "
+                     "print a summary line]")
       ->type_name("FILE")
       ->allow_extra_args(false)  // one file per -o: "-o a.csv b.csv" is an error
       ->group(output);
+  cli->format =
+      app.add_option("--format", a.format, "Format of -o - (standard output) [default: csv]")
+          ->check(one_of(kStreamFormats))
+          ->type_name(names_of(kStreamFormats))
+          ->group(output);
   cli->type = app.add_option("--type", a.type,
                              "Sample type of images and .ply [defaults: .png uint8, .exr half, "
                              ".tif uint16, .ply float]")
@@ -330,6 +341,16 @@ void check_conflicts(const App& cli) {
     throw UsageError{"--progress: cannot be combined with --no-progress"};
   }
   if (a.progress && a.quiet) throw UsageError{"--progress: cannot be combined with --quiet"};
+  const bool streamed =
+      std::find(a.outputs.begin(), a.outputs.end(), io::kStandardOutputPath) != a.outputs.end();
+  if (cli.format->count() > 0 && !streamed) {
+    throw UsageError{
+        "--format: applies to -o - (standard output) only; files take the format "
+        "of their extension"};
+  }
+  if (a.json && streamed) {
+    throw UsageError{"--json: cannot be combined with -o - (both would use standard output)"};
+  }
   const io::Mask mask = value_of(kMasks, a.mask);
   if (mask == io::Mask::threshold) {
     if (cli.time->count() > 0 || cli.count->count() > 0) {
@@ -415,6 +436,7 @@ std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& pa
   options.mask = value_of(kMasks, a.mask);
   options.layout = value_of(kLayouts, a.layout);
   options.normalize = a.normalize;
+  if (cli.format->count() > 0) options.stdout_format = value_of(kStreamFormats, a.format);
   std::vector<io::OutputPlan> plans;
   std::set<std::string> files;
   for (const std::string& path : a.outputs) {

@@ -109,14 +109,21 @@ ExitCode run(const Options& options, Console& console) {
     const io::Provenance provenance{version_text(), options.command_line, options.sampler};
     io::StagedFiles staging;
     std::size_t total = 0;
-    for (const io::OutputPlan& plan : options.outputs) total += plan.files.size();
+    for (const io::OutputPlan& plan : options.outputs) {
+      if (!plan.to_standard_output()) total += plan.files.size();
+    }
     std::size_t done = 0;
     for (const io::OutputPlan& plan : options.outputs) {
+      if (plan.to_standard_output()) continue;
       io::write_output(plan, pattern, provenance, staging,
                        [&](std::size_t index, const std::string& file) {
                          progress.step(done + index, total, "writing " + file);
                        });
       done += plan.files.size();
+    }
+    // Standard output last before the commit: when it fails, no file has been replaced.
+    for (const io::OutputPlan& plan : options.outputs) {
+      if (plan.to_standard_output()) io::write_standard_output(plan, pattern, provenance);
     }
     staging.commit();
     progress.clear();

@@ -1,6 +1,7 @@
 // Checked, buffered file output for the point-list formats.
 #include "file_writer.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,17 +12,29 @@
 
 namespace pdsgen::io::detail {
 
-FileWriter::FileWriter(const std::string& path, std::string destination)
-    : destination_(std::move(destination)) {
+FileWriter::FileWriter(const std::string& path, const std::string& destination)
+    : destination_("'" + destination + "'") {
   // Opened without creating: an interrupt that removed the temporary cannot be undone here.
-  const int fd = open_temporary(path);
-  if (fd < 0) fail("cannot open");
+  open(open_temporary(path), "cannot open");
+}
+
+FileWriter::FileWriter(StandardOutput) : destination_("standard output") {
+  // Closed, or the read-only placeholder of a closed one (prepare_standard_streams()): EBADF, a
+  // write error like any other (fdopen would say EINVAL).
+  const int flags = ::fcntl(STDOUT_FILENO, F_GETFL);
+  if (flags != -1 && (flags & O_ACCMODE) == O_RDONLY) errno = EBADF;
+  const bool writable = flags != -1 && (flags & O_ACCMODE) != O_RDONLY;
+  open(writable ? ::fcntl(STDOUT_FILENO, F_DUPFD_CLOEXEC, 0) : -1, "cannot write");
+}
+
+void FileWriter::open(int fd, const char* failure) {
+  if (fd < 0) fail(failure);
   file_ = ::fdopen(fd, "wb");
   if (!file_) {
     const int saved = errno;
     ::close(fd);
     errno = saved;
-    fail("cannot open");
+    fail(failure);
   }
 }
 
@@ -50,7 +63,7 @@ void FileWriter::close() {
 
 void FileWriter::fail(const char* what) {
   throw Error(ErrorCode::io, "output",
-              std::string(what) + " '" + destination_ + "': " + std::strerror(errno));
+              std::string(what) + " " + destination_ + ": " + std::strerror(errno));
 }
 
 }  // namespace pdsgen::io::detail

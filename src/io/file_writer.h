@@ -1,5 +1,6 @@
 // A byte sink for the point-list writers: a buffered FILE* that turns every failure (open, write,
 // flush, close) into a pdsgen::Error(io) naming the destination, so no writer can forget a check.
+// The destination is a staged temporary, or standard output (`-o -`).
 #pragma once
 
 #include <cstdio>
@@ -12,7 +13,10 @@ class FileWriter {
  public:
   // `path` is the file to write, a temporary from StagedFiles::stage() (opened with
   // open_temporary(), never created here); `destination` names it in messages.
-  FileWriter(const std::string& path, std::string destination);
+  FileWriter(const std::string& path, const std::string& destination);
+  // Standard output, through a duplicate of descriptor 1 (closing it leaves stdout open).
+  struct StandardOutput {};
+  explicit FileWriter(StandardOutput);
   FileWriter(const FileWriter&) = delete;
   FileWriter& operator=(const FileWriter&) = delete;
   ~FileWriter();
@@ -23,9 +27,10 @@ class FileWriter {
   void close();
 
  private:
+  void open(int fd, const char* failure);
   [[noreturn]] void fail(const char* what);
   std::FILE* file_ = nullptr;
-  std::string destination_;
+  std::string destination_;  // for messages: "'a.csv'" or "standard output"
 };
 
 }  // namespace pdsgen::io::detail

@@ -88,6 +88,30 @@ std::vector<float> channel_values(const OutputPlan& plan, const Pattern& pattern
   }
 }
 
+// The point list of `plan` (a point-list format), from the first point set.
+void write_points(detail::FileWriter& file, const OutputPlan& plan, const Pattern& pattern,
+                  const Provenance& provenance) {
+  if (pattern.points.empty()) {
+    throw Error(ErrorCode::invalid_argument, "mask", "a threshold mask has no point set to list");
+  }
+  const PointSet& points = pattern.points.front();
+  switch (plan.format) {
+    case Format::csv:
+    case Format::txt:
+      return detail::write_text_points(file, points, plan.format, plan.normalize);
+    case Format::json:
+      return detail::write_json_points(file, points, provenance, plan.normalize);
+    case Format::ply:
+      return detail::write_ply_points(file, points, provenance, *plan.type, plan.normalize);
+    case Format::npy:
+      return detail::write_npy_points(file, points, plan.normalize);
+    case Format::exr:
+    case Format::png:
+    case Format::tiff:
+      break;
+  }
+}
+
 detail::Raster raster_of(const OutputPlan& plan, const Pattern& pattern) {
   detail::Raster raster;
   const PixelGrid grid =
@@ -154,7 +178,17 @@ OutputPlan plan_output(const std::string& path, const SamplerParams& params,
                        const OutputOptions& options) {
   OutputPlan plan;
   plan.path = path;
-  plan.format = format_from_path(path);
+  if (plan.to_standard_output()) {
+    // Standard output takes text: a binary or image stream would end up on a terminal.
+    plan.format = options.stdout_format.value_or(Format::csv);
+    if (is_image(plan.format) || plan.format == Format::ply || plan.format == Format::npy) {
+      throw Error(
+          ErrorCode::invalid_argument, "format",
+          "standard output (-o -) takes csv, txt or json, not " + std::string(name(plan.format)));
+    }
+  } else {
+    plan.format = format_from_path(path);
+  }
   plan.type = resolve_type(plan.format, options.type);
   plan.mask = options.mask;
   plan.layout = options.layout;
@@ -199,30 +233,10 @@ void write_output(const OutputPlan& plan, const Pattern& pattern, const Provenan
     return staging.stage(plan.files[index]);
   };
   const std::string& destination = plan.files.front();
-  if (!is_image(plan.format) && pattern.points.empty()) {
-    throw Error(ErrorCode::invalid_argument, "mask", "a threshold mask has no point set to list");
-  }
-  switch (plan.format) {
-    case Format::csv:
-    case Format::txt:
-      detail::write_text_points(stage(0), destination, pattern.points.front(), plan.format,
-                                plan.normalize);
-      return;
-    case Format::json:
-      detail::write_json_points(stage(0), destination, pattern.points.front(), provenance,
-                                plan.normalize);
-      return;
-    case Format::ply:
-      detail::write_ply_points(stage(0), destination, pattern.points.front(), provenance,
-                               *plan.type, plan.normalize);
-      return;
-    case Format::npy:
-      detail::write_npy_points(stage(0), destination, pattern.points.front(), plan.normalize);
-      return;
-    case Format::exr:
-    case Format::png:
-    case Format::tiff:
-      break;
+  if (!is_image(plan.format)) {
+    detail::FileWriter file(stage(0), destination);
+    write_points(file, plan, pattern, provenance);
+    return;
   }
 
   // Rasterizing a large image takes seconds: say which file it is for before, not after.
@@ -259,6 +273,12 @@ void write_output(const OutputPlan& plan, const Pattern& pattern, const Provenan
                                provenance, extra);
     }
   }
+}
+
+void write_standard_output(const OutputPlan& plan, const Pattern& pattern,
+                           const Provenance& provenance) {
+  detail::FileWriter file{detail::FileWriter::StandardOutput{}};
+  write_points(file, plan, pattern, provenance);
 }
 
 }  // namespace pdsgen::io

@@ -11,9 +11,8 @@
 
 namespace pdsgen::io::detail {
 
-void write_json_points(const std::string& path, const std::string& destination,
-                       const PointSet& points, const Provenance& provenance, bool normalize) {
-  FileWriter file(path, destination);
+void write_json_points(FileWriter& file, const PointSet& points, const Provenance& provenance,
+                       bool normalize) {
   fmt::memory_buffer buffer;
   auto out = std::back_inserter(buffer);
   fmt::format_to(out, "{{\n  \"software\": {},\n  \"command\": {},\n  \"parameters\": {},\n",

@@ -11,8 +11,7 @@
 
 namespace pdsgen::io::detail {
 
-void write_npy_points(const std::string& path, const std::string& destination,
-                      const PointSet& points, bool normalize) {
+void write_npy_points(FileWriter& file, const PointSet& points, bool normalize) {
   std::string dict = fmt::format("{{'descr': '<f8', 'fortran_order': False, 'shape': ({}, {}), }}",
                                  points.size(), points.dimension);
   // Magic (6) + version (2) + header length (2) + dict + padding + '\n' is a multiple of 64,
@@ -27,7 +26,6 @@ void write_npy_points(const std::string& path, const std::string& destination,
   header.push_back(static_cast<char>(dict.size() >> 8));
   header += dict;
 
-  FileWriter file(path, destination);
   file.write(header);
   std::string block;
   for (std::size_t i = 0; i < points.size(); ++i) {

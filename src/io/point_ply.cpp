@@ -22,9 +22,8 @@ std::string one_line(std::string text) {
 
 }  // namespace
 
-void write_ply_points(const std::string& path, const std::string& destination,
-                      const PointSet& points, const Provenance& provenance, SampleType type,
-                      bool normalize) {
+void write_ply_points(FileWriter& file, const PointSet& points, const Provenance& provenance,
+                      SampleType type, bool normalize) {
   const bool doubles = type == SampleType::float64;
   const char* const axes[] = {"x", "y", "z"};
   std::string header = "ply\nformat binary_little_endian 1.0\n";
@@ -38,7 +37,6 @@ void write_ply_points(const std::string& path, const std::string& destination,
   }
   header += "end_header\n";
 
-  FileWriter file(path, destination);
   file.write(header);
   std::string block;
   for (std::size_t i = 0; i < points.size(); ++i) {

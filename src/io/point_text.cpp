@@ -7,11 +7,9 @@
 
 namespace pdsgen::io::detail {
 
-void write_text_points(const std::string& path, const std::string& destination,
-                       const PointSet& points, Format format, bool normalize) {
+void write_text_points(FileWriter& file, const PointSet& points, Format format, bool normalize) {
   const char separator = format == Format::csv ? ',' : ' ';
   const int d = points.dimension;
-  FileWriter file(path, destination);
   fmt::memory_buffer buffer;
   if (format == Format::csv)
     fmt::format_to(std::back_inserter(buffer), d == 2 ? "x,y\n" : "x,y,z\n");

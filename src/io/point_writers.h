@@ -1,5 +1,5 @@
-// The point-list writers, one per format (one .cpp each). Each writes `points` to `path` (a staged
-// temporary; `destination` is the user's name for messages) and throws pdsgen::Error(io) on
+// The point-list writers, one per format (one .cpp each). Each writes `points` to `file` (a staged
+// temporary, or standard output for text formats), closes it, and throws pdsgen::Error(io) on
 // failure. With `normalize`, coordinates are divided by the tile extents.
 #pragma once
 
@@ -16,19 +16,16 @@
 namespace pdsgen::io::detail {
 
 // .csv (comma-separated, header x,y[,z]) or .txt (space-separated, no header).
-void write_text_points(const std::string& path, const std::string& destination,
-                       const PointSet& points, Format format, bool normalize);
+void write_text_points(FileWriter& file, const PointSet& points, Format format, bool normalize);
 
-void write_json_points(const std::string& path, const std::string& destination,
-                       const PointSet& points, const Provenance& provenance, bool normalize);
+void write_json_points(FileWriter& file, const PointSet& points, const Provenance& provenance,
+                       bool normalize);
 
 // `type` is SampleType::float32 or float64.
-void write_ply_points(const std::string& path, const std::string& destination,
-                      const PointSet& points, const Provenance& provenance, SampleType type,
-                      bool normalize);
+void write_ply_points(FileWriter& file, const PointSet& points, const Provenance& provenance,
+                      SampleType type, bool normalize);
 
-void write_npy_points(const std::string& path, const std::string& destination,
-                      const PointSet& points, bool normalize);
+void write_npy_points(FileWriter& file, const PointSet& points, bool normalize);
 
 // Coordinate `axis` of point `i`, divided by the extent when normalising.
 inline double coordinate(const PointSet& points, std::size_t i, int axis, bool normalize) {

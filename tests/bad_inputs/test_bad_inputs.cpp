@@ -207,6 +207,14 @@ std::vector<Case> bad_options() {
       {G, {"--channels", "two"}, 2, "--channels"},
       {G, {"--layout", "atlas", "-o", "@/m.png"}, 2, "--layout"},
       {G, {"--layout", "grid"}, 2, "--layout"},
+      // standard output (-o -) takes text point lists, and only it takes --format
+      {G, {"-o", "-", "--format", "ply"}, 2, "--format"},
+      {G, {"-o", "-", "--format", ""}, 2, "--format"},
+      {G, {"-o", "@/p.csv", "--format", "txt"}, 2, "--format: applies to -o -"},
+      {G, {"--format", "csv"}, 2, "--format: applies to -o -"},
+      {G, {"-o", "-", "--json"}, 2, "--json: cannot be combined with -o -"},
+      {G, {"-o", "-", "-o", "-"}, 2, "-o: '-' is written twice"},
+      {G, {"-o", "-", "--mask", "threshold"}, 2, "--mask"},
       // --max-memory
       {G, {"--max-memory", "0"}, 2, "--max-memory"},
       {G, {"--max-memory", "-1G"}, 2, "--max-memory"},

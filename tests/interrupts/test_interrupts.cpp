@@ -95,22 +95,37 @@ struct Scratch {
   Scratch& operator=(const Scratch&) = delete;
 };
 
+// Where a child's standard output goes: a file beside the scratch directory (read back with
+// out()), or somewhere every write fails.
+enum class Stdout {
+  file,
+  full,         // /dev/full: ENOSPC, as on a full disk
+  closed,       // descriptor 1 closed
+  broken_pipe,  // a pipe whose reader is gone (EPIPE, or SIGPIPE where it is not ignored)
+};
+
 // A child process running a real executable.
 class Child {
  public:
   // `fsize_limit` > 0 runs the child under RLIMIT_FSIZE of that many bytes (ulimit -f).
-  Child(const std::vector<std::string>& argv, const Scratch& scratch, rlim_t fsize_limit = 0)
+  Child(const std::vector<std::string>& argv, const Scratch& scratch, rlim_t fsize_limit = 0,
+        Stdout stdout_to = Stdout::file)
       : err_path_(scratch.root / "stderr"), out_path_(scratch.root / "stdout") {
     std::vector<char*> args;
     for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
     args.push_back(nullptr);
     const std::string err = err_path_.string(), out = out_path_.string();
+    int pipe_ends[2] = {-1, -1};
+    if (stdout_to == Stdout::broken_pipe) {
+      REQUIRE(::pipe(pipe_ends) == 0);
+      ::close(pipe_ends[0]);
+    }
     pid_ = ::fork();
     REQUIRE(pid_ >= 0);
     if (pid_ == 0) {
       // Default dispositions and an empty mask, whatever ctest or a CI shell gave us (a
       // background job of a non-interactive shell starts with SIGINT ignored).
-      for (const int signo : {SIGINT, SIGTERM, SIGHUP, SIGXFSZ}) ::signal(signo, SIG_DFL);
+      for (const int signo : {SIGINT, SIGTERM, SIGHUP, SIGXFSZ, SIGPIPE}) ::signal(signo, SIG_DFL);
       sigset_t none;
       sigemptyset(&none);
       ::sigprocmask(SIG_SETMASK, &none, nullptr);
@@ -118,14 +133,19 @@ class Child {
         const rlimit limit{fsize_limit, fsize_limit};
         if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) ::_exit(126);
       }
-      const int out_fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int out_fd = stdout_to == Stdout::broken_pipe ? pipe_ends[1]
+                         : stdout_to == Stdout::full
+                             ? ::open("/dev/full", O_WRONLY)
+                             : ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       if (out_fd < 0 || err_fd < 0) ::_exit(126);
       ::dup2(out_fd, STDOUT_FILENO);
       ::dup2(err_fd, STDERR_FILENO);
+      if (stdout_to == Stdout::closed) ::close(STDOUT_FILENO);
       ::execv(args[0], args.data());
       ::_exit(127);
     }
+    if (pipe_ends[1] >= 0) ::close(pipe_ends[1]);
     started_ = Clock::now();
   }
 
@@ -457,5 +477,85 @@ TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial pictu
     CHECK(err.rfind("pdsanalyze: cannot write '" + figures.string() + "/level_", 0) == 0);
     CHECK(err.find("File too large") != std::string::npos);
     CHECK(names_in(figures).empty());
+  }
+}
+
+TEST_CASE("standard output that refuses writes: exit 1, one line, no file replaced",
+          "[interrupts]") {
+  Scratch scratch;
+  const fs::path points = scratch.root / "p.csv";
+  {
+    Child make({pdsgen(), "--tile", "64", "--radius", "4", "-o", points.string()}, scratch);
+    REQUIRE(make.wait() == 0);
+  }
+  struct Case {
+    std::string name;
+    std::vector<std::string> argv;
+    std::string prefix;
+  };
+  const std::string small_job = "--tile=64";
+  const std::vector<Case> cases{
+      {"summary line", {pdsgen(), small_job, "--radius", "4"}, "pdsgen: error: "},
+      {"--json", {pdsgen(), small_job, "--radius", "4", "--json"}, "pdsgen: error: "},
+      {"--help", {pdsgen(), "--help"}, "pdsgen: error: "},
+      {"--version", {pdsgen(), "--version"}, "pdsgen: error: "},
+      // Several blocks of points, and a file beside them that must not be replaced.
+      {"-o - csv",
+       {pdsgen(), "--tile", "1024", "--radius", "2", "-o", "-", "-o",
+        (scratch.out / "p.csv").string()},
+       "pdsgen: error: "},
+      {"-o - txt", {pdsgen(), small_job, "-o", "-", "--format", "txt"}, "pdsgen: error: "},
+      {"-o - json", {pdsgen(), small_job, "-o", "-", "--format", "json"}, "pdsgen: error: "},
+      {"pdsanalyze report", {pdsanalyze(), points.string(), "--tile", "64"}, "pdsanalyze: "},
+      {"pdsanalyze --json",
+       {pdsanalyze(), points.string(), "--tile", "64", "--json"},
+       "pdsanalyze: "},
+      {"pdsanalyze --help", {pdsanalyze(), "--help"}, "pdsanalyze: "},
+  };
+  const std::vector<std::pair<Stdout, std::string>> sinks{{Stdout::full, "No space left on device"},
+                                                          {Stdout::closed, "Bad file descriptor"},
+                                                          {Stdout::broken_pipe, "Broken pipe"}};
+  for (const Case& c : cases) {
+    for (const auto& [sink, reason] : sinks) {
+      DYNAMIC_SECTION(c.name << " to " << reason) {
+        write_text(scratch.out / "p.csv", "old\n");
+        Child child(c.argv, scratch, 0, sink);
+        const int status = child.wait();
+        INFO("stderr: " << child.err());
+        // Not killed by SIGPIPE: the closed pipe is reported like any write error.
+        REQUIRE(WIFEXITED(status));
+        CHECK(WEXITSTATUS(status) == 1);
+        CHECK(child.err() == c.prefix + "cannot write standard output: " + reason + "\n");
+        CHECK(names_in(scratch.out) == std::vector<std::string>{"p.csv"});
+        CHECK(read_text(scratch.out / "p.csv") == "old\n");
+      }
+    }
+  }
+}
+
+TEST_CASE("point lists on standard output: -o - with --format csv, txt or json", "[interrupts]") {
+  Scratch scratch;
+  const fs::path file = scratch.out / "p.csv";
+  for (const std::string format : {"csv", "txt", "json"}) {
+    DYNAMIC_SECTION(format) {
+      const std::string name = "p." + format;
+      Child to_file(
+          {pdsgen(), "--tile", "64", "--radius", "4", "-o", (scratch.out / name).string()},
+          scratch);
+      REQUIRE(to_file.wait() == 0);
+      // The same command apart from -o: the provenance in the json differs only there.
+      Child streamed({pdsgen(), "--tile", "64", "--radius", "4", "-o", "-", "--format", format},
+                     scratch);
+      REQUIRE(streamed.wait() == 0);
+      CHECK(streamed.err().empty());
+      std::string expected = read_text(scratch.out / name);
+      if (format == "json") {
+        const std::string from = "-o " + (scratch.out / name).string();
+        const std::size_t at = expected.find(from);
+        REQUIRE(at != std::string::npos);
+        expected.replace(at, from.size(), "-o - --format json");
+      }
+      CHECK(streamed.out() == expected);
+    }
   }
 }

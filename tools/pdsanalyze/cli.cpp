@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <pdsgen/error.h>
+#include <pdsgen/io/standard_output.h>
 #include <CLI/CLI.hpp>
 
 #include "images.h"
@@ -238,10 +239,14 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
 }
 
 int cli_main(int argc, const char* const* argv) {
+  // The report (or --help) is collected and written at the end, checked: a report that does not
+  // reach stdout (a full disk under `> report.json`) fails the run.
+  std::ostringstream out;
   Options options;
-  if (const auto code = parse_command_line(argc, argv, options, std::cout, std::cerr))
-    return static_cast<int>(*code);
-  return static_cast<int>(run(options, std::cout, std::cerr));
+  std::optional<ExitCode> status = parse_command_line(argc, argv, options, out, std::cerr);
+  if (!status) status = run(options, out, std::cerr);
+  return io::finish_standard_output(out.str(), static_cast<int>(*status), std::cerr,
+                                    "pdsanalyze: ");
 }
 
 }  // namespace pdsgen::analyze

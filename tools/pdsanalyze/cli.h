@@ -15,12 +15,13 @@ namespace pdsgen::analyze {
 // Exit status, documented once here and repeated in --help and man/pdsanalyze.1.
 enum class ExitCode {
   success = 0,  // the report was printed (and the pictures written)
-  failure = 1,  // a file could not be read or a picture not written
+  failure = 1,  // a file could not be read, a picture or the report not written
   usage = 2,    // bad arguments
 };
 
 inline constexpr const char* kExitStatusHelp =
-    "Exit status: 0 success, 1 unreadable input or unwritable picture, 2 usage error. SIGINT, "
+    "Exit status: 0 success, 1 unreadable input, unwritable picture or report, 2 usage error. "
+    "SIGINT, "
     "SIGTERM and SIGHUP end pdsanalyze at once, killed by the signal (no partial picture).";
 
 struct Options {

@@ -22,7 +22,12 @@ struct OutputOptions {
   Mask mask = Mask::dots;
   VolumeLayout layout = VolumeLayout::slices;
   bool normalize = false;  // point lists: coordinates divided by the tile extents, in [0, 1)
+  // The format of `-o -` (standard output): csv, txt or json; nullopt: csv.
+  std::optional<Format> stdout_format;
 };
+
+// The path that names standard output.
+inline constexpr const char* kStandardOutputPath = "-";
 
 // One output, checked and resolved.
 struct OutputPlan {
@@ -33,6 +38,8 @@ struct OutputPlan {
   VolumeLayout layout = VolumeLayout::slices;
   bool normalize = false;
   std::vector<std::string> files;  // the files it will write (one, or one per slice)
+
+  bool to_standard_output() const { return path == kStandardOutputPath; }
 };
 
 // Checks a path against the pattern's shape and resolves everything the writer needs. Throws
@@ -70,8 +77,13 @@ double output_peak_bytes(const OutputPlan& plan, const SamplerParams& params, in
 using FileCallback = std::function<void(std::size_t index, const std::string& file)>;
 
 // Writes one planned output into `staging` (nothing is visible until staging.commit()).
-// Throws pdsgen::Error(io) when a file cannot be written.
+// Throws pdsgen::Error(io) when a file cannot be written. Not for `-o -`.
 void write_output(const OutputPlan& plan, const Pattern& pattern, const Provenance& provenance,
                   StagedFiles& staging, const FileCallback& on_file = {});
+
+// Writes the point list of `-o -` to standard output. Throws pdsgen::Error(io) ("cannot write
+// standard output: REASON") when it does not all get there.
+void write_standard_output(const OutputPlan& plan, const Pattern& pattern,
+                           const Provenance& provenance);
 
 }  // namespace pdsgen::io
