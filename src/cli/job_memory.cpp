@@ -17,6 +17,7 @@
 
 #include "pdsgen/error.h"
 #include "pdsgen/io/output.h"
+#include "read_points.h"
 
 namespace pdsgen::cli {
 namespace {
@@ -45,9 +46,7 @@ double pixels_of(const SamplerParams& p) {
   return n;
 }
 
-}  // namespace
-
-JobMemory job_memory(const Options& options) {
+JobMemory job_memory_reading(const Options& options, double input_bytes) {
   const SamplerParams& params = options.sampler;
   const double channels = options.channels;
   JobMemory peak;
@@ -63,7 +62,7 @@ JobMemory job_memory(const Options& options) {
     consider((channels - 1) * per_channel + kThresholdBuildBytesPerPixel * pixels,
              "building the threshold mask");
   } else if (!options.input.empty()) {
-    const double file = file_bytes(options.input);
+    const double file = input_bytes;
     points = file / min_bytes_per_point(params.dimension);
     per_channel = points * sizeof(double) * (params.dimension + 1);
     consider(file + kGrowthFactor * per_channel, "reading '" + options.input + "'");
@@ -77,6 +76,27 @@ JobMemory job_memory(const Options& options) {
              "writing '" + plan.path + "'");
   }
   return peak;
+}
+
+}  // namespace
+
+JobMemory job_memory(const Options& options) {
+  return job_memory_reading(options, file_bytes(options.input));
+}
+
+std::uint64_t input_byte_limit(const Options& options) {
+  // The estimate grows with the input's size: bisect for the largest size within the budget.
+  const double budget = static_cast<double>(options.sampler.max_memory_bytes);
+  const auto fits = [&](double bytes) {
+    return job_memory_reading(options, bytes).bytes <= budget;
+  };
+  double low = 0, high = static_cast<double>(io::kMaxPointFileBytes);
+  if (fits(high)) return io::kMaxPointFileBytes;
+  for (int step = 0; step < 64; ++step) {
+    const double middle = (low + high) / 2;
+    (fits(middle) ? low : high) = middle;
+  }
+  return static_cast<std::uint64_t>(low);
 }
 
 void check_memory_budget(const Options& options) {

@@ -3,6 +3,7 @@
 // masks and hold image buffers while writing. Checked before any of it is allocated.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "options.h"
@@ -17,6 +18,10 @@ struct JobMemory {
 // The job's peak estimate. Reads only the size of --input (a file that cannot be stat()ed
 // counts as empty: reading it reports the real error).
 JobMemory job_memory(const Options& options);
+
+// The most bytes of --input the budget allows (at most io::kMaxPointFileBytes): the bound on
+// reading a stream, whose size is not known before (standard input), or a file that grows.
+std::uint64_t input_byte_limit(const Options& options);
 
 // Throws pdsgen::Error(resource_limit, "max_memory_bytes") when job_memory() exceeds
 // options.sampler.max_memory_bytes; the message gives the estimate, the phase and the limit.

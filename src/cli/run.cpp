@@ -78,8 +78,8 @@ ExitCode run(const Options& options, Console& console) {
         // One point set serves every channel (cells values differ by the channel's seed).
         if (channel == 0) {
           pattern.points.push_back(io::read_points(options.input, options.sampler.dimension,
-                                                   options.sampler.extent,
-                                                   options.sampler.boundary));
+                                                   options.sampler.extent, options.sampler.boundary,
+                                                   input_byte_limit(options)));
         } else {
           pattern.points.push_back(pattern.points.front());
         }

@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <sstream>
 #include <string_view>
 
@@ -63,45 +64,61 @@ class Sink {
   virtual void point(const double* p, Where where) = 0;
 };
 
-[[noreturn]] void too_large(const std::string& path) {
+[[noreturn]] void too_large(const std::string& path, std::uint64_t limit) {
   throw Error(ErrorCode::resource_limit, "input",
-              path + ": larger than " + describe_bytes(static_cast<double>(kMaxPointFileBytes)) +
-                  ", the most a point list may hold");
+              path + ": larger than " + describe_bytes(static_cast<double>(limit)) +
+                  (limit < kMaxPointFileBytes ? ", the most the memory budget allows (--max-memory)"
+                                              : ", the most a point list may hold"));
 }
 
-// The whole file in one allocation of its size (the memory budget counts the file once); a
-// directory is refused here, since reading one would look like an empty file. Pipes and other
-// streams are read in chunks, up to the same limit (a link to /dev/zero must not grow forever).
-std::string read_all(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw Error(ErrorCode::io, "input", path + ": cannot open: " + std::strerror(errno));
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat info;
-  if (::fstat(fd, &info) != 0) {
-    throw Error(ErrorCode::io, "input", path + ": cannot read: " + std::strerror(errno));
+// A line longer than this is no point list (a point is under 80 bytes): a file of NULs or a
+// stream without line breaks is refused at its first line instead of read to the limit.
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
+// The bytes a parser reads: all of them in memory (the parse_ functions), or a descriptor read on
+// demand, so that a file is parsed as it arrives (its first bad line ends the read) and never
+// more than `limit` bytes of it are held. A regular file is read into one allocation of its
+// size (the memory budget counts the file once).
+class Source {
+ public:
+  Source(std::string name, std::string_view data) : name_(std::move(name)), view_(data) {}
+  Source(std::string name, int fd, std::uint64_t limit, std::uint64_t size)
+      : name_(std::move(name)), fd_(fd), limit_(limit), ended_(false) {
+    buffer_.reserve(static_cast<std::size_t>(std::min(size, limit)));
   }
-  if (S_ISDIR(info.st_mode)) throw Error(ErrorCode::io, "input", path + ": is a directory");
-  std::string data;
-  if (S_ISREG(info.st_mode)) {
-    if (static_cast<std::uint64_t>(info.st_size) > kMaxPointFileBytes) too_large(path);
-    data.reserve(static_cast<std::size_t>(info.st_size));
-  }
-  char chunk[1 << 16];
-  for (;;) {
-    const ssize_t got = ::read(fd, chunk, sizeof chunk);
-    if (got == 0) break;
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      throw Error(ErrorCode::io, "input", path + ": cannot read: " + std::strerror(errno));
+  const std::string& name() const { return name_; }
+  std::string_view view() const { return fd_ < 0 ? view_ : std::string_view(buffer_); }
+  // Reads one more chunk; false at the end of the input.
+  bool more() {
+    if (ended_) return false;
+    char chunk[1 << 16];
+    for (;;) {
+      const ssize_t got = ::read(fd_, chunk, sizeof chunk);
+      if (got == 0) return ended_ = true, false;
+      if (got < 0) {
+        if (errno == EINTR) continue;
+        throw Error(ErrorCode::io, "input", name_ + ": cannot read: " + std::strerror(errno));
+      }
+      if (buffer_.size() + static_cast<std::size_t>(got) > limit_) too_large(name_, limit_);
+      buffer_.append(chunk, static_cast<std::size_t>(got));
+      return true;
     }
-    if (data.size() + static_cast<std::size_t>(got) > kMaxPointFileBytes) too_large(path);
-    data.append(chunk, static_cast<std::size_t>(got));
   }
-  return data;
-}
+  // The first `n` bytes (fewer when the input is shorter).
+  std::string_view fill(std::size_t n) {
+    while (view().size() < n && more()) {
+    }
+    return view();
+  }
+
+ private:
+  std::string name_;
+  std::string_view view_;
+  int fd_ = -1;
+  std::uint64_t limit_ = 0;
+  bool ended_ = true;
+  std::string buffer_;
+};
 
 bool is_blank(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
@@ -177,32 +194,54 @@ std::vector<std::string_view> split(std::string_view line, bool comma) {
   return fields;
 }
 
-// Hands out the lines of `data` one by one, counting them from 1 and dropping a final '\r'.
+// Hands out the lines of a source one by one, counting them from 1 and dropping a final '\r'.
+// A view stays valid until the next call (reading more may move the buffer).
 class Lines {
  public:
-  explicit Lines(std::string_view data) : data_(data) {}
-  bool done() const { return pos_ >= data_.size(); }
+  explicit Lines(Source& source) : source_(source) {}
+  bool done() { return pos_ >= source_.fill(pos_ + 1).size(); }
   std::string_view next() {
-    std::size_t end = data_.find('\n', pos_);
-    if (end == std::string_view::npos) end = data_.size();
-    std::string_view line(data_.data() + pos_, end - pos_);
+    std::size_t end = source_.view().find('\n', pos_);
+    while (end == std::string_view::npos) {
+      const std::size_t searched = source_.view().size();
+      if (searched - pos_ > kMaxLineBytes) {
+        bad(source_.name(), {Where::Kind::line, number_ + 1},
+            fmt::format("a line longer than {}: not a point list", describe_bytes(kMaxLineBytes)));
+      }
+      if (!source_.more()) {
+        end = searched;
+        break;
+      }
+      end = source_.view().find('\n', searched);
+    }
+    const std::string_view data = source_.view();
+    std::string_view line(data.data() + pos_, end - pos_);
     pos_ = end + 1;
     ++number_;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     return line;
   }
   std::size_t number() const { return number_; }
-  std::size_t offset() const { return std::min(pos_, data_.size()); }
+  std::size_t offset() const { return std::min(pos_, source_.view().size()); }
 
  private:
-  std::string_view data_;
+  Source& source_;
   std::size_t pos_ = 0;
   std::size_t number_ = 0;
 };
 
-// .csv and .txt: one point per line. A .csv may start with the header x,y or x,y,z.
-int read_text(const std::string& path, std::string_view data, bool comma, Sink& sink) {
-  Lines lines(data);
+// a * b + c, or SIZE_MAX when that overflows: a byte count for Source::fill().
+std::size_t saturated(std::size_t a, std::size_t b, std::size_t c) {
+  if (b != 0 && a > (SIZE_MAX - c) / b) return SIZE_MAX;
+  return a * b + c;
+}
+
+// .csv and .txt: one point per line. A .csv may start with the header x,y or x,y,z. Standard
+// input has no extension: `comma` is then decided by the first line that is not a comment.
+int read_text(Source& source, std::optional<bool> comma_known, Sink& sink) {
+  const std::string& path = source.name();
+  Lines lines(source);
+  bool comma = comma_known.value_or(false);
   int dimension = 0;
   bool first_content = true;
   std::vector<double> point;
@@ -211,6 +250,7 @@ int read_text(const std::string& path, std::string_view data, bool comma, Sink& 
     const std::string_view content = trim(line);
     if (content.empty() || content.front() == '#') continue;
     const Where where = line_at(lines.number());
+    if (first_content && !comma_known) comma = content.find(',') != std::string_view::npos;
     const std::vector<std::string_view> fields = split(content, comma);
     if (first_content) {
       first_content = false;
@@ -274,8 +314,9 @@ bool is_ply_float(const std::string& type) {
 // PLY: a "vertex" element of scalar properties, x y [z] (float or double) among them; other
 // elements must come after it or be empty. pdsgen's provenance comments fill `out`'s tile and
 // normalized flag.
-int read_ply(const std::string& path, std::string_view data, PointFile& out, Sink& sink) {
-  Lines lines(data);
+int read_ply(Source& source, PointFile& out, Sink& sink) {
+  const std::string& path = source.name();
+  Lines lines(source);
   if (lines.done() || lines.next() != "ply") {
     bad(path, line_at(1), "not a PLY file (no 'ply' magic)");
   }
@@ -394,6 +435,7 @@ int read_ply(const std::string& path, std::string_view data, PointFile& out, Sin
     stride += property.size;
   }
   const std::size_t header_end = lines.offset();
+  const std::string_view data = source.fill(saturated(vertices, stride, header_end));
   const std::size_t available = (data.size() - header_end) / stride;
   if (available < vertices) {
     bad(path, {Where::Kind::vertex, available},
@@ -414,8 +456,10 @@ int read_ply(const std::string& path, std::string_view data, PointFile& out, Sin
 }
 
 // .npy versions 1 to 3: little-endian '<f8' or '<f4', C order, shape (N, 2) or (N, 3).
-int read_npy(const std::string& path, std::string_view data, Sink& sink) {
+int read_npy(Source& source, Sink& sink) {
+  const std::string& path = source.name();
   const Where header{Where::Kind::header};
+  std::string_view data = source.fill(12);
   if (data.size() < 10 || data.compare(0, 6, "\x93NUMPY") != 0) {
     bad(path, header, "not a .npy file (no \\x93NUMPY magic)");
   }
@@ -432,6 +476,7 @@ int read_npy(const std::string& path, std::string_view data, Sink& sink) {
   } else {
     bad(path, header, fmt::format("unsupported .npy version {}", major));
   }
+  data = source.fill(header_start + header_length);
   if (data.size() < header_start + header_length) bad(path, header, "truncated");
   const std::string dict(data.substr(header_start, header_length));
   // The text after "'key':" (the dictionary np.save writes has no nesting beyond the shape).
@@ -477,6 +522,8 @@ int read_npy(const std::string& path, std::string_view data, Sink& sink) {
   sink.begin(dimension, header);
   const std::size_t rows = shape[0];
   const std::size_t body = header_start + header_length;
+  data = source.fill(saturated(rows, item * dimension, body));
+  u = reinterpret_cast<const unsigned char*>(data.data());
   const std::size_t available = (data.size() - body) / (item * dimension);
   if (available < rows) {
     bad(path, {Where::Kind::row, available},
@@ -508,17 +555,60 @@ std::string extension_of(const std::string& name) {
   return extension;
 }
 
-// Parses `data`, in the format of `name`'s extension, into `sink`; `out` receives the dimension
-// and the PLY provenance, not the points.
-void parse(const std::string& name, std::string_view data, PointFile& out, Sink& sink) {
-  const std::string extension = extension_of(name);
-  if (extension == ".csv" || extension == ".txt") {
-    out.dimension = read_text(name, data, extension == ".csv", sink);
-  } else if (extension == ".ply") {
-    out.dimension = read_ply(name, data, out, sink);
+// Parses `source` into `sink`: in the format of its name's extension, or for standard input
+// (which has none) of its first bytes, PLY and .npy by their magic, text otherwise. `out`
+// receives the dimension and the PLY provenance, not the points.
+void parse(Source& source, bool standard_input, PointFile& out, Sink& sink) {
+  std::string extension;
+  if (standard_input) {
+    const std::string_view head = source.fill(6).substr(0, 6);
+    const std::string_view magic = head.substr(0, 4);
+    extension = magic == "ply\n" || magic == "ply\r" ? ".ply" : head == "\x93NUMPY" ? ".npy" : "";
   } else {
-    out.dimension = read_npy(name, data, sink);
+    extension = extension_of(source.name());
   }
+  if (extension == ".ply") {
+    out.dimension = read_ply(source, out, sink);
+  } else if (extension == ".npy") {
+    out.dimension = read_npy(source, sink);
+  } else {
+    const std::optional<bool> comma =
+        extension.empty() ? std::nullopt : std::optional<bool>(extension == ".csv");
+    out.dimension = read_text(source, comma, sink);
+  }
+}
+
+// Opens `path` ("-": standard input) and parses it into `sink`, reading at most `limit` bytes.
+// Other files than regular ones are refused: a FIFO without a writer would block forever and a
+// device would never end; streams come through standard input.
+void read_file(const std::string& path, std::uint64_t limit, PointFile& out, Sink& sink) {
+  if (path == kStandardInputPath) {
+    Source source(kStandardInputName, STDIN_FILENO, limit, 0);
+    return parse(source, true, out, sink);
+  }
+  extension_of(path);  // a wrong extension is reported as such even when the file is missing
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw Error(ErrorCode::io, "input", path + ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat info;
+  if (::fstat(fd, &info) != 0) {
+    throw Error(ErrorCode::io, "input", path + ": cannot read: " + std::strerror(errno));
+  }
+  if (S_ISDIR(info.st_mode)) throw Error(ErrorCode::io, "input", path + ": is a directory");
+  if (!S_ISREG(info.st_mode)) {
+    throw Error(ErrorCode::io, "input",
+                path +
+                    ": not a regular file (a FIFO, device or socket); pass a stream on "
+                    "standard input as '-'");
+  }
+  const auto size = static_cast<std::uint64_t>(info.st_size);
+  if (size > limit) too_large(path, limit);
+  Source source(path, fd, limit, size);
+  parse(source, false, out, sink);
 }
 
 class Collect final : public Sink {
@@ -564,38 +654,48 @@ class Check final : public Sink {
   PointSet& points_;
 };
 
+PointSet empty_set(int dimension, const std::array<double, 3>& extent, Boundary boundary) {
+  PointSet points;
+  points.dimension = dimension;
+  points.extent = extent;
+  points.boundary = boundary;
+  return points;
+}
+
 }  // namespace
 
 PointFile parse_point_file(const std::string& name, std::string_view data) {
   PointFile out;
   Collect sink(out);
-  parse(name, data, out, sink);
+  Source source(name, data);
+  parse(source, false, out, sink);
   return out;
 }
 
 PointSet parse_points(const std::string& name, std::string_view data, int dimension,
                       const std::array<double, 3>& extent, Boundary boundary) {
-  PointSet points;
-  points.dimension = dimension;
-  points.extent = extent;
-  points.boundary = boundary;
+  PointSet points = empty_set(dimension, extent, boundary);
   PointFile file;
   Check sink(name, points);
-  parse(name, data, file, sink);
+  Source source(name, data);
+  parse(source, false, file, sink);
   return points;
 }
 
-// The extension is checked before the file is opened, so that a wrong one is reported as such
-// even when the file is missing.
-PointFile read_point_file(const std::string& path) {
-  extension_of(path);
-  return parse_point_file(path, read_all(path));
+PointFile read_point_file(const std::string& path, std::uint64_t limit) {
+  PointFile out;
+  Collect sink(out);
+  read_file(path, limit, out, sink);
+  return out;
 }
 
 PointSet read_points(const std::string& path, int dimension, const std::array<double, 3>& extent,
-                     Boundary boundary) {
-  extension_of(path);
-  return parse_points(path, read_all(path), dimension, extent, boundary);
+                     Boundary boundary, std::uint64_t limit) {
+  PointSet points = empty_set(dimension, extent, boundary);
+  PointFile file;
+  Check sink(path == kStandardInputPath ? kStandardInputName : path, points);
+  read_file(path, limit, file, sink);
+  return points;
 }
 
 std::vector<double> parse_tile(const std::string& text) {

@@ -6,8 +6,8 @@
 //
 // Errors, the same for all four functions (the parse_ ones never report io):
 //   pdsgen::Error(io, "input")                the file cannot be opened or read, or is a
-//                                             directory;
-//   pdsgen::Error(resource_limit, "input")    the file holds more than kMaxPointFileBytes;
+//                                             directory, FIFO, device or socket;
+//   pdsgen::Error(resource_limit, "input")    the file holds more than the limit;
 //   pdsgen::Error(invalid_argument, "input")  bad content, or an extension other than
 //                                             .csv .txt .ply .npy (case-insensitive).
 // A content message says where the problem is, so a user can fix a file of a million lines:
@@ -30,9 +30,16 @@
 
 namespace pdsgen::io {
 
-// The largest point list read (4 GiB: about 150 million 2D points as text). Checked before the
-// file is read, and while reading a pipe.
+// The largest point list read (4 GiB: about 150 million 2D points as text), unless the caller
+// gives a smaller limit (pdsgen's memory budget). Checked against a file's size before it is
+// read, and while reading.
 inline constexpr std::uint64_t kMaxPointFileBytes = std::uint64_t{4} << 30;
+
+// The path that stands for standard input, and its name in messages ("<stdin>:3: ...").
+// Standard input has no extension: PLY and .npy are recognised by their magic, anything else is
+// text, comma-separated when its first line that is not a comment holds a comma.
+inline constexpr const char* kStandardInputPath = "-";
+inline constexpr const char* kStandardInputName = "<stdin>";
 
 // A point list as stored, before any check against a tile.
 struct PointFile {
@@ -52,14 +59,17 @@ struct PointFile {
 // have that many numbers. Blank lines and lines starting with '#' are skipped in text formats.
 // Numbers are parsed with from_chars (no locale); values beyond the range of a double are an
 // error. Binary data is decoded as little-endian on any host.
-PointFile read_point_file(const std::string& path);
+// Files are read as they are parsed: the first bad line ends the read. Only regular files and
+// standard input are read (a FIFO or a device is an io error), at most `limit` bytes
+// (resource_limit beyond: "FILE: larger than ..."); a line over 1 MiB is bad content.
+PointFile read_point_file(const std::string& path, std::uint64_t limit = kMaxPointFileBytes);
 
 // Reads `path` into a point set with the given dimension, box extents and boundary (radius 0,
 // times 0). The file's dimension must equal `dimension` (reported at the csv header, the first
 // point line, the PLY end_header line or the .npy header) and every coordinate must be finite
 // and inside [0, extent) (reported at the point's line, vertex or row).
 PointSet read_points(const std::string& path, int dimension, const std::array<double, 3>& extent,
-                     Boundary boundary);
+                     Boundary boundary, std::uint64_t limit = kMaxPointFileBytes);
 
 // read_point_file and read_points on bytes already in memory: `name` stands for the path, in
 // the extension that picks the format and in the messages; nothing is opened.

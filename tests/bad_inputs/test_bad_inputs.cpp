@@ -5,6 +5,7 @@
 // one line on stderr starting with the tool's name, no file created, well under a second, and
 // no large allocation (operator new is counted by helpers/counting_new.cpp: a refusal must not
 // touch the memory the job would have needed).
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -361,6 +362,13 @@ std::vector<Case> bad_files() {
                    2,
                    "--input: @/big.csv: larger than 4.0 GiB"});
   cases.push_back({A, {"@/big.csv", "--tile", "32"}, 1, "@/big.csv: larger than 4.0 GiB"});
+  // A device (which never ends) and a FIFO without a writer (which would block the open forever)
+  // are refused at once; streams come through standard input (tests/cli/cli_exit_codes.sh).
+  for (const std::string file : {"zero.csv", "fifo.csv"}) {
+    const std::string message = "@/" + file + ": not a regular file";
+    cases.push_back({G, {"--tile", "32", "--input", "@/" + file, "-o", "@/m.png"}, 1, message});
+    cases.push_back({A, {"@/" + file, "--tile", "32"}, 1, message});
+  }
   return cases;
 }
 
@@ -405,6 +413,8 @@ void check_table(const std::vector<Case>& cases) {
   REQUIRE(std::system(("mkdir " + dir / "dir.csv").c_str()) == 0);
   pdsgen::test::write_file(dir / "big.csv", "x,y\n");
   REQUIRE(::truncate((dir / "big.csv").c_str(), std::int64_t{5} << 30) == 0);
+  REQUIRE(::symlink("/dev/zero", (dir / "zero.csv").c_str()) == 0);
+  REQUIRE(::mkfifo((dir / "fifo.csv").c_str(), 0600) == 0);
   // A small valid mask for the pdsanalyze mask rows.
   REQUIRE(
       pdsgen::test::run_cli({"--tile", "16", "--mask", "threshold", "-o", dir / "m.png"}).exit ==

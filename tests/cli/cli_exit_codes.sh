@@ -42,5 +42,24 @@ expect 0 --tile 64 --radius 4
 grep -Eq "^[0-9]+ points, coverage 0\.[0-9]+, [0-9.]+ CPU seconds$" "$dir/out" ||
   fail "summary line: $(cat "$dir/out")"
 
+# --input - reads standard input as it arrives: garbage ends the run at its first line, a
+# stream without line breaks at 1 MiB, an endless valid stream at the memory budget.
+expect 2 --tile 32 --input - -o "$dir/work/in.png" </dev/urandom
+grep -q "^pdsgen: --input: <stdin>:1: " "$dir/err" || fail "urandom on stdin: $(cat "$dir/err")"
+expect 2 --tile 32 --input - -o "$dir/work/in.png" </dev/zero
+grep -q "<stdin>:1: a line longer than 1.0 MiB" "$dir/err" || fail "zeros on stdin: $(cat "$dir/err")"
+yes "1 2" | "$pdsgen" --tile 32 --input - -o "$dir/work/in.png" --max-memory 64M \
+  >"$dir/out" 2>"$dir/err"
+got=$?
+[ "$got" -eq 2 ] || fail "endless stdin: exit $got"
+grep -q "the most the memory budget allows (--max-memory)" "$dir/err" ||
+  fail "endless stdin: $(cat "$dir/err")"
+[ "$(wc -l <"$dir/err")" -eq 1 ] || fail "stdin errors are not one line: $(cat "$dir/err")"
+[ -e "$dir/work/in.png" ] && fail "a failed --input - left in.png"
+# A pipeline: points on stdout, read back on stdin, the same bytes as through a file.
+"$pdsgen" --tile 64 --radius 4 -o - >"$dir/piped.csv" || fail "-o - failed"
+"$pdsgen" --tile 64 --input - -o - <"$dir/piped.csv" >"$dir/again.csv" || fail "--input - failed"
+cmp -s "$dir/piped.csv" "$dir/again.csv" || fail "-o - | --input - -o - changed the points"
+
 [ "$failures" -eq 0 ] && echo "all exit-code checks passed"
 exit "$failures"
