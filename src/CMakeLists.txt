@@ -19,6 +19,7 @@ find_package(OpenImageIO REQUIRED)
 include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_drop_missing_includes.cmake)
 pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
 add_library(pdsgen_io STATIC
+  io/byte_size.cpp
   io/file_writer.cpp
   io/formats.cpp
   io/image_writer.cpp

@@ -13,6 +13,7 @@
 #include <ostream>
 #include <set>
 
+#include "byte_size.h"
 #include "command_line.h"
 #include "diagnostics.h"
 #include "pdsgen/rng.h"
@@ -303,31 +304,12 @@ std::uint64_t parse_count(const std::string& text) {
   throw UsageError{"--count: '" + text + "' is not a whole number of points below 2^64"};
 }
 
-// "8G", "512M", "1.5GiB", "100000000": bytes, with K, M, G or T meaning powers of 1024 (an
-// optional "i" and "B" after the letter, any case). At least 1 byte and below 2^64.
 std::uint64_t parse_byte_size(const std::string& text) {
-  const char* const end = text.data() + text.size();
-  double value = 0;
-  const auto [next, error] = std::from_chars(text.data(), end, value);
-  std::string unit(next, end);
-  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  double scale = 0;
-  if (unit.empty() || unit == "B") scale = 1;
-  const std::string letters = "KMGT";
-  for (std::size_t i = 0; i < letters.size(); ++i) {
-    const std::string letter(1, letters[i]);
-    if (unit == letter || unit == letter + "B" || unit == letter + "IB") {
-      scale = std::ldexp(1.0, 10 * static_cast<int>(i + 1));
-    }
-  }
-  const double bytes = value * scale;
-  if (error != std::errc() || next == text.data() || scale == 0 || !std::isfinite(value)) {
-    throw UsageError{"--max-memory: '" + text + "' is not a size such as 512M, 8G or 1000000000"};
-  }
-  if (!(bytes >= 1 && bytes < 18446744073709551616.0)) {
-    throw UsageError{"--max-memory: '" + text + "' is out of range (1 byte to 16 EiB)"};
-  }
-  return static_cast<std::uint64_t>(bytes);
+  std::uint64_t bytes = 0;
+  std::string why;
+  if (!io::parse_byte_size(text, bytes, why))
+    throw UsageError{"--max-memory: '" + text + "' " + why};
+  return bytes;
 }
 
 // Pairs of options that cannot be combined. Checked here rather than with CLI11's excludes(),

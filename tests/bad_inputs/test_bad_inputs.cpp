@@ -119,6 +119,11 @@ const std::vector<std::pair<std::string, std::string>> kFiles = {
     {"nan.npy", npy("<f8", "False", "(1, 2)", "\0\0\0\0\0\0\xf8\x7f\0\0\0\0\0\0\0\0"s)},
     {"points.xyz", "1 2\n"},
     {"notimage.png", "this is not a PNG\n"},
+    // A PNG header declaring 16384 x 16384 grey pixels, then 12 bytes of image data and no IEND:
+    // libpng allocated the rows (2.7 GB) and ran for seconds before finding the data short.
+    {"declares.png",
+     "\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x40\0\0\0\x40\0\x08\0\0\0\0\0\0\0\0"
+     "\0\0\0\x0cIDATx\x9c\x63\x60\x18\x05\xa3\x60\x14\x0c\x77\0\0\0\0\0"s},
     {"sparse.csv", ""},  // filled below: 100 points in [0, 10)^2
 };
 
@@ -281,6 +286,18 @@ std::vector<Case> bad_options() {
       {A, {"@/missing.png", "--mask"}, 1, "@/missing.png"},
       {A, {"@/notimage.png", "--mask"}, 1, "@/notimage.png"},
       {A, {"@/v_%s.png", "--mask"}, 2, "@/v_%s.png"},
+      {A, {"@/ok.csv", "--tile", "32", "--max-memory", "8Q"}, 2, "--max-memory: '8Q' is not a"},
+      {A, {"@/ok.csv", "--tile", "32", "--max-memory", "0"}, 2, "--max-memory: '0' is out of"},
+      // 16 x 16 pixels, over the 16 that 1 KiB allows at 64 bytes a pixel: refused before decoding
+      {A, {"@/m.png", "--mask", "--max-memory", "1K"}, 2, "more than the 16 a mask may hold"},
+      // 16384^2 pixels: over the default budget's 2^27, and data too short for them anyway.
+      {A, {"@/declares.png", "--mask"}, 2, "16384x16384 pixels, more than the 134217728"},
+      {A,
+       {"@/declares.png", "--mask", "--max-memory", "32G"},
+       1,
+       "@/declares.png: PNG: 12 bytes of image data cannot hold the 256 MiB of pixels"},
+      // Truncated: libtiff read the missing rows as zeros, and the mask was analysed as valid.
+      {A, {"@/cut.tif", "--mask"}, 1, "@/cut.tif: TIFF: strip 3 (bytes "},
   };
 }
 
@@ -419,6 +436,10 @@ void check_table(const std::vector<Case>& cases) {
   REQUIRE(
       pdsgen::test::run_cli({"--tile", "16", "--mask", "threshold", "-o", dir / "m.png"}).exit ==
       pdsgen::cli::ExitCode::success);
+  REQUIRE(pdsgen::test::run_cli({"--tile", "256", "--mask", "threshold", "-o", dir / "full.tif"})
+              .exit == pdsgen::cli::ExitCode::success);
+  pdsgen::test::write_file(dir / "cut.tif",
+                           pdsgen::test::read_file(dir / "full.tif").substr(0, 60000));
   const std::vector<std::string> before = dir.list();
 
   for (const Case& c : cases) {

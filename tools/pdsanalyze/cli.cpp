@@ -13,6 +13,7 @@
 #include <pdsgen/io/standard_output.h>
 #include <CLI/CLI.hpp>
 
+#include "byte_size.h"
 #include "images.h"
 #include "plots.h"
 #include "read_points.h"
@@ -135,6 +136,12 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   auto* output = app.add_option_group("output", "Output");
   output->add_flag("--json", o.json, "Print the report as JSON");
   output->add_option("--plot", o.plot_dir, "Write pictures (PNG, SVG) into this directory");
+  std::string max_memory = "8G";
+  output
+      ->add_option("--max-memory", max_memory,
+                   "Refuse masks whose analysis could need more than SIZE (64 bytes a pixel) "
+                   "before decoding them: bytes, or a number with K, M, G or T")
+      ->capture_default_str();
 
   // CLI11 2.1.2 loops forever on an empty argument after the input (it matches a nameless
   // option group): refuse empty arguments before it sees them. Found by fuzzing
@@ -151,6 +158,9 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   try {
     app.parse(argc, argv);
     o.masks.levels = parse_levels(levels);
+    std::string why;
+    if (!io::parse_byte_size(max_memory, o.max_memory, why))
+      throw UsageError{"--max-memory: '" + max_memory + "' " + why};
     o.points.method = method == "direct" ? SpectrumMethod::direct
                       : method == "fft"  ? SpectrumMethod::fft
                                          : SpectrumMethod::automatic;
@@ -177,7 +187,7 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
 ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
   try {
     if (o.mask) {
-      const Mask mask = read_mask(o.input, o.atlas_depth);
+      const Mask mask = read_mask(o.input, o.atlas_depth, mask_pixel_limit(o.max_memory));
       const MaskMetrics m = analyze_mask(mask, o.masks);
       out << (o.json ? mask_json(m) : mask_text(m));
       if (!o.plot_dir.empty()) write_mask_plots(o.plot_dir, m);

@@ -2,6 +2,7 @@
 // the tests can parse argument vectors in process.
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -34,6 +35,8 @@ struct Options {
   int atlas_depth = 0;  // masks: slices in an atlas image
   bool json = false;
   std::string plot_dir;  // empty: no pictures
+  // --max-memory: masks larger than mask_pixel_limit() of it are refused before decoding.
+  std::uint64_t max_memory = std::uint64_t{8} << 30;
 };
 
 // Parses argv. On --help/--version or a usage error, prints to out/err and returns the exit

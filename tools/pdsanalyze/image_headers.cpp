@@ -46,8 +46,15 @@ std::int32_t little_endian_i32(const unsigned char* b) {
 // type (4), data (length) and CRC (4), up to IEND. libpng allocates a chunk's declared length
 // before reading it (fuzzing found a text chunk declaring 1.9 GB in a 600-byte file), so
 // every chunk must fit in what is left of the file.
-void check_png(std::ifstream& in, const std::string& path, std::uint64_t file_size) {
+//
+// Deflate expands at most 1032 times (a 258-byte match in two bits), so the image data (IDAT
+// chunks) must be at least 1/1032 of the pixels' bytes: a 74-byte file declaring 16384 x 16384
+// is refused here instead of being decoded into gigabytes of zeros.
+void check_png(std::ifstream& in, const std::string& path, std::uint64_t file_size,
+               std::uint64_t max_pixels) {
   std::uint64_t at = 8;
+  double pixel_bytes = 0;  // from IHDR: width x height x channels x bit depth / 8
+  std::uint64_t data_bytes = 0;
   for (unsigned char head[8];
        in.seekg(static_cast<std::streamoff>(at)) && in.read(reinterpret_cast<char*>(head), 8);) {
     const std::uint64_t length = big_endian_u32(head);
@@ -55,10 +62,23 @@ void check_png(std::ifstream& in, const std::string& path, std::uint64_t file_si
     if (length > 0x7fffffffu || length + 12 > file_size - at)
       fail(path, "PNG chunk '" + printable(type) + "' declares " + std::to_string(length) +
                      " bytes, more than the file holds");
-    if (type == "IEND") return;
+    unsigned char ihdr[13];
+    if (type == "IHDR" && length == 13 && in.read(reinterpret_cast<char*>(ihdr), 13)) {
+      static constexpr int kChannels[7] = {1, 0, 3, 1, 2, 0, 4};  // by colour type
+      const int channels = ihdr[9] < 7 ? kChannels[ihdr[9]] : 0;
+      // Over the cap is a usage problem whatever the data holds: said first.
+      check_pixel_count(path, big_endian_u32(ihdr), big_endian_u32(ihdr + 4), max_pixels);
+      pixel_bytes = static_cast<double>(big_endian_u32(ihdr)) * big_endian_u32(ihdr + 4) *
+                    channels * ihdr[8] / 8;
+    }
+    if (type == "IDAT") data_bytes += length;
+    if (type == "IEND") break;
     at += 12 + length;
   }
-  // A file that ends before IEND: libpng reports it as truncated.
+  // Also when the file ends before IEND (libpng would report that only after allocating).
+  if (pixel_bytes > 1032.0 * static_cast<double>(data_bytes))
+    fail(path, "PNG: " + std::to_string(data_bytes) + " bytes of image data cannot hold the " +
+                   describe_bytes(pixel_bytes) + " of pixels the header declares");
 }
 
 // What one OpenEXR part's header says about the size of its pixels and offset table.
@@ -277,6 +297,65 @@ void check_exr(std::ifstream& in, const std::string& path, std::uint64_t file_si
                    " bytes, more than the file holds");
 }
 
+// Classic TIFF: the strips (or tiles) of the first directory, which is what OpenImageIO reads,
+// must lie inside the file. libtiff decodes a truncated file with its missing rows as zeros and
+// no error, so a truncated mask would otherwise be analysed as valid.
+void check_tiff(std::ifstream& in, const std::string& path, std::uint64_t file_size, bool little) {
+  const auto u16 = [little](const unsigned char* b) -> std::uint32_t {
+    return little ? b[0] | b[1] << 8 : b[0] << 8 | b[1];
+  };
+  const auto u32 = [little](const unsigned char* b) {
+    return little ? little_endian_u32(b) : big_endian_u32(b);
+  };
+  // Bytes [at, at + n) of the file, or a failure naming `what` when they are not all there.
+  const auto bytes_at = [&](std::uint64_t at, std::uint64_t n, const std::string& what) {
+    if (at > file_size || n > file_size - at)
+      fail(path, "TIFF: " + what + " lies beyond the end of the file (" +
+                     std::to_string(file_size) + " bytes): truncated or corrupt");
+    std::vector<unsigned char> out(n);
+    in.clear();
+    if (!in.seekg(static_cast<std::streamoff>(at)) ||
+        !in.read(reinterpret_cast<char*>(out.data()), static_cast<std::streamsize>(n)))
+      fail(path, "TIFF: cannot read " + what);
+    return out;
+  };
+  const std::uint64_t directory = u32(bytes_at(4, 4, "the header").data());
+  const std::uint32_t entries = u16(bytes_at(directory, 2, "the first directory").data());
+  const std::vector<unsigned char> table =
+      bytes_at(directory + 2, 12 * std::uint64_t{entries}, "the first directory");
+  // The values of one entry: SHORT or LONG, inline when they fit in 4 bytes.
+  const auto values = [&](const unsigned char* entry, const std::string& what) {
+    const std::uint32_t type = u16(entry + 2);
+    const std::uint64_t count = u32(entry + 4);
+    const std::uint64_t size = type == 3 ? 2 : type == 4 ? 4 : 0;
+    if (size == 0) fail(path, "TIFF: " + what + " of type " + std::to_string(type));
+    const std::vector<unsigned char> data = count * size <= 4
+                                                ? std::vector<unsigned char>(entry + 8, entry + 12)
+                                                : bytes_at(u32(entry + 8), count * size, what);
+    std::vector<std::uint64_t> out(count);
+    for (std::uint64_t i = 0; i < count; ++i)
+      out[i] = size == 2 ? u16(data.data() + 2 * i) : u32(data.data() + 4 * i);
+    return out;
+  };
+  std::vector<std::uint64_t> offsets, counts;
+  for (std::uint32_t i = 0; i < entries; ++i) {
+    const unsigned char* entry = table.data() + 12 * i;
+    const std::uint32_t tag = u16(entry);
+    if (tag == 273 || tag == 324) offsets = values(entry, "the strip offsets");
+    if (tag == 279 || tag == 325) counts = values(entry, "the strip byte counts");
+  }
+  if (offsets.size() != counts.size())
+    fail(path, "TIFF: " + std::to_string(offsets.size()) + " strip offsets but " +
+                   std::to_string(counts.size()) + " byte counts");
+  for (std::size_t i = 0; i < offsets.size(); ++i) {
+    if (offsets[i] > file_size || counts[i] > file_size - offsets[i])
+      fail(path, "TIFF: strip " + std::to_string(i) + " (bytes " + std::to_string(offsets[i]) +
+                     " to " + std::to_string(offsets[i] + counts[i]) +
+                     ") lies beyond the end of the file (" + std::to_string(file_size) +
+                     " bytes): truncated");
+  }
+}
+
 }  // namespace
 
 void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t height,
@@ -286,7 +365,9 @@ void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t
     throw Error(ErrorCode::invalid_argument, "input",
                 path + ": the image declares " + std::to_string(width) + "x" +
                     std::to_string(height) + " pixels, more than the " +
-                    std::to_string(max_pixels) + " a mask may hold (with its other slices)");
+                    std::to_string(max_pixels) +
+                    " a mask may hold (with its other slices; at most 2^28, " +
+                    "one per 64 bytes of --max-memory)");
 }
 
 void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,
@@ -312,9 +393,11 @@ void check_image_header(const std::string& path, std::uint64_t max_pixels) {
   const std::uint64_t file_size = std::filesystem::file_size(path, error);
   if (error) return;
   static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (std::memcmp(head, kPng, 8) == 0) check_png(in, path, file_size);
+  if (std::memcmp(head, kPng, 8) == 0) check_png(in, path, file_size, max_pixels);
   if (head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01)
     check_exr(in, path, file_size, head, max_pixels);
+  if (std::memcmp(head, "II*\0", 4) == 0 || std::memcmp(head, "MM\0*", 4) == 0)
+    check_tiff(in, path, file_size, head[0] == 'I');
 }
 
 }  // namespace pdsgen::analyze

@@ -24,16 +24,18 @@ void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t
 void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,
                         std::uint64_t bytes_per_pixel, std::uint64_t max_pixels);
 
-// Walks the header of a PNG or OpenEXR file (recognised by its magic number, whatever its
-// extension; any other file passes) and throws pdsgen::Error naming the file when:
+// Walks the header of a PNG, OpenEXR or classic TIFF file (recognised by its magic number,
+// whatever its extension; any other file passes) and throws pdsgen::Error naming the file when:
 //   io                a PNG chunk, an OpenEXR attribute or a string inside one declares more
-//                     bytes than the file holds; an OpenEXR attribute's size differs from what
-//                     OpenEXR reads for its type (it would read past it, or short of it);
-//                     OpenEXR's chunk-offset tables would not fit in the file; an OpenEXR
-//                     part is deep, or its data window empty;
+//                     bytes than the file holds; a PNG's image data is too short for its pixels
+//                     even at deflate's largest ratio; a TIFF strip or tile lies past the end; an
+//                     OpenEXR attribute's size differs from what OpenEXR reads for its type (it
+//                     would read past it, or short of it); OpenEXR's chunk-offset tables would not
+//                     fit in the file; an OpenEXR part is deep, or its data window empty;
 //   invalid_argument  an OpenEXR part declares more than `max_pixels` pixels, or pixels and
 //                     channels that decode to more than kMaxBytesPerPixel * `max_pixels` bytes.
-// Reads only the header (and, for PNG, the eight bytes that start each chunk).
+// Reads only the header (for PNG, the eight bytes that start each chunk; for TIFF, the first
+// directory and its strip tables).
 void check_image_header(const std::string& path, std::uint64_t max_pixels);
 
 }  // namespace pdsgen::analyze

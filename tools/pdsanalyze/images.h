@@ -16,6 +16,17 @@ enum class VolumeLayout { slices, atlas };
 // 512 x 512 x 1024. Reading holds about 20 bytes per pixel at the peak (5 GiB at the cap).
 inline constexpr std::uint64_t kMaxMaskPixels = std::uint64_t{1} << 28;
 
+// The heap a mask analysis may hold per pixel at its peak: reading, the metrics and the --plot
+// pictures together (a bound above the peak measured on 1024^2 and 2048^2 masks; see the
+// README). --max-memory divided by this caps the pixels read.
+inline constexpr std::uint64_t kAnalysisBytesPerPixel = 64;
+
+// The pixels a mask analysis may read within `max_memory` bytes: at most kMaxMaskPixels.
+inline std::uint64_t mask_pixel_limit(std::uint64_t max_memory) {
+  return max_memory / kAnalysisBytesPerPixel < kMaxMaskPixels ? max_memory / kAnalysisBytesPerPixel
+                                                              : kMaxMaskPixels;
+}
+
 // Reads the first channel. A file name holding one printf-style counter ("vol_%03d.png": %d,
 // %Nd or %0Nd, N up to 32) reads slices 0, 1, ... until the next is missing; any other '%' in
 // the file name is refused (one in a directory is literal). `atlas_depth` > 0 splits one image
