@@ -2,6 +2,7 @@
 add_library(pdsgen_core
   core/mask_raster.cpp
   core/mask_threshold.cpp
+  core/nearest_points.cpp
   core/sampler.cpp
 )
 add_library(pdsgen::core ALIAS pdsgen_core)

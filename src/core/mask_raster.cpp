@@ -1,13 +1,17 @@
 // Point-set rasterizers: dots, the distance to the nearest point (Worley F1) and cellular
-// noise. The nearest-point search buckets the points on a grid sized to their count and
-// searches rings of buckets outwards, so that it works for any input (sparse, clustered,
-// a user's file), not only for Poisson-disk sets whose spacing is known.
+// noise. The nearest-point search (a bucket grid, and nearest_points.h where the grid would be
+// slow) works for any input (sparse, clustered, coincident, a user's file), not only for
+// Poisson-disk sets whose spacing is known.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "nearest_points.h"
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/rng.h"
@@ -24,7 +28,15 @@ int pixel_index(double value, int size) {
   return std::clamp(index, 0, size - 1);
 }
 
-// Points bucketed on a grid of about two points per bucket, in CSR form.
+// Calls fn(pixel index, nearest point index, squared distance) for every pixel centre.
+// Bucket visits and distances a grid search may take before the tree answers instead: several
+// times what an evenly spread set needs (about 9 buckets and 18 points in 2D, 27 and 54 in 3D).
+constexpr std::size_t kSearchBudget = 256;
+
+// Points bucketed on a grid of about two points per bucket, in CSR form: the fast search for
+// evenly spread points. A search that would take more than a fixed amount of work (a crowded
+// bucket, rings of empty ones) gives up, and the k-d tree answers instead, so that the time
+// stays O((pixels + points) log points) whatever the layout.
 class Buckets {
  public:
   explicit Buckets(const PointSet& points) : points_(points), dim_(points.dimension) {
@@ -54,11 +66,13 @@ class Buckets {
   }
 
   // The index of the point nearest to `p` and the squared distance (SIZE_MAX and +inf when
-  // there are no points). Ties go to the lower index.
-  std::pair<std::size_t, double> nearest(const double* p) const {
+  // there are no points), ties to the lower index; nullopt when that takes more than
+  // kSearchBudget bucket visits and distances.
+  std::optional<std::pair<std::size_t, double>> nearest(const double* p) const {
     std::size_t best = std::numeric_limits<std::size_t>::max();
     double best_d2 = std::numeric_limits<double>::infinity();
-    if (points_.size() == 0) return {best, best_d2};
+    if (points_.size() == 0) return std::pair{best, best_d2};
+    std::size_t work = 0;
     int home[3] = {0, 0, 0};
     for (int axis = 0; axis < dim_; ++axis) {
       home[axis] = std::clamp(static_cast<int>(p[axis] / side_[axis]), 0, n_[axis] - 1);
@@ -79,6 +93,8 @@ class Buckets {
             int c[3] = {home[0] + dx, home[1] + dy, home[2] + dz};
             if (!wrap(c, periodic)) continue;
             const std::size_t cell = (static_cast<std::size_t>(c[2]) * n_[1] + c[1]) * n_[0] + c[0];
+            work += 1 + start_[cell + 1] - start_[cell];
+            if (work > kSearchBudget) return std::nullopt;
             for (std::size_t k = start_[cell]; k < start_[cell + 1]; ++k) {
               const std::size_t i = members_[k];
               const double d2 = distance2(p, points_.point(i), periodic);
@@ -91,7 +107,7 @@ class Buckets {
         }
       }
     }
-    return {best, best_d2};
+    return std::pair{best, best_d2};
   }
 
  private:
@@ -135,18 +151,26 @@ class Buckets {
   std::vector<std::size_t> members_;
 };
 
-// Calls fn(pixel index, nearest point index, squared distance) for every pixel centre.
+// The k-d tree, built the first time a grid search gives up, and its last answer: neighbouring
+// pixels mostly share their nearest point, so each tree search starts from it.
 template <typename Fn>
 void for_each_nearest(const PointSet& points, const PixelGrid& grid, Fn fn) {
   const Buckets buckets(points);
+  std::optional<detail::NearestPoints> tree;
   std::size_t index = 0;
+  std::size_t hint = std::numeric_limits<std::size_t>::max();
   const int depth = grid.dimension == 3 ? grid.size[2] : 1;
   for (int z = 0; z < depth; ++z) {
     for (int y = 0; y < grid.size[1]; ++y) {
       for (int x = 0; x < grid.size[0]; ++x, ++index) {
         const double centre[3] = {x + 0.5, y + 0.5, z + 0.5};
-        const auto [nearest, d2] = buckets.nearest(centre);
-        fn(index, nearest, d2);
+        std::optional<std::pair<std::size_t, double>> found = buckets.nearest(centre);
+        if (!found) {
+          if (!tree) tree.emplace(points);
+          found = tree->nearest(centre, hint);
+          hint = found->first;
+        }
+        fn(index, found->first, found->second);
       }
     }
   }

@@ -147,9 +147,10 @@ double sample_bytes(std::optional<SampleType> type) {
 
 // Codec buffers (a few scanlines or tiles, zlib and EXR compression state).
 constexpr double kImageWriterSlack = 16 << 20;
-// The nearest-point index of rasterize_distance() and rasterize_cells(): per point its cell,
-// its slot and a fill cursor, per cell (about one per point) a start offset, 8 bytes each.
-constexpr double kNearestIndexBytesPerPoint = 32;
+// The nearest-point index of rasterize_distance() and rasterize_cells(): the bucket grid (per
+// point its cell, its slot and a fill cursor, per cell a start offset: 32 bytes) and, where a
+// search gives up, the k-d tree (per point its slot and coordinates, half a 64-byte node).
+constexpr double kNearestIndexBytesPerPoint = 96;
 
 }  // namespace
 

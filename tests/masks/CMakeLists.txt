@@ -12,8 +12,10 @@ add_executable(pdsgen_mask_tests
   test_mask_input.cpp
   test_mask_raster.cpp
   test_mask_threshold.cpp
+  test_nearest_points.cpp
 )
-target_include_directories(pdsgen_mask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli)
+target_include_directories(pdsgen_mask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli
+                           ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(pdsgen_mask_tests PRIVATE pdsgen_cli_lib pdsgen::io
                       OpenImageIO::OpenImageIO Catch2::Catch2 pdsgen_flags)
 catch_discover_tests(pdsgen_mask_tests TEST_PREFIX "masks." PROPERTIES LABELS masks)

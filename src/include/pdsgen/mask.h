@@ -34,8 +34,9 @@ std::vector<float> rasterize_dots(const PointSet& points);
 
 // Each pixel centre's distance to the nearest point, in pixels (box units): the torus distance
 // when the box is periodic, so the image tiles (Worley F1). An empty set gives +infinity.
-// O(pixels * points per search neighbourhood): points are bucketed on a grid sized to their
-// count, and each pixel searches outwards until no closer point can exist.
+// O((pixels + points) log points) for any layout of the points (clustered, coincident, on a
+// line): a k-d tree of the distinct positions, each pixel's search starting from its
+// neighbour's nearest point.
 std::vector<float> rasterize_distance(const PointSet& points);
 
 // Cellular noise: each pixel takes the value of its nearest point (as above), a stable random
