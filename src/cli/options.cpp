@@ -9,9 +9,10 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
+#include <map>
 #include <memory>
 #include <ostream>
-#include <set>
 
 #include "byte_size.h"
 #include "command_line.h"
@@ -408,6 +409,19 @@ SamplerParams sampler_params(const App& cli) {
   return params;
 }
 
+// The file a path names, for the "written twice" check: its directory absolute, with symbolic
+// links followed and "." and ".." resolved ("./a.csv" and "sub/../a.csv" are "a.csv"). The name
+// itself is kept: an output replaces a symbolic link rather than writing through it.
+std::string resolved_path(const std::string& path) {
+  if (path == io::kStandardOutputPath) return path;
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path absolute = fs::absolute(path, error).lexically_normal();
+  if (error) return path;
+  const fs::path directory = fs::weakly_canonical(absolute.parent_path(), error);
+  return ((error ? absolute.parent_path() : directory) / absolute.filename()).string();
+}
+
 std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& params) {
   const Arguments& a = cli.args;
   if (cli.layout->count() > 0 && params.dimension == 2) {
@@ -420,12 +434,14 @@ std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& pa
   options.normalize = a.normalize;
   if (cli.format->count() > 0) options.stdout_format = value_of(kStreamFormats, a.format);
   std::vector<io::OutputPlan> plans;
-  std::set<std::string> files;
+  std::map<std::string, std::string> files;  // resolved destination -> as given
   for (const std::string& path : a.outputs) {
     plans.push_back(io::plan_output(path, params, options));
     for (const std::string& file : plans.back().files) {
-      if (!files.insert(file).second) {
-        throw UsageError{"-o: '" + file + "' is written twice"};
+      const auto [at, added] = files.emplace(resolved_path(file), file);
+      if (!added) {
+        throw UsageError{"-o: '" + file + "' is written twice" +
+                         (at->second == file ? "" : " (as '" + at->second + "')")};
       }
     }
   }

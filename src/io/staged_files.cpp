@@ -24,14 +24,18 @@ std::string directory_of(const std::string& path) {
 }
 
 // ".name.pdsgen-<pid>-<n>.tmp" in the destination's directory: hidden, recognisable, and unique
-// per process and per call; O_EXCL guards against clashes with anything else.
+// per process and per call; O_EXCL guards against clashes with anything else. The name is cut
+// so that the whole stays within NAME_MAX (255 bytes): a legal destination of 236 to 255 bytes
+// must not get an illegal temporary.
 std::string temporary_name(const std::string& destination) {
+  constexpr std::size_t kNameMax = 255;
   const std::size_t slash = destination.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : destination.substr(0, slash + 1);
   const std::string file = slash == std::string::npos ? destination : destination.substr(slash + 1);
   static unsigned counter = 0;
-  return dir + "." + file + ".pdsgen-" + std::to_string(getpid()) + "-" +
-         std::to_string(counter++) + ".tmp";
+  const std::string suffix =
+      ".pdsgen-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".tmp";
+  return dir + "." + file.substr(0, kNameMax - 1 - suffix.size()) + suffix;
 }
 
 }  // namespace
@@ -59,6 +63,12 @@ std::string StagedFiles::stage(const std::string& destination) {
     const TemporaryFiles::Lock held = TemporaryFiles::lock();
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {
+      // Replacing a file keeps its permissions (a 0600 file stays 0600); a symbolic link is
+      // replaced by a regular file with its target's permissions.
+      struct stat existing;
+      if (::stat(destination.c_str(), &existing) == 0 && S_ISREG(existing.st_mode)) {
+        ::fchmod(fd, existing.st_mode & 07777);
+      }
       ::close(fd);
       entries_.push_back({temporary, destination});
       TemporaryFiles::add(held, temporary);
@@ -74,23 +84,62 @@ std::string StagedFiles::stage(const std::string& destination) {
               "cannot find a free temporary name for '" + destination + "'");
 }
 
+// Every output is replaced or none is. Before the first rename, each existing destination gets
+// a hard link under a temporary name: a destination that cannot be linked (immutable, a
+// directory, a read-only file system) fails the commit before anything is replaced. If a rename
+// still fails, the destinations already replaced get their old file back from its link and new
+// ones are removed. A file system without hard links commits without that safety net.
 void StagedFiles::commit() {
   // Under the registry's lock: an interrupt waits for every rename, or comes before the first.
   const TemporaryFiles::Lock held = TemporaryFiles::lock();
+  const auto abandon = [&](std::size_t from, const std::string& message) {
+    for (std::size_t j = from; j < entries_.size(); ++j) {
+      std::remove(entries_[j].temporary.c_str());
+      TemporaryFiles::forget(held, entries_[j].temporary);
+    }
+    committed_ = true;
+    throw Error(ErrorCode::io, "output", message);
+  };
+  std::vector<std::string> backups(entries_.size());  // empty: nothing to restore
+  const auto drop_backups = [&] {
+    for (const std::string& backup : backups) {
+      if (!backup.empty()) {
+        ::unlink(backup.c_str());
+        TemporaryFiles::forget(held, backup);
+      }
+    }
+  };
+  for (std::size_t i = 0; i < entries_.size(); ++i) {
+    const std::string& destination = entries_[i].destination;
+    struct stat info;
+    if (::lstat(destination.c_str(), &info) != 0) continue;  // a new file: nothing to keep
+    const std::string backup = temporary_name(destination);
+    if (::link(destination.c_str(), backup.c_str()) == 0) {
+      backups[i] = backup;
+      TemporaryFiles::add(held, backup);
+    } else if (errno != EXDEV && errno != ENOTSUP && errno != EOPNOTSUPP && errno != EMLINK) {
+      const std::string reason = std::strerror(errno);
+      drop_backups();
+      abandon(0, "cannot replace '" + destination + "': " + reason);
+    }
+  }
   for (std::size_t i = 0; i < entries_.size(); ++i) {
     const Entry& entry = entries_[i];
     if (std::rename(entry.temporary.c_str(), entry.destination.c_str()) != 0) {
       const std::string reason = std::strerror(errno);
-      for (std::size_t j = i; j < entries_.size(); ++j) {
-        std::remove(entries_[j].temporary.c_str());
-        TemporaryFiles::forget(held, entries_[j].temporary);
+      for (std::size_t j = 0; j < i; ++j) {
+        if (!backups[j].empty()) {
+          std::rename(backups[j].c_str(), entries_[j].destination.c_str());
+        } else {
+          std::remove(entries_[j].destination.c_str());
+        }
       }
-      TemporaryFiles::count_committed(held, i);
-      committed_ = true;
-      throw Error(ErrorCode::io, "output", "cannot replace '" + entry.destination + "': " + reason);
+      drop_backups();
+      abandon(i, "cannot replace '" + entry.destination + "': " + reason);
     }
     TemporaryFiles::forget(held, entry.temporary);
   }
+  drop_backups();
   TemporaryFiles::count_committed(held, entries_.size());
   committed_ = true;
 }

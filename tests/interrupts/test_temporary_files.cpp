@@ -90,3 +90,71 @@ TEST_CASE("remove_all() removes what an interrupt would find, and nothing comes 
   CHECK(errno == ENOENT);
   CHECK(dir.entries() == 0);
 }
+
+namespace {
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST_CASE("a commit that fails part-way replaces no output", "[interrupts]") {
+  Dir dir;
+  const fs::path a = dir.path / "a.csv", sub = dir.path / "sub", z = sub / "z.png";
+  fs::create_directory(sub);
+  write_text(a, "old a\n");
+  const auto stage_both = [&](StagedFiles& staging) {
+    write_text(staging.stage(a.string()), "new a\n");
+    write_text(staging.stage(z.string()), "new z\n");
+  };
+  SECTION("a destination that cannot be replaced is found before the first rename") {
+    StagedFiles staging;
+    stage_both(staging);
+    fs::create_directory(z);  // after stage()'s own check: rename() onto it must fail
+    CHECK_THROWS_WITH(staging.commit(), Catch::Contains("cannot replace '" + z.string() + "'"));
+    CHECK(read_text(a) == "old a\n");
+  }
+  SECTION("a rename that fails after the first restores what was replaced") {
+    StagedFiles staging;
+    write_text(staging.stage(a.string()), "new a\n");
+    write_text(staging.stage((dir.path / "new.csv").string()), "new\n");
+    write_text(staging.stage(z.string()), "new z\n");
+    fs::remove_all(sub);  // z.png's temporary and directory gone: its rename fails (ENOENT)
+    CHECK_THROWS_WITH(staging.commit(), Catch::Contains("No such file or directory"));
+    CHECK(read_text(a) == "old a\n");
+    CHECK_FALSE(fs::exists(dir.path / "new.csv"));
+  }
+  // Nothing left behind: no temporary, no backup link.
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir.path)) {
+    names.push_back(entry.path().filename().string());
+  }
+  for (const std::string& name : names) CHECK(name.find(".pdsgen-") == std::string::npos);
+  CHECK(TemporaryFiles::remove_all(TemporaryFiles::lock()).removed == 0);
+}
+
+TEST_CASE("replacing an output keeps its mode; names up to NAME_MAX get a temporary",
+          "[interrupts]") {
+  Dir dir;
+  const fs::path kept = dir.path / "private.csv";
+  write_text(kept, "old\n");
+  fs::permissions(kept, fs::perms::owner_read | fs::perms::owner_write);
+  // 255 bytes: the longest legal name (its temporary used to pass NAME_MAX and fail).
+  const fs::path longest = dir.path / (std::string(251, 'n') + ".csv");
+  {
+    StagedFiles staging;
+    write_text(staging.stage(kept.string()), "new\n");
+    write_text(staging.stage(longest.string()), "long\n");
+    staging.commit();
+  }
+  CHECK(read_text(kept) == "new\n");
+  CHECK(fs::status(kept).permissions() == (fs::perms::owner_read | fs::perms::owner_write));
+  CHECK(read_text(longest) == "long\n");
+  CHECK(dir.entries() == 2);
+}
