@@ -110,6 +110,16 @@ const CLI::Validator kUnsigned(
     },
     "");
 
+// Digits only (after an optional sign): CLI11 reads "4.0" as 4.0 and then calls it out of range.
+const CLI::Validator kInteger(
+    [](std::string& value) -> std::string {
+      const std::size_t digits = value.find_first_not_of("+-") == 0 ? 0 : 1;
+      return !value.empty() && value.find_first_not_of("0123456789", digits) == std::string::npos
+                 ? ""
+                 : "'" + value + "' is not an integer";
+    },
+    "");
+
 // The app and the options whose presence (not only value) matters.
 struct App {
   CLI::App app{"pdsgen: tileable blue-noise (maximal Poisson-disk) point sets and masks.",
@@ -222,6 +232,7 @@ std::unique_ptr<App> build_app() {
                     ->group(output);
   app.add_option("--channels", a.channels,
                  "Image channels, each an independent pattern (seeds derived from --seed)")
+      ->check(kInteger)
       ->check(CLI::Range(1, 4))
       ->type_name("1..4")
       ->capture_default_str()

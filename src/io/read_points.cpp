@@ -136,9 +136,24 @@ std::string lower(std::string_view s) {
   return out;
 }
 
-// A field quoted in a message, cut so that a binary file does not flood the terminal.
+// Text from a file quoted in a message: cut so that a binary file does not flood the terminal,
+// and every byte but printable ASCII escaped (\xHH, \\, \'), so that a hostile file cannot
+// send escape sequences to the terminal, a NUL does not end the message early, and a
+// byte-order mark or a control character is visible.
 std::string quoted(std::string_view s) {
-  return "'" + std::string(s.substr(0, 60)) + (s.size() > 60 ? "...'" : "'");
+  std::string out = "'";
+  for (const char c : s.substr(0, 60)) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\\' || c == '\'') {
+      out += '\\';
+      out += c;
+    } else if (byte >= 0x20 && byte < 0x7f) {
+      out += c;
+    } else {
+      out += fmt::format("\\x{:02x}", byte);
+    }
+  }
+  return out + (s.size() > 60 ? "...'" : "'");
 }
 
 enum class Parsed { ok, empty, not_number, out_of_range };
@@ -246,7 +261,9 @@ int read_text(Source& source, std::optional<bool> comma_known, Sink& sink) {
   bool first_content = true;
   std::vector<double> point;
   while (!lines.done()) {
-    const std::string_view line = lines.next();
+    std::string_view line = lines.next();
+    // The UTF-8 byte-order mark spreadsheet programs put before the first line.
+    if (lines.number() == 1 && line.substr(0, 3) == "\xef\xbb\xbf") line.remove_prefix(3);
     const std::string_view content = trim(line);
     if (content.empty() || content.front() == '#') continue;
     const Where where = line_at(lines.number());
@@ -362,7 +379,8 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
       } else if (kind == "binary_little_endian") {
         encoding = Encoding::binary;
       } else {
-        bad(path, where, "unsupported PLY format '" + kind + "' (ascii or binary_little_endian)");
+        bad(path, where,
+            "unsupported PLY format " + quoted(kind) + " (ascii or binary_little_endian)");
       }
     } else if (keyword == "element") {
       std::string name;
@@ -374,7 +392,7 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
         vertex_seen = true;
         vertices = count;
       } else if (!vertex_seen && count > 0) {
-        bad(path, where, "element '" + name + "' before 'vertex' is not supported");
+        bad(path, where, "element " + quoted(name) + " before 'vertex' is not supported");
       }
     } else if (keyword == "property") {
       if (!in_vertex) continue;  // later elements are never read
@@ -382,13 +400,13 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
       words >> type >> name;
       if (type == "list") bad(path, where, "list properties are not supported in 'vertex'");
       const std::size_t size = ply_size(type);
-      if (size == 0) bad(path, where, "unknown property type '" + type + "'");
+      if (size == 0) bad(path, where, "unknown property type " + quoted(type));
       if ((name == "x" || name == "y" || name == "z") && !is_ply_float(type)) {
         bad(path, where, "coordinate '" + name + "' must be float or double, not " + type);
       }
       properties.push_back({name, size, size == 8});
     } else {
-      bad(path, where, "unknown header keyword '" + keyword + "'");
+      bad(path, where, "unknown header keyword " + quoted(keyword));
     }
   }
   const Where end_header = line_at(lines.number());

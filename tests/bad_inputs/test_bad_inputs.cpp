@@ -118,6 +118,9 @@ const std::vector<std::pair<std::string, std::string>> kFiles = {
     {"no_descr.npy", npy("{'shape': (1, 2)}", kZeros)},
     {"nan.npy", npy("<f8", "False", "(1, 2)", "\0\0\0\0\0\0\xf8\x7f\0\0\0\0\0\0\0\0"s)},
     {"points.xyz", "1 2\n"},
+    // A terminal title sequence, a NUL and a byte-order mark inside a field: shown escaped.
+    {"escape.csv", "x,y\n1,\x1b]0;t\x07\0z\n"s},
+    {"bom_inside.csv", "x,y\n1,\xef\xbb\xbf" "2\n"},
     {"notimage.png", "this is not a PNG\n"},
     // A PNG header declaring 16384 x 16384 grey pixels, then 12 bytes of image data and no IEND:
     // libpng allocated the rows (2.7 GB) and ran for seconds before finding the data short.
@@ -216,6 +219,7 @@ std::vector<Case> bad_options() {
       {G, {"--channels", "0"}, 2, "--channels"},
       {G, {"--channels", "5"}, 2, "--channels"},
       {G, {"--channels", "two"}, 2, "--channels"},
+      {G, {"--channels", "4.0"}, 2, "--channels: '4.0' is not an integer"},
       {G, {"--layout", "atlas", "-o", "@/m.png"}, 2, "--layout"},
       {G, {"--layout", "grid"}, 2, "--layout"},
       // standard output (-o -) takes text point lists, and only it takes --format
@@ -289,6 +293,7 @@ std::vector<Case> bad_options() {
       {A, {"@/ok.csv", "", "-x"}, 2, "argument 2 is empty"},  // CLI11 looped forever on this
       {G, {"--tile", "32", "", "-x"}, 2, "-x"},
       {A, {"@/missing.png", "--mask"}, 1, "@/missing.png"},
+      {A, {"@/dir.png", "--mask"}, 1, "@/dir.png: is a directory"},
       {A, {"@/notimage.png", "--mask"}, 1, "@/notimage.png"},
       {A, {"@/v_%s.png", "--mask"}, 2, "@/v_%s.png"},
       {A, {"@/ok.csv", "--tile", "32", "--max-memory", "8Q"}, 2, "--max-memory: '8Q' is not a"},
@@ -346,6 +351,8 @@ std::vector<Case> bad_files() {
       {"bad_shape.npy", "@/bad_shape.npy: header: malformed shape"},
       {"no_descr.npy", "@/no_descr.npy: header: no 'descr'"},
       {"points.xyz", "@/points.xyz: unknown point-list extension '.xyz'"},
+      {"escape.csv", "@/escape.csv:2: not a number: '\\x1b]0;t\\x07\\x00z'"},
+      {"bom_inside.csv", "@/bom_inside.csv:2: not a number: '\\xef\\xbb\\xbf2'"},
   };
   std::vector<Case> cases;
   for (const auto& [file, message] : rows) {
@@ -432,7 +439,7 @@ void check_table(const std::vector<Case>& cases) {
   for (int i = 0; i < 100; ++i)
     sparse += std::to_string(i % 10) + "," + std::to_string(i / 10) + "\n";
   pdsgen::test::write_file(dir / "sparse.csv", sparse);
-  REQUIRE(std::system(("mkdir " + dir / "dir.csv").c_str()) == 0);
+  REQUIRE(std::system(("mkdir " + dir / "dir.csv" + " " + dir / "dir.png").c_str()) == 0);
   pdsgen::test::write_file(dir / "big.csv", "x,y\n");
   REQUIRE(::truncate((dir / "big.csv").c_str(), std::int64_t{5} << 30) == 0);
   REQUIRE(::symlink("/dev/zero", (dir / "zero.csv").c_str()) == 0);

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -33,6 +34,8 @@ struct Image {
 // Opens `path` and checks its declared size against what may still be read (`budget` pixels)
 // before anything is allocated: a 20-byte PNG header can declare 65535 x 65535 pixels.
 Image read_one(const std::string& path, std::uint64_t budget) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) fail(path, "is a directory");
   check_image_header(path, budget);
   auto in = OIIO::ImageInput::open(path);
   if (!in) fail(path, OIIO::geterror());
