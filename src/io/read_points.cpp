@@ -346,6 +346,8 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
   std::vector<Property> properties;
   std::size_t vertices = 0;
   bool in_vertex = false, vertex_seen = false;
+  int tile_extents = 0;  // of a pdsgen:tile comment, and its line
+  std::size_t tile_line = 0;
   for (;;) {
     if (lines.done()) bad(path, line_at(lines.number()), "the header ends before end_header");
     const std::string line(lines.next());
@@ -363,6 +365,8 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
       if (key == "pdsgen:tile") {
         try {
           const std::vector<double> t = parse_tile(value);
+          tile_extents = static_cast<int>(t.size());
+          tile_line = lines.number();
           out.tile =
               std::array<double, 3>{t[0], t.size() > 1 ? t[1] : t[0], t.size() > 2 ? t[2] : 1.0};
         } catch (const Error&) {
@@ -372,9 +376,11 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
         out.normalized = value == "true";
       }
     } else if (keyword == "format") {
-      std::string kind;
-      words >> kind;
-      if (kind == "ascii") {
+      std::string kind, version;
+      words >> kind >> version;
+      if (version != "1.0") {
+        bad(path, where, "unsupported PLY version " + quoted(version) + " (1.0)");
+      } else if (kind == "ascii") {
         encoding = Encoding::ascii;
       } else if (kind == "binary_little_endian") {
         encoding = Encoding::binary;
@@ -383,9 +389,15 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
             "unsupported PLY format " + quoted(kind) + " (ascii or binary_little_endian)");
       }
     } else if (keyword == "element") {
-      std::string name;
+      std::string name, count_text;
       std::size_t count = 0;
-      if (!(words >> name >> count)) bad(path, where, "malformed element line " + quoted(line));
+      words >> name >> count_text;
+      // Digits only: a stream reads "-1" into an unsigned as 2^64 - 1.
+      const char* const end = count_text.data() + count_text.size();
+      const auto [next, error] = std::from_chars(count_text.data(), end, count);
+      if (name.empty() || count_text.empty() || error != std::errc() || next != end) {
+        bad(path, where, "malformed element line " + quoted(line));
+      }
       in_vertex = name == "vertex";
       if (in_vertex) {
         if (vertex_seen) bad(path, where, "a second vertex element");
@@ -401,6 +413,9 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
       if (type == "list") bad(path, where, "list properties are not supported in 'vertex'");
       const std::size_t size = ply_size(type);
       if (size == 0) bad(path, where, "unknown property type " + quoted(type));
+      for (const Property& earlier : properties) {
+        if (earlier.name == name) bad(path, where, "a second vertex property " + quoted(name));
+      }
       if ((name == "x" || name == "y" || name == "z") && !is_ply_float(type)) {
         bad(path, where, "coordinate '" + name + "' must be float or double, not " + type);
       }
@@ -423,6 +438,11 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
       bad(path, end_header, fmt::format("no '{}' vertex property", "xyz"[axis]));
   }
   const int dimension = column[2] >= 0 ? 3 : 2;
+  if (tile_extents != 0 && tile_extents != 1 && tile_extents != dimension) {
+    bad(path, line_at(tile_line),
+        fmt::format("the pdsgen:tile comment has {} extents, the points are {}D", tile_extents,
+                    dimension));
+  }
   sink.begin(dimension, end_header);
   double p[3];
   if (encoding == Encoding::ascii) {
@@ -502,6 +522,10 @@ int read_npy(Source& source, Sink& sink) {
     const std::size_t at = dict.find("'" + key + "'");
     const std::size_t colon = at == std::string::npos ? at : dict.find(':', at);
     if (colon == std::string::npos) bad(path, header, "no '" + key + "'");
+    // A second one: which counts is ambiguous (Python keeps the last, a reader may take the first).
+    if (dict.find("'" + key + "'", at + 1) != std::string::npos) {
+      bad(path, header, "'" + key + "' appears twice");
+    }
     return trim(std::string_view(dict).substr(colon + 1));
   };
   const std::string_view descr = value_of("descr");

@@ -118,9 +118,24 @@ const std::vector<std::pair<std::string, std::string>> kFiles = {
     {"no_descr.npy", npy("{'shape': (1, 2)}", kZeros)},
     {"nan.npy", npy("<f8", "False", "(1, 2)", "\0\0\0\0\0\0\xf8\x7f\0\0\0\0\0\0\0\0"s)},
     {"points.xyz", "1 2\n"},
+    {"minus.ply",
+     "ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nproperty float y\nend_header\n"},
+    {"twice.ply",
+     "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
+     "property float y\nend_header\n1 2 3\n"},
+    {"version.ply",
+     "ply\nformat ascii 2.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+     "end_header\n1 2\n"},
+    {"tile_dim.ply",
+     "ply\nformat ascii 1.0\ncomment pdsgen:tile 32x32x32\nelement vertex 1\nproperty float x\n"
+     "property float y\nend_header\n1 2\n"},
+    {"descr_twice.npy",
+     npy("{'descr': '<f8', 'descr': '<f4', 'fortran_order': False, 'shape': (1, 2), }", kZeros)},
     // A terminal title sequence, a NUL and a byte-order mark inside a field: shown escaped.
     {"escape.csv", "x,y\n1,\x1b]0;t\x07\0z\n"s},
-    {"bom_inside.csv", "x,y\n1,\xef\xbb\xbf" "2\n"},
+    {"bom_inside.csv",
+     "x,y\n1,\xef\xbb\xbf"
+     "2\n"},
     {"notimage.png", "this is not a PNG\n"},
     // A PNG header declaring 16384 x 16384 grey pixels, then 12 bytes of image data and no IEND:
     // libpng allocated the rows (2.7 GB) and ran for seconds before finding the data short.
@@ -351,6 +366,12 @@ std::vector<Case> bad_files() {
       {"bad_shape.npy", "@/bad_shape.npy: header: malformed shape"},
       {"no_descr.npy", "@/no_descr.npy: header: no 'descr'"},
       {"points.xyz", "@/points.xyz: unknown point-list extension '.xyz'"},
+      {"minus.ply", "@/minus.ply:3: malformed element line 'element vertex -1'"},
+      {"twice.ply", "@/twice.ply:5: a second vertex property 'x'"},
+      {"version.ply", "@/version.ply:2: unsupported PLY version '2.0'"},
+      {"tile_dim.ply",
+       "@/tile_dim.ply:3: the pdsgen:tile comment has 3 extents, the points are 2D"},
+      {"descr_twice.npy", "@/descr_twice.npy: header: 'descr' appears twice"},
       {"escape.csv", "@/escape.csv:2: not a number: '\\x1b]0;t\\x07\\x00z'"},
       {"bom_inside.csv", "@/bom_inside.csv:2: not a number: '\\xef\\xbb\\xbf2'"},
   };
