@@ -2,6 +2,7 @@
 // commit them together, print the summary. Errors become one line on stderr and an exit code.
 #include "run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <new>
@@ -45,6 +46,24 @@ void warn_if_lossy(const Options& options, std::ostream& err) {
       options.sampler.radius);
 }
 
+// Points that all lie within one pixel were most likely written with --normalize (coordinates in
+// [0, 1]) and read into a tile of pixels: every image shows them as one dot.
+void warn_if_sub_pixel(const Options& options, const PointSet& points, std::ostream& err) {
+  if (options.quiet || !has_image(options) || points.size() < 2) return;
+  std::string spans;
+  for (int axis = 0; axis < points.dimension; ++axis) {
+    double low = points.point(0)[axis], high = low;
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      low = std::min(low, points.point(i)[axis]);
+      high = std::max(high, points.point(i)[axis]);
+    }
+    if (high - low >= 1) return;
+    spans += fmt::format("{}{:.3g}", axis ? " x " : "", high - low);
+  }
+  err << "pdsgen: warning: --input: the " << points.size() << " points span less than a pixel ("
+      << spans << "): every image shows them as one dot; were they written with --normalize?\n";
+}
+
 }  // namespace
 
 ExitCode run(const Options& options, Console& console) {
@@ -80,6 +99,7 @@ ExitCode run(const Options& options, Console& console) {
           pattern.points.push_back(io::read_points(options.input, options.sampler.dimension,
                                                    options.sampler.extent, options.sampler.boundary,
                                                    input_byte_limit(options)));
+          warn_if_sub_pixel(options, pattern.points.front(), console.err);
         } else {
           pattern.points.push_back(pattern.points.front());
         }
@@ -106,7 +126,8 @@ ExitCode run(const Options& options, Console& console) {
                  static_cast<double>(mask.grid.pixels());
     }
 
-    const io::Provenance provenance{version_text(), options.command_line, options.sampler};
+    const io::Provenance provenance{version_text(), options.command_line, options.sampler,
+                                    options.input};
     io::StagedFiles staging;
     std::size_t total = 0;
     for (const io::OutputPlan& plan : options.outputs) {

@@ -37,16 +37,16 @@ std::string json_string(std::string_view text) {
   return out + "\"";
 }
 
-std::string json_parameters(const SamplerParams& p) {
+std::string json_parameters(const SamplerParams& p, std::string_view input) {
   std::string tile;
   for (int axis = 0; axis < p.dimension; ++axis) {
     tile += fmt::format("{}{}", axis ? ", " : "", p.extent[axis]);
   }
   std::string out = fmt::format(
-      "{{\"dimension\": {}, \"tile\": [{}], \"radius\": {}, \"seed\": {}, \"boundary\": {}, "
-      "\"stop\": {}",
-      p.dimension, tile, p.radius, p.seed, json_string(name(p.boundary)),
-      json_string(name(p.stop)));
+      "{{\"dimension\": {}, \"tile\": [{}], \"radius\": {}, \"seed\": {}, \"boundary\": {}",
+      p.dimension, tile, p.radius, p.seed, json_string(name(p.boundary)));
+  if (!input.empty()) return out + fmt::format(", \"input\": {}}}", json_string(input));
+  out += fmt::format(", \"stop\": {}", json_string(name(p.stop)));
   if (p.stop == StopRule::time) out += fmt::format(", \"time\": {}", p.time);
   if (p.stop == StopRule::count) out += fmt::format(", \"count\": {}", p.count);
   return out + "}";

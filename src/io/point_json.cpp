@@ -17,7 +17,7 @@ void write_json_points(FileWriter& file, const PointSet& points, const Provenanc
   auto out = std::back_inserter(buffer);
   fmt::format_to(out, "{{\n  \"software\": {},\n  \"command\": {},\n  \"parameters\": {},\n",
                  json_string(provenance.software), json_string(provenance.command_line),
-                 json_parameters(provenance.params));
+                 json_parameters(provenance.params, provenance.input));
   fmt::format_to(out, "  \"normalized\": {},\n  \"count\": {},\n  \"points\": [",
                  normalize ? "true" : "false", points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {

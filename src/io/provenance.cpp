@@ -35,10 +35,15 @@ std::vector<std::pair<std::string, std::string>> provenance_fields(const Provena
   std::vector<std::pair<std::string, std::string>> fields{
       {"software", provenance.software},           {"seed", fmt::format("{}", p.seed)},
       {"radius", fmt::format("{}", p.radius)},     {"tile", tile_text(p)},
-      {"boundary", std::string(name(p.boundary))}, {"stop", std::string(name(p.stop))},
+      {"boundary", std::string(name(p.boundary))},
   };
-  if (p.stop == StopRule::time) fields.emplace_back("time", fmt::format("{}", p.time));
-  if (p.stop == StopRule::count) fields.emplace_back("count", fmt::format("{}", p.count));
+  if (!provenance.input.empty()) {
+    fields.emplace_back("input", provenance.input);
+  } else {
+    fields.emplace_back("stop", std::string(name(p.stop)));
+    if (p.stop == StopRule::time) fields.emplace_back("time", fmt::format("{}", p.time));
+    if (p.stop == StopRule::count) fields.emplace_back("count", fmt::format("{}", p.count));
+  }
   fields.emplace_back("command", provenance.command_line);
   return fields;
 }

@@ -145,3 +145,25 @@ TEST_CASE("input: errors name the file and the line, row or vertex") {
       run_cli({"--tile", "12x8", "--input", dir / "p.json", "-o", dir / "x.exr"});
   CHECK(extension.exit == ExitCode::usage);
 }
+
+TEST_CASE("input: the provenance names the file instead of a stop rule; sub-pixel sets warn") {
+  TempDir dir;
+  // Normalised coordinates read into a pixel tile: one dot, and a warning that says why.
+  write_file(dir / "unit.csv", "x,y\n0.25,0.5\n0.75,0.125\n");
+  const auto result = run_cli({"--tile", "64", "--input", dir / "unit.csv", "-o", dir / "d.png",
+                               "-o", dir / "p.json", "-o", dir / "p.ply"});
+  REQUIRE(result.exit == ExitCode::success);
+  CHECK(result.err ==
+        "pdsgen: warning: --input: the 2 points span less than a pixel (0.5 x 0.375): every "
+        "image shows them as one dot; were they written with --normalize?\n");
+  const std::string json = read_file(dir / "p.json");
+  CHECK(json.find("\"input\": \"" + std::string(dir / "unit.csv") + "\"") != std::string::npos);
+  CHECK(json.find("\"stop\"") == std::string::npos);
+  const std::string ply = read_file(dir / "p.ply");
+  CHECK(ply.find("comment pdsgen:input " + std::string(dir / "unit.csv") + "\n") !=
+        std::string::npos);
+  CHECK(ply.find("pdsgen:stop") == std::string::npos);
+  // Spread points: no warning.
+  write_file(dir / "spread.csv", "x,y\n1,2\n40,50\n");
+  CHECK(run_cli({"--tile", "64", "--input", dir / "spread.csv", "-o", dir / "d.png"}).err.empty());
+}

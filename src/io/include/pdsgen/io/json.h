@@ -14,6 +14,7 @@ std::string json_string(std::string_view text);
 
 // A JSON object with the sampling parameters: dimension, tile (array), radius, seed, boundary,
 // stop, and time or count when they apply.
-std::string json_parameters(const SamplerParams& params);
+// With `input` (points read with --input), "input": FILE takes the place of the stop rule.
+std::string json_parameters(const SamplerParams& params, std::string_view input = {});
 
 }  // namespace pdsgen::io

@@ -18,10 +18,14 @@ struct Provenance {
   std::string command_line;
   // The parameters the points were sampled with.
   SamplerParams params;
+  // --input: the file the points were read from; then nothing was sampled and no stop rule
+  // applies (the seed still derives cells values, the radius scales integer distances).
+  std::string input;
 };
 
 // Ordered (key, value) pairs, the same in every format: software, seed, radius, tile, boundary,
-// stop (and time or count), command. Numbers use the shortest text that reads back exactly.
+// stop (and time or count) or, for points read with --input, input, then command. Numbers use the
+// shortest text that reads back exactly.
 std::vector<std::pair<std::string, std::string>> provenance_fields(const Provenance& provenance);
 
 // "512x512" or "16x16x8".
