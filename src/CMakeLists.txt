@@ -58,6 +58,7 @@ find_package(CLI11 REQUIRED)
 add_library(pdsgen_cli_lib STATIC
   cli/command_line.cpp
   cli/diagnostics.cpp
+  cli/float_rounding.cpp
   cli/job_memory.cpp
   cli/options.cpp
   cli/progress.cpp

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "diagnostics.h"
+#include "float_rounding.h"
 #include "job_memory.h"
 #include "pdsgen/io/output.h"
 #include "pdsgen/io/provenance.h"
@@ -64,6 +65,23 @@ void warn_if_sub_pixel(const Options& options, const PointSet& points, std::ostr
       << spans << "): every image shows them as one dot; were they written with --normalize?\n";
 }
 
+// A float .ply (the default type) of a sampled set can hold pairs closer than R: the floats of a
+// large tile are coarser than the gap between R and the closest pairs.
+void warn_if_float_breaks_radius(const Options& options, const io::Pattern& pattern,
+                                 std::ostream& err) {
+  if (options.quiet || !options.input.empty() || pattern.points.empty()) return;
+  for (const io::OutputPlan& plan : options.outputs) {
+    if (plan.format != io::Format::ply || plan.type != io::SampleType::float32) continue;
+    const std::size_t close =
+        pairs_closer_as_floats(pattern.points.front(), options.sampler.radius);
+    if (close == 0) continue;
+    err << fmt::format(
+        "pdsgen: warning: '{}': {} pair{} of points {} closer than --radius {} once rounded to "
+        "float; --type double keeps the exact coordinates\n",
+        plan.path, close, close == 1 ? "" : "s", close == 1 ? "is" : "are", options.sampler.radius);
+  }
+}
+
 }  // namespace
 
 ExitCode run(const Options& options, Console& console) {
@@ -113,6 +131,7 @@ ExitCode run(const Options& options, Console& console) {
       }
     }
     const double elapsed = cpu_seconds() - start;
+    warn_if_float_breaks_radius(options, pattern, console.err);
     // The summary describes channel 0 (a threshold mask reports its Poisson-disk level).
     std::size_t count = 0;
     double coverage = 0;

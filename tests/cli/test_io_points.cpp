@@ -1,11 +1,15 @@
 // Point-list formats: each file is parsed here (not with pdsgen's code) and compared with the
 // sampler's own points; metadata present; the same command gives the same bytes.
+#include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <regex>
 
 #include "harness.h"
+#include "read_points.h"
 
 using pdsgen::test::read_file;
 using pdsgen::test::run_cli;
@@ -244,4 +248,52 @@ TEST_CASE("the same command gives the same bytes in every format") {
   args[5] = "6";
   REQUIRE(run_cli(args).exit == pdsgen::cli::ExitCode::success);
   CHECK(read_file(dir / "p.csv") != first[0]);
+}
+
+namespace {
+
+// Pairs closer than `radius` on the torus [0, side)^2, by a sweep along x over the points as
+// read back from the file (an independent count: sorted, with copies shifted across the seam).
+std::size_t close_pairs(std::vector<double> xy, double side, double radius) {
+  const std::size_t n = xy.size() / 2;
+  std::vector<std::array<double, 3>> sweep;  // x, y, index
+  for (std::size_t i = 0; i < n; ++i) {
+    sweep.push_back({xy[2 * i], xy[2 * i + 1], static_cast<double>(i)});
+    if (xy[2 * i] < radius)
+      sweep.push_back({xy[2 * i] + side, xy[2 * i + 1], static_cast<double>(i)});
+  }
+  std::sort(sweep.begin(), sweep.end());
+  std::size_t close = 0;
+  for (std::size_t a = 0; a < sweep.size(); ++a) {
+    for (std::size_t b = a + 1; b < sweep.size() && sweep[b][0] - sweep[a][0] < radius; ++b) {
+      if (sweep[a][2] == sweep[b][2]) continue;
+      double dy = std::abs(sweep[a][1] - sweep[b][1]);
+      dy = std::min(dy, side - dy);
+      const double dx = sweep[b][0] - sweep[a][0];
+      close += dx * dx + dy * dy < radius * radius;
+    }
+  }
+  return close;
+}
+
+}  // namespace
+
+TEST_CASE("a float .ply that cannot hold the minimum distance gets a warning naming --type") {
+  TempDir dir;
+  // A 1400^2 tile at R = 4: floats there are 2^-13 apart, coarser than the closest pairs' gap.
+  const auto result = run_cli({"--tile", "1400", "--radius", "4", "-o", dir / "f.ply"});
+  REQUIRE(result.exit == pdsgen::cli::ExitCode::success);
+  const pdsgen::io::PointFile file = pdsgen::io::read_point_file(dir / "f.ply");
+  const std::size_t expected = close_pairs(file.positions, 1400, 4);
+  INFO(result.err);
+  REQUIRE(expected > 0);
+  CHECK(result.err == "pdsgen: warning: '" + std::string(dir / "f.ply") +
+                          "': " + std::to_string(expected) +
+                          " pairs of points are closer than --radius 4 once rounded to float; "
+                          "--type double keeps the exact coordinates\n");
+  // Doubles keep the exact coordinates: no pair below R, no warning.
+  const auto exact =
+      run_cli({"--tile", "1400", "--radius", "4", "--type", "double", "-o", dir / "d.ply"});
+  CHECK(exact.err.empty());
+  CHECK(close_pairs(pdsgen::io::read_point_file(dir / "d.ply").positions, 1400, 4) == 0);
 }

@@ -376,7 +376,8 @@ TEST_CASE("a full disk (file-size limit) fails the write: exit 1, one line, noth
   // success after a failed write unless its writes are checked), EXR and TIFF.
   const std::vector<Case> cases{
       {"p.csv", {"--tile", "512", "--radius", "2"}},
-      {"p.ply", {"--tile", "512", "--radius", "2"}},
+      // --quiet: the float PLY's rounding warning is not what this case is about.
+      {"p.ply", {"--tile", "512", "--radius", "2", "--quiet"}},
       {"m.png", {"--tile", "512", "--radius", "4", "--mask", "distance", "--type", "uint16"}},
       {"m.exr", {"--tile", "512", "--radius", "4", "--mask", "distance"}},
       {"m.tif", {"--tile", "512", "--radius", "4", "--mask", "distance"}},
