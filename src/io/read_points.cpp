@@ -438,6 +438,9 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
       bad(path, end_header, fmt::format("no '{}' vertex property", "xyz"[axis]));
   }
   const int dimension = column[2] >= 0 ? 3 : 2;
+  for (int axis = 0; axis < dimension; ++axis) {
+    if (!properties[column[axis]].is_double) out.float_coordinates = true;
+  }
   if (tile_extents != 0 && tile_extents != 1 && tile_extents != dimension) {
     bad(path, line_at(tile_line),
         fmt::format("the pdsgen:tile comment has {} extents, the points are {}D", tile_extents,
@@ -494,7 +497,7 @@ int read_ply(Source& source, PointFile& out, Sink& sink) {
 }
 
 // .npy versions 1 to 3: little-endian '<f8' or '<f4', C order, shape (N, 2) or (N, 3).
-int read_npy(Source& source, Sink& sink) {
+int read_npy(Source& source, PointFile& out, Sink& sink) {
   const std::string& path = source.name();
   const Where header{Where::Kind::header};
   std::string_view data = source.fill(12);
@@ -534,6 +537,7 @@ int read_npy(Source& source, Sink& sink) {
     item = 8;
   } else if (descr.rfind("'<f4'", 0) == 0) {
     item = 4;
+    out.float_coordinates = true;
   } else {
     bad(path, header, "dtype must be little-endian float64 ('<f8') or float32 ('<f4')");
   }
@@ -612,7 +616,7 @@ void parse(Source& source, bool standard_input, PointFile& out, Sink& sink) {
   if (extension == ".ply") {
     out.dimension = read_ply(source, out, sink);
   } else if (extension == ".npy") {
-    out.dimension = read_npy(source, sink);
+    out.dimension = read_npy(source, out, sink);
   } else {
     const std::optional<bool> comma =
         extension.empty() ? std::nullopt : std::optional<bool>(extension == ".csv");

@@ -51,6 +51,9 @@ struct PointFile {
   // "comment pdsgen:normalized true"); text and .npy files carry none.
   std::optional<std::array<double, 3>> tile;
   bool normalized = false;
+  // Coordinates stored as 32-bit floats (PLY float properties, .npy '<f4'): each may be half a
+  // float's spacing away from the point it stands for.
+  bool float_coordinates = false;
   std::size_t size() const { return dimension > 0 ? positions.size() / dimension : 0; }
 };
 

@@ -265,3 +265,22 @@ TEST_CASE("direct and FFT periodograms agree within 1%", "[points]") {
   CHECK(b.spectrum_peak_frequency == a.spectrum_peak_frequency);
   CHECK(b.anisotropy == Approx(a.anisotropy).margin(0.01));
 }
+
+TEST_CASE("points stored as floats are judged within their rounding", "[points]") {
+  // A saturated set and a radius a hair above its minimum distance: one close pair for exact
+  // coordinates, none when the coordinates may each be off by more than that hair.
+  const Points set = saturated(2, 128, 2, 5);
+  PointOptions exact;
+  const double min_distance = analyze_points(set, exact).min_distance;
+  exact.radius = min_distance + 1e-7;
+  const PointMetrics strict = analyze_points(set, exact);
+  CHECK(strict.close_pairs >= 1);
+  PointOptions rounded = exact;
+  rounded.coordinate_error = 1e-7;
+  const PointMetrics judged = analyze_points(set, rounded);
+  CHECK(judged.close_pairs == 0);
+  CHECK(judged.maximal);
+  // Beyond the rounding a close pair is still one.
+  rounded.radius = min_distance + 1e-3;
+  CHECK(analyze_points(set, rounded).close_pairs >= 1);
+}

@@ -1,6 +1,7 @@
 // Command-line parsing and the analysis run (cli.h).
 #include "cli.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -225,7 +226,19 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       for (std::size_t i = 0; i < file.positions.size(); ++i)
         file.positions[i] *= pts.extent[i % file.dimension];
     pts.positions = std::move(file.positions);
-    const PointMetrics m = analyze_points(pts, o.points);
+    PointOptions point_options = o.points;
+    if (file.float_coordinates) {
+      // Half the spacing of floats at the largest coordinate (scaled, for normalized files).
+      double largest = 0;
+      for (const double v : pts.positions) largest = std::max(largest, std::abs(v));
+      const double scale = o.normalized || file.normalized
+                               ? *std::max_element(pts.extent.begin(), pts.extent.end())
+                               : 1.0;
+      const float stored = static_cast<float>(largest / scale);
+      point_options.coordinate_error =
+          scale * (std::nextafter(stored, std::numeric_limits<float>::infinity()) - stored) / 2;
+    }
+    const PointMetrics m = analyze_points(pts, point_options);
     out << (o.json ? points_json(m) : points_text(m));
     if (!o.plot_dir.empty())
       write_point_plots(o.plot_dir, m, std::filesystem::path(o.input).filename().string());

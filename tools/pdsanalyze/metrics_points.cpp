@@ -334,8 +334,10 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
   if (!(m.radius > 0))
     throw Error(ErrorCode::invalid_argument, "radius",
                 "the minimum distance is 0 (coincident points): give the radius explicitly");
+  // Rounding of the stored coordinates: a distance may be off by up to twice the error per axis.
+  const double slack = 2 * std::sqrt(static_cast<double>(d)) * opt.coordinate_error;
   // A hole whose radius equals R to within rounding is room for one more point at distance R.
-  m.maximal = m.largest_empty_ball < m.radius * (1.0 - 1e-10);
+  m.maximal = m.largest_empty_ball < (m.radius + slack) * (1.0 - 1e-10);
   m.coverage = n * ball_volume(d, 0.5 * m.radius) / volume;
   m.coverage_vs_saturation = m.coverage / (d == 2 ? kSaturation2d : kSaturation3d);
   // Nearest-neighbour distance of the densest packing at this density: hexagonal (2D,
@@ -347,7 +349,7 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
   const detail::PointGrid grid(d, pts.extent, pts.positions);
   const double r_pair = 3.0 * m.radius;
   const int bins = 3 * opt.pair_bins_per_radius;
-  const PairCounts pc = count_pairs(grid, r_pair, bins, 1, m.radius);
+  const PairCounts pc = count_pairs(grid, r_pair, bins, 1, m.radius - slack);
   m.close_pairs = pc.close / 2;
   m.pair_g = pair_correlation(pc, d, r_pair, (n - 1) / volume);
   m.pair_r.resize(bins);

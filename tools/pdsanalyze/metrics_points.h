@@ -43,6 +43,10 @@ struct PointOptions {
   double max_spectrum_bytes = 2.5e9;
   // Bins of g(r) per R, up to 3R.
   int pair_bins_per_radius = 40;
+  // The most a stored coordinate may differ from the point it stands for (half a float's
+  // spacing for float files; 0 for exact doubles). Distances within 2 sqrt(d) times this of R
+  // count as R: a pair is close, and a hole leaves room for a point, only beyond the rounding.
+  double coordinate_error = 0.0;
 };
 
 struct PointMetrics {
