@@ -3,13 +3,18 @@
 // temporary is listed in TemporaryFiles while it exists, so that an interrupt can remove it.
 #include "pdsgen/io/staged_files.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
+#include <set>
 
 #include "pdsgen/error.h"
 #include "pdsgen/io/temporary_files.h"
@@ -38,6 +43,37 @@ std::string temporary_name(const std::string& destination) {
   return dir + "." + file.substr(0, kNameMax - 1 - suffix.size()) + suffix;
 }
 
+// Temporaries of runs that were killed outright (SIGKILL, a power cut) stay behind. The first
+// time this process stages a file in a directory, it removes those whose process no longer
+// exists and that nothing has written for an hour (a process of another PID namespace sharing
+// the directory may look dead; the hour keeps its live temporaries).
+void remove_stale_temporaries(const std::string& directory) {
+  static std::set<std::string> swept;
+  if (!swept.insert(directory).second) return;
+  DIR* dir = ::opendir(directory.c_str());
+  if (!dir) return;
+  const std::time_t now = std::time(nullptr);
+  while (const dirent* entry = ::readdir(dir)) {
+    const std::string name = entry->d_name;
+    const std::size_t tag = name.rfind(".pdsgen-");
+    if (name[0] != '.' || tag == std::string::npos || name.size() < 4 ||
+        name.compare(name.size() - 4, 4, ".tmp") != 0) {
+      continue;
+    }
+    char* end = nullptr;
+    const long pid = std::strtol(name.c_str() + tag + 8, &end, 10);
+    if (pid <= 0 || *end != '-' || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours
+    struct stat info;
+    if (::fstatat(::dirfd(dir), name.c_str(), &info, AT_SYMLINK_NOFOLLOW) != 0 ||
+        !S_ISREG(info.st_mode) || now - info.st_mtime < 3600) {
+      continue;
+    }
+    ::unlinkat(::dirfd(dir), name.c_str(), 0);
+  }
+  ::closedir(dir);
+}
+
 }  // namespace
 
 StagedFiles::~StagedFiles() {
@@ -55,6 +91,7 @@ std::string StagedFiles::stage(const std::string& destination) {
   if (::stat(destination.c_str(), &info) == 0 && S_ISDIR(info.st_mode)) {
     throw Error(ErrorCode::io, "output", "cannot write '" + destination + "': it is a directory");
   }
+  remove_stale_temporaries(directory_of(destination));
   for (unsigned attempt = 0; attempt < 100; ++attempt) {
     const std::string temporary = temporary_name(destination);
     // Created and listed under the registry's lock, so an interrupt removes it or finds it

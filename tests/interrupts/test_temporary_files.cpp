@@ -1,11 +1,13 @@
 // The registry of live temporaries, in process: what the interrupt watcher would remove at each
 // stage of StagedFiles' life, and open_temporary() never bringing a removed file back.
 #include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -157,4 +159,30 @@ TEST_CASE("replacing an output keeps its mode; names up to NAME_MAX get a tempor
   CHECK(fs::status(kept).permissions() == (fs::perms::owner_read | fs::perms::owner_write));
   CHECK(read_text(longest) == "long\n");
   CHECK(dir.entries() == 2);
+}
+
+TEST_CASE("temporaries of killed runs are removed once they are an hour old", "[interrupts]") {
+  Dir dir;
+  // A process that has ended: its id names no process now.
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  const std::string dead = std::to_string(child), alive = std::to_string(::getpid());
+  const fs::path stale = dir.path / (".a.csv.pdsgen-" + dead + "-0.tmp");
+  const fs::path recent = dir.path / (".b.csv.pdsgen-" + dead + "-1.tmp");
+  const fs::path live = dir.path / (".c.csv.pdsgen-" + alive + "-9999.tmp");
+  for (const fs::path& path : {stale, recent, live}) write_text(path, "partial");
+  const auto two_hours_ago = fs::file_time_type::clock::now() - std::chrono::hours(2);
+  fs::last_write_time(stale, two_hours_ago);
+  fs::last_write_time(live, two_hours_ago);
+  {
+    StagedFiles staging;
+    write_text(staging.stage((dir.path / "out.csv").string()), "new\n");
+    staging.commit();
+  }
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(recent));  // its process may be alive in another PID namespace
+  CHECK(fs::exists(live));    // this process's own
 }
