@@ -207,14 +207,14 @@ OutputPlan plan_output(const std::string& path, const SamplerParams& params,
                            : "a slice counter applies only to images of a 3D pattern");
     }
     if (is_image(plan.format)) check_image_tile(params);
-    plan.files = {path};
+    plan.files = {plan.to_standard_output() ? path : literal_name(path)};
     return plan;
   }
 
   check_image_tile(params);
   if (plan.layout == VolumeLayout::atlas) {
     if (counter) bad_output(path, "--layout atlas writes one image; remove the slice counter");
-    plan.files = {path};
+    plan.files = {literal_name(path)};
     return plan;
   }
   if (!counter) {

@@ -16,11 +16,15 @@ struct SliceCounter {
 };
 
 // The counter in the file-name part of `path` (after the last '/'; a '%' in a directory is an
-// ordinary character), or nullopt when the file name holds no '%'. When a '%' there does not
-// start a counter, or a second '%' follows it, returns nullopt and sets `error` to the reason.
+// ordinary character), or nullopt when there is none. In the file name "%%" stands for a literal
+// '%', and so does a '%' that starts no counter when there is no counter. Two counters, or a
+// counter and a stray '%', return nullopt and set `error` to the reason.
 std::optional<SliceCounter> find_slice_counter(const std::string& path, std::string& error);
 
-// `path` with its counter replaced by z, padded to the counter's width.
+// `path` with its counter replaced by z, padded to the counter's width, and "%%" made '%'.
 std::string slice_name(const std::string& path, const SliceCounter& counter, int z);
+
+// The file a name without a counter stands for: "%%" in the file name made '%'.
+std::string literal_name(const std::string& path);
 
 }  // namespace pdsgen::io

@@ -227,6 +227,11 @@ std::vector<Case> bad_options() {
       {G, {"--tile", "16", "--radius", "2", "-o", "@/v_%d.png"}, 2, "-o"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/v_%s.png"}, 2, "-o"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/v_%d_%d.png"}, 2, "-o"},
+      {G,
+       {"--tile", "16x16x8", "--radius", "2", "-o", "@/v_%d_%.png"},
+       2,
+       "-o: '@/v_%d_%.png': '%' must start a slice counter such as %d or %03d; write %% for a "
+       "literal %"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/%d/v.png"}, 2, "-o"},
       {G, {"--type", "double", "-o", "@/m.exr"}, 2, "--type"},
       {G, {"--type", "uint32", "-o", "@/m.png"}, 2, "--type"},
@@ -310,7 +315,9 @@ std::vector<Case> bad_options() {
       {A, {"@/missing.png", "--mask"}, 1, "@/missing.png"},
       {A, {"@/dir.png", "--mask"}, 1, "@/dir.png: is a directory"},
       {A, {"@/notimage.png", "--mask"}, 1, "@/notimage.png"},
-      {A, {"@/v_%s.png", "--mask"}, 2, "@/v_%s.png"},
+      // No counter: a literal name (a '%' that starts no counter is a '%'), here missing.
+      {A, {"@/v_%s.png", "--mask"}, 1, "@/v_%s.png"},
+      {A, {"@/v_%d_%s.png", "--mask"}, 2, "write %% for a literal %"},
       {A, {"@/ok.csv", "--tile", "32", "--max-memory", "8Q"}, 2, "--max-memory: '8Q' is not a"},
       {A, {"@/ok.csv", "--tile", "32", "--max-memory", "0"}, 2, "--max-memory: '0' is out of"},
       // 16 x 16 pixels, over the 16 that 1 KiB allows at 64 bytes a pixel: refused before decoding

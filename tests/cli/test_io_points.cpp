@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <regex>
 
 #include "harness.h"
@@ -296,4 +297,19 @@ TEST_CASE("a float .ply that cannot hold the minimum distance gets a warning nam
       run_cli({"--tile", "1400", "--radius", "4", "--type", "double", "-o", dir / "d.ply"});
   CHECK(exact.err.empty());
   CHECK(close_pairs(pdsgen::io::read_point_file(dir / "d.ply").positions, 1400, 4) == 0);
+}
+
+TEST_CASE("'%%' is a literal '%' in output names, and so is a '%' where no counter applies") {
+  TempDir dir;
+  REQUIRE(run_cli({"--tile", "32", "--radius", "2", "-o", dir / "50%.csv", "-o", dir / "a%%b.png"})
+              .exit == pdsgen::cli::ExitCode::success);
+  CHECK(std::filesystem::exists(std::string(dir / "50%.csv")));
+  CHECK(std::filesystem::exists(std::string(dir / "a%b.png")));
+  REQUIRE(run_cli({"--tile", "16x16x8", "--radius", "2", "-o", dir / "v%%_%02d.png"}).exit ==
+          pdsgen::cli::ExitCode::success);
+  CHECK(std::filesystem::exists(std::string(dir / "v%_00.png")));
+  CHECK(std::filesystem::exists(std::string(dir / "v%_07.png")));
+  // "%%" and the literal name it stands for are one file.
+  CHECK(run_cli({"--tile", "32", "-o", dir / "a%%b.csv", "-o", dir / "a%b.csv"}).exit ==
+        pdsgen::cli::ExitCode::usage);
 }

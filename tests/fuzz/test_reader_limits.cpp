@@ -285,9 +285,19 @@ TEST_CASE("read_mask takes one %d counter and never uses the path as a format", 
   }
   CHECK(read_mask(dir / "s_%03d.png").size == std::array<std::size_t, 3>{4, 2, 3});
   CHECK(read_mask(dir / "p_%3d.png").size[2] == 3);
-  // Formats that would read a missing argument or write through one: refused, not run.
-  for (const char* name : {"s_%s.png", "s_%n.png", "s_%x.png", "s_%03d_%d.png", "s_%99d.png",
-                           "s_%0123d.png", "s_%.png", "s_%", "s_%%d.png", "s_%-3d.png"}) {
+  // Formats that would read a missing argument or write through one are never run: without a
+  // counter they name a file literally ("%%" standing for '%'), here a missing one...
+  for (const char* name : {"s_%s.png", "s_%n.png", "s_%x.png", "s_%99d.png", "s_%0123d.png",
+                           "s_%.png", "s_%", "s_%-3d.png"}) {
+    CAPTURE(name);
+    CHECK(code_of(dir / name) == ErrorCode::io);
+  }
+  pdsgen::analyze::write_mask(dir / "s_%n.png", tiny_mask(4, 2));
+  CHECK(read_mask(dir / "s_%n.png").size[2] == 1);
+  pdsgen::analyze::write_mask(dir / "s_%d.png", tiny_mask(4, 2));
+  CHECK(read_mask(dir / "s_%%d.png").size[2] == 1);
+  // ...and beside a counter they are ambiguous: refused.
+  for (const char* name : {"s_%03d_%d.png", "s_%03d_%s.png", "s_%n_%03d.png"}) {
     CAPTURE(name);
     CHECK(code_of(dir / name) == ErrorCode::invalid_argument);
   }

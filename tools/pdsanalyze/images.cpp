@@ -113,7 +113,7 @@ Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixel
       mask.values.insert(mask.values.end(), s.values.begin(), s.values.end());
     return mask;
   }
-  Image img = read_one(path, max_pixels);
+  Image img = read_one(io::literal_name(path), max_pixels);
   mask.levels = img.levels;
   if (atlas_depth <= 0) {
     mask.size = {static_cast<std::size_t>(img.width), static_cast<std::size_t>(img.height), 1};
