@@ -2,6 +2,7 @@
 add_library(pdsgen_core
   core/mask_raster.cpp
   core/mask_threshold.cpp
+  core/nearest_points.cpp
   core/sampler.cpp
   core/sampler_params.cpp
 )
@@ -25,6 +26,7 @@ include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_drop_missing_includes.cmake)
 pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
 add_library(pdsgen_io STATIC
   io/atlas.cpp
+  io/byte_size.cpp
   io/file_writer.cpp
   io/formats.cpp
   io/image_loader.cpp
@@ -38,6 +40,7 @@ add_library(pdsgen_io STATIC
   io/read_points.cpp
   io/slice_counter.cpp
   io/staged_files.cpp
+  io/standard_output.cpp
   io/temporary_files.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)
@@ -90,6 +93,7 @@ find_package(CLI11 REQUIRED)
 add_library(pdsgen_cli_lib STATIC
   cli/command_line.cpp
   cli/diagnostics.cpp
+  cli/float_rounding.cpp
   cli/job_memory.cpp
   cli/options.cpp
   cli/progress.cpp

@@ -9,10 +9,12 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
+#include <map>
 #include <memory>
 #include <ostream>
-#include <set>
 
+#include "byte_size.h"
 #include "command_line.h"
 #include "diagnostics.h"
 #include "pdsgen/rng.h"
@@ -38,6 +40,7 @@ struct Arguments {
   std::string boundary = "periodic";
   std::vector<std::string> outputs;
   std::string type;
+  std::string format;
   std::string mask = "dots";
   int channels = 1;
   std::string input;
@@ -63,6 +66,9 @@ const Names<io::Mask> kMasks{{"dots", io::Mask::dots},
                              {"distance", io::Mask::distance},
                              {"cells", io::Mask::cells},
                              {"threshold", io::Mask::threshold}};
+// Formats standard output (-o -) can take.
+const Names<io::Format> kStreamFormats{
+    {"csv", io::Format::csv}, {"txt", io::Format::txt}, {"json", io::Format::json}};
 const Names<io::VolumeLayout> kLayouts{{"slices", io::VolumeLayout::slices},
                                        {"atlas", io::VolumeLayout::atlas}};
 
@@ -105,6 +111,16 @@ const CLI::Validator kUnsigned(
     },
     "");
 
+// Digits only (after an optional sign): CLI11 reads "4.0" as 4.0 and then calls it out of range.
+const CLI::Validator kInteger(
+    [](std::string& value) -> std::string {
+      const std::size_t digits = value.find_first_not_of("+-") == 0 ? 0 : 1;
+      return !value.empty() && value.find_first_not_of("0123456789", digits) == std::string::npos
+                 ? ""
+                 : "'" + value + "' is not an integer";
+    },
+    "");
+
 // The app and the options whose presence (not only value) matters.
 struct App {
   CLI::App app{"pdsgen: tileable blue-noise (maximal Poisson-disk) point sets and masks.",
@@ -117,6 +133,7 @@ struct App {
   CLI::Option* time = nullptr;
   CLI::Option* count = nullptr;
   CLI::Option* type = nullptr;
+  CLI::Option* format = nullptr;
   CLI::Option* layout = nullptr;
 };
 
@@ -182,10 +199,16 @@ std::unique_ptr<App> build_app() {
                  "format: " +
                      io::known_extensions() +
                      ". A 3D image name needs a slice counter such as vol_%03d.png, or --layout "
-                     "atlas [default: print a summary line]")
+                     "atlas; - writes a point list to standard output (see --format) [default: "
+                     "print a summary line]")
       ->type_name("FILE")
       ->allow_extra_args(false)  // one file per -o: "-o a.csv b.csv" is an error
       ->group(output);
+  cli->format =
+      app.add_option("--format", a.format, "Format of -o - (standard output) [default: csv]")
+          ->check(one_of(kStreamFormats))
+          ->type_name(names_of(kStreamFormats))
+          ->group(output);
   cli->type = app.add_option("--type", a.type,
                              "Sample type of images and .ply [defaults: .png uint8, .exr half, "
                              ".tif uint16, .ply float]")
@@ -210,6 +233,7 @@ std::unique_ptr<App> build_app() {
                     ->group(output);
   app.add_option("--channels", a.channels,
                  "Image channels, each an independent pattern (seeds derived from --seed)")
+      ->check(kInteger)
       ->check(CLI::Range(1, 4))
       ->type_name("1..4")
       ->capture_default_str()
@@ -293,31 +317,12 @@ std::uint64_t parse_count(const std::string& text) {
   throw UsageError{"--count: '" + text + "' is not a whole number of points below 2^64"};
 }
 
-// "8G", "512M", "1.5GiB", "100000000": bytes, with K, M, G or T meaning powers of 1024 (an
-// optional "i" and "B" after the letter, any case). At least 1 byte and below 2^64.
 std::uint64_t parse_byte_size(const std::string& text) {
-  const char* const end = text.data() + text.size();
-  double value = 0;
-  const auto [next, error] = std::from_chars(text.data(), end, value);
-  std::string unit(next, end);
-  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  double scale = 0;
-  if (unit.empty() || unit == "B") scale = 1;
-  const std::string letters = "KMGT";
-  for (std::size_t i = 0; i < letters.size(); ++i) {
-    const std::string letter(1, letters[i]);
-    if (unit == letter || unit == letter + "B" || unit == letter + "IB") {
-      scale = std::ldexp(1.0, 10 * static_cast<int>(i + 1));
-    }
-  }
-  const double bytes = value * scale;
-  if (error != std::errc() || next == text.data() || scale == 0 || !std::isfinite(value)) {
-    throw UsageError{"--max-memory: '" + text + "' is not a size such as 512M, 8G or 1000000000"};
-  }
-  if (!(bytes >= 1 && bytes < 18446744073709551616.0)) {
-    throw UsageError{"--max-memory: '" + text + "' is out of range (1 byte to 16 EiB)"};
-  }
-  return static_cast<std::uint64_t>(bytes);
+  std::uint64_t bytes = 0;
+  std::string why;
+  if (!io::parse_byte_size(text, bytes, why))
+    throw UsageError{"--max-memory: '" + text + "' " + why};
+  return bytes;
 }
 
 // Pairs of options that cannot be combined. Checked here rather than with CLI11's excludes(),
@@ -331,6 +336,16 @@ void check_conflicts(const App& cli) {
     throw UsageError{"--progress: cannot be combined with --no-progress"};
   }
   if (a.progress && a.quiet) throw UsageError{"--progress: cannot be combined with --quiet"};
+  const bool streamed =
+      std::find(a.outputs.begin(), a.outputs.end(), io::kStandardOutputPath) != a.outputs.end();
+  if (cli.format->count() > 0 && !streamed) {
+    throw UsageError{
+        "--format: applies to -o - (standard output) only; files take the format "
+        "of their extension"};
+  }
+  if (a.json && streamed) {
+    throw UsageError{"--json: cannot be combined with -o - (both would use standard output)"};
+  }
   const io::Mask mask = value_of(kMasks, a.mask);
   if (mask == io::Mask::threshold) {
     if (cli.time->count() > 0 || cli.count->count() > 0) {
@@ -406,6 +421,19 @@ SamplerParams sampler_params(const App& cli) {
   return params;
 }
 
+// The file a path names, for the "written twice" check: its directory absolute, with symbolic
+// links followed and "." and ".." resolved ("./a.csv" and "sub/../a.csv" are "a.csv"). The name
+// itself is kept: an output replaces a symbolic link rather than writing through it.
+std::string resolved_path(const std::string& path) {
+  if (path == io::kStandardOutputPath) return path;
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path absolute = fs::absolute(path, error).lexically_normal();
+  if (error) return path;
+  const fs::path directory = fs::weakly_canonical(absolute.parent_path(), error);
+  return ((error ? absolute.parent_path() : directory) / absolute.filename()).string();
+}
+
 std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& params) {
   const Arguments& a = cli.args;
   if (cli.layout->count() > 0 && params.dimension == 2) {
@@ -416,13 +444,16 @@ std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& pa
   options.mask = value_of(kMasks, a.mask);
   options.layout = value_of(kLayouts, a.layout);
   options.normalize = a.normalize;
+  if (cli.format->count() > 0) options.stdout_format = value_of(kStreamFormats, a.format);
   std::vector<io::OutputPlan> plans;
-  std::set<std::string> files;
+  std::map<std::string, std::string> files;  // resolved destination -> as given
   for (const std::string& path : a.outputs) {
     plans.push_back(io::plan_output(path, params, options));
     for (const std::string& file : plans.back().files) {
-      if (!files.insert(file).second) {
-        throw UsageError{"-o: '" + file + "' is written twice"};
+      const auto [at, added] = files.emplace(resolved_path(file), file);
+      if (!added) {
+        throw UsageError{"-o: '" + file + "' is written twice" +
+                         (at->second == file ? "" : " (as '" + at->second + "')")};
       }
     }
   }

@@ -2,6 +2,7 @@
 // commit them together, print the summary. Errors become one line on stderr and an exit code.
 #include "run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <new>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "diagnostics.h"
+#include "float_rounding.h"
 #include "job_memory.h"
 #include "pdsgen/io/output.h"
 #include "pdsgen/io/provenance.h"
@@ -70,6 +72,41 @@ std::string merged_ranks_warnings(const Options& options) {
   return out;
 }
 
+// Points that all lie within one pixel were most likely written with --normalize (coordinates in
+// [0, 1]) and read into a tile of pixels: every image shows them as one dot.
+void warn_if_sub_pixel(const Options& options, const PointSet& points, std::ostream& err) {
+  if (options.quiet || !has_image(options) || points.size() < 2) return;
+  std::string spans;
+  for (int axis = 0; axis < points.dimension; ++axis) {
+    double low = points.point(0)[axis], high = low;
+    for (std::size_t i = 1; i < points.size(); ++i) {
+      low = std::min(low, points.point(i)[axis]);
+      high = std::max(high, points.point(i)[axis]);
+    }
+    if (high - low >= 1) return;
+    spans += fmt::format("{}{:.3g}", axis ? " x " : "", high - low);
+  }
+  err << "pdsgen: warning: --input: the " << points.size() << " points span less than a pixel ("
+      << spans << "): every image shows them as one dot; were they written with --normalize?\n";
+}
+
+// A float .ply (the default type) of a sampled set can hold pairs closer than R: the floats of a
+// large tile are coarser than the gap between R and the closest pairs.
+void warn_if_float_breaks_radius(const Options& options, const io::Pattern& pattern,
+                                 std::ostream& err) {
+  if (options.quiet || !options.input.empty() || pattern.points.empty()) return;
+  for (const io::OutputPlan& plan : options.outputs) {
+    if (plan.format != io::Format::ply || plan.type != io::SampleType::float32) continue;
+    const std::size_t close =
+        pairs_closer_as_floats(pattern.points.front(), options.sampler.radius);
+    if (close == 0) continue;
+    err << fmt::format(
+        "pdsgen: warning: '{}': {} pair{} of points {} closer than --radius {} once rounded to "
+        "float; --type double keeps the exact coordinates\n",
+        plan.path, close, close == 1 ? "" : "s", close == 1 ? "is" : "are", options.sampler.radius);
+  }
+}
+
 }  // namespace
 
 std::string warnings(const Options& options) {
@@ -110,8 +147,9 @@ ExitCode run(const Options& options, Console& console) {
         // One point set serves every channel (cells values differ by the channel's seed).
         if (channel == 0) {
           pattern.points.push_back(io::read_points(options.input, options.sampler.dimension,
-                                                   options.sampler.extent,
-                                                   options.sampler.boundary));
+                                                   options.sampler.extent, options.sampler.boundary,
+                                                   input_byte_limit(options)));
+          warn_if_sub_pixel(options, pattern.points.front(), console.err);
         } else {
           pattern.points.push_back(pattern.points.front());
         }
@@ -125,6 +163,7 @@ ExitCode run(const Options& options, Console& console) {
       }
     }
     const double elapsed = cpu_seconds() - start;
+    warn_if_float_breaks_radius(options, pattern, console.err);
     // The summary describes channel 0 (a threshold mask reports its Poisson-disk level).
     std::size_t count = 0;
     double coverage = 0;
@@ -138,17 +177,25 @@ ExitCode run(const Options& options, Console& console) {
                  static_cast<double>(mask.grid.pixels());
     }
 
-    const io::Provenance provenance{version_text(), options.command_line, options.sampler};
+    const io::Provenance provenance{version_text(), options.command_line, options.sampler,
+                                    options.input};
     io::StagedFiles staging;
     std::size_t total = 0;
-    for (const io::OutputPlan& plan : options.outputs) total += plan.files.size();
+    for (const io::OutputPlan& plan : options.outputs) {
+      if (!plan.to_standard_output()) total += plan.files.size();
+    }
     std::size_t done = 0;
     for (const io::OutputPlan& plan : options.outputs) {
+      if (plan.to_standard_output()) continue;
       io::write_output(plan, pattern, provenance, staging,
                        [&](std::size_t index, const std::string& file) {
                          progress.step(done + index, total, "writing " + file);
                        });
       done += plan.files.size();
+    }
+    // Standard output last before the commit: when it fails, no file has been replaced.
+    for (const io::OutputPlan& plan : options.outputs) {
+      if (plan.to_standard_output()) io::write_standard_output(plan, pattern, provenance);
     }
     staging.commit();
     progress.clear();

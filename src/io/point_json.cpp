@@ -11,14 +11,13 @@
 
 namespace pdsgen::io::detail {
 
-void write_json_points(const std::string& path, const std::string& destination,
-                       const PointSet& points, const Provenance& provenance, bool normalize) {
-  FileWriter file(path, destination);
+void write_json_points(FileWriter& file, const PointSet& points, const Provenance& provenance,
+                       bool normalize) {
   fmt::memory_buffer buffer;
   auto out = std::back_inserter(buffer);
   fmt::format_to(out, "{{\n  \"software\": {},\n  \"command\": {},\n  \"parameters\": {},\n",
                  json_string(provenance.software), json_string(provenance.command_line),
-                 json_parameters(provenance.params));
+                 json_parameters(provenance.params, provenance.input));
   fmt::format_to(out, "  \"normalized\": {},\n  \"count\": {},\n  \"points\": [",
                  normalize ? "true" : "false", points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {

@@ -5,6 +5,7 @@
 // one line on stderr starting with the tool's name, no file created, well under a second, and
 // no large allocation (operator new is counted by helpers/counting_new.cpp: a refusal must not
 // touch the memory the job would have needed).
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -117,7 +118,30 @@ const std::vector<std::pair<std::string, std::string>> kFiles = {
     {"no_descr.npy", npy("{'shape': (1, 2)}", kZeros)},
     {"nan.npy", npy("<f8", "False", "(1, 2)", "\0\0\0\0\0\0\xf8\x7f\0\0\0\0\0\0\0\0"s)},
     {"points.xyz", "1 2\n"},
+    {"minus.ply",
+     "ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nproperty float y\nend_header\n"},
+    {"twice.ply",
+     "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\n"
+     "property float y\nend_header\n1 2 3\n"},
+    {"version.ply",
+     "ply\nformat ascii 2.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+     "end_header\n1 2\n"},
+    {"tile_dim.ply",
+     "ply\nformat ascii 1.0\ncomment pdsgen:tile 32x32x32\nelement vertex 1\nproperty float x\n"
+     "property float y\nend_header\n1 2\n"},
+    {"descr_twice.npy",
+     npy("{'descr': '<f8', 'descr': '<f4', 'fortran_order': False, 'shape': (1, 2), }", kZeros)},
+    // A terminal title sequence, a NUL and a byte-order mark inside a field: shown escaped.
+    {"escape.csv", "x,y\n1,\x1b]0;t\x07\0z\n"s},
+    {"bom_inside.csv",
+     "x,y\n1,\xef\xbb\xbf"
+     "2\n"},
     {"notimage.png", "this is not a PNG\n"},
+    // A PNG header declaring 16384 x 16384 grey pixels, then 12 bytes of image data and no IEND:
+    // libpng allocated the rows (2.7 GB) and ran for seconds before finding the data short.
+    {"declares.png",
+     "\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x40\0\0\0\x40\0\x08\0\0\0\0\0\0\0\0"
+     "\0\0\0\x0cIDATx\x9c\x63\x60\x18\x05\xa3\x60\x14\x0c\x77\0\0\0\0\0"s},
     {"sparse.csv", ""},  // filled below: 100 points in [0, 10)^2
 };
 
@@ -194,10 +218,20 @@ std::vector<Case> bad_options() {
       {G, {"-o", ""}, 2, "-o"},
       {G, {"-o"}, 2, "-o"},
       {G, {"-o", "@/p.csv", "-o", "@/p.csv"}, 2, "-o: '@/p.csv' is written twice"},
+      {G,
+       {"-o", "@/p.csv", "-o", "@/./p.csv"},
+       2,
+       "-o: '@/./p.csv' is written twice (as '@/p.csv')"},
+      {G, {"-o", "@/m.png", "-o", "@/sub/../m.png"}, 2, "-o: '@/sub/../m.png' is written twice"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/v.png"}, 2, "-o"},
       {G, {"--tile", "16", "--radius", "2", "-o", "@/v_%d.png"}, 2, "-o"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/v_%s.png"}, 2, "-o"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/v_%d_%d.png"}, 2, "-o"},
+      {G,
+       {"--tile", "16x16x8", "--radius", "2", "-o", "@/v_%d_%.png"},
+       2,
+       "-o: '@/v_%d_%.png': '%' must start a slice counter such as %d or %03d; write %% for a "
+       "literal %"},
       {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/%d/v.png"}, 2, "-o"},
       {G, {"--type", "double", "-o", "@/m.exr"}, 2, "--type"},
       {G, {"--type", "uint32", "-o", "@/m.png"}, 2, "--type"},
@@ -205,8 +239,17 @@ std::vector<Case> bad_options() {
       {G, {"--channels", "0"}, 2, "--channels"},
       {G, {"--channels", "5"}, 2, "--channels"},
       {G, {"--channels", "two"}, 2, "--channels"},
+      {G, {"--channels", "4.0"}, 2, "--channels: '4.0' is not an integer"},
       {G, {"--layout", "atlas", "-o", "@/m.png"}, 2, "--layout"},
       {G, {"--layout", "grid"}, 2, "--layout"},
+      // standard output (-o -) takes text point lists, and only it takes --format
+      {G, {"-o", "-", "--format", "ply"}, 2, "--format"},
+      {G, {"-o", "-", "--format", ""}, 2, "--format"},
+      {G, {"-o", "@/p.csv", "--format", "txt"}, 2, "--format: applies to -o -"},
+      {G, {"--format", "csv"}, 2, "--format: applies to -o -"},
+      {G, {"-o", "-", "--json"}, 2, "--json: cannot be combined with -o -"},
+      {G, {"-o", "-", "-o", "-"}, 2, "-o: '-' is written twice"},
+      {G, {"-o", "-", "--mask", "threshold"}, 2, "--mask"},
       // --max-memory
       {G, {"--max-memory", "0"}, 2, "--max-memory"},
       {G, {"--max-memory", "-1G"}, 2, "--max-memory"},
@@ -270,8 +313,23 @@ std::vector<Case> bad_options() {
       {A, {"@/ok.csv", "", "-x"}, 2, "argument 2 is empty"},  // CLI11 looped forever on this
       {G, {"--tile", "32", "", "-x"}, 2, "-x"},
       {A, {"@/missing.png", "--mask"}, 1, "@/missing.png"},
+      {A, {"@/dir.png", "--mask"}, 1, "@/dir.png: is a directory"},
       {A, {"@/notimage.png", "--mask"}, 1, "@/notimage.png"},
-      {A, {"@/v_%s.png", "--mask"}, 2, "@/v_%s.png"},
+      // No counter: a literal name (a '%' that starts no counter is a '%'), here missing.
+      {A, {"@/v_%s.png", "--mask"}, 1, "@/v_%s.png"},
+      {A, {"@/v_%d_%s.png", "--mask"}, 2, "write %% for a literal %"},
+      {A, {"@/ok.csv", "--tile", "32", "--max-memory", "8Q"}, 2, "--max-memory: '8Q' is not a"},
+      {A, {"@/ok.csv", "--tile", "32", "--max-memory", "0"}, 2, "--max-memory: '0' is out of"},
+      // 16 x 16 pixels, over the 16 that 1 KiB allows at 64 bytes a pixel: refused before decoding
+      {A, {"@/m.png", "--mask", "--max-memory", "1K"}, 2, "more than the 16 a mask may hold"},
+      // 16384^2 pixels: over the default budget's 2^27, and data too short for them anyway.
+      {A, {"@/declares.png", "--mask"}, 2, "16384x16384 pixels, more than the 134217728"},
+      {A,
+       {"@/declares.png", "--mask", "--max-memory", "32G"},
+       1,
+       "@/declares.png: PNG: 12 bytes of image data cannot hold the 256 MiB of pixels"},
+      // Truncated: libtiff read the missing rows as zeros, and the mask was analysed as valid.
+      {A, {"@/cut.tif", "--mask"}, 1, "@/cut.tif: TIFF: strip 3 (bytes "},
   };
 }
 
@@ -315,6 +373,14 @@ std::vector<Case> bad_files() {
       {"bad_shape.npy", "@/bad_shape.npy: header: malformed shape"},
       {"no_descr.npy", "@/no_descr.npy: header: no 'descr'"},
       {"points.xyz", "@/points.xyz: unknown point-list extension '.xyz'"},
+      {"minus.ply", "@/minus.ply:3: malformed element line 'element vertex -1'"},
+      {"twice.ply", "@/twice.ply:5: a second vertex property 'x'"},
+      {"version.ply", "@/version.ply:2: unsupported PLY version '2.0'"},
+      {"tile_dim.ply",
+       "@/tile_dim.ply:3: the pdsgen:tile comment has 3 extents, the points are 2D"},
+      {"descr_twice.npy", "@/descr_twice.npy: header: 'descr' appears twice"},
+      {"escape.csv", "@/escape.csv:2: not a number: '\\x1b]0;t\\x07\\x00z'"},
+      {"bom_inside.csv", "@/bom_inside.csv:2: not a number: '\\xef\\xbb\\xbf2'"},
   };
   std::vector<Case> cases;
   for (const auto& [file, message] : rows) {
@@ -353,6 +419,13 @@ std::vector<Case> bad_files() {
                    2,
                    "--input: @/big.csv: larger than 4.0 GiB"});
   cases.push_back({A, {"@/big.csv", "--tile", "32"}, 1, "@/big.csv: larger than 4.0 GiB"});
+  // A device (which never ends) and a FIFO without a writer (which would block the open forever)
+  // are refused at once; streams come through standard input (tests/cli/cli_exit_codes.sh).
+  for (const std::string file : {"zero.csv", "fifo.csv"}) {
+    const std::string message = "@/" + file + ": not a regular file";
+    cases.push_back({G, {"--tile", "32", "--input", "@/" + file, "-o", "@/m.png"}, 1, message});
+    cases.push_back({A, {"@/" + file, "--tile", "32"}, 1, message});
+  }
   return cases;
 }
 
@@ -394,13 +467,19 @@ void check_table(const std::vector<Case>& cases) {
   for (int i = 0; i < 100; ++i)
     sparse += std::to_string(i % 10) + "," + std::to_string(i / 10) + "\n";
   pdsgen::test::write_file(dir / "sparse.csv", sparse);
-  REQUIRE(std::system(("mkdir " + dir / "dir.csv").c_str()) == 0);
+  REQUIRE(std::system(("mkdir " + dir / "dir.csv" + " " + dir / "dir.png").c_str()) == 0);
   pdsgen::test::write_file(dir / "big.csv", "x,y\n");
   REQUIRE(::truncate((dir / "big.csv").c_str(), std::int64_t{5} << 30) == 0);
+  REQUIRE(::symlink("/dev/zero", (dir / "zero.csv").c_str()) == 0);
+  REQUIRE(::mkfifo((dir / "fifo.csv").c_str(), 0600) == 0);
   // A small valid mask for the pdsanalyze mask rows.
   REQUIRE(
       pdsgen::test::run_cli({"--tile", "16", "--mask", "threshold", "-o", dir / "m.png"}).exit ==
       pdsgen::cli::ExitCode::success);
+  REQUIRE(pdsgen::test::run_cli({"--tile", "256", "--mask", "threshold", "-o", dir / "full.tif"})
+              .exit == pdsgen::cli::ExitCode::success);
+  pdsgen::test::write_file(dir / "cut.tif",
+                           pdsgen::test::read_file(dir / "full.tif").substr(0, 60000));
   const std::vector<std::string> before = dir.list();
 
   for (const Case& c : cases) {

@@ -1,11 +1,13 @@
 // The registry of live temporaries, in process: what the interrupt watcher would remove at each
 // stage of StagedFiles' life, and open_temporary() never bringing a removed file back.
 #include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -89,4 +91,98 @@ TEST_CASE("remove_all() removes what an interrupt would find, and nothing comes 
   CHECK(pdsgen::io::open_temporary(temporary) == -1);
   CHECK(errno == ENOENT);
   CHECK(dir.entries() == 0);
+}
+
+namespace {
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+TEST_CASE("a commit that fails part-way replaces no output", "[interrupts]") {
+  Dir dir;
+  const fs::path a = dir.path / "a.csv", sub = dir.path / "sub", z = sub / "z.png";
+  fs::create_directory(sub);
+  write_text(a, "old a\n");
+  const auto stage_both = [&](StagedFiles& staging) {
+    write_text(staging.stage(a.string()), "new a\n");
+    write_text(staging.stage(z.string()), "new z\n");
+  };
+  SECTION("a destination that cannot be replaced is found before the first rename") {
+    StagedFiles staging;
+    stage_both(staging);
+    fs::create_directory(z);  // after stage()'s own check: rename() onto it must fail
+    CHECK_THROWS_WITH(staging.commit(), Catch::Contains("cannot replace '" + z.string() + "'"));
+    CHECK(read_text(a) == "old a\n");
+  }
+  SECTION("a rename that fails after the first restores what was replaced") {
+    StagedFiles staging;
+    write_text(staging.stage(a.string()), "new a\n");
+    write_text(staging.stage((dir.path / "new.csv").string()), "new\n");
+    write_text(staging.stage(z.string()), "new z\n");
+    fs::remove_all(sub);  // z.png's temporary and directory gone: its rename fails (ENOENT)
+    CHECK_THROWS_WITH(staging.commit(), Catch::Contains("No such file or directory"));
+    CHECK(read_text(a) == "old a\n");
+    CHECK_FALSE(fs::exists(dir.path / "new.csv"));
+  }
+  // Nothing left behind: no temporary, no backup link.
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir.path)) {
+    names.push_back(entry.path().filename().string());
+  }
+  for (const std::string& name : names) CHECK(name.find(".pdsgen-") == std::string::npos);
+  CHECK(TemporaryFiles::remove_all(TemporaryFiles::lock()).removed == 0);
+}
+
+TEST_CASE("replacing an output keeps its mode; names up to NAME_MAX get a temporary",
+          "[interrupts]") {
+  Dir dir;
+  const fs::path kept = dir.path / "private.csv";
+  write_text(kept, "old\n");
+  fs::permissions(kept, fs::perms::owner_read | fs::perms::owner_write);
+  // 255 bytes: the longest legal name (its temporary used to pass NAME_MAX and fail).
+  const fs::path longest = dir.path / (std::string(251, 'n') + ".csv");
+  {
+    StagedFiles staging;
+    write_text(staging.stage(kept.string()), "new\n");
+    write_text(staging.stage(longest.string()), "long\n");
+    staging.commit();
+  }
+  CHECK(read_text(kept) == "new\n");
+  CHECK(fs::status(kept).permissions() == (fs::perms::owner_read | fs::perms::owner_write));
+  CHECK(read_text(longest) == "long\n");
+  CHECK(dir.entries() == 2);
+}
+
+TEST_CASE("temporaries of killed runs are removed once they are an hour old", "[interrupts]") {
+  Dir dir;
+  // A process that has ended: its id names no process now.
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  const std::string dead = std::to_string(child), alive = std::to_string(::getpid());
+  const fs::path stale = dir.path / (".a.csv.pdsgen-" + dead + "-0.tmp");
+  const fs::path recent = dir.path / (".b.csv.pdsgen-" + dead + "-1.tmp");
+  const fs::path live = dir.path / (".c.csv.pdsgen-" + alive + "-9999.tmp");
+  for (const fs::path& path : {stale, recent, live}) write_text(path, "partial");
+  const auto two_hours_ago = fs::file_time_type::clock::now() - std::chrono::hours(2);
+  fs::last_write_time(stale, two_hours_ago);
+  fs::last_write_time(live, two_hours_ago);
+  {
+    StagedFiles staging;
+    write_text(staging.stage((dir.path / "out.csv").string()), "new\n");
+    staging.commit();
+  }
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(recent));  // its process may be alive in another PID namespace
+  CHECK(fs::exists(live));    // this process's own
 }

@@ -1,6 +1,7 @@
 // Command-line parsing and the analysis run (cli.h).
 #include "cli.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -10,9 +11,11 @@
 #include <sstream>
 
 #include <pdsgen/error.h>
+#include <pdsgen/io/standard_output.h>
 #include <pdsgen/version.h>
 #include <CLI/CLI.hpp>
 
+#include "byte_size.h"
 #include "images.h"
 #include "plots.h"
 #include "read_points.h"
@@ -131,6 +134,12 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   auto* output = app.add_option_group("output", "Output");
   output->add_flag("--json", o.json, "Print the report as JSON");
   output->add_option("--plot", o.plot_dir, "Write pictures (PNG, SVG) into this directory");
+  std::string max_memory = "8G";
+  output
+      ->add_option("--max-memory", max_memory,
+                   "Refuse masks whose analysis could need more than SIZE (64 bytes a pixel) "
+                   "before decoding them: bytes, or a number with K, M, G or T")
+      ->capture_default_str();
 
   // CLI11 2.1.2 loops forever on an empty argument after the input (it matches a nameless
   // option group): refuse empty arguments before it sees them. Found by fuzzing
@@ -147,6 +156,9 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   try {
     app.parse(argc, argv);
     o.masks.levels = parse_levels(levels);
+    std::string why;
+    if (!io::parse_byte_size(max_memory, o.max_memory, why))
+      throw UsageError{"--max-memory: '" + max_memory + "' " + why};
     o.points.method = method == "direct" ? SpectrumMethod::direct
                       : method == "fft"  ? SpectrumMethod::fft
                                          : SpectrumMethod::automatic;
@@ -173,7 +185,7 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
 ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
   try {
     if (o.mask) {
-      const Mask mask = read_mask(o.input, o.atlas_depth);
+      const Mask mask = read_mask(o.input, o.atlas_depth, mask_pixel_limit(o.max_memory));
       const MaskMetrics m = analyze_mask(mask, o.masks);
       out << (o.json ? mask_json(m) : mask_text(m));
       if (!o.plot_dir.empty()) write_mask_plots(o.plot_dir, m);
@@ -211,7 +223,19 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       for (std::size_t i = 0; i < file.positions.size(); ++i)
         file.positions[i] *= pts.extent[i % file.dimension];
     pts.positions = std::move(file.positions);
-    const PointMetrics m = analyze_points(pts, o.points);
+    PointOptions point_options = o.points;
+    if (file.float_coordinates) {
+      // Half the spacing of floats at the largest coordinate (scaled, for normalized files).
+      double largest = 0;
+      for (const double v : pts.positions) largest = std::max(largest, std::abs(v));
+      const double scale = o.normalized || file.normalized
+                               ? *std::max_element(pts.extent.begin(), pts.extent.end())
+                               : 1.0;
+      const float stored = static_cast<float>(largest / scale);
+      point_options.coordinate_error =
+          scale * (std::nextafter(stored, std::numeric_limits<float>::infinity()) - stored) / 2;
+    }
+    const PointMetrics m = analyze_points(pts, point_options);
     out << (o.json ? points_json(m) : points_text(m));
     if (!o.plot_dir.empty())
       write_point_plots(o.plot_dir, m, std::filesystem::path(o.input).filename().string());
@@ -235,10 +259,14 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
 }
 
 int cli_main(int argc, const char* const* argv) {
+  // The report (or --help) is collected and written at the end, checked: a report that does not
+  // reach stdout (a full disk under `> report.json`) fails the run.
+  std::ostringstream out;
   Options options;
-  if (const auto code = parse_command_line(argc, argv, options, std::cout, std::cerr))
-    return static_cast<int>(*code);
-  return static_cast<int>(run(options, std::cout, std::cerr));
+  std::optional<ExitCode> status = parse_command_line(argc, argv, options, out, std::cerr);
+  if (!status) status = run(options, out, std::cerr);
+  return io::finish_standard_output(out.str(), static_cast<int>(*status), std::cerr,
+                                    "pdsanalyze: ");
 }
 
 }  // namespace pdsgen::analyze

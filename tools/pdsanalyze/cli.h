@@ -2,6 +2,7 @@
 // the tests can parse argument vectors in process.
 #pragma once
 
+#include <cstdint>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -15,12 +16,13 @@ namespace pdsgen::analyze {
 // Exit status, documented once here and repeated in --help and man/pdsanalyze.1.
 enum class ExitCode {
   success = 0,  // the report was printed (and the pictures written)
-  failure = 1,  // a file could not be read or a picture not written
+  failure = 1,  // a file could not be read, a picture or the report not written
   usage = 2,    // bad arguments
 };
 
 inline constexpr const char* kExitStatusHelp =
-    "Exit status: 0 success, 1 unreadable input or unwritable picture, 2 usage error. SIGINT, "
+    "Exit status: 0 success, 1 unreadable input, unwritable picture or report, 2 usage error. "
+    "SIGINT, "
     "SIGTERM and SIGHUP end pdsanalyze at once, killed by the signal (no partial picture).";
 
 struct Options {
@@ -33,6 +35,8 @@ struct Options {
   int atlas_depth = 0;  // masks: slices in an atlas image
   bool json = false;
   std::string plot_dir;  // empty: no pictures
+  // --max-memory: masks larger than mask_pixel_limit() of it are refused before decoding.
+  std::uint64_t max_memory = std::uint64_t{8} << 30;
 };
 
 // Parses argv. On --help/--version or a usage error, prints to out/err and returns the exit

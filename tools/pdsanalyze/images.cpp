@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -33,6 +34,8 @@ struct Image {
 // Opens `path` and checks its declared size against what may still be read (`budget` pixels)
 // before anything is allocated: a 20-byte PNG header can declare 65535 x 65535 pixels.
 Image read_one(const std::string& path, std::uint64_t budget) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) fail(path, "is a directory");
   check_image_header(path, budget);
   // The samples as stored: OpenImageIO would otherwise multiply a PNG's (or an unassociated
   // TIFF's) other channels by the last one, taking it for alpha.
@@ -114,7 +117,7 @@ Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixel
       mask.values.insert(mask.values.end(), s.values.begin(), s.values.end());
     return mask;
   }
-  Image img = read_one(path, max_pixels);
+  Image img = read_one(io::literal_name(path), max_pixels);
   mask.levels = img.levels;
   if (atlas_depth <= 0) {
     mask.size = {static_cast<std::size_t>(img.width), static_cast<std::size_t>(img.height), 1};
