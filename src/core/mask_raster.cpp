@@ -154,14 +154,19 @@ class Buckets {
 // The k-d tree, built the first time a grid search gives up, and its last answer: neighbouring
 // pixels mostly share their nearest point, so each tree search starts from it.
 template <typename Fn>
-void for_each_nearest(const PointSet& points, const PixelGrid& grid, Fn fn) {
+void for_each_nearest(const PointSet& points, const PixelGrid& grid,
+                      const ProgressCallback& progress, Fn fn) {
   const Buckets buckets(points);
   std::optional<detail::NearestPoints> tree;
   std::size_t index = 0;
   std::size_t hint = std::numeric_limits<std::size_t>::max();
   const int depth = grid.dimension == 3 ? grid.size[2] : 1;
+  const double rows = static_cast<double>(depth) * grid.size[1];
   for (int z = 0; z < depth; ++z) {
     for (int y = 0; y < grid.size[1]; ++y) {
+      if (progress && !progress((static_cast<double>(z) * grid.size[1] + y) / rows)) {
+        throw Error(ErrorCode::cancelled, "", "rasterizing was cancelled");
+      }
       for (int x = 0; x < grid.size[0]; ++x, ++index) {
         const double centre[3] = {x + 0.5, y + 0.5, z + 0.5};
         std::optional<std::pair<std::size_t, double>> found = buckets.nearest(centre);
@@ -219,23 +224,24 @@ std::vector<float> rasterize_dots(const PointSet& points) {
   return values;
 }
 
-std::vector<float> rasterize_distance(const PointSet& points) {
+std::vector<float> rasterize_distance(const PointSet& points, const ProgressCallback& progress) {
   const PixelGrid grid = pixel_grid(points);
   std::vector<float> values(grid.pixels());
-  for_each_nearest(points, grid, [&](std::size_t pixel, std::size_t, double d2) {
+  for_each_nearest(points, grid, progress, [&](std::size_t pixel, std::size_t, double d2) {
     values[pixel] = static_cast<float>(std::sqrt(d2));
   });
   return values;
 }
 
-std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed) {
+std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed,
+                                   const ProgressCallback& progress) {
   const PixelGrid grid = pixel_grid(points);
   std::vector<float> per_point(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     per_point[i] = point_value(points.point(i), points.dimension, seed);
   }
   std::vector<float> values(grid.pixels(), 0.0f);
-  for_each_nearest(points, grid, [&](std::size_t pixel, std::size_t nearest, double) {
+  for_each_nearest(points, grid, progress, [&](std::size_t pixel, std::size_t nearest, double) {
     if (nearest < per_point.size()) values[pixel] = per_point[nearest];
   });
   return values;

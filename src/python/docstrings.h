@@ -16,9 +16,9 @@ same arguments give bit-identical arrays on every run and machine, and the same 
 the pdsgen command line (pdsgen.sample(tile=(512, 512), radius=4, seed=1) equals the points
 of `pdsgen --tile 512 --radius 4 --seed 1 -o points.npy`).
 
-Long calls release the GIL. Ctrl-C stops sample() and mask() with KeyboardInterrupt at the
-sampler's next progress report (every few milliseconds of its sweep; none while it sets up its
-grid, nor while an image is rasterized, so those phases run to their end first). Bad arguments raise TypeError or ValueError naming the argument; a call
+Long calls release the GIL. Ctrl-C stops sample(), mask() and rasterize() with
+KeyboardInterrupt at the library's next progress report (about every millisecond: sampling,
+building a threshold mask and rasterizing all report). Bad arguments raise TypeError or ValueError naming the argument; a call
 whose estimated memory exceeds max_memory raises MemoryError before allocating anything.
 )";
 
@@ -116,7 +116,8 @@ boundary     'periodic' (torus distances, a tileable image) or 'bounded'.
 dtype, max_memory: as for mask().
 
 Returns (H, W[, channels]) or (D, H, W[, channels]). Raises TypeError or ValueError naming
-the argument (a point outside the tile is 'points[i]: ...'), MemoryError over max_memory.
+the argument (a point outside the tile is 'points[i]: ...'), MemoryError over max_memory,
+and KeyboardInterrupt on Ctrl-C.
 )";
 
 }  // namespace pdsgen::python

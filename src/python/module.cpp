@@ -69,10 +69,10 @@ PixelGrid grid_of(const SamplerParams& params) {
 }
 
 std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::uint64_t seed,
-                                  PixelType type, double radius) {
+                                  PixelType type, double radius, const ProgressCallback& progress) {
   switch (kind) {
     case io::Mask::distance: {
-      std::vector<float> values = rasterize_distance(points);
+      std::vector<float> values = rasterize_distance(points, progress);
       // Integer types hold d / R clamped to 1, as the CLI's images do.
       if (type == PixelType::uint8 || type == PixelType::uint16) {
         for (float& v : values) v = static_cast<float>(std::min(1.0, v / radius));
@@ -80,7 +80,7 @@ std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::ui
       return values;
     }
     case io::Mask::cells:
-      return rasterize_cells(points, seed);
+      return rasterize_cells(points, seed, progress);
     default:
       return rasterize_dots(points);
   }
@@ -177,8 +177,12 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
     for (channel = 0; channel < static_cast<int>(channels); ++channel) {
       SamplerParams p = params;
       p.seed = cli::channel_seed(params.seed, channel);
-      out.push_back(
-          rasterize_kind(pdsgen::sample(p, nullptr, overall), kind, p.seed, type, params.radius));
+      // Sampling takes the first half of a channel's share of the progress, rasterizing the
+      // second, so the fraction never goes back.
+      const ProgressCallback sampling = [&](double f) { return overall(0.5 * f); };
+      const ProgressCallback rasterizing = [&](double f) { return overall(0.5 + 0.5 * f); };
+      out.push_back(rasterize_kind(pdsgen::sample(p, nullptr, sampling), kind, p.seed, type,
+                                   params.radius, rasterizing));
     }
     return out;
   });
@@ -267,11 +271,12 @@ py::array rasterize(py::handle points_arg, py::handle tile, py::handle kind_name
                params.max_memory_bytes);
   const PointSet points = points_of(array, params);
   LongCall call{py::none()};
+  const ProgressCallback check = call.callback();
   std::vector<std::vector<float>> values = call.run([&] {
     std::vector<std::vector<float>> out;
     for (int c = 0; c < static_cast<int>(channels); ++c) {
-      out.push_back(
-          rasterize_kind(points, kind, cli::channel_seed(params.seed, c), type, params.radius));
+      out.push_back(rasterize_kind(points, kind, cli::channel_seed(params.seed, c), type,
+                                   params.radius, check));
     }
     return out;
   });

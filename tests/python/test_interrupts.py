@@ -19,6 +19,9 @@ LONG_CALLS = {
     "sample": "pdsgen.sample(tile=(3000, 3000), radius=1.5)",
     "threshold": "pdsgen.mask('threshold', tile=(2048, 2048))",
     "mask_dots": "pdsgen.mask('dots', tile=(3000, 3000), radius=1.5, channels=2)",
+    # Your own points: the call is all rasterizing (seconds for a 4096^2 distance map).
+    "rasterize": "pdsgen.rasterize(__import__('numpy').random.default_rng(1).uniform("
+                 "0, 4096, (200000, 2)), tile=(4096, 4096), kind='distance', radius=8)",
 }
 
 
@@ -68,8 +71,9 @@ def test_sigint_raises_keyboard_interrupt_quickly(call):
     # Python ends an uncaught KeyboardInterrupt by the signal itself.
     assert "KeyboardInterrupt" in err and child.returncode == -signal.SIGINT
     # Signals are checked at the library's progress reports: every 4096 cells and 1024 visits
-    # while sampling, every 4096 steps of a threshold mask (each about a millisecond; 8-32 ms
-    # from signal to exception measured here, on a loaded machine).
+    # while sampling, every 4096 steps of a threshold mask, every image row while rasterizing
+    # (each about a millisecond; 8-32 ms from signal to exception measured here, on a loaded
+    # machine).
     assert cpu < 0.1
     assert wall < 5
 

@@ -37,12 +37,16 @@ std::vector<float> rasterize_dots(const PointSet& points);
 // O((pixels + points) log points) for any layout of the points (clustered, coincident, on a
 // line): a k-d tree of the distinct positions, each pixel's search starting from its
 // neighbour's nearest point.
-std::vector<float> rasterize_distance(const PointSet& points);
+// `progress` is called once per image row with the fraction done; when it returns false the
+// call throws pdsgen::Error(cancelled). The same holds for rasterize_cells.
+std::vector<float> rasterize_distance(const PointSet& points,
+                                      const ProgressCallback& progress = {});
 
 // Cellular noise: each pixel takes the value of its nearest point (as above), a stable random
 // number in [0, 1) derived from `seed` and the point's coordinates (not its index, so reordering
 // a point list changes nothing). Ties between equidistant points go to the lower index.
-std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed);
+std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed,
+                                   const ProgressCallback& progress = {});
 
 // A full-rank dither mask.
 struct ThresholdParams {
