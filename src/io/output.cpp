@@ -191,6 +191,10 @@ OutputPlan plan_output(const std::string& path, const SamplerParams& params,
     plan.format = format_from_path(path);
   }
   plan.type = resolve_type(plan.format, options.type);
+  // A threshold mask's ranks need float in EXR: half keeps them distinct only below 2048 pixels.
+  if (!options.type && options.mask == Mask::threshold && plan.format == Format::exr) {
+    plan.type = SampleType::float32;
+  }
   plan.mask = options.mask;
   plan.layout = options.layout;
   plan.normalize = options.normalize;

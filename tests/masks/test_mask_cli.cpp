@@ -143,7 +143,8 @@ TEST_CASE("a type that cannot keep every threshold rank distinct is warned about
   for (const auto& [tile, merges] : {std::pair<std::string, bool>{"89x23", false},
                                      std::pair<std::string, bool>{"64x32", true}}) {
     INFO(tile);
-    const auto result = run_cli({"--tile", tile, "--mask", "threshold", "-o", dir / "h.exr"});
+    const auto result =
+        run_cli({"--tile", tile, "--mask", "threshold", "--type", "half", "-o", dir / "h.exr"});
     REQUIRE(result.exit == ExitCode::success);
     const pdsgen::test::RawImage image = pdsgen::test::read_exr_raw(dir / "h.exr");
     REQUIRE(image.bits == 16);
@@ -151,6 +152,17 @@ TEST_CASE("a type that cannot keep every threshold rank distinct is warned about
     CHECK((distinct.size() < image.samples.size()) == merges);
     CHECK(pdsgen::test::count_lines(result.err) == (merges ? 1 : 0));
     CHECK((result.err.find("warning: " + dir / "h.exr" + ": half") != std::string::npos) == merges);
+  }
+  // Without --type a threshold EXR is float (EXR's default half is for the other masks), so the
+  // default keeps every rank distinct and says nothing.
+  {
+    const auto result = run_cli({"--tile", "64x32", "--mask", "threshold", "-o", dir / "d.exr"});
+    REQUIRE(result.exit == ExitCode::success);
+    const pdsgen::test::RawImage image = pdsgen::test::read_exr_raw(dir / "d.exr");
+    CHECK(image.bits == 32);
+    const std::set<double> distinct(image.samples.begin(), image.samples.end());
+    CHECK(distinct.size() == image.samples.size());
+    CHECK(result.err.empty());
   }
   // Float (24 bits): from 2^24 pixels on, (r + 0.5) / N for r = 2^23 + 1 and 2^23 + 2 lie
   // halfway on both sides of one float and both round to it (ties to even). Too large to build
