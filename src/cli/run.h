@@ -3,7 +3,6 @@
 
 #include <iosfwd>
 #include <string>
-#include <string>
 
 #include "exit_code.h"
 #include "options.h"

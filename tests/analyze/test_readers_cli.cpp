@@ -73,7 +73,9 @@ TEST_CASE("readers: csv txt ply npy in 2D and 3D", "[readers]") {
   CHECK(txt.positions == std::vector<double>{1, 2, 3, 4, 5, 6});
   // The UTF-8 byte-order mark a spreadsheet program writes before the header or the first point.
   write_file(dir / "bom.csv", "\xef\xbb\xbfx,y\n1.5,2\n");
-  write_file(dir / "bom.txt", "\xef\xbb\xbf" "1 2\n");
+  write_file(dir / "bom.txt",
+             "\xef\xbb\xbf"
+             "1 2\n");
   CHECK(read_point_file((dir / "bom.csv").string()).positions == std::vector<double>{1.5, 2});
   CHECK(read_point_file((dir / "bom.txt").string()).positions == std::vector<double>{1, 2});
 
