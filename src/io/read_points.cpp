@@ -18,6 +18,7 @@
 #include <optional>
 #include <sstream>
 #include <string_view>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -672,7 +673,7 @@ class Collect final : public Sink {
 
 class Check final : public Sink {
  public:
-  Check(const std::string& path, PointSet& points) : path_(path), points_(points) {}
+  Check(std::string path, PointSet& points) : path_(std::move(path)), points_(points) {}
   void begin(int dimension, Where where) override {
     if (dimension != points_.dimension) {
       bad(path_, where,
@@ -696,7 +697,8 @@ class Check final : public Sink {
   }
 
  private:
-  const std::string& path_;
+  // A copy: the name may be a temporary (standard input's), which a reference would outlive.
+  const std::string path_;
   PointSet& points_;
 };
 
