@@ -46,8 +46,8 @@
 //   cmake --build build-bench --target pdsgen_bench
 //   build-bench/tools/pdsgen_bench --peers --max-3d 1e6
 // Its row uses its defaults (float coordinates, 30 attempts, a plain box: it has no periodic
-// mode), its peak is what it allocates through its allocator interface, and its darts/pt are
-// its 30 attempts per point. Instructions per point:
+// mode), its peak is what it allocates through its allocator interface, and it reports no
+// count of darts ('-': 30 is only its limit of attempts per active point). Instructions per point:
 //   valgrind --tool=callgrind '--toggle-collect=tph_poisson_create' build-bench/tools/pdsgen_bench
 //       --case 2d:1e5 --only tph
 #include <pdsgen/error.h>
@@ -229,7 +229,7 @@ struct Row {
   std::size_t points = 0;
   double seconds = 0.0;
   std::size_t peak_bytes = 0;
-  double darts = 0.0;
+  double darts = -1.0;   // < 0: not measured
   double splits = -1.0;  // < 0: not applicable
 };
 
@@ -254,11 +254,12 @@ void print_row(const Row& r) {
   const double n = static_cast<double>(r.points);
   const double v = pdsgen::ball_volume(r.dimension, kRadius / 2.0);
   const double theta = n * v / std::pow(r.side, r.dimension);
-  char splits[32] = "-";
+  char darts[32] = "-", splits[32] = "-";
+  if (r.darts >= 0.0) std::snprintf(darts, sizeof darts, "%.2f", r.darts / n);
   if (r.splits >= 0.0) std::snprintf(splits, sizeof splits, "%.2f", r.splits / n);
-  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.1f | %.2f | %s | %.4f |\n", r.method,
+  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.1f | %s | %s | %.4f |\n", r.method,
               r.dimension, r.side, r.points, r.seconds, n / r.seconds / 1e6,
-              static_cast<double>(r.peak_bytes) / n, r.darts / n, splits,
+              static_cast<double>(r.peak_bytes) / n, darts, splits,
               theta / saturation(r.dimension));
   std::fflush(stdout);
 }
@@ -363,7 +364,6 @@ bool run_one(const Options& opt, const Case& c, Method method) {
       // Its own allocations (through its allocator) plus the doubles this adapter copies out.
       row.peak_bytes = result.peak_bytes;
       row.points = result.positions.size() / c.dimension;
-      row.darts = static_cast<double>(row.points) * 30;  // it makes 30 attempts per point
       if (opt.check) positions = std::move(result.positions);
 #endif
     } else {

@@ -30,7 +30,6 @@ namespace {
 
 using detail::cells_per_axis;
 using detail::expected_points;
-using detail::kMaxCells;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Sub-cells stop splitting at this level (side 2^-kMaxLevel of the cell): the bounded departure.

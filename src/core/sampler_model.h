@@ -6,7 +6,6 @@
 #include <pdsgen/sampler.h>
 
 #include <cstdint>
-#include <string>
 
 namespace pdsgen::detail {
 
@@ -29,8 +28,5 @@ double grid_cells(const SamplerParams& p);
 
 // Expected number of output points, with headroom, used to reserve the output.
 double expected_points(const SamplerParams& p);
-
-// A count that may be far beyond 64 bits, without the decimals of std::to_string(double).
-std::string format_count(double count);
 
 }  // namespace pdsgen::detail

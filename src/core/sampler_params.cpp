@@ -33,6 +33,14 @@ constexpr double kPeakBytesPerPoint3d = 320;
 constexpr double kFixedPeakBytes2d = 256 << 10;
 constexpr double kFixedPeakBytes3d = 2 << 20;
 
+// A count that may be far beyond 64 bits, without the decimals of std::to_string(double).
+std::string format_count(double count) {
+  if (count < 1e15) return std::to_string(static_cast<std::uint64_t>(count));
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", count);
+  return text;
+}
+
 double saturation_coverage(int dimension) {
   return dimension == 2 ? detail::kSaturation2d : detail::kSaturation3d;
 }
@@ -70,17 +78,9 @@ double expected_points(const SamplerParams& p) {
   return points_at_coverage(p, theta);
 }
 
-std::string format_count(double count) {
-  if (count < 1e15) return std::to_string(static_cast<std::uint64_t>(count));
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", count);
-  return text;
-}
-
 }  // namespace detail
 
 using detail::expected_points;
-using detail::format_count;
 using detail::grid_cells;
 using detail::kBytesPerCell;
 using detail::kMaxCells;
