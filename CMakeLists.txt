@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(PDSGEN_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(PDSGEN_BUILD_TOOLS "Build the benchmark programs in tools/" ${PROJECT_IS_TOP_LEVEL})
+option(PDSGEN_BUILD_ANALYZE "Build and install pdsanalyze, the analysis tool" ON)
 
 include(GNUInstallDirs)
 
@@ -22,10 +23,16 @@ include(cmake/pdsgen_sanitizers.cmake)  # PDSGEN_SANITIZE, PDSGEN_FUZZ
 
 add_subdirectory(src)
 include(cmake/pdsgen_install.cmake)
+if(PDSGEN_BUILD_ANALYZE)
+  add_subdirectory(tools/pdsanalyze)
+endif()
 if(PDSGEN_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
 if(PDSGEN_BUILD_TESTS)
+  if(NOT PDSGEN_BUILD_ANALYZE)
+    message(FATAL_ERROR "The test suite runs pdsanalyze: -DPDSGEN_BUILD_ANALYZE=OFF needs -DPDSGEN_BUILD_TESTS=OFF")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()

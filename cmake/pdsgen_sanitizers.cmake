@@ -1,4 +1,4 @@
-# Sanitizer and fuzzing builds (issue 6), through the pdsgen_flags interface target so that
+# Sanitizer and fuzzing builds, through the pdsgen_flags interface target so that
 # every pdsgen target gets them and nothing else does:
 #   -DPDSGEN_SANITIZE=ON  AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal
 #                         (GCC or Clang). The link flags travel with the exported pdsgen_flags,

@@ -14,8 +14,15 @@ target_include_directories(pdsgen_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(pdsgen_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core/internal)
 target_link_libraries(pdsgen_core PRIVATE pdsgen_flags)
 target_compile_features(pdsgen_core PUBLIC cxx_std_17)
+# The core's internal headers (core/internal/pdsgen: the random number generator, describe_bytes,
+# the mask kernels) for the rest of this project; not installed, no part of the API.
+add_library(pdsgen_core_internal INTERFACE)
+add_library(pdsgen::core_internal ALIAS pdsgen_core_internal)
+target_include_directories(pdsgen_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/core/internal)
+target_link_libraries(pdsgen_core_internal INTERFACE pdsgen::core)
 
 # I/O library: point-list formats and the planning and rasterizing of images, for the pdsgen
 # executable; the core stays free of file formats. Not installed. Images are encoded by the
@@ -26,7 +33,6 @@ include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_drop_missing_includes.cmake)
 pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
 add_library(pdsgen_io STATIC
   io/atlas.cpp
-  io/byte_size.cpp
   io/file_writer.cpp
   io/formats.cpp
   io/image_loader.cpp
@@ -42,17 +48,18 @@ add_library(pdsgen_io STATIC
   io/staged_files.cpp
   io/standard_output.cpp
   io/temporary_files.cpp
+  io/text_file.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)
-# io/ itself is public for read_points.h and slice_counter.h, which only the two CLIs use
-# (pdsgen_io is not installed).
-target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include
+# Users see io/include/pdsgen/io only; the headers beside the sources are the library's own.
+target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include PRIVATE
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
-target_link_libraries(pdsgen_io PUBLIC pdsgen::core PRIVATE fmt::fmt ${CMAKE_DL_LIBS} pdsgen_flags)
+target_link_libraries(pdsgen_io PUBLIC pdsgen::core_internal PRIVATE fmt::fmt ${CMAKE_DL_LIBS} pdsgen_flags)
 
-# OpenImageIO output through a checked descriptor (io/staged_image.h): for the image module and
-# pdsanalyze's pictures.
+# OpenImageIO output through a checked descriptor (pdsgen/io/staged_image.h): for the image
+# module and pdsanalyze's pictures.
 add_library(pdsgen_image_io STATIC io/staged_image.cpp)
+target_include_directories(pdsgen_image_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(pdsgen_image_io PUBLIC pdsgen::io OpenImageIO::OpenImageIO PRIVATE
                       pdsgen_flags)
 
@@ -69,7 +76,7 @@ set_target_properties(pdsgen_image PROPERTIES PREFIX "" OUTPUT_NAME pdsgen_image
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(pdsgen_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/include
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
-target_link_libraries(pdsgen_image PRIVATE pdsgen::core fmt::fmt OpenImageIO::OpenImageIO
+target_link_libraries(pdsgen_image PRIVATE pdsgen::core_internal fmt::fmt OpenImageIO::OpenImageIO
                       pdsgen_flags)
 foreach(library pdsgen_core pdsgen_io pdsgen_image_io)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -88,8 +95,19 @@ add_library(pdsgen_interrupt STATIC interrupt/interrupt.cpp)
 target_include_directories(pdsgen_interrupt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/interrupt)
 target_link_libraries(pdsgen_interrupt PUBLIC pdsgen::io PRIVATE Threads::Threads pdsgen_flags)
 
-# Command-line tool: parses options into a struct and calls the library.
+# The toolkit of both command lines (pdsgen and pdsanalyze): exit codes, the one-line reporter
+# and the field-to-option mapping, option values (numbers, --tile, sizes, enumerated names).
 find_package(CLI11 REQUIRED)
+add_library(pdsgen_cli_toolkit STATIC
+  cli/toolkit/arguments.cpp
+  cli/toolkit/byte_size.cpp
+  cli/toolkit/reporter.cpp
+)
+target_include_directories(pdsgen_cli_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/toolkit)
+target_link_libraries(pdsgen_cli_toolkit PUBLIC pdsgen::io CLI11::CLI11 PRIVATE pdsgen_flags)
+set_target_properties(pdsgen_cli_toolkit PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Command-line tool: parses options into a struct and calls the library.
 add_library(pdsgen_cli_lib STATIC
   cli/command_line.cpp
   cli/diagnostics.cpp
@@ -101,8 +119,8 @@ add_library(pdsgen_cli_lib STATIC
   cli/summary.cpp
 )
 target_include_directories(pdsgen_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(pdsgen_cli_lib PUBLIC pdsgen::core pdsgen::io pdsgen_interrupt CLI11::CLI11
-                      fmt::fmt PRIVATE pdsgen_flags)
+target_link_libraries(pdsgen_cli_lib PUBLIC pdsgen::core_internal pdsgen::io pdsgen_cli_toolkit
+                      pdsgen_interrupt fmt::fmt PRIVATE pdsgen_flags)
 
 add_executable(pdsgen cli/main.cpp)
 target_link_libraries(pdsgen PRIVATE pdsgen_cli_lib pdsgen_flags)

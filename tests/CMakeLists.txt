@@ -18,7 +18,9 @@ add_executable(pdsgen_tests
   test_cover_geometry.cpp
   test_plain_exp.cpp
 )
-target_link_libraries(pdsgen_tests PRIVATE pdsgen::core pdsgen_test_reference Catch2::Catch2
+# The core's own units (cover_geometry.h, plain_exp.h) by name, from its source folder.
+target_include_directories(pdsgen_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
+target_link_libraries(pdsgen_tests PRIVATE pdsgen::core_internal pdsgen_test_reference Catch2::Catch2
                                            pdsgen_flags)
 
 # Two registrations so the statistical tests can be selected or skipped by label; both sets are
@@ -37,14 +39,14 @@ catch_discover_tests(pdsgen_tests
 add_executable(pdsgen_memory_tests helpers/catch_main.cpp test_memory_estimate.cpp
                helpers/counting_new.cpp)
 target_include_directories(pdsgen_memory_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pdsgen_memory_tests PRIVATE pdsgen::core Catch2::Catch2 pdsgen_flags)
+target_link_libraries(pdsgen_memory_tests PRIVATE pdsgen::core_internal Catch2::Catch2 pdsgen_flags)
 catch_discover_tests(pdsgen_memory_tests TEST_PREFIX "memory." PROPERTIES LABELS unit)
 
 # Maximality: the checker needs NumPy and SciPy. A pyenv or virtualenv python3 on PATH often
 # lacks them while the system one has them (Debian: python3-numpy, python3-scipy), so take the
 # first interpreter that imports both.
 add_executable(pdsgen_dump_points helpers/dump_points.cpp)
-target_link_libraries(pdsgen_dump_points PRIVATE pdsgen::core pdsgen_flags)
+target_link_libraries(pdsgen_dump_points PRIVATE pdsgen::core_internal pdsgen_flags)
 
 include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_test_python.cmake)
 pdsgen_find_test_python(PDSGEN_TEST_PYTHON "numpy, scipy.spatial"
@@ -77,9 +79,16 @@ foreach(entry IN LISTS maximal_cases)
   endif()
   set_tests_properties(${name} PROPERTIES LABELS unit)
 endforeach()
+# Wall-clock bounds hold on a loaded 2-core machine, not under a sanitizer's slowdown: a
+# sanitized build compiles them out (PDSGEN_TIME_BOUNDS=0) and keeps every other check.
+if(PDSGEN_SANITIZE)
+  set(PDSGEN_TIME_BOUNDS 0)
+else()
+  set(PDSGEN_TIME_BOUNDS 1)
+endif()
 add_subdirectory(analyze)
 add_subdirectory(masks)
-# Reliability (issue 6): the table of bad inputs, interrupted and failing runs, and the fuzz
+# Reliability: the table of bad inputs, interrupted and failing runs, and the fuzz
 # targets (built only with -DPDSGEN_FUZZ=ON and clang).
 add_subdirectory(bad_inputs)
 add_subdirectory(interrupts)

@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "../src/core/cover_geometry.h"
+#include "cover_geometry.h"
 
 namespace {
 

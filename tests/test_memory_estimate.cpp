@@ -12,7 +12,9 @@
 #include <catch2/catch.hpp>
 
 #include "helpers/counting_new.h"
+#include "helpers/error_matcher.h"
 
+#include "pdsgen/describe_bytes.h"
 #include "pdsgen/error.h"
 #include "pdsgen/sampler.h"
 
@@ -105,15 +107,10 @@ TEST_CASE("the budget refuses a box before allocating, with the figures in the m
   p.max_memory_bytes = needed - 1;
   pdsgen::test::reset_heap_peak();
   const std::size_t before = pdsgen::test::heap_live();
-  try {
-    (void)pdsgen::sample(p);
-    FAIL("no pdsgen::Error thrown");
-  } catch (const pdsgen::Error& e) {
-    CHECK(e.code() == pdsgen::ErrorCode::resource_limit);
-    CHECK(e.field() == "max_memory_bytes");
-    CHECK_THAT(e.what(), Catch::StartsWith("max_memory_bytes: sampling needs about 12 MiB, over "
-                                           "the limit of 12 MiB"));
-  }
+  CHECK_THROWS_MATCHES((void)pdsgen::sample(p), pdsgen::Error,
+                       pdsgen_test::ErrorIs(pdsgen::ErrorCode::resource_limit, {"max_memory_bytes"},
+                                            "max_memory_bytes: sampling needs about 12 MiB, over "
+                                            "the limit of 12 MiB"));
   // Only the exception's own strings were allocated.
   CHECK(pdsgen::test::heap_peak() - before < 4096);
   p.max_memory_bytes += 1;

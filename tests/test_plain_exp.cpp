@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "../src/core/plain_exp.h"
+#include "plain_exp.h"
 
 namespace {
 

@@ -19,6 +19,7 @@
 #include <tuple>
 #include <vector>
 
+#include "helpers/error_matcher.h"
 #include "helpers/reference.h"
 
 using pdsgen::Boundary;
@@ -26,7 +27,9 @@ using pdsgen::ErrorCode;
 using pdsgen::PointSet;
 using pdsgen::SamplerParams;
 using pdsgen::StopRule;
+using pdsgen_test::ErrorIs;
 using pdsgen_test::reference_distance2;
+using pdsgen_test::thrown_field;
 
 namespace {
 
@@ -285,13 +288,8 @@ TEST_CASE("count mode gives exactly N points: the first N in time", "[sampler][s
       // One more than saturation holds: a valid request that cannot be met.
       p.stop = StopRule::count;
       p.count = total + 1;
-      try {
-        pdsgen::sample(p);
-        FAIL("count above saturation did not throw");
-      } catch (const pdsgen::Error& e) {
-        CHECK(e.code() == ErrorCode::unsatisfiable);
-        CHECK(e.field() == "count");
-      }
+      CHECK_THROWS_MATCHES(pdsgen::sample(p), pdsgen::Error,
+                           ErrorIs(ErrorCode::unsatisfiable, {"count"}));
     }
   }
 }
@@ -302,19 +300,14 @@ namespace {
 void expect_error(const SamplerParams& p, ErrorCode code, const std::string& field) {
   for (int via_sample = 0; via_sample < 2; ++via_sample) {
     INFO((via_sample ? "sample()" : "validate()"));
-    try {
+    const auto run = [&] {
       if (via_sample) {
         pdsgen::sample(p);
       } else {
         p.validate();
       }
-      FAIL("no pdsgen::Error thrown");
-    } catch (const pdsgen::Error& e) {
-      INFO("message: " << e.what());
-      CHECK(e.code() == code);
-      CHECK(e.field() == field);
-      CHECK(std::string(e.what()).size() > 0);
-    }
+    };
+    CHECK_THROWS_MATCHES(run(), pdsgen::Error, ErrorIs(code, {field}));
   }
 }
 
@@ -404,43 +397,24 @@ TEST_CASE("each invalid parameter gives a pdsgen::Error naming it", "[sampler][e
     // point) is ~15 GiB, over the default budget of 8 GiB whatever the grid costs.
     SamplerParams p = base;
     p.extent = {30000, 30000, 0};
-    std::string field;
-    try {
-      p.validate();
-      FAIL("no pdsgen::Error thrown");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == ErrorCode::resource_limit);
-      field = e.field();
-    }
+    // The field must name a SamplerParams member the caller can change.
+    const std::vector<std::string> members{"radius", "extent", "extent[0]", "extent[1]",
+                                           "max_memory_bytes"};
+    CHECK_THROWS_MATCHES(p.validate(), pdsgen::Error, ErrorIs(ErrorCode::resource_limit, members));
+    const std::string field = thrown_field([&] { p.validate(); });
     // A small budget refuses a modest box (2000 x 2000: ~2.8e6 points, > 60 MiB of output).
     p.extent = {2000, 2000, 0};
     p.max_memory_bytes = std::uint64_t{16} << 20;
     expect_error(p, ErrorCode::resource_limit, field);
-    // The field must name a SamplerParams member the caller can change.
-    const std::vector<std::string> members{"radius", "extent", "extent[0]", "extent[1]",
-                                           "max_memory_bytes"};
-    INFO("field: " << field);
-    CHECK(std::find(members.begin(), members.end(), field) != members.end());
     // A box whose cell count overflows the grid's index, at any budget.
     p.extent = {1e6, 1e6, 0};
     p.max_memory_bytes = ~std::uint64_t{0};
-    try {
-      p.validate();
-      FAIL("no pdsgen::Error thrown");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == ErrorCode::resource_limit);
-      CHECK(std::find(members.begin(), members.end(), e.field()) != members.end());
-    }
+    CHECK_THROWS_MATCHES(p.validate(), pdsgen::Error, ErrorIs(ErrorCode::resource_limit, members));
     // A denormal radius makes the same overflow.
     p = base;
     p.boundary = Boundary::bounded;
     p.radius = 1e-300;
-    try {
-      p.validate();
-      FAIL("no pdsgen::Error thrown");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == ErrorCode::resource_limit);
-    }
+    CHECK_THROWS_MATCHES(p.validate(), pdsgen::Error, ErrorIs(ErrorCode::resource_limit));
   }
   SECTION("count above what the box can hold") {
     SamplerParams p = base;
@@ -453,10 +427,10 @@ TEST_CASE("each invalid parameter gives a pdsgen::Error naming it", "[sampler][e
 TEST_CASE("the progress callback reports the sweep and can cancel it", "[sampler][progress]") {
   const SamplerParams p = make_params(2, {200, 150, 0}, 1, Boundary::periodic, 9);
   std::vector<double> seen;
-  const PointSet set = pdsgen::sample(p, nullptr, [&](double fraction) {
-    seen.push_back(fraction);
-    return true;
-  });
+  const PointSet set = pdsgen::sample(p, {nullptr, [&](double fraction) {
+                                            seen.push_back(fraction);
+                                            return true;
+                                          }});
   // 200 x 150 cells at R = 1: more than the reporting interval, so several calls.
   REQUIRE(seen.size() >= 3);
   CHECK(seen.front() == 0.0);
@@ -468,12 +442,8 @@ TEST_CASE("the progress callback reports the sweep and can cancel it", "[sampler
 
   // Cancelling on the second call ends the run with ErrorCode::cancelled.
   int calls = 0;
-  try {
-    pdsgen::sample(p, nullptr, [&](double) { return ++calls < 2; });
-    FAIL("cancelling did not throw");
-  } catch (const pdsgen::Error& e) {
-    CHECK(e.code() == ErrorCode::cancelled);
-  }
+  CHECK_THROWS_MATCHES(pdsgen::sample(p, {nullptr, [&](double) { return ++calls < 2; }}),
+                       pdsgen::Error, ErrorIs(ErrorCode::cancelled));
   CHECK(calls == 2);
 }
 
@@ -486,10 +456,10 @@ TEST_CASE("progress comes every 1024 visits, also while the first cells' resolut
   const SamplerParams p = make_params(3, {30, 30, 30}, 1, Boundary::periodic, 3);
   pdsgen::SampleStats stats;
   std::uint64_t calls = 0;
-  pdsgen::sample(p, &stats, [&](double) {
-    ++calls;
-    return true;
-  });
+  pdsgen::sample(p, {&stats, [&](double) {
+                       ++calls;
+                       return true;
+                     }});
   INFO(calls << " calls, " << stats.visits << " visits, " << stats.cells << " cells");
   CHECK(calls >= stats.visits / 1024 + 2 * (stats.cells / 4096));
 }

@@ -1,6 +1,6 @@
 // Statistical tests of the law of pdsgen::sample(): saturation coverage against the literature,
 // kinetics theta(tau) and the count rule against naive dart throwing (helpers/naive_rsa.cpp)
-// and against DESIGN.md §3. Tagged [statistical]: they need >= 5e5 points per dimension and
+// and against src/core/SAMPLER.md. Tagged [statistical]: they need >= 5e5 points per dimension and
 // dominate the suite's runtime.
 //
 // How the bounds are set. Every estimate is a mean over M independent runs with fixed seeds;
@@ -56,7 +56,7 @@ double box_volume(int dimension, const std::array<double, 3>& extent) {
 }
 
 // Periodic box with V / v = `units` (v the volume of a ball of radius R/2, R = 1): a square or
-// cube, so every side is far above the 6R at which DESIGN.md puts the finite-size bias of the
+// cube, so every side is far above the 6R at which SAMPLER.md puts the finite-size bias of the
 // mean below 1e-4.
 std::array<double, 3> box_for(int dimension, double units) {
   const double volume = units * pdsgen_test::reference_half_ball_volume(dimension, 1.0);
@@ -82,8 +82,8 @@ double coverage(std::size_t points, int dimension, const std::array<double, 3>& 
 }  // namespace
 
 TEST_CASE("saturation coverage matches the literature", "[sampler][statistical]") {
-  // 50 seeds x ~1.02e4 points > 5e5 points per dimension (DESIGN.md §3: enough for 1e-3 relative
-  // at 3 sigma). Reference: 0.547070 (2D), 0.38413 (3D), uncertain to ~5e-6 and ~4e-5.
+  // 50 seeds x ~1.02e4 points > 5e5 points per dimension (src/core/SAMPLER.md: enough for 1e-3
+  // relative at 3 sigma). Reference: 0.547070 (2D), 0.38413 (3D), uncertain to ~5e-6 and ~4e-5.
   struct Case {
     int dimension;
     double reference;
@@ -106,24 +106,24 @@ TEST_CASE("saturation coverage matches the literature", "[sampler][statistical]"
                       << e.se << " (reference " << c.reference << ")");
     CHECK(total >= 500000);
     CHECK(std::fabs(e.mean - c.reference) <= 3 * sigma);
-    // The spread itself: DESIGN.md measures sigma_theta / theta = 0.24 / sqrt(N). With 50 runs
+    // The spread itself: SAMPLER.md measures sigma_theta / theta = 0.24 / sqrt(N). With 50 runs
     // the sample sd is uncertain by 1 / sqrt(2 * 49) = 10 %, so +-50 % is a > 4 sigma window; a
     // sampler with the right mean but the wrong law (too regular, or clumped) fails it.
     const double relative_spread = e.sd / e.mean * std::sqrt(static_cast<double>(total) / 50);
-    INFO("relative spread * sqrt(N) = " << relative_spread << " (DESIGN.md: 0.24)");
+    INFO("relative spread * sqrt(N) = " << relative_spread << " (SAMPLER.md: 0.24)");
     CHECK(relative_spread > 0.24 * 0.5);
     CHECK(relative_spread < 0.24 * 1.5);
   }
 }
 
-TEST_CASE("kinetics theta(tau) matches naive dart throwing and DESIGN.md",
+TEST_CASE("kinetics theta(tau) matches naive dart throwing and SAMPLER.md",
           "[sampler][statistical]") {
   // 40 runs per side and tau in boxes of V / v = 2e4 (2D side 125 R, 3D side 21.9 R), i.e.
   // 1e4 points at saturation per run in 2D.
   struct Case {
     int dimension;
     double tau;
-    double measured;  // DESIGN.md §3, "measured, exact RSA"
+    double measured;  // src/core/SAMPLER.md, "measured, exact RSA"
     double measured_error;
   };
   const std::vector<Case> cases{
@@ -147,7 +147,7 @@ TEST_CASE("kinetics theta(tau) matches naive dart throwing and DESIGN.md",
     const Estimate s = estimate(sampled);
     const Estimate n = estimate(naive);
     INFO("dimension " << c.dimension << ", tau " << c.tau << ": sampler " << s.mean << " +- "
-                      << s.se << ", naive " << n.mean << " +- " << n.se << ", DESIGN.md "
+                      << s.se << ", naive " << n.mean << " +- " << n.se << ", SAMPLER.md "
                       << c.measured << " +- " << c.measured_error);
     CHECK(std::fabs(s.mean - n.mean) <= 3 * std::hypot(s.se, n.se));
     CHECK(std::fabs(s.mean - c.measured) <= 3 * std::hypot(s.se, c.measured_error));

@@ -28,6 +28,7 @@
 
 #include "metrics_mask.h"
 #include "pdsgen/mask.h"
+#include "pdsgen/mask_kernel.h"
 #include "void_and_cluster_reference.h"
 
 namespace {

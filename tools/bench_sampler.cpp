@@ -50,6 +50,7 @@
 // count of darts ('-': 30 is only its limit of attempts per active point). Instructions per point:
 //   valgrind --tool=callgrind '--toggle-collect=tph_poisson_create' build-bench/tools/pdsgen_bench
 //       --case 2d:1e5 --only tph
+#include <pdsgen/constants.h>
 #include <pdsgen/error.h>
 #include <pdsgen/sampler.h>
 
@@ -68,136 +69,16 @@
 #include <vector>
 
 #include "bridson_baseline.h"
+#include "counting_new.h"
 #ifdef PDSGEN_BENCH_HAVE_TPH
 #include "bench_peer_tph.h"
 #endif
 
 // ---------------------------------------------------------------------------------------------
-// Heap accounting. Every operator new stores the requested size in a header in front of the
-// block, so operator delete can subtract exactly what was added; malloc_usable_size would count
-// allocator slack instead of what the program asked for. The program is single threaded, so
-// plain counters suffice.
 namespace {
 
-std::size_t g_heap_current = 0;
-std::size_t g_heap_peak = 0;
-
-// Header size: keeps the returned block aligned to alignof(std::max_align_t).
-constexpr std::size_t kHeader = alignof(std::max_align_t);
-
-void note_alloc(std::size_t size) {
-  g_heap_current += size;
-  if (g_heap_current > g_heap_peak) g_heap_peak = g_heap_current;
-}
-
-void* counted_alloc(std::size_t size) noexcept {
-  void* base = std::malloc(size + kHeader);
-  if (!base) return nullptr;
-  *static_cast<std::size_t*>(base) = size;
-  note_alloc(size);
-  return static_cast<char*>(base) + kHeader;
-}
-
-void counted_free(void* p) noexcept {
-  if (!p) return;
-  char* base = static_cast<char*>(p) - kHeader;
-  g_heap_current -= *reinterpret_cast<std::size_t*>(base);
-  std::free(base);
-}
-
-// Over-aligned blocks: the header is one alignment unit, the size sits at its end.
-void* counted_alloc_aligned(std::size_t size, std::align_val_t align) noexcept {
-  const auto a = static_cast<std::size_t>(align);
-  const std::size_t total = (size + a + a - 1) / a * a;  // aligned_alloc wants a multiple
-  void* base = std::aligned_alloc(a, total);
-  if (!base) return nullptr;
-  char* user = static_cast<char*>(base) + a;
-  *reinterpret_cast<std::size_t*>(user - sizeof(std::size_t)) = size;
-  note_alloc(size);
-  return user;
-}
-
-void counted_free_aligned(void* p, std::align_val_t align) noexcept {
-  if (!p) return;
-  char* user = static_cast<char*>(p);
-  g_heap_current -= *reinterpret_cast<std::size_t*>(user - sizeof(std::size_t));
-  std::free(user - static_cast<std::size_t>(align));
-}
-
-void* checked(void* p) {
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) {
-  return checked(counted_alloc(size));
-}
-void* operator new[](std::size_t size) {
-  return checked(counted_alloc(size));
-}
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_alloc(size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_alloc(size);
-}
-void operator delete(void* p) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p) noexcept {
-  counted_free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  counted_free(p);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept {
-  counted_free(p);
-}
-void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  counted_free(p);
-}
-
-void* operator new(std::size_t size, std::align_val_t align) {
-  return checked(counted_alloc_aligned(size, align));
-}
-void* operator new[](std::size_t size, std::align_val_t align) {
-  return checked(counted_alloc_aligned(size, align));
-}
-void* operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
-  return counted_alloc_aligned(size, align);
-}
-void* operator new[](std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
-  return counted_alloc_aligned(size, align);
-}
-void operator delete(void* p, std::align_val_t align) noexcept {
-  counted_free_aligned(p, align);
-}
-void operator delete[](void* p, std::align_val_t align) noexcept {
-  counted_free_aligned(p, align);
-}
-void operator delete(void* p, std::size_t, std::align_val_t align) noexcept {
-  counted_free_aligned(p, align);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t align) noexcept {
-  counted_free_aligned(p, align);
-}
-void operator delete(void* p, std::align_val_t align, const std::nothrow_t&) noexcept {
-  counted_free_aligned(p, align);
-}
-void operator delete[](void* p, std::align_val_t align, const std::nothrow_t&) noexcept {
-  counted_free_aligned(p, align);
-}
-
-// ---------------------------------------------------------------------------------------------
-namespace {
-
-constexpr double kSaturation2d = 0.547070;  // DESIGN.md §3
-constexpr double kSaturation3d = 0.38413;
+constexpr double kSaturation2d = pdsgen::kSaturationCoverage2d;
+constexpr double kSaturation3d = pdsgen::kSaturationCoverage3d;
 constexpr double kRadius = 1.0;
 
 double cpu_seconds() {
@@ -338,8 +219,8 @@ bool run_one(const Options& opt, const Case& c, Method method) {
   row.side = side;
   std::vector<double> positions;
   try {
-    const std::size_t before = g_heap_current;
-    g_heap_peak = g_heap_current;
+    const std::size_t before = pdsgen::test::heap_live();
+    pdsgen::test::reset_heap_peak();
     if (method == Method::pdsgen) {
       pdsgen::SamplerParams params;
       params.dimension = c.dimension;
@@ -348,9 +229,9 @@ bool run_one(const Options& opt, const Case& c, Method method) {
       params.seed = opt.seed;
       pdsgen::SampleStats stats;
       const double t0 = cpu_seconds();
-      pdsgen::PointSet set = pdsgen::sample(params, &stats);
+      pdsgen::PointSet set = pdsgen::sample(params, {&stats});
       row.seconds = cpu_seconds() - t0;
-      row.peak_bytes = g_heap_peak - before;
+      row.peak_bytes = pdsgen::test::heap_peak() - before;
       row.points = set.size();
       row.darts = static_cast<double>(stats.darts);
       row.splits = static_cast<double>(stats.splits);
@@ -376,7 +257,7 @@ bool run_one(const Options& opt, const Case& c, Method method) {
       const double t0 = cpu_seconds();
       std::vector<double> pos = pdsgen::bench::bridson_sample(params, &stats);
       row.seconds = cpu_seconds() - t0;
-      row.peak_bytes = g_heap_peak - before;
+      row.peak_bytes = pdsgen::test::heap_peak() - before;
       row.points = pos.size() / c.dimension;
       row.darts = static_cast<double>(stats.candidates_tested);
       if (opt.check) positions = std::move(pos);

@@ -4,6 +4,7 @@
 // (SIGGRAPH 2007 sketches).
 #include "bridson_baseline.h"
 
+#include <pdsgen/constants.h>
 #include <pdsgen/rng.h>
 
 #include <algorithm>
@@ -20,12 +21,11 @@ constexpr std::uint32_t kNoPoint = 0xffffffffu;
 // The widest neighbour window per axis (2 * reach + 1). With cells of side close to R / sqrt(d)
 // the reach is 2; only boxes a few R wide, whose cell count rounds up a lot, need 3.
 constexpr int kMaxWindow = 7;
-// Saturation coverages (DESIGN.md §3), used only to reserve the output once: Bridson stops well
-// below saturation (about 0.88 of it in 2D, 0.79 in 3D), so in practice the reservation is not
-// outgrown and the peak holds no reallocation copy, as a tuned implementation would arrange.
-constexpr double kSaturation2d = 0.547070;
-constexpr double kSaturation3d = 0.38413;
-constexpr double kPi = 3.14159265358979323846;
+// Saturation coverages (pdsgen/constants.h), used only to reserve the output once: Bridson stops
+// well below saturation (about 0.88 of it in 2D, 0.79 in 3D), so in practice the reservation is
+// not outgrown and the peak holds no reallocation copy, as a tuned implementation would arrange.
+constexpr double kSaturation2d = kSaturationCoverage2d;
+constexpr double kSaturation3d = kSaturationCoverage3d;
 
 // Maps x from [-extent, 2 * extent) into [0, extent). x - extent is exact there (Sterbenz);
 // x + extent can round up to extent for a tiny negative x, which is the same point as 0.

@@ -3,9 +3,10 @@
 // compares pdsgen with the usual fast approximate method under equal conditions: same torus, same
 // RNG (pdsgen::Xoshiro256pp), single thread, C++17, same compiler flags.
 //
-// What it is and is not: Bridson's method is neither maximal nor RSA-distributed (DESIGN.md §1);
-// it stops at roughly 0.88 (2D) / 0.79 (3D) of the saturation count. It is the speed reference
-// that thinks/tph_poisson and most libraries implement, not a correctness reference.
+// What it is and is not: Bridson's method is neither maximal nor RSA-distributed
+// (src/core/SAMPLER.md); it stops at roughly 0.88 (2D) / 0.79 (3D) of the saturation count. It is
+// the speed reference that thinks/tph_poisson and most libraries implement, not a correctness
+// reference.
 //
 // Implementation choices, kept as in the common implementations so the comparison is fair:
 // - k = 30 candidates per active point, uniform in the annulus [R, 2R) (by rejection from the

@@ -15,9 +15,10 @@
 
 #include <algorithm>
 
+#include "pdsgen/describe_bytes.h"
 #include "pdsgen/error.h"
 #include "pdsgen/io/output.h"
-#include "read_points.h"
+#include "pdsgen/io/read_points.h"
 
 namespace pdsgen::cli {
 namespace {

@@ -14,7 +14,7 @@
 #include <memory>
 #include <ostream>
 
-#include "byte_size.h"
+#include "arguments.h"
 #include "command_line.h"
 #include "diagnostics.h"
 #include "pdsgen/rng.h"
@@ -22,11 +22,6 @@
 
 namespace pdsgen::cli {
 namespace {
-
-// A usage problem found after CLI11's own checks; `what` names the option.
-struct UsageError {
-  std::string what;
-};
 
 // The values CLI11 fills in, before they are checked together.
 struct Arguments {
@@ -52,55 +47,15 @@ struct Arguments {
   bool no_progress = false;
 };
 
-// The names of each enumerated option's values; the first is the default where there is one.
-// A new mask kind is one more entry in kMasks (and its io::Mask value).
-template <typename Enum>
-using Names = std::vector<std::pair<std::string, Enum>>;
-const Names<Boundary> kBoundaries{{"periodic", Boundary::periodic}, {"bounded", Boundary::bounded}};
-const Names<io::SampleType> kTypes{{"uint8", io::SampleType::uint8},
-                                   {"uint16", io::SampleType::uint16},
-                                   {"half", io::SampleType::half},
-                                   {"float", io::SampleType::float32},
-                                   {"double", io::SampleType::float64}};
-const Names<io::Mask> kMasks{{"dots", io::Mask::dots},
-                             {"distance", io::Mask::distance},
-                             {"cells", io::Mask::cells},
-                             {"threshold", io::Mask::threshold}};
+// The names of each enumerated option's values (io/names.h); the first is the default.
+const Names<Boundary> kBoundaries = names_from(io::kBoundaryNames);
+const Names<io::SampleType> kTypes = names_from(io::kSampleTypeNames);
+const Names<io::Mask> kMasks = names_from(io::kMaskNames);
 // Formats standard output (-o -) can take.
-const Names<io::Format> kStreamFormats{
-    {"csv", io::Format::csv}, {"txt", io::Format::txt}, {"json", io::Format::json}};
-const Names<io::VolumeLayout> kLayouts{{"slices", io::VolumeLayout::slices},
-                                       {"atlas", io::VolumeLayout::atlas}};
-
-template <typename Enum>
-std::string names_of(const Names<Enum>& names) {
-  std::string out;
-  for (const auto& entry : names) out += (out.empty() ? "" : "|") + entry.first;
-  return out;
-}
-
-// Accepts exactly the listed names (CLI11's own enum transformers print internal numbers in
-// help and errors). The message becomes "--boundary: 'foo' is not one of periodic|bounded".
-template <typename Enum>
-CLI::Validator one_of(const Names<Enum>& names) {
-  const std::string list = names_of(names);
-  return CLI::Validator(
-      [names, list](std::string& value) -> std::string {
-        for (const auto& entry : names) {
-          if (entry.first == value) return "";
-        }
-        return "'" + value + "' is not one of " + list;
-      },
-      "");
-}
-
-template <typename Enum>
-Enum value_of(const Names<Enum>& names, const std::string& text) {
-  for (const auto& entry : names) {
-    if (entry.first == text) return entry.second;
-  }
-  return names.front().second;  // unreachable: one_of() checked the text
-}
+const Names<io::Format> kStreamFormats{{std::string(io::name(io::Format::csv)), io::Format::csv},
+                                       {std::string(io::name(io::Format::txt)), io::Format::txt},
+                                       {std::string(io::name(io::Format::json)), io::Format::json}};
+const Names<io::VolumeLayout> kLayouts = names_from(io::kLayoutNames);
 
 // CLI11 converts "-1" to 2^64-1 for unsigned options; refuse signs instead.
 const CLI::Validator kUnsigned(
@@ -269,27 +224,6 @@ std::unique_ptr<App> build_app() {
   return cli;
 }
 
-// "512", "97.5x61.25" or "16x16x8" -> extents. Parsed with from_chars: no locale.
-std::vector<double> parse_tile(const std::string& text) {
-  std::vector<double> extents;
-  const char* p = text.data();
-  const char* const end = text.data() + text.size();
-  while (true) {
-    double value = 0;
-    const auto [next, error] = std::from_chars(p, end, value);
-    if (error != std::errc() || next == p) break;
-    extents.push_back(value);
-    p = next;
-    if (p == end) {
-      if (extents.size() <= 3) return extents;
-      break;
-    }
-    if (*p != 'x' && *p != 'X') break;
-    ++p;
-  }
-  throw UsageError{"--tile: '" + text + "' is not N, WxH or WxHxD with positive numbers"};
-}
-
 // A seed: decimal digits, or hexadecimal after 0x, that fit in 64 bits (CLI11 would wrap
 // 2^64 to 0 without a word).
 std::uint64_t parse_seed(const std::string& text) {
@@ -315,14 +249,6 @@ std::uint64_t parse_count(const std::string& text) {
     return static_cast<std::uint64_t>(real);
   }
   throw UsageError{"--count: '" + text + "' is not a whole number of points below 2^64"};
-}
-
-std::uint64_t parse_byte_size(const std::string& text) {
-  std::uint64_t bytes = 0;
-  std::string why;
-  if (!io::parse_byte_size(text, bytes, why))
-    throw UsageError{"--max-memory: '" + text + "' " + why};
-  return bytes;
 }
 
 // Pairs of options that cannot be combined. Checked here rather than with CLI11's excludes(),
@@ -372,7 +298,7 @@ void check_conflicts(const App& cli) {
 
 SamplerParams sampler_params(const App& cli) {
   const Arguments& a = cli.args;
-  const std::vector<double> extents = parse_tile(a.tile);
+  const std::vector<double> extents = parse_tile_option(a.tile);
   SamplerParams params;
   const bool dimension_given = cli.dimension->count() > 0;
   if (extents.size() == 3) {
@@ -393,7 +319,7 @@ SamplerParams sampler_params(const App& cli) {
   }
   params.radius = a.radius;
   params.seed = parse_seed(a.seed);
-  params.max_memory_bytes = parse_byte_size(a.max_memory);
+  params.max_memory_bytes = parse_byte_size_option("--max-memory", a.max_memory);
   // A threshold mask and --input sample no continuous point set: keep the sampler's checks of
   // the tile without its radius rules (extent > 2R, the grid's size and memory), with a radius
   // that makes the grid a few cells. Their own memory is checked with the job's (job_memory.h).
@@ -494,7 +420,7 @@ ParseOutcome parse_options(const std::vector<std::string>& args, std::ostream& o
       t.dimension = options.sampler.dimension;
       for (int axis = 0; axis < t.dimension; ++axis) {
         const double extent = options.sampler.extent[axis];
-        if (extent != std::floor(extent) || extent < 1 || extent > 65536) {
+        if (extent != std::floor(extent) || extent < 1 || extent > kMaxImageSide) {
           throw UsageError{"--tile: a threshold mask needs whole-number extents from 1 to 65536"};
         }
         t.size[axis] = static_cast<int>(extent);

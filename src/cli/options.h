@@ -15,6 +15,11 @@
 
 namespace pdsgen::cli {
 
+// The exit status in pdsgen's words, for the --help epilogue and the tests (man/pdsgen.1 too).
+inline constexpr const char* kExitStatusHelp =
+    "Exit status: 0 success, 1 runtime or I/O failure (no new file is left), 2 usage error. "
+    "SIGINT, SIGTERM and SIGHUP end pdsgen at once, killed by the signal (no new file is left).";
+
 struct Options {
   // The pattern. Validated (SamplerParams::validate()) during parsing.
   SamplerParams sampler;

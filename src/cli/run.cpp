@@ -15,9 +15,9 @@
 #include "job_memory.h"
 #include "pdsgen/io/output.h"
 #include "pdsgen/io/provenance.h"
+#include "pdsgen/io/read_points.h"
 #include "pdsgen/io/staged_files.h"
 #include "progress.h"
-#include "read_points.h"
 #include "summary.h"
 
 namespace pdsgen::cli {
@@ -159,7 +159,7 @@ ExitCode run(const Options& options, Console& console) {
         label = fmt::format("sampling {} at radius {}", io::tile_text(options.sampler),
                             options.sampler.radius);
         progress.status(label + "...");
-        pattern.points.push_back(sample(params, nullptr, on_progress));
+        pattern.points.push_back(sample(params, {nullptr, on_progress}));
       }
     }
     const double elapsed = cpu_seconds() - start;
@@ -214,13 +214,13 @@ ExitCode run(const Options& options, Console& console) {
       console.err << usage_message(describe(e)) << '\n';
     } else {
       // I/O messages name the file, which says more than the option would.
-      console.err << "pdsgen: error: " << one_line(e.what()) << '\n';
+      console.err << kPdsgenReporter.failure(e.what()) << '\n';
     }
     return code;
   } catch (const std::bad_alloc&) {
-    console.err << "pdsgen: error: out of memory\n";
+    console.err << kPdsgenReporter.failure("out of memory") << '\n';
   } catch (const std::exception& e) {
-    console.err << "pdsgen: error: " << one_line(e.what()) << '\n';
+    console.err << kPdsgenReporter.failure(e.what()) << '\n';
   }
   return ExitCode::failure;
 }

@@ -20,7 +20,7 @@ namespace pdsgen {
 namespace {
 
 // The same cap as the image writers: a typo in --tile is an error, not an allocation failure.
-constexpr double kMaxSide = 65536;
+constexpr double kMaxSide = kMaxImageSide;
 
 // Pixel index of a coordinate in [0, extent); the clamp only guards against a caller's rounding.
 int pixel_index(double value, int size) {
@@ -202,8 +202,8 @@ PixelGrid pixel_grid(const PointSet& points) {
   for (int axis = 0; axis < points.dimension; ++axis) {
     const double extent = points.extent[axis];
     if (!(extent == std::floor(extent) && extent >= 1 && extent <= kMaxSide)) {
-      throw Error(ErrorCode::invalid_argument, "tile",
-                  "tile: images need whole-number extents from 1 to 65536, got extent " +
+      throw Error(ErrorCode::invalid_argument, "extent",
+                  "extent: images need whole-number extents from 1 to 65536, got extent " +
                       std::to_string(extent));
     }
     grid.size[axis] = static_cast<int>(extent);

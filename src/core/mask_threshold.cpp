@@ -32,6 +32,7 @@
 
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
+#include "pdsgen/mask_kernel.h"
 #include "pdsgen/rng.h"
 #include "plain_exp.h"
 
@@ -486,14 +487,14 @@ void ThresholdParams::validate() const {
   }
   double pixels = 1;
   for (int axis = 0; axis < dimension; ++axis) {
-    if (size[axis] < 1 || size[axis] > 65536) {
-      throw Error(ErrorCode::invalid_argument, "extent[" + std::to_string(axis) + "]",
-                  "extent[" + std::to_string(axis) + "]: a mask needs 1 to 65536 pixels per axis");
+    if (size[axis] < 1 || size[axis] > kMaxImageSide) {
+      throw Error(ErrorCode::invalid_argument, "size[" + std::to_string(axis) + "]",
+                  "size[" + std::to_string(axis) + "]: a mask needs 1 to 65536 pixels per axis");
     }
     pixels *= size[axis];
   }
   if (pixels > 2147483648.0) {
-    throw Error(ErrorCode::invalid_argument, "tile", "tile: a mask holds at most 2^31 pixels");
+    throw Error(ErrorCode::invalid_argument, "size", "size: a mask holds at most 2^31 pixels");
   }
   if (!(radius == 0 || (std::isfinite(radius) && radius > 1))) {
     throw Error(ErrorCode::invalid_argument, "radius",

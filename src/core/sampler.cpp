@@ -852,7 +852,9 @@ void keep_earliest(PointSet& set, std::uint64_t count) {
 
 }  // namespace
 
-PointSet sample(const SamplerParams& params, SampleStats* stats, const ProgressCallback& progress) {
+PointSet sample(const SamplerParams& params, const SampleOptions& options) {
+  SampleStats* const stats = options.stats;
+  const ProgressCallback& progress = options.progress;
   params.validate();
   PointSet out;
   if (params.dimension == 2) {

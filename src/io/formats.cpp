@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pdsgen/error.h"
+#include "pdsgen/io/names.h"
 
 namespace pdsgen::io {
 namespace {
@@ -48,19 +49,23 @@ std::vector<SampleType> accepted_types(Format format) {
   }
 }
 
+}  // namespace
+
 std::string lowercase(std::string_view text) {
   std::string out(text);
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return out;
 }
 
-}  // namespace
-
-Format format_from_path(std::string_view path) {
+std::string extension_of(std::string_view path) {
   const std::size_t slash = path.find_last_of('/');
   const std::string_view file = slash == std::string_view::npos ? path : path.substr(slash + 1);
   const std::size_t dot = file.find_last_of('.');
-  const std::string extension = dot == std::string_view::npos ? "" : lowercase(file.substr(dot));
+  return dot == std::string_view::npos ? "" : lowercase(file.substr(dot));
+}
+
+Format format_from_path(std::string_view path) {
+  const std::string extension = extension_of(path);
   for (const Extension& known : kExtensions) {
     if (extension == known.text) return known.format;
   }
@@ -105,65 +110,19 @@ std::optional<SampleType> resolve_type(Format format, std::optional<SampleType> 
 }
 
 std::string_view name(Format format) {
-  switch (format) {
-    case Format::csv:
-      return "csv";
-    case Format::txt:
-      return "txt";
-    case Format::json:
-      return "json";
-    case Format::ply:
-      return "ply";
-    case Format::npy:
-      return "npy";
-    case Format::exr:
-      return "exr";
-    case Format::png:
-      return "png";
-    case Format::tiff:
-      return "tiff";
-  }
-  return "?";
+  return name_in(kFormatNames, format);
 }
 
 std::string_view name(SampleType type) {
-  switch (type) {
-    case SampleType::uint8:
-      return "uint8";
-    case SampleType::uint16:
-      return "uint16";
-    case SampleType::half:
-      return "half";
-    case SampleType::float32:
-      return "float";
-    case SampleType::float64:
-      return "double";
-  }
-  return "?";
+  return name_in(kSampleTypeNames, type);
 }
 
 std::string_view name(Mask mask) {
-  switch (mask) {
-    case Mask::dots:
-      return "dots";
-    case Mask::distance:
-      return "distance";
-    case Mask::cells:
-      return "cells";
-    case Mask::threshold:
-      return "threshold";
-  }
-  return "?";
+  return name_in(kMaskNames, mask);
 }
 
 std::string_view name(VolumeLayout layout) {
-  switch (layout) {
-    case VolumeLayout::slices:
-      return "slices";
-    case VolumeLayout::atlas:
-      return "atlas";
-  }
-  return "?";
+  return name_in(kLayoutNames, layout);
 }
 
 }  // namespace pdsgen::io

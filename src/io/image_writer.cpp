@@ -16,7 +16,7 @@
 #include <memory>
 
 #include "pdsgen/error.h"
-#include "staged_image.h"
+#include "pdsgen/io/staged_image.h"
 
 namespace pdsgen::io::detail {
 namespace {

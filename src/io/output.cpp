@@ -9,15 +9,12 @@
 
 #include "image_writer.h"
 #include "pdsgen/error.h"
+#include "pdsgen/io/slice_counter.h"
 #include "pdsgen/mask.h"
 #include "point_writers.h"
-#include "slice_counter.h"
 
 namespace pdsgen::io {
 namespace {
-
-// Images are capped so that a typo (--tile 5120000) is a usage error, not an allocation failure.
-constexpr double kMaxImageSide = 65536;
 
 [[noreturn]] void bad_output(const std::string& path, const std::string& why) {
   throw Error(ErrorCode::invalid_argument, "output", "'" + path + "': " + why);
@@ -41,6 +38,8 @@ std::optional<SliceCounter> find_counter(const std::string& path) {
 void check_image_tile(const SamplerParams& params) {
   for (int axis = 0; axis < params.dimension; ++axis) {
     const double extent = params.extent[axis];
+    // Capped (pdsgen::kMaxImageSide) so that a typo (--tile 5120000) is a usage error, not an
+    // allocation failure.
     if (extent != std::floor(extent) || extent < 1 || extent > kMaxImageSide) {
       throw Error(ErrorCode::invalid_argument, "tile",
                   fmt::format("image outputs need whole-number extents from 1 to {} (one pixel "

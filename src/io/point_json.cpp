@@ -26,10 +26,7 @@ void write_json_points(FileWriter& file, const PointSet& points, const Provenanc
       fmt::format_to(out, "{}{}", axis ? ", " : "", coordinate(points, i, axis, normalize));
     }
     buffer.push_back(']');
-    if (buffer.size() > (1u << 16)) {
-      file.write(buffer.data(), buffer.size());
-      buffer.clear();
-    }
+    write_if_full(file, buffer);
   }
   fmt::format_to(out, "{}]\n}}\n", points.size() ? "\n  " : "");
   file.write(buffer.data(), buffer.size());

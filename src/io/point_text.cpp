@@ -19,11 +19,7 @@ void write_text_points(FileWriter& file, const PointSet& points, Format format, 
       fmt::format_to(std::back_inserter(buffer), "{}", coordinate(points, i, axis, normalize));
     }
     buffer.push_back('\n');
-    // Write in blocks: bounded memory for any size, few system calls.
-    if (buffer.size() > (1u << 16)) {
-      file.write(buffer.data(), buffer.size());
-      buffer.clear();
-    }
+    write_if_full(file, buffer);
   }
   file.write(buffer.data(), buffer.size());
   file.close();

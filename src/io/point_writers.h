@@ -45,10 +45,12 @@ void append_little_endian(std::string& out, T value) {
   }
 }
 
-// Binary writers fill `block` and hand it to the file in pieces of about 64 KiB.
-inline void write_if_full(FileWriter& file, std::string& block) {
+// Writers fill `block` (a std::string or an fmt::memory_buffer) and hand it to the file in
+// pieces of about 64 KiB: bounded memory for any size, few system calls.
+template <typename Block>
+void write_if_full(FileWriter& file, Block& block) {
   if (block.size() > (1u << 16)) {
-    file.write(block);
+    file.write(block.data(), block.size());
     block.clear();
   }
 }

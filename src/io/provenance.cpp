@@ -1,7 +1,13 @@
 // The provenance fields every metadata-carrying format records, in one order and one spelling.
 #include "pdsgen/io/provenance.h"
 
+#include <charconv>
+#include <cmath>
+
 #include <fmt/format.h>
+
+#include "pdsgen/error.h"
+#include "pdsgen/io/names.h"
 
 namespace pdsgen::io {
 
@@ -14,20 +20,30 @@ std::string tile_text(const SamplerParams& params) {
   return out;
 }
 
+std::vector<double> parse_tile(const std::string& text) {
+  std::vector<double> extents;
+  const char* p = text.data();
+  const char* const end = text.data() + text.size();
+  while (extents.size() < 3) {
+    double value = 0;
+    const auto [next, error] = std::from_chars(p, end, value);
+    if (error != std::errc() || next == p || !(value > 0) || !std::isfinite(value)) break;
+    extents.push_back(value);
+    p = next;
+    if (p == end) return extents;
+    if (*p != 'x' && *p != 'X') break;
+    ++p;
+  }
+  throw Error(ErrorCode::invalid_argument, "tile",
+              "'" + text + "' is not N, WxH or WxHxD with positive numbers");
+}
+
 std::string_view name(Boundary boundary) {
-  return boundary == Boundary::periodic ? "periodic" : "bounded";
+  return name_in(kBoundaryNames, boundary);
 }
 
 std::string_view name(StopRule stop) {
-  switch (stop) {
-    case StopRule::saturation:
-      return "saturation";
-    case StopRule::time:
-      return "time";
-    case StopRule::count:
-      return "count";
-  }
-  return "?";
+  return name_in(kStopRuleNames, stop);
 }
 
 std::vector<std::pair<std::string, std::string>> provenance_fields(const Provenance& provenance) {

@@ -2,7 +2,7 @@
 // collects the coordinates as stored, read_points checks them against a tile as they arrive, so
 // its messages can still name the line, vertex or row. Text is parsed with from_chars (no
 // locale); binary formats are decoded byte by byte (little-endian on any host).
-#include "read_points.h"
+#include "pdsgen/io/read_points.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -22,7 +22,10 @@
 
 #include <fmt/format.h>
 
+#include "pdsgen/describe_bytes.h"
 #include "pdsgen/error.h"
+#include "pdsgen/io/formats.h"
+#include "pdsgen/io/provenance.h"
 
 namespace pdsgen::io {
 namespace {
@@ -129,12 +132,6 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
   while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
   return s;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
 }
 
 // Text from a file quoted in a message: cut so that a binary file does not flood the terminal,
@@ -275,7 +272,7 @@ int read_text(Source& source, std::optional<bool> comma_known, Sink& sink) {
       double probe = 0;
       if (comma && parse_double(fields[0], probe) == Parsed::not_number) {
         std::vector<std::string> names;
-        for (const std::string_view field : fields) names.push_back(lower(trim(field)));
+        for (const std::string_view field : fields) names.push_back(lowercase(trim(field)));
         if (names == std::vector<std::string>{"x", "y"}) {
           dimension = 2;
         } else if (names == std::vector<std::string>{"x", "y", "z"}) {
@@ -589,13 +586,8 @@ int read_npy(Source& source, PointFile& out, Sink& sink) {
 }
 
 // The format named by `name`'s extension (lower case, with the dot), or a content error.
-std::string extension_of(const std::string& name) {
-  const std::size_t slash = name.find_last_of('/');
-  const std::size_t dot = name.find_last_of('.');
-  const std::string extension =
-      dot == std::string::npos || (slash != std::string::npos && dot < slash)
-          ? ""
-          : lower(std::string_view(name).substr(dot));
+std::string point_list_extension(const std::string& name) {
+  const std::string extension = extension_of(name);
   if (extension != ".csv" && extension != ".txt" && extension != ".ply" && extension != ".npy") {
     bad(name, {}, "unknown point-list extension '" + extension + "' (known: .csv .txt .ply .npy)");
   }
@@ -612,7 +604,7 @@ void parse(Source& source, bool standard_input, PointFile& out, Sink& sink) {
     const std::string_view magic = head.substr(0, 4);
     extension = magic == "ply\n" || magic == "ply\r" ? ".ply" : head == "\x93NUMPY" ? ".npy" : "";
   } else {
-    extension = extension_of(source.name());
+    extension = point_list_extension(source.name());
   }
   if (extension == ".ply") {
     out.dimension = read_ply(source, out, sink);
@@ -633,7 +625,8 @@ void read_file(const std::string& path, std::uint64_t limit, PointFile& out, Sin
     Source source(kStandardInputName, STDIN_FILENO, limit, 0);
     return parse(source, true, out, sink);
   }
-  extension_of(path);  // a wrong extension is reported as such even when the file is missing
+  point_list_extension(
+      path);  // a wrong extension is reported as such even when the file is missing
   // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused below).
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw Error(ErrorCode::io, "input", path + ": cannot open: " + std::strerror(errno));
@@ -744,27 +737,6 @@ PointSet read_points(const std::string& path, int dimension, const std::array<do
   Check sink(path == kStandardInputPath ? kStandardInputName : path, points);
   read_file(path, limit, file, sink);
   return points;
-}
-
-std::vector<double> parse_tile(const std::string& text) {
-  std::vector<double> out;
-  std::size_t start = 0;
-  for (std::size_t i = 0; i <= text.size(); ++i) {
-    if (i == text.size() || text[i] == 'x' || text[i] == 'X') {
-      double v = 0;
-      if (parse_double(std::string_view(text).substr(start, i - start), v) != Parsed::ok ||
-          !(v > 0) || !std::isfinite(v)) {
-        throw Error(ErrorCode::invalid_argument, "tile",
-                    "'" + text + "' is not N, WxH or WxHxD with positive numbers");
-      }
-      out.push_back(v);
-      start = i + 1;
-    }
-  }
-  if (out.size() > 3) {
-    throw Error(ErrorCode::invalid_argument, "tile", "'" + text + "' has more than 3 extents");
-  }
-  return out;
 }
 
 }  // namespace pdsgen::io

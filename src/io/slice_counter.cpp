@@ -1,5 +1,5 @@
 // Slice counters (slice_counter.h).
-#include "slice_counter.h"
+#include "pdsgen/io/slice_counter.h"
 
 namespace pdsgen::io {
 namespace {

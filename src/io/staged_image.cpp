@@ -1,5 +1,5 @@
 // OpenImageIO output through a checked descriptor proxy (staged_image.h).
-#include "staged_image.h"
+#include "pdsgen/io/staged_image.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <unistd.h>

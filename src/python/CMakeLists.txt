@@ -52,7 +52,7 @@ pybind11_add_module(pdsgen_python MODULE
   pixels.cpp
 )
 set_target_properties(pdsgen_python PROPERTIES OUTPUT_NAME pdsgen)
-target_link_libraries(pdsgen_python PRIVATE pdsgen::core pdsgen_cli_lib pdsgen_flags)
+target_link_libraries(pdsgen_python PRIVATE pdsgen::core_internal pdsgen_cli_lib pdsgen_flags)
 # The static libraries it links go into a shared object.
 foreach(library pdsgen_core pdsgen_io pdsgen_cli_lib pdsgen_interrupt)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)

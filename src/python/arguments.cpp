@@ -17,7 +17,7 @@ bool is_text(py::handle value) {
 // The keyword argument behind a library field.
 std::string argument_for_field(const std::string& field) {
   if (field.rfind("extent[", 0) == 0) return "tile[" + field.substr(7);
-  if (field == "extent" || field == "dimension" || field.rfind("size[", 0) == 0) return "tile";
+  if (field == "extent" || field == "dimension" || field.rfind("size", 0) == 0) return "tile";
   if (field == "max_memory_bytes") return "max_memory";
   return field;
 }

@@ -13,6 +13,7 @@
 #include "job_memory.h"
 #include "long_call.h"
 #include "options.h"
+#include "pdsgen/describe_bytes.h"
 #include "pdsgen/io/output.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/sampler.h"
@@ -96,7 +97,7 @@ py::object sample(py::handle tile, py::handle radius, py::handle dim, py::handle
   LongCall call(progress);
   PointSet points = call.run([&] {
     params.validate();
-    return pdsgen::sample(params, nullptr, call.callback());
+    return pdsgen::sample(params, {nullptr, call.callback()});
   });
   call.finish();
   const auto n = static_cast<py::ssize_t>(points.size());
@@ -181,7 +182,7 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
       // second, so the fraction never goes back.
       const ProgressCallback sampling = [&](double f) { return overall(0.5 * f); };
       const ProgressCallback rasterizing = [&](double f) { return overall(0.5 + 0.5 * f); };
-      out.push_back(rasterize_kind(pdsgen::sample(p, nullptr, sampling), kind, p.seed, type,
+      out.push_back(rasterize_kind(pdsgen::sample(p, {nullptr, sampling}), kind, p.seed, type,
                                    params.radius, rasterizing));
     }
     return out;

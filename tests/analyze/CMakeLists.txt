@@ -10,7 +10,7 @@ if(TARGET pdsanalyze_cli)
     test_points.cpp
     test_readers_cli.cpp
   )
-  target_link_libraries(pdsanalyze_tests PRIVATE pdsanalyze_cli pdsgen::core Catch2::Catch2
+  target_link_libraries(pdsanalyze_tests PRIVATE pdsanalyze_cli pdsgen::core_internal Catch2::Catch2
                                                  pdsgen_flags)
   catch_discover_tests(pdsanalyze_tests TEST_PREFIX "analyze." PROPERTIES LABELS analyze)
 

@@ -37,7 +37,7 @@ long wrap_delta(long d, long n) {
   return d <= n / 2 ? d : d - n;
 }
 
-// The definitions of DESIGN.md §5 evaluated directly: O(N^2) DFT and pair sums.
+// The definitions of man/pdsanalyze.1 (section Masks) evaluated directly: O(N^2) DFT and pair sums.
 struct Reference {
   double lf, lf_half, energy, adjacent;
 };

@@ -1,8 +1,9 @@
-// Known answers for the point-set metrics (issue 4): white noise, lattices (Bragg peaks, exact
+// Known answers for the point-set metrics: white noise, lattices (Bragg peaks, exact
 // holes), saturated pdsgen sets in 2D and 3D, and the edge cases (coincident points, tiny
 // tiles). Statistical bounds are derived next to each check; seeds are fixed.
 #include <catch2/catch.hpp>
 
+#include <pdsgen/constants.h>
 #include <pdsgen/error.h>
 #include <pdsgen/rng.h>
 #include <pdsgen/sampler.h>
@@ -172,10 +173,10 @@ TEST_CASE("saturated 2D pdsgen set: maximal - blue spectrum - RSA pair correlati
   CHECK(m.min_distance >= radius);
   CHECK(m.close_pairs == 0);
   CHECK(m.voronoi_volume == Approx(side * side).epsilon(1e-10));
-  // Coverage: sd 0.24 theta / sqrt(N) = 0.0006 for N = 45700 (DESIGN.md §3); 5 sigma.
-  CHECK(std::abs(m.coverage - kSaturation2d) < 0.003);
+  // Coverage: sd 0.24 theta / sqrt(N) = 0.0006 for N = 45700 (src/core/SAMPLER.md); 5 sigma.
+  CHECK(std::abs(m.coverage - pdsgen::kSaturationCoverage2d) < 0.003);
   CHECK(std::abs(m.normalized_radius - 0.7767) < 0.002);  // rho ~ sqrt(theta): half the spread
-  // DESIGN.md §3: plateau ~0.059, peak ~1.76 at f ~ 0.94 / R. Over 8 seeds spectrum_low
+  // SAMPLER.md: plateau ~0.059, peak ~1.76 at f ~ 0.94 / R. Over 8 seeds spectrum_low
   // measured 0.0632 +- 0.0003 here (the window 0 < f < 0.25/R includes the start of the
   // rise), so 0.06 +- 0.008 allows the offset plus > 10 sd. The peak bin's position varies by
   // sd ~0.017 / R between seeds (a broad peak, bins 0.0078 / R wide): 4 sd.
@@ -183,7 +184,7 @@ TEST_CASE("saturated 2D pdsgen set: maximal - blue spectrum - RSA pair correlati
   CHECK(std::abs(m.spectrum_peak_frequency * radius - 0.94) < 0.07);
   CHECK(m.spectrum_peak > 1.6);
   CHECK(m.spectrum_peak < 2.0);
-  // g(r): zero inside R, the log divergence just above (5.2 at 1.01 R, DESIGN.md §3), the
+  // g(r): zero inside R, the log divergence just above (5.2 at 1.01 R, SAMPLER.md), the
   // first minimum 0.78 near 1.69 R. Bins are R/40: 1 + 1/80 is bin 40.
   for (std::size_t b = 0; b < 40; ++b) CHECK(m.pair_g[b] == 0.0);
   CHECK(m.pair_g[40] > 4.0);
@@ -202,7 +203,7 @@ TEST_CASE("saturated 3D pdsgen set: maximal and blue", "[points]") {
   CHECK(m.min_distance >= radius);
   CHECK(m.voronoi_volume == Approx(side * side * side).epsilon(1e-10));
   // sd 0.24 theta / sqrt(1270) = 0.0026; 5 sigma.
-  CHECK(std::abs(m.coverage - kSaturation3d) < 0.013);
+  CHECK(std::abs(m.coverage - pdsgen::kSaturationCoverage3d) < 0.013);
   // Measured 0.045 .. 0.068 over 4 seeds (about 90 independent frequencies below 0.25/R);
   // white noise would give 1.
   CHECK(m.spectrum_low < 0.15);

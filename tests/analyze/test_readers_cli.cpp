@@ -1,4 +1,4 @@
-// Point-list reading as pdsanalyze uses it (pdsgen::io::read_point_file: formats of issue 3,
+// Point-list reading as pdsanalyze uses it (pdsgen::io::read_point_file: the formats of pdsgen -o,
 // errors naming file and line) and the CLI parsed in process: exit codes, usage errors, the JSON
 // keys.
 #include <catch2/catch.hpp>
@@ -15,7 +15,7 @@
 
 #include "cli.h"
 #include "images.h"
-#include "read_points.h"
+#include "pdsgen/io/read_points.h"
 
 using namespace pdsgen::analyze;
 using pdsgen::io::PointFile;

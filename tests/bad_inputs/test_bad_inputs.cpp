@@ -1,4 +1,4 @@
-// The table of bad inputs (issue 6): every kind of bad option value, conflicting options,
+// The table of bad inputs: every kind of bad option value, conflicting options,
 // oversize jobs and malformed --input files, for pdsgen and pdsanalyze, run in process. Each
 // row states the exit code and a text the one-line message must contain (the option, or the
 // file and line). Every row also checks what holds for all of them: nothing on stdout, exactly
@@ -503,8 +503,9 @@ void check_table(const std::vector<Case>& cases) {
     CHECK(o.err.rfind(c.tool == G ? "pdsgen: " : "pdsanalyze: ", 0) == 0);
     CHECK_THAT(o.err, Catch::Contains(expand(c.names, dir.path())));
     CHECK(dir.list() == before);
-    // Generous for a loaded 2-core machine; the refusals themselves take microseconds.
-    CHECK(seconds < 0.5);
+    // Generous for a loaded 2-core machine; the refusals themselves take microseconds. Not
+    // under a sanitizer (tests/CMakeLists.txt).
+    if (PDSGEN_TIME_BOUNDS) CHECK(seconds < 0.5);
     // Argument parsing and error text need kilobytes; a few MiB would mean a buffer sized
     // from the request.
     CHECK(pdsgen::test::heap_peak() - live < (std::size_t{4} << 20));

@@ -15,14 +15,20 @@ function(step)
 endfunction()
 
 step(${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
-foreach(installed bin/pdsgen lib/pdsgen/pdsgen_image.so include/pdsgen/sampler.h
+foreach(installed bin/pdsgen bin/pdsanalyze lib/pdsgen/pdsgen_image.so include/pdsgen/sampler.h
                   include/pdsgen/version.h
-                  share/man/man1/pdsgen.1
+                  share/man/man1/pdsgen.1 share/man/man1/pdsanalyze.1
                   share/doc/pdsgen/LICENSE)
   if(NOT EXISTS "${WORK_DIR}/prefix/${installed}")
     message(FATAL_ERROR "not installed: ${installed}")
   endif()
 endforeach()
+# The installed API is exactly these headers; everything else is internal.
+file(GLOB_RECURSE headers RELATIVE "${WORK_DIR}/prefix/include" "${WORK_DIR}/prefix/include/*")
+list(SORT headers)
+if(NOT headers STREQUAL "pdsgen/error.h;pdsgen/mask.h;pdsgen/sampler.h;pdsgen/version.h")
+  message(FATAL_ERROR "installed headers: ${headers}")
+endif()
 step(${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -G "${GENERATOR}"
      "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
 step(${CMAKE_COMMAND} --build "${WORK_DIR}/build")

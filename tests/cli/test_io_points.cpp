@@ -10,8 +10,8 @@
 #include <regex>
 
 #include "harness.h"
+#include "pdsgen/io/read_points.h"
 #include "pdsgen/version.h"
-#include "read_points.h"
 
 using pdsgen::test::read_file;
 using pdsgen::test::run_cli;

@@ -1,5 +1,8 @@
-// Samples a small periodic tile through the installed library and checks the minimum distance;
-// prints the installed version.h's version (install_and_consume.cmake compares it with pdsgen's).
+// Samples a small periodic tile through the installed library (with a progress callback) and
+// checks the minimum distance, rasterizes it with mask.h; prints the installed version.h's version
+// (install_and_consume.cmake compares it with pdsgen's).
+#include <pdsgen/error.h>
+#include <pdsgen/mask.h>
 #include <pdsgen/sampler.h>
 #include <pdsgen/version.h>
 
@@ -13,7 +16,15 @@ int main() {
   pdsgen::SamplerParams params;
   params.extent = {32.0, 24.0, 0.0};
   params.radius = 2.0;
-  const pdsgen::PointSet points = pdsgen::sample(params);
+  int reports = 0;
+  const pdsgen::PointSet points = pdsgen::sample(params, {nullptr, [&](double) {
+                                                            ++reports;
+                                                            return true;
+                                                          }});
+  if (reports == 0 || pdsgen::rasterize_dots(points).size() != 32 * 24) {
+    std::printf("no progress reported, or the dots image has the wrong size\n");
+    return 1;
+  }
   for (std::size_t i = 0; i < points.size(); ++i) {
     for (std::size_t j = i + 1; j < points.size(); ++j) {
       const double d2 = pdsgen::box_distance2(2, points.extent, points.boundary, points.point(i),

@@ -1,10 +1,10 @@
-# Fuzzing (issue 6). Every build: pdsgen_fuzz_regressions replays data/fuzz/ (the seed corpora
+# Fuzzing. Every build: pdsgen_fuzz_regressions replays data/fuzz/ (the seed corpora
 # and data/fuzz/regressions/, inputs of crashes found and fixed) through the targets, one CTest
 # test per target (label fuzz). With -DPDSGEN_FUZZ=ON (clang): one libFuzzer executable per
 # target, fuzz_<target>, to run by hand or from .ci/run, e.g.
 #   build-sanitize/tests/fuzz/fuzz_point_ply -max_total_time=60 -dict=data/fuzz/ply.dict CORPUS
 if(NOT TARGET pdsanalyze_cli)
-  return()  # the mask and pdsanalyze targets need the tools (PDSGEN_BUILD_TOOLS)
+  return()  # the mask and pdsanalyze targets need pdsanalyze (PDSGEN_BUILD_ANALYZE)
 endif()
 
 find_package(OpenImageIO REQUIRED)

@@ -20,7 +20,7 @@
 #include "images.h"
 #include "options.h"
 #include "pdsgen/error.h"
-#include "read_points.h"
+#include "pdsgen/io/read_points.h"
 
 namespace pdsgen::fuzz {
 namespace {

@@ -1,4 +1,4 @@
-// The fuzz targets of issue 6, one function per reader of user data: point lists (text, PLY,
+// The fuzz targets, one function per reader of user data: point lists (text, PLY,
 // .npy), mask images, and the two command lines. Each takes arbitrary bytes and checks the
 // contract every reader promises: it returns, or throws pdsgen::Error (caught here). Any other
 // exception escapes to the caller, and a broken invariant aborts. Shared by the libFuzzer

@@ -1,4 +1,4 @@
-// Named tests for what fuzzing and review found in the readers of user files (issue 6): the
+// Named tests for what fuzzing and review found in the readers of user files: the
 // mask reader's slice pattern is never a printf format and declared image sizes are checked
 // before allocation; the in-memory point parsers agree with the file readers.
 #include <catch2/catch.hpp>
@@ -17,7 +17,7 @@
 
 #include "images.h"
 #include "pdsgen/error.h"
-#include "read_points.h"
+#include "pdsgen/io/read_points.h"
 
 namespace {
 

@@ -1,67 +1,127 @@
-// Counting operator new/delete (counting_new.h). Each block carries its size in a header of
-// max_align_t's alignment, so the pointers handed out keep the alignment new guarantees.
+// Counting operator new/delete (counting_new.h), for the memory tests and the benchmark. Every
+// form is replaced, aligned ones included, so that no block is allocated by one family and freed
+// by another (Catch2 allocates with the nothrow form and frees with the plain one). Each block
+// carries its size in a header in front of it, so operator delete subtracts exactly what was
+// added (malloc_usable_size would count allocator slack instead of what the program asked for).
 #include "counting_new.h"
 
 #include <cstdlib>
 #include <new>
 
 namespace {
+
 std::size_t g_live = 0;
 std::size_t g_peak = 0;
+
+// Header size: keeps the returned block aligned to alignof(std::max_align_t).
 constexpr std::size_t kHeader = alignof(std::max_align_t);
 
-// Every non-aligned form is replaced, so that no block is allocated by one family and freed by
-// another (a sanitizer runtime or libstdc++ provides the forms left out: Catch2 allocates with
-// the nothrow form and frees with the plain one). Aligned forms keep the runtime's pair, uncounted.
-void* counted_new(std::size_t size) noexcept {
-  auto* block = static_cast<unsigned char*>(std::malloc(size + kHeader));
-  if (!block) return nullptr;
-  *reinterpret_cast<std::size_t*>(block) = size;
+void note_alloc(std::size_t size) {
   g_live += size;
   if (g_live > g_peak) g_peak = g_live;
-  return block + kHeader;
 }
 
-void counted_delete(void* p) noexcept {
+void* counted_alloc(std::size_t size) noexcept {
+  void* base = std::malloc(size + kHeader);
+  if (!base) return nullptr;
+  *static_cast<std::size_t*>(base) = size;
+  note_alloc(size);
+  return static_cast<char*>(base) + kHeader;
+}
+
+void counted_free(void* p) noexcept {
   if (!p) return;
-  unsigned char* block = static_cast<unsigned char*>(p) - kHeader;
-  g_live -= *reinterpret_cast<std::size_t*>(block);
-  std::free(block);
+  char* base = static_cast<char*>(p) - kHeader;
+  g_live -= *reinterpret_cast<std::size_t*>(base);
+  std::free(base);
+}
+
+// Over-aligned blocks: the header is one alignment unit, the size sits at its end.
+void* counted_alloc_aligned(std::size_t size, std::align_val_t align) noexcept {
+  const auto a = static_cast<std::size_t>(align);
+  const std::size_t total = (size + a + a - 1) / a * a;  // aligned_alloc wants a multiple
+  void* base = std::aligned_alloc(a, total);
+  if (!base) return nullptr;
+  char* user = static_cast<char*>(base) + a;
+  *reinterpret_cast<std::size_t*>(user - sizeof(std::size_t)) = size;
+  note_alloc(size);
+  return user;
+}
+
+void counted_free_aligned(void* p, std::align_val_t align) noexcept {
+  if (!p) return;
+  char* user = static_cast<char*>(p);
+  g_live -= *reinterpret_cast<std::size_t*>(user - sizeof(std::size_t));
+  std::free(user - static_cast<std::size_t>(align));
+}
+
+void* checked(void* p) {
+  if (!p) throw std::bad_alloc();
+  return p;
 }
 
 }  // namespace
 
 void* operator new(std::size_t size) {
-  if (void* p = counted_new(size)) return p;
-  throw std::bad_alloc();
+  return checked(counted_alloc(size));
 }
 void* operator new[](std::size_t size) {
-  if (void* p = counted_new(size)) return p;
-  throw std::bad_alloc();
+  return checked(counted_alloc(size));
 }
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_new(size);
+  return counted_alloc(size);
 }
 void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  return counted_new(size);
+  return counted_alloc(size);
 }
 void operator delete(void* p) noexcept {
-  counted_delete(p);
+  counted_free(p);
 }
 void operator delete[](void* p) noexcept {
-  counted_delete(p);
+  counted_free(p);
 }
 void operator delete(void* p, std::size_t) noexcept {
-  counted_delete(p);
+  counted_free(p);
 }
 void operator delete[](void* p, std::size_t) noexcept {
-  counted_delete(p);
+  counted_free(p);
 }
 void operator delete(void* p, const std::nothrow_t&) noexcept {
-  counted_delete(p);
+  counted_free(p);
 }
 void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  counted_delete(p);
+  counted_free(p);
+}
+
+void* operator new(std::size_t size, std::align_val_t align) {
+  return checked(counted_alloc_aligned(size, align));
+}
+void* operator new[](std::size_t size, std::align_val_t align) {
+  return checked(counted_alloc_aligned(size, align));
+}
+void* operator new(std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
+  return counted_alloc_aligned(size, align);
+}
+void* operator new[](std::size_t size, std::align_val_t align, const std::nothrow_t&) noexcept {
+  return counted_alloc_aligned(size, align);
+}
+void operator delete(void* p, std::align_val_t align) noexcept {
+  counted_free_aligned(p, align);
+}
+void operator delete[](void* p, std::align_val_t align) noexcept {
+  counted_free_aligned(p, align);
+}
+void operator delete(void* p, std::size_t, std::align_val_t align) noexcept {
+  counted_free_aligned(p, align);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t align) noexcept {
+  counted_free_aligned(p, align);
+}
+void operator delete(void* p, std::align_val_t align, const std::nothrow_t&) noexcept {
+  counted_free_aligned(p, align);
+}
+void operator delete[](void* p, std::align_val_t align, const std::nothrow_t&) noexcept {
+  counted_free_aligned(p, align);
 }
 
 namespace pdsgen::test {

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   pdsgen::SampleStats stats;
   pdsgen::PointSet set;
   try {
-    set = pdsgen::sample(p, &stats);
+    set = pdsgen::sample(p, {&stats});
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
     return 1;

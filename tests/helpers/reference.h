@@ -1,6 +1,7 @@
 // Test-side references that share no code with the sampler: an independent box distance, the
-// ball volume, and naive dart throwing (the process the sampler must reproduce, DESIGN.md §1).
-// Tests compare the sampler against these, so nothing here may call into src/core.
+// ball volume, and naive dart throwing (the process the sampler must reproduce,
+// src/core/SAMPLER.md). Tests compare the sampler against these, so nothing here may call into
+// src/core.
 #pragma once
 
 #include <array>
@@ -16,7 +17,8 @@ namespace pdsgen_test {
 long double reference_distance2(int dimension, const std::array<double, 3>& extent, bool periodic,
                                 const double* a, const double* b);
 
-// pi R^2 / 4 (2D) or pi R^3 / 6 (3D): the volume of a ball of radius R/2 (DESIGN.md §1 units).
+// pi R^2 / 4 (2D) or pi R^3 / 6 (3D): the volume of a ball of radius R/2 (src/core/SAMPLER.md
+// units).
 double reference_half_ball_volume(int dimension, double radius);
 
 struct NaiveRun {

@@ -1,4 +1,4 @@
-# Interrupted and failing runs (issue 6): the real pdsgen and pdsanalyze executables run as child
+# Interrupted and failing runs: the real pdsgen and pdsanalyze executables run as child
 # processes, get SIGINT/SIGTERM while sampling, rasterizing or writing, a file-size limit, or their
 # output directory removed, and must end within a second leaving no partial or temporary file.
 # Each of those takes a few seconds of CPU (the jobs must be long enough to interrupt). Beside
@@ -8,7 +8,7 @@ add_executable(pdsgen_interrupt_tests ${PROJECT_SOURCE_DIR}/tests/cli/catch_main
 target_link_libraries(pdsgen_interrupt_tests PRIVATE pdsgen::io Catch2::Catch2 pdsgen_flags)
 target_compile_definitions(pdsgen_interrupt_tests PRIVATE
   PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>"
-  PDSANALYZE_EXECUTABLE="$<TARGET_FILE:pdsanalyze>")
+  PDSANALYZE_EXECUTABLE="$<TARGET_FILE:pdsanalyze>" PDSGEN_TIME_BOUNDS=${PDSGEN_TIME_BOUNDS})
 add_dependencies(pdsgen_interrupt_tests pdsgen pdsanalyze)
 # RUN_SERIAL: the latency bound is about this process and its child, not about a machine that
 # ctest -j fills with other tests at the same time.

@@ -1,4 +1,4 @@
-// Interrupted and failing runs of the real executables (issue 6): pdsgen and pdsanalyze run as
+// Interrupted and failing runs of the real executables: pdsgen and pdsanalyze run as
 // child processes and get SIGINT or SIGTERM while sampling, rasterizing or writing, a file-size
 // limit (a full disk, as the writers see it), or their output directory removed mid-write. Each
 // case checks how fast the process ends after the signal, its status, the one line on stderr,
@@ -248,7 +248,7 @@ void check_interrupted(Child& child, int signo, double latency, const std::strin
                        const std::string& what) {
   std::printf("interrupt latency, %s, %s: %.1f ms\n", what.c_str(), signal_name(signo).c_str(),
               latency * 1000);
-  CHECK(latency < kMaxLatency);
+  if (PDSGEN_TIME_BOUNDS) CHECK(latency < kMaxLatency);  // not under a sanitizer
   INFO("stderr: " << child.err());
   // Ended by the signal itself, as a shell expects of an interrupted program (status 128 + N).
   CHECK(WIFSIGNALED(child.status()));
@@ -460,7 +460,7 @@ TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial pictu
     // The report went to stdout before the pictures; only stderr is checked here.
     std::printf("interrupt latency, pdsanalyze writing pictures, SIGTERM: %.1f ms\n",
                 latency * 1000);
-    CHECK(latency < kMaxLatency);
+    if (PDSGEN_TIME_BOUNDS) CHECK(latency < kMaxLatency);  // not under a sanitizer
     REQUIRE(WIFSIGNALED(child.status()));
     CHECK(WTERMSIG(child.status()) == SIGTERM);
     CHECK(child.err() == "pdsanalyze: interrupted (SIGTERM); no file written\n");

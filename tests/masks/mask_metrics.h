@@ -1,5 +1,5 @@
 // Small periodic metrics of binary patterns, written for these tests so that they do not
-// depend on the analysis tool (tools/pdsanalyze); definitions as in DESIGN.md §5.
+// depend on the analysis tool (tools/pdsanalyze); definitions as in man/pdsanalyze.1.
 #pragma once
 
 #include <cstddef>

@@ -8,7 +8,7 @@
 #include <cstring>
 
 #include "harness.h"
-#include "read_points.h"
+#include "pdsgen/io/read_points.h"
 
 using pdsgen::cli::ExitCode;
 using pdsgen::test::read_file;

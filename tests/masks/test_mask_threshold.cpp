@@ -1,5 +1,5 @@
 // Threshold masks from the core: every pixel a distinct rank, the --radius level an exact
-// maximal Poisson-disk set on the lattice, determinism, and the quality figures of issue 5 as
+// maximal Poisson-disk set on the lattice, determinism, and the mask quality targets as
 // regression bounds on fixed seeds.
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -135,16 +135,17 @@ TEST_CASE("threshold parameters are validated with the field named") {
     }
     return std::string("ok");
   };
-  CHECK(field_of(params(2, 0, 4, 1)) == "extent[0]");
-  CHECK(field_of(params(2, 4, 70000, 1)) == "extent[1]");
+  CHECK(field_of(params(2, 0, 4, 1)) == "size[0]");
+  CHECK(field_of(params(2, 4, 70000, 1)) == "size[1]");
   CHECK(field_of(params(2, 4, 4, 1, 1.0)) == "radius");
   CHECK(field_of(params(2, 4, 4, 1, NAN)) == "radius");
   CHECK(field_of(params(4, 4, 4, 1)) == "dimension");
-  CHECK(field_of(params(3, 4, 4, 0)) == "extent[2]");
+  CHECK(field_of(params(3, 4, 4, 0)) == "size[2]");
+  CHECK(field_of(params(3, 2048, 2048, 1024)) == "size");
   CHECK(field_of(params(2, 4, 4, 1, 1.01)) == "ok");
 }
 
-// Quality at 256^2, seeds 1 and 2, levels 0.1 0.25 0.5 0.75 0.9 (issue 5's targets: mean
+// Quality at 256^2, seeds 1 and 2, levels 0.1 0.25 0.5 0.75 0.9 (the targets: mean
 // LF_half <= 0.12, no touching minority pixels at 0.1 and 0.9, seam equal to inside).
 // Measured with this file's metrics over seeds 1-8 (see mask_threshold.cpp for the schedule):
 // per-level LF_half 0.055 0.074 0.127 0.084 0.078, mean 0.0835 with a seed-to-seed standard

@@ -12,71 +12,47 @@
 
 #include <pdsgen/error.h>
 #include <pdsgen/io/standard_output.h>
+#include <pdsgen/mask.h>
 #include <pdsgen/version.h>
 #include <CLI/CLI.hpp>
 
-#include "byte_size.h"
+#include "arguments.h"
 #include "images.h"
+#include "pdsgen/io/read_points.h"
 #include "plots.h"
-#include "read_points.h"
 #include "report.h"
 
 namespace pdsgen::analyze {
 namespace {
 
+using cli::parse_number;
+using cli::positive_up_to;
+using cli::UsageError;
+
 // Every error is one line: "pdsanalyze: <what>." and, for usage errors, " See 'pdsanalyze --help'."
-std::string one_line(std::string text) {
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return text;
-}
+const cli::Reporter kReporter{"pdsanalyze", "pdsanalyze: "};
 
 void report(std::ostream& err, const std::string& what, bool usage) {
-  std::string text = one_line(what);
-  if (usage && !text.empty() && text.back() != '.') text += '.';
-  err << "pdsanalyze: " << text << (usage ? " See 'pdsanalyze --help'." : "") << "\n";
+  err << (usage ? kReporter.usage(what) : kReporter.failure(what)) << "\n";
 }
 
-struct UsageError {
-  std::string what;
+// Library field -> pdsanalyze option: the one table of the mapping.
+const cli::FieldOptions kFieldOptions{
+    {"extent", "--tile"},  // Points::extent
+    {"tile", "--tile"},    // the tile grammar (io::parse_tile)
+    {"radius", "--radius"}, {"method", "--spectrum"}, {"max_frequency", "--max-frequency"},
 };
 
-// `text` as a number when all of it is one (std::stod's syntax), nullopt otherwise.
-std::optional<double> whole_number(const std::string& text) {
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  if (used != text.size()) return std::nullopt;
-  return v;
-}
-
-// A number in (0, most]: CLI11's PositiveNumber and Range print their bounds with six decimals
-// (the largest double in 300 digits).
-CLI::Validator positive_up_to(double most) {
-  return CLI::Validator(
-      [most](std::string& text) -> std::string {
-        const std::optional<double> v = whole_number(text);
-        if (!v || !(*v > 0 && *v <= most))
-          return "'" + text + "' is not a number above 0" +
-                 (std::isinf(most) ? std::string()
-                                   : " and at most " + CLI::detail::to_string(most));
-        return "";
-      },
-      "");
-}
+const cli::Names<SpectrumMethod> kSpectrumMethods{{"auto", SpectrumMethod::automatic},
+                                                  {"direct", SpectrumMethod::direct},
+                                                  {"fft", SpectrumMethod::fft}};
 
 std::vector<double> parse_levels(const std::string& text) {
   std::vector<double> out;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
-    const std::optional<double> v = whole_number(item);
+    const std::optional<double> v = parse_number(item);
     if (!v || !(*v > 0 && *v < 1))
       throw UsageError{"--levels: '" + item + "' is not a fraction in (0, 1)"};
     out.push_back(*v);
@@ -121,7 +97,7 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
       ->check(positive_up_to(kMaxFrequency))
       ->capture_default_str();
   points->add_option("--spectrum", method, "Periodogram method: auto, direct or fft")
-      ->check(CLI::IsMember({"auto", "direct", "fft"}))
+      ->check(cli::one_of(kSpectrumMethods))
       ->capture_default_str();
   auto* masks = app.add_option_group("masks", "Threshold masks");
   masks->add_flag("--mask", o.mask, "Analyse the input as a threshold mask");
@@ -130,7 +106,7 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   masks
       ->add_option("--depth", o.atlas_depth,
                    "3D mask stored as an atlas (pdsgen --layout atlas): the number of slices")
-      ->check(CLI::Range(1, 65536));
+      ->check(CLI::Range(1, kMaxImageSide));
   auto* output = app.add_option_group("output", "Output");
   output->add_flag("--json", o.json, "Print the report as JSON");
   output->add_option("--plot", o.plot_dir, "Write pictures (PNG, SVG) into this directory");
@@ -156,12 +132,8 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   try {
     app.parse(argc, argv);
     o.masks.levels = parse_levels(levels);
-    std::string why;
-    if (!io::parse_byte_size(max_memory, o.max_memory, why))
-      throw UsageError{"--max-memory: '" + max_memory + "' " + why};
-    o.points.method = method == "direct" ? SpectrumMethod::direct
-                      : method == "fft"  ? SpectrumMethod::fft
-                                         : SpectrumMethod::automatic;
+    o.max_memory = cli::parse_byte_size_option("--max-memory", max_memory);
+    o.points.method = cli::value_of(kSpectrumMethods, method);
     if (o.mask && (!o.tile.empty() || o.points.radius > 0 || o.normalized))
       throw UsageError{"--tile, --radius and --normalized apply to point sets, not to --mask"};
     if (!o.mask && o.atlas_depth > 0) throw UsageError{"--depth applies to --mask only"};
@@ -195,13 +167,7 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
     Points pts;
     pts.dimension = file.dimension;
     if (!o.tile.empty()) {
-      std::vector<double> t;
-      try {
-        t = io::parse_tile(o.tile);
-      } catch (const Error& e) {
-        report(err, std::string("--tile: ") + e.what(), true);
-        return ExitCode::usage;
-      }
+      const std::vector<double> t = cli::parse_tile_option(o.tile);
       if (t.size() == 1) {
         pts.extent = {t[0], t[0], file.dimension == 3 ? t[0] : 1.0};
       } else if (static_cast<int>(t.size()) == file.dimension) {
@@ -240,14 +206,13 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
     if (!o.plot_dir.empty())
       write_point_plots(o.plot_dir, m, std::filesystem::path(o.input).filename().string());
     return ExitCode::success;
+  } catch (const UsageError& e) {
+    report(err, e.what, true);
+    return ExitCode::usage;
   } catch (const Error& e) {
     const bool usage = e.code() == ErrorCode::invalid_argument;
     // The metrics name their fields; say which option that is.
-    const std::string& f = e.field();
-    const std::string option = f == "tile" || f == "radius" || f == "spectrum" ? "--" + f
-                               : f == "max_frequency"                          ? "--max-frequency"
-                                                                               : "";
-    report(err, option.empty() ? e.what() : option + ": " + e.what(), usage);
+    report(err, cli::describe(e, kFieldOptions), usage);
     return usage ? ExitCode::usage : ExitCode::failure;
   } catch (const std::bad_alloc&) {
     report(err, "out of memory", false);

@@ -8,17 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "exit_code.h"
 #include "metrics_mask.h"
 #include "metrics_points.h"
 
 namespace pdsgen::analyze {
 
-// Exit status, documented once here and repeated in --help and man/pdsanalyze.1.
-enum class ExitCode {
-  success = 0,  // the report was printed (and the pictures written)
-  failure = 1,  // a file could not be read, a picture or the report not written
-  usage = 2,    // bad arguments
-};
+// Exit status (the toolkit's codes): 0 the report was printed (and the pictures written), 1 a file
+// could not be read, a picture or the report not written, 2 bad arguments. Repeated in --help
+// and man/pdsanalyze.1.
+using cli::ExitCode;
 
 inline constexpr const char* kExitStatusHelp =
     "Exit status: 0 success, 1 unreadable input, unwritable picture or report, 2 usage error. "

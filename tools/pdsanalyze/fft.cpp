@@ -2,14 +2,14 @@
 // for point-set periodograms (see fft.h for the contracts).
 #include "fft.h"
 
+#include "pdsgen/constants.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace pdsgen::analyze {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // exp(-2 pi i j / n) with the angle reduced exactly, so every root is correct to an ulp.
 Complex root(std::size_t j, std::size_t n) {

@@ -11,8 +11,8 @@
 #include <optional>
 #include <vector>
 
+#include <pdsgen/describe_bytes.h>
 #include <pdsgen/error.h>
-#include <pdsgen/sampler.h>  // describe_bytes
 
 namespace pdsgen::analyze {
 namespace {

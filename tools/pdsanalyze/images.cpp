@@ -12,7 +12,7 @@
 #include <pdsgen/error.h>
 
 #include "image_headers.h"
-#include "slice_counter.h"
+#include "pdsgen/io/slice_counter.h"
 
 namespace pdsgen::analyze {
 namespace {

@@ -10,8 +10,6 @@
 
 namespace pdsgen::analyze {
 
-enum class VolumeLayout { slices, atlas };
-
 // The most pixels read_mask reads (all slices together): 2^28, e.g. 16384 x 16384 or
 // 512 x 512 x 1024. Reading holds about 20 bytes per pixel at the peak (5 GiB at the cap).
 inline constexpr std::uint64_t kMaxMaskPixels = std::uint64_t{1} << 28;

@@ -1,4 +1,4 @@
-// Metrics of a threshold (dither) mask, DESIGN.md §5: for each threshold fraction the binary
+// Metrics of a threshold (dither) mask (man/pdsanalyze.1): for each threshold fraction the binary
 // pattern's low-frequency power, void-and-cluster energy, clumping, nearest-neighbour spacing
 // and a wrap-seam check; and for the mask whether it is a permutation and how flat its
 // histogram is. All periodic. Standard library only.

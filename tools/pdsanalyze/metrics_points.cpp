@@ -7,19 +7,16 @@
 #include <limits>
 
 #include <pdsgen/error.h>
+#include <pdsgen/sampler.h>
 
 #include "fft.h"
+#include "pdsgen/constants.h"
 #include "point_grid.h"
 
 namespace pdsgen::analyze {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double ball_volume(int d, double r) {
-  return d == 2 ? kPi * r * r : 4.0 / 3.0 * kPi * r * r * r;
-}
 
 }  // namespace
 
@@ -111,7 +108,7 @@ void periodogram(const Points& pts, const PointOptions& opt, double spacing, Poi
   bool direct = opt.method == SpectrumMethod::direct ||
                 (opt.method == SpectrumMethod::automatic && terms <= kDirectBudget);
   if (direct && terms > kDirectLimit)
-    throw Error(ErrorCode::invalid_argument, "spectrum",
+    throw Error(ErrorCode::invalid_argument, "method",
                 "direct would sum " + std::to_string(static_cast<long long>(terms)) +
                     " point-frequency terms, more than the " +
                     std::to_string(static_cast<long long>(kDirectLimit)) +
@@ -285,7 +282,8 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
     throw Error(ErrorCode::invalid_argument, "dimension", "dimension must be 2 or 3");
   for (int a = 0; a < d; ++a)
     if (!(pts.extent[a] > 0) || !std::isfinite(pts.extent[a]))
-      throw Error(ErrorCode::invalid_argument, "tile", "tile extents must be positive and finite");
+      throw Error(ErrorCode::invalid_argument, "extent",
+                  "tile extents must be positive and finite");
   if (pts.size() < 2)
     throw Error(ErrorCode::invalid_argument, "points", "need at least two points");
   if (!(opt.max_frequency > 0 && opt.max_frequency <= kMaxFrequency))
@@ -297,7 +295,7 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
   double tile_volume = 1.0;
   for (int a = 0; a < d; ++a) tile_volume *= pts.extent[a];
   if (!std::isfinite(tile_volume))
-    throw Error(ErrorCode::invalid_argument, "tile", "the tile's volume overflows a double");
+    throw Error(ErrorCode::invalid_argument, "extent", "the tile's volume overflows a double");
   if (pts.size() >= 64) {
     for (int a = 0; a < d; ++a) {
       double low = pts.positions[a], high = low;
@@ -312,7 +310,7 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
                       "(%.6g): the tile does not fit them (coordinates in [0, 1] need "
                       "--normalized)",
                       low, high, "xyz"[a], pts.extent[a]);
-        throw Error(ErrorCode::invalid_argument, "tile", text);
+        throw Error(ErrorCode::invalid_argument, "extent", text);
       }
     }
   }
@@ -339,7 +337,7 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
   // A hole whose radius equals R to within rounding is room for one more point at distance R.
   m.maximal = m.largest_empty_ball < (m.radius + slack) * (1.0 - 1e-10);
   m.coverage = n * ball_volume(d, 0.5 * m.radius) / volume;
-  m.coverage_vs_saturation = m.coverage / (d == 2 ? kSaturation2d : kSaturation3d);
+  m.coverage_vs_saturation = m.coverage / (d == 2 ? kSaturationCoverage2d : kSaturationCoverage3d);
   // Nearest-neighbour distance of the densest packing at this density: hexagonal (2D,
   // Lagae & Dutre 2008) or face-centred cubic (3D).
   const double d_dense = d == 2 ? std::sqrt(2.0 / (std::sqrt(3.0) * n / volume))

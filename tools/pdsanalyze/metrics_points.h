@@ -1,4 +1,4 @@
-// Metrics of a periodic point set (DESIGN.md §3, issue 4): distances, coverage, maximality by
+// Metrics of a periodic point set (man/pdsanalyze.1): distances, coverage, maximality by
 // exact Voronoi cells, the periodogram and its radial statistics, and the pair correlation.
 // Standard library only: no file formats, no printing. Reused by other tools and the tests.
 #pragma once
@@ -99,8 +99,5 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
 
 // Bessel function J0 (absolute error below 1e-7), used by the oscillation metric.
 double bessel_j0(double x);
-
-inline constexpr double kSaturation2d = 0.547070;  // DESIGN.md §3
-inline constexpr double kSaturation3d = 0.38413;
 
 }  // namespace pdsgen::analyze

@@ -15,9 +15,9 @@
 #include <fmt/format.h>
 #include <pdsgen/error.h>
 
-#include "file_writer.h"
 #include "pdsgen/io/staged_files.h"
-#include "staged_image.h"
+#include "pdsgen/io/staged_image.h"
+#include "pdsgen/io/text_file.h"
 
 namespace pdsgen::analyze {
 namespace {
@@ -45,12 +45,6 @@ std::string escape(const std::string& s) {
     }
   }
   return out;
-}
-
-void write_text(io::StagedFiles& staging, const std::string& path, const std::string& text) {
-  io::detail::FileWriter out(staging.stage(path), path);
-  out.write(text);
-  out.close();
 }
 
 // An 8-bit greyscale PNG, row 0 on top (what images.h's write_grey_image writes, staged).
@@ -214,7 +208,7 @@ std::vector<std::string> write_point_plots(const std::string& dir, const PointMe
   spectrum.series.push_back(std::move(s));
   spectrum.y_max = std::max(2.0, std::min(4.0, m.spectrum_peak * 1.05));
   written.push_back(dir + "/radial_spectrum.svg");
-  write_text(staging, written.back(), svg_line_plot(spectrum));
+  io::write_staged_text(staging, written.back(), svg_line_plot(spectrum));
 
   LinePlot pair;
   pair.title = fmt::format("Pair correlation: {}", title);
@@ -232,7 +226,7 @@ std::vector<std::string> write_point_plots(const std::string& dir, const PointMe
   // Room for the RSA divergence just above R (g ~ 5 at 1.01 R), not for noise spikes.
   pair.y_max = std::clamp(1.05 * g_max, 2.0, 8.0);
   written.push_back(dir + "/pair_correlation.svg");
-  write_text(staging, written.back(), svg_line_plot(pair));
+  io::write_staged_text(staging, written.back(), svg_line_plot(pair));
   staging.commit();
   return written;
 }

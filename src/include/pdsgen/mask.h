@@ -25,8 +25,11 @@ struct PixelGrid {
   }
 };
 
-// The grid of a point set's box. Throws pdsgen::Error(invalid_argument, "tile") unless every
-// extent is a whole number from 1 to 65536.
+// The most pixels per axis of any image or mask of this library.
+inline constexpr int kMaxImageSide = 65536;
+
+// The grid of a point set's box. Throws pdsgen::Error(invalid_argument, "extent") unless every
+// extent is a whole number from 1 to kMaxImageSide.
 PixelGrid pixel_grid(const PointSet& points);
 
 // 1 at the pixel holding each point, 0 elsewhere.
@@ -52,7 +55,7 @@ std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed,
 struct ThresholdParams {
   // 2 or 3.
   int dimension = 2;
-  // Pixels per axis, each 1 to 65536, and at most 2^31 pixels in all; only the first
+  // Pixels per axis, each 1 to kMaxImageSide, and at most 2^31 pixels in all; only the first
   // `dimension` entries are used. The mask is periodic on this grid (it tiles).
   std::array<int, 3> size{256, 256, 256};
   // 0 (the default): the mask's own choice (kDefaultMaskRadius). Otherwise the radius R of the
@@ -64,7 +67,8 @@ struct ThresholdParams {
   double radius = 0.0;
   std::uint64_t seed = 1;
 
-  // Throws pdsgen::Error(invalid_argument) naming the bad field ("size[1]", "radius").
+  // Throws pdsgen::Error(invalid_argument) naming the bad field: "dimension", "size[1]", "size"
+  // (too many pixels in all) or "radius".
   void validate() const;
 };
 
@@ -102,23 +106,5 @@ inline double rank_value(std::uint32_t rank, std::size_t pixels) {
 inline std::uint32_t rank_level(std::uint32_t rank, std::size_t pixels, std::uint32_t levels) {
   return static_cast<std::uint32_t>(static_cast<std::uint64_t>(rank) * levels / pixels);
 }
-
-namespace detail {
-// The void-and-cluster kernels, exposed for the benchmark's measurements. Ranks below
-// `until` * N (after the lattice levels) are filled with a Gaussian of `sigma` pixels cut off at
-// `cutoff` pixels; each new stage recomputes the energies. The last stage's `until` must be 1.
-struct MaskStage {
-  double until = 1.0;
-  double sigma = 1.5;
-  double cutoff = 4.5;
-};
-struct MaskKernel {
-  std::vector<MaskStage> stages;
-};
-// The schedule threshold_mask() uses (see mask_threshold.cpp for the measurements).
-MaskKernel default_mask_kernel();
-ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& kernel,
-                             const ProgressCallback& progress = {});
-}  // namespace detail
 
 }  // namespace pdsgen

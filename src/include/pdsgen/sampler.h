@@ -33,7 +33,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
-#include <string>
 #include <vector>
 
 namespace pdsgen {
@@ -45,7 +44,7 @@ enum class Boundary {
 
 enum class StopRule {
   saturation,  // run until the set is maximal (the default)
-  time,        // stop at dimensionless time tau (darts per unit volume times v, DESIGN.md §1)
+  time,        // stop at dimensionless time tau (darts per unit volume times v, SAMPLER.md)
   count,       // stop right after the count-th acceptance (the first `count` points in time)
 };
 
@@ -89,11 +88,12 @@ struct PointSet {
 
   std::size_t size() const { return times.size(); }
   const double* point(std::size_t i) const { return positions.data() + i * dimension; }
-  // Coverage theta = N * v / V with v the volume of a ball of radius R/2 (DESIGN.md §1).
+  // Coverage theta = N * v / V with v the volume of a ball of radius R/2 (src/core/SAMPLER.md).
   double coverage() const;
 };
 
-// Work counters, for the benchmark and for tests of the bookkeeping.
+// Work counters, for the benchmark and for tests of the bookkeeping. Unstable: the counters
+// follow the engine's structure and may change in any release.
 struct SampleStats {
   std::uint64_t cells = 0;            // grid cells
   std::uint64_t darts = 0;            // proposals drawn inside the cells' sub-cell covers
@@ -110,11 +110,18 @@ struct SampleStats {
 // pdsgen::Error(ErrorCode::cancelled). It must not call sample().
 using ProgressCallback = std::function<bool(double fraction)>;
 
+// What sample() reports while it works, besides its result; both optional.
+struct SampleOptions {
+  // Filled with the work counters of the run when not null.
+  SampleStats* stats = nullptr;
+  // Called as described at ProgressCallback when set.
+  ProgressCallback progress;
+};
+
 // Samples a point set. Throws pdsgen::Error for invalid parameters, for a job over the memory
 // budget, (ErrorCode::unsatisfiable) when a count is asked for that saturation does not reach,
-// and (ErrorCode::cancelled) when `progress` returns false.
-PointSet sample(const SamplerParams& params, SampleStats* stats = nullptr,
-                const ProgressCallback& progress = {});
+// and (ErrorCode::cancelled) when `options.progress` returns false.
+PointSet sample(const SamplerParams& params, const SampleOptions& options = {});
 
 // The most heap bytes sample(params) holds at once, the returned points included: an upper
 // bound from measurements (sampler_params.cpp, "Memory"; within 2x of the real peak on large
@@ -125,9 +132,6 @@ double estimated_peak_bytes(const SamplerParams& params);
 // The bytes of the PointSet that sample(params) returns, at most (its expected size with
 // headroom), for callers that keep several point sets.
 double estimated_result_bytes(const SamplerParams& params);
-
-// A byte count for messages: "512 bytes", "3.5 MiB", "21 EiB", "more than 1e300 bytes".
-std::string describe_bytes(double bytes);
 
 // Volume of a ball of radius r in `dimension` (2 or 3) dimensions.
 double ball_volume(int dimension, double r);

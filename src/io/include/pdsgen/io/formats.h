@@ -37,6 +37,13 @@ enum class VolumeLayout {
   atlas,   // one 2D image: slices left to right, top to bottom, ceil(sqrt(D)) columns
 };
 
+// ASCII lower case (no locale).
+std::string lowercase(std::string_view text);
+
+// The extension of the last component of `path`, lower case with its dot (".csv"); empty when
+// the file name has no dot.
+std::string extension_of(std::string_view path);
+
 // The format named by a path's extension (case-insensitive). Throws pdsgen::Error
 // (invalid_argument, field "output") listing the known extensions when there is none.
 Format format_from_path(std::string_view path);

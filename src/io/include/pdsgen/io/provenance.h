@@ -31,6 +31,12 @@ std::vector<std::pair<std::string, std::string>> provenance_fields(const Provena
 // "512x512" or "16x16x8".
 std::string tile_text(const SamplerParams& params);
 
+// The inverse of tile_text, the one grammar of --tile for both command lines and of the
+// pdsgen:tile comment: "N", "WxH" or "WxHxD", 1 to 3 positive finite numbers (from_chars: no
+// locale, no sign, no blanks) with 'x' or 'X' between them. Throws pdsgen::Error
+// (invalid_argument, "tile") whose message quotes `text`.
+std::vector<double> parse_tile(const std::string& text);
+
 std::string_view name(Boundary boundary);  // "periodic", "bounded"
 std::string_view name(StopRule stop);      // "saturation", "time", "count"
 

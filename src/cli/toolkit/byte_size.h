@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-namespace pdsgen::io {
+namespace pdsgen::cli {
 
 // Bytes, with K, M, G or T meaning powers of 1024 (an optional "i" and "B" after the letter, any
 // case), parsed with from_chars (no locale). On success returns true and sets `bytes` (at least 1,
@@ -13,4 +13,4 @@ namespace pdsgen::io {
 // 1000000000" or "is out of range (1 byte to 16 EiB)".
 bool parse_byte_size(const std::string& text, std::uint64_t& bytes, std::string& why);
 
-}  // namespace pdsgen::io
+}  // namespace pdsgen::cli

@@ -5,7 +5,7 @@
 #include <charconv>
 #include <cmath>
 
-namespace pdsgen::io {
+namespace pdsgen::cli {
 
 bool parse_byte_size(const std::string& text, std::uint64_t& bytes, std::string& why) {
   const char* const end = text.data() + text.size();
@@ -35,4 +35,4 @@ bool parse_byte_size(const std::string& text, std::uint64_t& bytes, std::string&
   return true;
 }
 
-}  // namespace pdsgen::io
+}  // namespace pdsgen::cli

@@ -80,8 +80,4 @@ PointFile parse_point_file(const std::string& name, std::string_view data);
 PointSet parse_points(const std::string& name, std::string_view data, int dimension,
                       const std::array<double, 3>& extent, Boundary boundary);
 
-// Parses "N", "WxH" or "WxHxD" (1 to 3 positive finite numbers, 'x' or 'X' between them).
-// Throws pdsgen::Error(invalid_argument, "tile") whose message quotes `text`.
-std::vector<double> parse_tile(const std::string& text);
-
 }  // namespace pdsgen::io
