@@ -28,6 +28,7 @@ target_link_libraries(pdsgen_core_internal INTERFACE pdsgen::core)
 # executable; the core stays free of file formats. Not installed. Images are encoded by the
 # image module below, which pdsgen_io loads only when it writes one (io/image_module.h).
 find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)  # Debian nlohmann-json3-dev: JSON strings (io/json.cpp)
 find_package(OpenImageIO REQUIRED)
 include(${PROJECT_SOURCE_DIR}/cmake/pdsgen_drop_missing_includes.cmake)
 pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
@@ -54,7 +55,8 @@ add_library(pdsgen::io ALIAS pdsgen_io)
 # Users see io/include/pdsgen/io only; the headers beside the sources are the library's own.
 target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include PRIVATE
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
-target_link_libraries(pdsgen_io PUBLIC pdsgen::core_internal PRIVATE fmt::fmt ${CMAKE_DL_LIBS} pdsgen_flags)
+target_link_libraries(pdsgen_io PUBLIC pdsgen::core_internal PRIVATE fmt::fmt nlohmann_json::nlohmann_json
+                      ${CMAKE_DL_LIBS} pdsgen_flags)
 
 # OpenImageIO output through a checked descriptor (pdsgen/io/staged_image.h): for the image
 # module and pdsanalyze's pictures.

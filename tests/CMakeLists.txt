@@ -3,6 +3,8 @@
 #   ctest                       everything (the [statistical] tests dominate the runtime)
 #   ctest -LE statistical       the quick tests only
 find_package(Catch2 REQUIRED)
+# Tests parse the JSON pdsgen and pdsanalyze write (a strict parser: invalid UTF-8 fails).
+find_package(nlohmann_json 3.10 REQUIRED)
 include(Catch)
 add_subdirectory(cli)
 

@@ -1,40 +1,19 @@
-// JSON string escaping and the parameters object (RFC 8259).
+// JSON strings and the parameters object (RFC 8259).
 #include "pdsgen/io/json.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "pdsgen/io/provenance.h"
 
 namespace pdsgen::io {
 
 std::string json_string(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<unsigned char>(c));
-        } else {
-          out += c;  // UTF-8 passes through unchanged
-        }
-    }
-  }
-  return out + "\"";
+  // nlohmann's serializer escapes what RFC 8259 requires and checks UTF-8; bytes that are not
+  // UTF-8 (a file name on a Latin-1 file system, a raw argument) become U+FFFD, so the output
+  // is always valid JSON. Valid UTF-8 passes through unescaped.
+  return nlohmann::json(std::string(text))
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string json_parameters(const SamplerParams& p, std::string_view input) {

@@ -11,7 +11,7 @@ if(TARGET pdsanalyze_cli)
     test_readers_cli.cpp
   )
   target_link_libraries(pdsanalyze_tests PRIVATE pdsanalyze_cli pdsgen::core_internal Catch2::Catch2
-                                                 pdsgen_flags)
+                                                 nlohmann_json::nlohmann_json pdsgen_flags)
   catch_discover_tests(pdsanalyze_tests TEST_PREFIX "analyze." PROPERTIES LABELS analyze)
 
   # The installed binary itself: --version, and every long option of --help documented in the

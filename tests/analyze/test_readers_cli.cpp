@@ -6,7 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -193,33 +193,33 @@ TEST_CASE("cli: --json prints the documented keys and --plot writes the pictures
   REQUIRE(run_args({(dir / "sat.csv").string(), "--tile", "48", "--json", "--plot",
                     (dir / "plots").string()},
                    &out) == ExitCode::success);
-  std::set<std::string> keys;
-  const std::regex key_line("^  \"([a-z_]+)\":");
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);) {
-    std::smatch match;
-    if (std::regex_search(line, match, key_line)) keys.insert(match[1]);
-  }
-  const std::set<std::string> documented{"points",
-                                         "radius",
-                                         "min_distance",
-                                         "close_pairs",
-                                         "coverage",
-                                         "coverage_vs_saturation",
-                                         "maximal",
-                                         "largest_empty_ball",
-                                         "normalized_radius",
-                                         "spectrum_low",
-                                         "spectrum_peak",
-                                         "spectrum_peak_frequency",
-                                         "effective_nyquist",
-                                         "oscillations",
-                                         "anisotropy",
-                                         "spectrum_method",
-                                         "spectrum",
-                                         "pair_correlation"};
+  const auto report = nlohmann::ordered_json::parse(out);
+  std::vector<std::string> keys;
+  for (const auto& item : report.items()) keys.push_back(item.key());
+  const std::vector<std::string> documented{"points",
+                                            "radius",
+                                            "min_distance",
+                                            "close_pairs",
+                                            "coverage",
+                                            "coverage_vs_saturation",
+                                            "maximal",
+                                            "largest_empty_ball",
+                                            "normalized_radius",
+                                            "spectrum_low",
+                                            "spectrum_peak",
+                                            "spectrum_peak_frequency",
+                                            "effective_nyquist",
+                                            "oscillations",
+                                            "anisotropy",
+                                            "spectrum_method",
+                                            "spectrum",
+                                            "pair_correlation"};
   CHECK(keys == documented);
-  CHECK(out.find("\"maximal\": true") != std::string::npos);
+  CHECK(report["maximal"] == true);
+  CHECK(report["points"] == set.size());
+  CHECK(report["spectrum_method"].is_string());
+  CHECK(report["pair_correlation"]["r"].size() == report["pair_correlation"]["g"].size());
+  CHECK(report["spectrum"]["frequency"].size() == report["spectrum"]["power"].size());
   for (const char* name : {"periodogram.png", "radial_spectrum.svg", "pair_correlation.svg"})
     CHECK(fs::file_size(dir / "plots" / name) > 100);
   std::ifstream svg(dir / "plots" / "radial_spectrum.svg");
@@ -239,17 +239,15 @@ TEST_CASE("cli: --mask --json and the text report carry every mask measure", "[c
   std::string json, text;
   REQUIRE(run_args({(dir / "m.png").string(), "--mask", "--json"}, &json) == ExitCode::success);
   REQUIRE(run_args({(dir / "m.png").string(), "--mask"}, &text) == ExitCode::success);
+  const auto report = nlohmann::json::parse(json);
   std::set<std::string> top, level;
-  const std::regex top_line("^  \"([a-z_]+)\":"), level_key("\"([A-Za-z_0-9]+)\": ");
-  std::istringstream lines(json);
-  for (std::string line; std::getline(lines, line);) {
-    std::smatch match;
-    if (std::regex_search(line, match, top_line)) top.insert(match[1]);
-    if (line.rfind("    {", 0) == 0) {
-      for (std::sregex_iterator it(line.begin(), line.end(), level_key), end; it != end; ++it)
-        level.insert((*it)[1]);
-    }
+  for (const auto& item : report.items()) top.insert(item.key());
+  REQUIRE(!report.at("levels").empty());
+  for (const auto& entry : report.at("levels")) {
+    for (const auto& item : entry.items()) level.insert(item.key());
   }
+  CHECK(report["width"] == 32);
+  CHECK(report["height"] == 24);
   CHECK(top == std::set<std::string>{"width", "height", "depth", "permutation", "flat",
                                      "grey_low_band", "checkerboard", "levels"});
   CHECK(level == std::set<std::string>{"level", "fraction", "LF", "LF_half", "vc_energy",

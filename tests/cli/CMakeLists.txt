@@ -15,7 +15,8 @@ add_executable(pdsgen_cli_tests
   test_io_points.cpp
 )
 target_link_libraries(pdsgen_cli_tests PRIVATE pdsgen_cli_lib pdsgen::io
-                      OpenImageIO::OpenImageIO Catch2::Catch2 pdsgen_flags)
+                      OpenImageIO::OpenImageIO Catch2::Catch2 nlohmann_json::nlohmann_json
+                      pdsgen_flags)
 target_compile_definitions(pdsgen_cli_tests PRIVATE
   PDSGEN_MAN_PAGE="${PROJECT_SOURCE_DIR}/man/pdsgen.1")
 catch_discover_tests(pdsgen_cli_tests TEST_PREFIX "cli." PROPERTIES LABELS cli)

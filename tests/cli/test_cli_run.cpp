@@ -1,5 +1,6 @@
 // Running pdsgen in process: the summary line, --json, --quiet and the R < sqrt(2) warning.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 #include <regex>
 
 #include "harness.h"
@@ -30,13 +31,20 @@ TEST_CASE("json summary is one object with the parameters and counts and files")
       run_cli({"--tile", "40", "--radius", "2", "--count", "20", "-o", csv, "--json"});
   CHECK(result.exit == pdsgen::cli::ExitCode::success);
   CHECK(pdsgen::test::count_lines(result.out) == 1);
-  CHECK(result.out.front() == '{');
-  CHECK(result.out.find("\"software\": \"pdsgen " PDSGEN_VERSION_STRING "\"") != std::string::npos);
-  CHECK(result.out.find("\"points\": 20,") != std::string::npos);
-  CHECK(result.out.find("\"stop\": \"count\", \"count\": 20") != std::string::npos);
-  CHECK(result.out.find("\"tile\": [40, 40]") != std::string::npos);
-  CHECK(result.out.find("\"files\": [\"" + csv + "\"]") != std::string::npos);
-  CHECK(result.out.find("\"cpu_seconds\": ") != std::string::npos);
+  const auto summary = nlohmann::ordered_json::parse(result.out);
+  std::vector<std::string> keys;
+  for (const auto& item : summary.items()) keys.push_back(item.key());
+  CHECK(keys == std::vector<std::string>{"software", "parameters", "points", "coverage",
+                                         "cpu_seconds", "files"});
+  CHECK(summary["software"] == "pdsgen " PDSGEN_VERSION_STRING);
+  CHECK(summary["parameters"] == nlohmann::ordered_json::parse(
+                                     R"({"dimension": 2, "tile": [40, 40], "radius": 2, "seed": 1,
+                                         "boundary": "periodic", "stop": "count", "count": 20})"));
+  CHECK(summary["points"] == 20);
+  CHECK(summary["coverage"].get<double>() ==
+        Approx(sample_for({"--tile", "40", "--radius", "2", "--count", "20"}).coverage()));
+  CHECK(summary["cpu_seconds"].get<double>() >= 0);
+  CHECK(summary["files"] == nlohmann::ordered_json::array({csv}));
 }
 
 TEST_CASE("with an output nothing is printed and quiet silences the summary line") {

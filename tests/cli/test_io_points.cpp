@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <regex>
+#include <nlohmann/json.hpp>
 
 #include "harness.h"
 #include "pdsgen/io/read_points.h"
@@ -64,27 +64,16 @@ std::vector<double> parse_text(const std::string& text, char separator, int dime
   return values;
 }
 
-// The numbers of the "points" array of pdsgen's JSON.
+// The numbers of the "points" array of pdsgen's JSON, parsed as JSON (strictly: a file that is
+// not JSON or not UTF-8 fails), each point an array of `dimension` numbers.
 std::vector<double> parse_json_points(const std::string& text, int dimension) {
-  const std::size_t begin = text.find("\"points\": [");
-  REQUIRE(begin != std::string::npos);
+  const auto json = nlohmann::json::parse(text);
   std::vector<double> values;
-  const std::regex point(R"(\[([^\[\],]+)((, [^\[\],]+)*)\])");
-  const std::string body = text.substr(begin + 11);
-  for (auto it = std::sregex_iterator(body.begin(), body.end(), point);
-       it != std::sregex_iterator(); ++it) {
-    const std::string inner = it->str().substr(1, it->str().size() - 2);
-    int fields = 0;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = inner.find(", ", start);
-      values.push_back(pdsgen::test::parse_double(inner.substr(start, comma - start)));
-      ++fields;
-      if (comma == std::string::npos) break;
-      start = comma + 2;
-    }
-    CHECK(fields == dimension);
+  for (const auto& point : json.at("points")) {
+    CHECK(point.size() == static_cast<std::size_t>(dimension));
+    for (const auto& x : point) values.push_back(x.get<double>());
   }
+  CHECK(json.at("count") == json.at("points").size());
   return values;
 }
 
@@ -206,15 +195,21 @@ TEST_CASE("point lists carry the provenance where the format allows it") {
   TempDir dir;
   REQUIRE(run_cli(with(pattern, {"-o", dir / "p.json", "-o", dir / "p.ply"})).exit ==
           pdsgen::cli::ExitCode::success);
-  const std::string json = read_file(dir / "p.json");
-  check_provenance_text(json, pattern);
-  CHECK(json.find("\"software\": \"pdsgen " PDSGEN_VERSION_STRING "\"") != std::string::npos);
-  CHECK(json.find("\"parameters\": {\"dimension\": 2, \"tile\": [40, 27.5], \"radius\": 2, "
-                  "\"seed\": 11, \"boundary\": \"periodic\", \"stop\": \"saturation\"}") !=
-        std::string::npos);
-  CHECK(json.find("\"normalized\": false") != std::string::npos);
-  CHECK(json.find("\"command\": \"pdsgen --tile 40x27.5") != std::string::npos);
-  CHECK(json.find("DateTime") == std::string::npos);
+  const std::string text = read_file(dir / "p.json");
+  check_provenance_text(text, pattern);
+  CHECK(text.find("DateTime") == std::string::npos);
+  const auto json = nlohmann::ordered_json::parse(text);
+  std::vector<std::string> keys;
+  for (const auto& item : json.items()) keys.push_back(item.key());
+  CHECK(keys == std::vector<std::string>{"software", "command", "parameters", "normalized", "count",
+                                         "points"});
+  CHECK(json["software"] == "pdsgen " PDSGEN_VERSION_STRING);
+  CHECK(json["parameters"] == nlohmann::ordered_json::parse(
+                                  R"({"dimension": 2, "tile": [40, 27.5], "radius": 2, "seed": 11,
+                                      "boundary": "periodic", "stop": "saturation"})"));
+  CHECK(json["normalized"] == false);
+  CHECK(json["command"].get<std::string>().rfind("pdsgen --tile 40x27.5 --radius 2 --seed 11 -o ",
+                                                 0) == 0);
 
   const std::string ply = read_file(dir / "p.ply");
   const std::string header = ply.substr(0, ply.find("end_header"));
@@ -226,6 +221,30 @@ TEST_CASE("point lists carry the provenance where the format allows it") {
   CHECK(header.find("comment pdsgen:seed 11\n") != std::string::npos);
   CHECK(header.find("comment pdsgen:radius 2\n") != std::string::npos);
   CHECK(header.find("comment pdsgen:tile 40x27.5\n") != std::string::npos);
+}
+
+TEST_CASE("file names that are not UTF-8 give valid JSON with U+FFFD for each bad byte") {
+  TempDir dir;
+  // Latin-1 "é" (0xe9) and a lone continuation byte: neither is UTF-8.
+  const std::string csv = dir / "caf\xe9.csv", json_file = dir / "p\x80.json";
+  const std::string csv_seen = dir / "caf\uFFFD.csv", json_seen = dir / "p\uFFFD.json";
+  const auto run = run_cli({"--tile", "16", "--radius", "2", "-o", csv, "-o", json_file, "--json"});
+  REQUIRE(run.exit == pdsgen::cli::ExitCode::success);
+  // The files have their real names; only their JSON spelling is replaced.
+  CHECK(std::filesystem::exists(csv));
+  CHECK(std::filesystem::exists(json_file));
+  CHECK(nlohmann::json::parse(run.out).at("files") == nlohmann::json::array({csv_seen, json_seen}));
+  const auto points = nlohmann::json::parse(read_file(json_file));
+  const std::string command = points.at("command");
+  CHECK(command.find(json_seen) != std::string::npos);
+  CHECK(command.find(csv_seen) != std::string::npos);
+  CHECK(command.find('\x80') == std::string::npos);
+
+  // --input records the file read: the same replacement there.
+  const std::string again = dir / "again.json";
+  REQUIRE(run_cli({"--tile", "16", "--input", csv, "-o", again}).exit ==
+          pdsgen::cli::ExitCode::success);
+  CHECK(nlohmann::json::parse(read_file(again)).at("parameters").at("input") == csv_seen);
 }
 
 TEST_CASE("the same command gives the same bytes in every format") {

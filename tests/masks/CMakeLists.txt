@@ -24,7 +24,7 @@ target_include_directories(pdsgen_mask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(pdsgen_mask_tests PRIVATE pdsgen_cli_lib pdsgen::io
                       OpenImageIO::OpenImageIO PNG::PNG TIFF::TIFF OpenEXR::OpenEXR
-                      Catch2::Catch2 pdsgen_flags)
+                      Catch2::Catch2 nlohmann_json::nlohmann_json pdsgen_flags)
 catch_discover_tests(pdsgen_mask_tests TEST_PREFIX "masks." PROPERTIES LABELS masks)
 
 # The same property as a consumer's fresh Python sees it: pypng, no OpenImageIO, no alpha

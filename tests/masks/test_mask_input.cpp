@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <nlohmann/json.hpp>
 
 #include "harness.h"
 #include "pdsgen/io/read_points.h"
@@ -156,9 +157,9 @@ TEST_CASE("input: the provenance names the file instead of a stop rule; sub-pixe
   CHECK(result.err ==
         "pdsgen: warning: --input: the 2 points span less than a pixel (0.5 x 0.375): every "
         "image shows them as one dot; were they written with --normalize?\n");
-  const std::string json = read_file(dir / "p.json");
-  CHECK(json.find("\"input\": \"" + std::string(dir / "unit.csv") + "\"") != std::string::npos);
-  CHECK(json.find("\"stop\"") == std::string::npos);
+  const auto parameters = nlohmann::json::parse(read_file(dir / "p.json")).at("parameters");
+  CHECK(parameters.at("input") == std::string(dir / "unit.csv"));
+  CHECK(!parameters.contains("stop"));
   const std::string ply = read_file(dir / "p.ply");
   CHECK(ply.find("comment pdsgen:input " + std::string(dir / "unit.csv") + "\n") !=
         std::string::npos);

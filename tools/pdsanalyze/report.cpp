@@ -1,10 +1,13 @@
 // JSON and text reports (report.h). Scalars use fmt's shortest round-trip form, arrays six
-// significant digits; NaN and infinities (a figure that does not exist) are JSON null.
+// significant digits; NaN and infinities (a figure that does not exist) are JSON null; strings
+// go through io::json_string (nlohmann's serializer).
 #include "report.h"
 
 #include <cmath>
 
 #include <fmt/format.h>
+
+#include "pdsgen/io/json.h"
 
 namespace pdsgen::analyze {
 namespace {
@@ -48,7 +51,7 @@ std::string points_json(const PointMetrics& m) {
   add("effective_nyquist", number(m.effective_nyquist));
   add("oscillations", number(m.oscillations));
   add("anisotropy", number(m.anisotropy));
-  add("spectrum_method", "\"" + m.spectrum_method + "\"");
+  add("spectrum_method", io::json_string(m.spectrum_method));
   add("spectrum", fmt::format("{{\"frequency\": {}, \"power\": {}}}", array(m.spectrum_frequency),
                               array(m.spectrum_power)));
   add("pair_correlation", fmt::format("{{\"r\": {}, \"g\": {}}}", array(m.pair_r), array(m.pair_g)),

@@ -1,5 +1,7 @@
 // Small JSON helpers shared by the .json point format and the CLI's --json summary. pdsgen writes
-// JSON but never reads it, so a writer of strings and numbers is all it needs.
+// JSON but never reads it. Strings go through nlohmann's serializer (json.cpp); numbers are
+// written with fmt's shortest round-trip form, locale-independent (nlohmann would print 512 as
+// 512.0), and the layout is fixed by the writers so the same run gives the same bytes.
 #pragma once
 
 #include <string>
@@ -9,7 +11,8 @@
 
 namespace pdsgen::io {
 
-// `text` as a JSON string literal, quotes included.
+// `text` as a JSON string literal, quotes included. Bytes that are not valid UTF-8 become
+// U+FFFD (one per invalid sequence), so the result is always valid JSON.
 std::string json_string(std::string_view text);
 
 // A JSON object with the sampling parameters: dimension, tile (array), radius, seed, boundary,
