@@ -49,6 +49,7 @@ add_library(pdsgen_io STATIC
   io/staged_files.cpp
   io/standard_output.cpp
   io/temporary_files.cpp
+  io/test_hold.cpp
   io/text_file.cpp
 )
 add_library(pdsgen::io ALIAS pdsgen_io)

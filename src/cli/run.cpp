@@ -17,6 +17,7 @@
 #include "pdsgen/io/provenance.h"
 #include "pdsgen/io/read_points.h"
 #include "pdsgen/io/staged_files.h"
+#include "pdsgen/io/test_hold.h"
 #include "progress.h"
 #include "summary.h"
 
@@ -125,10 +126,14 @@ ExitCode run(const Options& options, Console& console) {
     std::size_t shown = 0;
     int channel = 0;
     std::string label;
+    const char* phase = "";
     const auto on_progress = [&](double fraction) {
       const auto permille =
           static_cast<std::size_t>((channel + fraction) * 1000 / options.channels);
-      if (permille != shown) progress.step(shown = permille, 1000, label);
+      if (permille != shown) {
+        progress.step(shown = permille, 1000, label);
+        io::test_hold(phase);
+      }
       return true;
     };
     io::Pattern pattern;
@@ -141,6 +146,7 @@ ExitCode run(const Options& options, Console& console) {
         ThresholdParams params = options.threshold;
         params.seed = seed;
         label = fmt::format("threshold mask {}", io::tile_text(options.sampler));
+        phase = "threshold";
         progress.status(label + "...");
         pattern.masks.push_back(threshold_mask(params, on_progress));
       } else if (!options.input.empty()) {
@@ -158,6 +164,7 @@ ExitCode run(const Options& options, Console& console) {
         params.seed = seed;
         label = fmt::format("sampling {} at radius {}", io::tile_text(options.sampler),
                             options.sampler.radius);
+        phase = "sampling";
         progress.status(label + "...");
         pattern.points.push_back(sample(params, {nullptr, on_progress}));
       }
@@ -189,6 +196,7 @@ ExitCode run(const Options& options, Console& console) {
       if (plan.to_standard_output()) continue;
       io::write_output(plan, pattern, provenance, staging,
                        [&](std::size_t index, const std::string& file) {
+                         io::test_hold("writing");
                          progress.step(done + index, total, "writing " + file);
                        });
       done += plan.files.size();
@@ -197,6 +205,7 @@ ExitCode run(const Options& options, Console& console) {
     for (const io::OutputPlan& plan : options.outputs) {
       if (plan.to_standard_output()) io::write_standard_output(plan, pattern, provenance);
     }
+    io::test_hold("committing");
     staging.commit();
     progress.clear();
 

@@ -10,11 +10,18 @@
 #include "image_writer.h"
 #include "pdsgen/error.h"
 #include "pdsgen/io/slice_counter.h"
+#include "pdsgen/io/test_hold.h"
 #include "pdsgen/mask.h"
 #include "point_writers.h"
 
 namespace pdsgen::io {
 namespace {
+
+// The rasterizers' per-row progress: only the test hold point (pdsgen/io/test_hold.h).
+bool hold_per_row(double) {
+  test_hold("rasterizing");
+  return true;
+}
 
 [[noreturn]] void bad_output(const std::string& path, const std::string& why) {
   throw Error(ErrorCode::invalid_argument, "output", "'" + path + "': " + why);
@@ -74,14 +81,14 @@ std::vector<float> channel_values(const OutputPlan& plan, const Pattern& pattern
   const PointSet& points = pattern.points[channel];
   switch (plan.mask) {
     case Mask::distance: {
-      std::vector<float> values = rasterize_distance(points);
+      std::vector<float> values = rasterize_distance(points, hold_per_row);
       if (integer) {
         for (float& v : values) v = static_cast<float>(std::min(1.0, v / pattern.radius));
       }
       return values;
     }
     case Mask::cells:
-      return rasterize_cells(points, pattern.seeds[channel]);
+      return rasterize_cells(points, pattern.seeds[channel], hold_per_row);
     default:
       return rasterize_dots(points);
   }

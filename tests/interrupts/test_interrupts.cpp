@@ -5,9 +5,10 @@
 // and that the output directory holds no new, partial or temporary file (an existing output keeps
 // its old content).
 //
-// Robust on a loaded machine: the tests wait for what they need to see (a progress line, a
-// temporary file) by polling instead of sleeping fixed times, and fail with a clear message when
-// a job ended before it could be interrupted. The latencies are printed (ctest -V) for the notes.
+// Deterministic on any machine: each run is told to hold at a point of the phase to interrupt
+// (PDSGEN_TEST_HOLD, pdsgen/io/test_hold.h), the test waits until it holds there and only then
+// signals, so no machine is fast enough to end the phase first. The latencies are printed (ctest
+// -V) for the notes.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -104,6 +105,28 @@ enum class Stdout {
   broken_pipe,  // a pipe whose reader is gone (EPIPE, or SIGPIPE where it is not ignored)
 };
 
+// While alive, children started run until the hold point `point` ("writing@5":
+// pdsgen/io/test_hold.h) and stay there; reached() says when one holds.
+class HoldAt {
+ public:
+  HoldAt(const std::string& point, const Scratch& scratch) : marker_(scratch.root / "held") {
+    ::setenv("PDSGEN_TEST_HOLD", point.c_str(), 1);
+    ::setenv("PDSGEN_TEST_HOLD_FILE", marker_.c_str(), 1);
+  }
+  ~HoldAt() {
+    ::unsetenv("PDSGEN_TEST_HOLD");
+    ::unsetenv("PDSGEN_TEST_HOLD_FILE");
+  }
+  HoldAt(const HoldAt&) = delete;
+  HoldAt& operator=(const HoldAt&) = delete;
+  std::function<bool()> reached() const {
+    return [marker = marker_] { return fs::exists(marker); };
+  }
+
+ private:
+  fs::path marker_;
+};
+
 // A child process running a real executable.
 class Child {
  public:
@@ -146,7 +169,6 @@ class Child {
       ::_exit(127);
     }
     if (pipe_ends[1] >= 0) ::close(pipe_ends[1]);
-    started_ = Clock::now();
   }
 
   ~Child() {
@@ -208,27 +230,13 @@ class Child {
     return status_;
   }
 
-  // Whether the interrupt watcher is up: main() starts it first, as a thread named
-  // "pdsgen-signals" (Linux: /proc/PID/task/TID/comm). Before that, while the dynamic loader maps
-  // OpenImageIO's many libraries (most of a second on a loaded machine), a signal ends the
-  // process at once, with no message; it has written nothing yet.
-  bool watching() const {
-    const fs::path tasks = fs::path("/proc") / std::to_string(pid_) / "task";
-    for (const std::string& task : names_in(tasks)) {
-      if (read_text(tasks / task / "comm") == "pdsgen-signals\n") return true;
-    }
-    return false;
-  }
-
   int status() const { return status_; }
-  double age() const { return seconds_since(started_); }
   std::string err() const { return read_text(err_path_); }
   std::string out() const { return read_text(out_path_); }
 
  private:
   pid_t pid_ = -1;
   fs::path err_path_, out_path_;
-  Clock::time_point started_;
   Clock::time_point ended_;
   bool reaped_ = false;
   int status_ = 0;
@@ -268,16 +276,16 @@ std::string pdsanalyze() {
   return PDSANALYZE_EXECUTABLE;
 }
 
-// Progress output (forced with --progress) holds `text`.
-std::function<bool()> progress_shows(const Child& child, const std::string& text) {
-  return [&child, text] { return child.err().find(text) != std::string::npos; };
-}
-
-// Waits until the progress line shows `progress`, sends `signo`, and checks that pdsgen ended
-// interrupted within a second during `phase`, leaving nothing in the output directory.
-void interrupt_after_progress(Child& child, const Scratch& scratch, const std::string& progress,
-                              int signo, const std::string& phase) {
-  REQUIRE(child.wait_until(progress_shows(child, progress)));
+// Runs `argv` until it holds at `hold`, with the progress line showing `progress`, sends
+// `signo`, and checks that pdsgen ended interrupted within a second during `phase`, leaving
+// nothing in the output directory.
+void interrupt_at(const std::vector<std::string>& argv, const Scratch& scratch,
+                  const std::string& hold, const std::string& progress, int signo,
+                  const std::string& phase) {
+  const HoldAt at(hold, scratch);
+  Child child(argv, scratch);
+  REQUIRE(child.wait_until(at.reached()));
+  CHECK(child.err().find(progress) != std::string::npos);
   const double latency = child.signal_and_wait(signo);
   check_interrupted(child, signo, latency, "pdsgen", phase);
   CHECK(names_in(scratch.out).empty());
@@ -301,33 +309,29 @@ TEST_CASE("SIGINT and SIGTERM while sampling end pdsgen within a second, leaving
   for (const int signo : {SIGINT, SIGTERM}) {
     DYNAMIC_SECTION(signal_name(signo)) {
       Scratch scratch;
-      // About 3 million points: several seconds of sampling on any machine.
-      Child child({pdsgen(), "--progress", "--tile", "2048", "--radius", "1", "-o",
-                   (scratch.out / "p.csv").string(), "-o", (scratch.out / "p.ply").string()},
-                  scratch);
-      // A progress bar drawn: the sampler is running (and the erase before the message is
-      // exercised).
-      interrupt_after_progress(child, scratch, "/1000 sampling", signo, "sampling");
+      // Held at the sampler's third progress report, with a progress bar drawn (so the erase
+      // before the message is exercised).
+      interrupt_at({pdsgen(), "--progress", "--tile", "1024", "--radius", "1", "-o",
+                    (scratch.out / "p.csv").string(), "-o", (scratch.out / "p.ply").string()},
+                   scratch, "sampling@3", "/1000 sampling", signo, "sampling");
     }
   }
 }
 
 TEST_CASE("SIGINT while a threshold mask is built ends pdsgen within a second", "[interrupts]") {
   Scratch scratch;
-  Child child({pdsgen(), "--progress", "--tile", "2048", "--mask", "threshold", "-o",
-               (scratch.out / "t.png").string()},
-              scratch);
-  interrupt_after_progress(child, scratch, "/1000 threshold mask", SIGINT, "threshold mask");
+  interrupt_at({pdsgen(), "--progress", "--tile", "256", "--mask", "threshold", "-o",
+                (scratch.out / "t.png").string()},
+               scratch, "threshold@3", "/1000 threshold mask", SIGINT, "threshold mask");
 }
 
 TEST_CASE("SIGTERM while a big distance image is rasterized ends pdsgen within a second",
           "[interrupts]") {
   Scratch scratch;
-  // Sampling takes a fraction of a second; rasterizing 4096^2 distances several.
-  Child child({pdsgen(), "--progress", "--tile", "4096", "--radius", "16", "--mask", "distance",
-               "-o", (scratch.out / "d.exr").string()},
-              scratch);
-  interrupt_after_progress(child, scratch, "1000/1000 sampling", SIGTERM, "distance rasterization");
+  // Held halfway down the image's rows, after sampling ended.
+  interrupt_at({pdsgen(), "--progress", "--tile", "1024", "--radius", "16", "--mask", "distance",
+                "-o", (scratch.out / "d.exr").string()},
+               scratch, "rasterizing@512", "1000/1000 sampling", SIGTERM, "distance rasterization");
 }
 
 TEST_CASE("a signal while files are written removes the temporaries and keeps the old file",
@@ -336,12 +340,12 @@ TEST_CASE("a signal while files are written removes the temporaries and keeps th
     DYNAMIC_SECTION(signal_name(signo)) {
       Scratch scratch;
       write_text(scratch.out / "p.csv", "old\n");
+      // Held at the fifth report of the writing phase (p.csv, the raster, then one per slice):
+      // p.csv and two slices staged, the rest to come.
+      const HoldAt at("writing@5", scratch);
       Child child(volume_job(scratch.out), scratch);
-      // p.csv's temporary plus a few slices: well inside the writing phase.
-      if (!child.wait_until(temporaries_at_least(scratch.out, 4))) {
-        FAIL("pdsgen ended (status " << child.status() << ") before writing could be "
-                                     << "interrupted: " << child.err());
-      }
+      REQUIRE(child.wait_until(at.reached()));
+      CHECK(temporaries_in(scratch.out) == 3);
       const double latency = child.signal_and_wait(signo);
       check_interrupted(child, signo, latency, "pdsgen", "writing 3D slices");
       CHECK(names_in(scratch.out) == std::vector<std::string>{"p.csv"});
@@ -353,15 +357,15 @@ TEST_CASE("a signal while files are written removes the temporaries and keeps th
 TEST_CASE("a signal while one big image is written leaves no partial image", "[interrupts]") {
   Scratch scratch;
   write_text(scratch.out / "d.exr", "old");
-  Child child({pdsgen(), "--tile", "4096", "--radius", "16", "--mask", "distance", "-o",
+  // Held with the whole image staged and not yet renamed into place.
+  const HoldAt at("committing", scratch);
+  Child child({pdsgen(), "--tile", "1024", "--radius", "16", "--mask", "distance", "-o",
                (scratch.out / "d.exr").string()},
               scratch);
-  // The temporary appears once the raster is ready, when OpenImageIO starts writing.
-  if (!child.wait_until(temporaries_at_least(scratch.out, 1))) {
-    FAIL("pdsgen ended before the image was written: " << child.err());
-  }
+  REQUIRE(child.wait_until(at.reached()));
+  CHECK(temporaries_in(scratch.out) == 1);
   const double latency = child.signal_and_wait(SIGINT);
-  check_interrupted(child, SIGINT, latency, "pdsgen", "writing a 4096^2 EXR");
+  check_interrupted(child, SIGINT, latency, "pdsgen", "a staged 1024^2 EXR");
   CHECK(names_in(scratch.out) == std::vector<std::string>{"d.exr"});
   CHECK(read_text(scratch.out / "d.exr") == "old");
 }
@@ -440,11 +444,9 @@ TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial pictu
                                          levels,       "--plot",      figures.string()};
 
   SECTION("SIGINT during the analysis") {
+    const HoldAt at("analysis", scratch);
     Child child(analyze, scratch);
-    // The analysis takes seconds; a moment after main() started it is under way.
-    REQUIRE(child.wait_until([&] { return child.watching(); }));
-    const double started = child.age();
-    REQUIRE(child.wait_until([&] { return child.age() > started + 0.2; }));
+    REQUIRE(child.wait_until(at.reached()));
     const double latency = child.signal_and_wait(SIGINT);
     check_interrupted(child, SIGINT, latency, "pdsanalyze", "pdsanalyze analysis");
     CHECK(names_in(figures).empty());
@@ -452,10 +454,11 @@ TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial pictu
   SECTION("SIGTERM while the pictures are written") {
     fs::create_directories(figures);
     write_text(figures / "level_0.10_pattern.png", "old");
+    // Held before the third picture: two staged.
+    const HoldAt at("picture@3", scratch);
     Child child(analyze, scratch);
-    if (!child.wait_until(temporaries_at_least(figures, 2))) {
-      FAIL("pdsanalyze ended before its pictures could be interrupted: " << child.err());
-    }
+    REQUIRE(child.wait_until(at.reached()));
+    CHECK(temporaries_in(figures) == 2);
     const double latency = child.signal_and_wait(SIGTERM);
     // The report went to stdout before the pictures; only stderr is checked here.
     std::printf("interrupt latency, pdsanalyze writing pictures, SIGTERM: %.1f ms\n",

@@ -19,6 +19,7 @@
 #include "arguments.h"
 #include "images.h"
 #include "pdsgen/io/read_points.h"
+#include "pdsgen/io/test_hold.h"
 #include "plots.h"
 #include "report.h"
 
@@ -158,6 +159,7 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
   try {
     if (o.mask) {
       const Mask mask = read_mask(o.input, o.atlas_depth, mask_pixel_limit(o.max_memory));
+      io::test_hold("analysis");
       const MaskMetrics m = analyze_mask(mask, o.masks);
       out << (o.json ? mask_json(m) : mask_text(m));
       if (!o.plot_dir.empty()) write_mask_plots(o.plot_dir, m);
@@ -201,6 +203,7 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       point_options.coordinate_error =
           scale * (std::nextafter(stored, std::numeric_limits<float>::infinity()) - stored) / 2;
     }
+    io::test_hold("analysis");
     const PointMetrics m = analyze_points(pts, point_options);
     out << (o.json ? points_json(m) : points_text(m));
     if (!o.plot_dir.empty())

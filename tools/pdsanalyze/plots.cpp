@@ -17,6 +17,7 @@
 
 #include "pdsgen/io/staged_files.h"
 #include "pdsgen/io/staged_image.h"
+#include "pdsgen/io/test_hold.h"
 #include "pdsgen/io/text_file.h"
 
 namespace pdsgen::analyze {
@@ -50,6 +51,7 @@ std::string escape(const std::string& s) {
 // An 8-bit greyscale PNG, row 0 on top (what images.h's write_grey_image writes, staged).
 void write_picture(io::StagedFiles& staging, const std::string& path, std::size_t width,
                    std::size_t height, const std::vector<std::uint8_t>& pixels) {
+  io::test_hold("picture");
   const std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
   if (!out) throw Error(ErrorCode::io, "plot", path + ": " + OIIO::geterror());
   OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), 1, OIIO::TypeDesc::UINT8);
