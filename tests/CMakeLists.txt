@@ -15,6 +15,7 @@ add_executable(pdsgen_tests
   test_rng.cpp
   test_sampler.cpp
   test_sampler_statistics.cpp
+  test_sampler_threads.cpp
   test_cover_geometry.cpp
   test_plain_exp.cpp
 )

@@ -483,7 +483,10 @@ TEST_CASE("progress comes every 1024 visits, also while the first cells' resolut
   // swept: seconds of work on large boxes, which a per-cell report would not interrupt. Every
   // 1024 visits (and every 4096 cells, initialising and sweeping) there is a report, so the
   // count of calls bounds the work between two of them whatever the box.
-  const SamplerParams p = make_params(3, {30, 30, 30}, 1, Boundary::periodic, 3);
+  // One thread: with several, the first worker reports on its own visits and, once its slab is
+  // done, every few milliseconds until the others finish (test_sampler_threads.cpp).
+  SamplerParams p = make_params(3, {30, 30, 30}, 1, Boundary::periodic, 3);
+  p.threads = 1;
   pdsgen::SampleStats stats;
   std::uint64_t calls = 0;
   pdsgen::sample(p, &stats, [&](double) {

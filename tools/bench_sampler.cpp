@@ -57,6 +57,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -75,19 +76,21 @@
 // ---------------------------------------------------------------------------------------------
 // Heap accounting. Every operator new stores the requested size in a header in front of the
 // block, so operator delete can subtract exactly what was added; malloc_usable_size would count
-// allocator slack instead of what the program asked for. The program is single threaded, so
-// plain counters suffice.
+// allocator slack instead of what the program asked for. Atomic counters: pdsgen may sample on
+// several threads.
 namespace {
 
-std::size_t g_heap_current = 0;
-std::size_t g_heap_peak = 0;
+std::atomic<std::size_t> g_heap_current{0};
+std::atomic<std::size_t> g_heap_peak{0};
 
 // Header size: keeps the returned block aligned to alignof(std::max_align_t).
 constexpr std::size_t kHeader = alignof(std::max_align_t);
 
 void note_alloc(std::size_t size) {
-  g_heap_current += size;
-  if (g_heap_current > g_heap_peak) g_heap_peak = g_heap_current;
+  const std::size_t now = g_heap_current.fetch_add(size) + size;
+  std::size_t peak = g_heap_peak.load();
+  while (now > peak && !g_heap_peak.compare_exchange_weak(peak, now)) {
+  }
 }
 
 void* counted_alloc(std::size_t size) noexcept {
@@ -200,6 +203,12 @@ constexpr double kSaturation2d = 0.547070;  // DESIGN.md §3
 constexpr double kSaturation3d = 0.38413;
 constexpr double kRadius = 1.0;
 
+double wall_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -220,14 +229,16 @@ struct Options {
   bool run_tph = false;  // --peers, or --only tph
   bool check = false;
   std::uint64_t seed = 1;
+  std::vector<unsigned> threads{1};  // pdsgen's thread counts, one row each
 };
 
 struct Row {
-  const char* method = "";
+  std::string method;
   int dimension = 2;
   double side = 0.0;
   std::size_t points = 0;
   double seconds = 0.0;
+  double wall = 0.0;
   std::size_t peak_bytes = 0;
   double darts = -1.0;   // < 0: not measured
   double splits = -1.0;  // < 0: not applicable
@@ -244,9 +255,9 @@ double box_side(const Case& c) {
 
 void print_header() {
   std::printf(
-      "| method | dim | box side | points | CPU s | M pts/CPU-s | peak B/pt | darts/pt | "
+      "| method | dim | box side | points | CPU s | M pts/CPU-s | wall s | peak B/pt | darts/pt | "
       "splits/pt | N/N_sat |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::fflush(stdout);
 }
 
@@ -257,9 +268,9 @@ void print_row(const Row& r) {
   char darts[32] = "-", splits[32] = "-";
   if (r.darts >= 0.0) std::snprintf(darts, sizeof darts, "%.2f", r.darts / n);
   if (r.splits >= 0.0) std::snprintf(splits, sizeof splits, "%.2f", r.splits / n);
-  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.1f | %s | %s | %.4f |\n", r.method,
-              r.dimension, r.side, r.points, r.seconds, n / r.seconds / 1e6,
-              static_cast<double>(r.peak_bytes) / n, darts, splits,
+  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.3f | %.1f | %s | %s | %.4f |\n",
+              r.method.c_str(), r.dimension, r.side, r.points, r.seconds, n / r.seconds / 1e6,
+              r.wall, static_cast<double>(r.peak_bytes) / n, darts, splits,
               theta / saturation(r.dimension));
   std::fflush(stdout);
 }
@@ -328,28 +339,34 @@ bool min_distance_holds(int dimension, double side, const std::vector<double>& p
 enum class Method { pdsgen, baseline, tph };
 
 // Runs one method on one case; false if it failed (reported on stderr).
-bool run_one(const Options& opt, const Case& c, Method method) {
+bool run_one(const Options& opt, const Case& c, Method method, unsigned threads = 1) {
   const double side = box_side(c);
   Row row;
   row.method = method == Method::pdsgen     ? "pdsgen"
                : method == Method::baseline ? "bridson k=30"
                                             : "tph_poisson 0.4";
+  if (method == Method::pdsgen && opt.threads != std::vector<unsigned>{1}) {
+    row.method += ", " + std::to_string(threads) + " thr";
+  }
   row.dimension = c.dimension;
   row.side = side;
   std::vector<double> positions;
   try {
-    const std::size_t before = g_heap_current;
-    g_heap_peak = g_heap_current;
+    const std::size_t before = g_heap_current.load();
+    g_heap_peak.store(before);
+    const double wall0 = wall_seconds();
     if (method == Method::pdsgen) {
       pdsgen::SamplerParams params;
       params.dimension = c.dimension;
       params.extent = {side, side, side};
       params.radius = kRadius;
       params.seed = opt.seed;
+      params.threads = threads;
       pdsgen::SampleStats stats;
       const double t0 = cpu_seconds();
       pdsgen::PointSet set = pdsgen::sample(params, &stats);
       row.seconds = cpu_seconds() - t0;
+      row.wall = wall_seconds() - wall0;
       row.peak_bytes = g_heap_peak - before;
       row.points = set.size();
       row.darts = static_cast<double>(stats.darts);
@@ -361,6 +378,7 @@ bool run_one(const Options& opt, const Case& c, Method method) {
       pdsgen::bench::TphResult result =
           pdsgen::bench::tph_sample(c.dimension, side, kRadius, opt.seed);
       row.seconds = cpu_seconds() - t0;
+      row.wall = wall_seconds() - wall0;
       // Its own allocations (through its allocator) plus the doubles this adapter copies out.
       row.peak_bytes = result.peak_bytes;
       row.points = result.positions.size() / c.dimension;
@@ -376,13 +394,14 @@ bool run_one(const Options& opt, const Case& c, Method method) {
       const double t0 = cpu_seconds();
       std::vector<double> pos = pdsgen::bench::bridson_sample(params, &stats);
       row.seconds = cpu_seconds() - t0;
+      row.wall = wall_seconds() - wall0;
       row.peak_bytes = g_heap_peak - before;
       row.points = pos.size() / c.dimension;
       row.darts = static_cast<double>(stats.candidates_tested);
       if (opt.check) positions = std::move(pos);
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "pdsgen_bench: %s, %dD, %g points: %s\n", row.method, c.dimension,
+    std::fprintf(stderr, "pdsgen_bench: %s, %dD, %g points: %s\n", row.method.c_str(), c.dimension,
                  c.nominal, e.what());
     return false;
   }
@@ -390,8 +409,8 @@ bool run_one(const Options& opt, const Case& c, Method method) {
   const pdsgen::Boundary boundary =
       method == Method::tph ? pdsgen::Boundary::bounded : pdsgen::Boundary::periodic;
   if (opt.check && !min_distance_holds(c.dimension, side, positions, boundary)) {
-    std::fprintf(stderr, "pdsgen_bench: %s, %dD, %g points: two points closer than R\n", row.method,
-                 c.dimension, c.nominal);
+    std::fprintf(stderr, "pdsgen_bench: %s, %dD, %g points: two points closer than R\n",
+                 row.method.c_str(), c.dimension, c.nominal);
     return false;
   }
   return true;
@@ -400,6 +419,7 @@ bool run_one(const Options& opt, const Case& c, Method method) {
 const char* kUsage =
     "usage: pdsgen_bench [--quick] [--max-2d N] [--max-3d N] [--case 2d:1e6 ...]\n"
     "                    [--only pdsgen|baseline|tph] [--peers] [--seed S] [--check]\n"
+    "                    [--threads 1,2,...]\n"
     "  --quick         only the 1e4 and 1e5 cases (a smoke test, a few seconds)\n"
     "  --max-2d N      skip 2D cases above N points (default 1e7)\n"
     "  --max-3d N      skip 3D cases above N points (default 1e6)\n"
@@ -407,7 +427,9 @@ const char* kUsage =
     "  --only M        run one method: pdsgen, baseline (Bridson, k = 30) or tph\n"
     "  --peers         also run thinks/tph_poisson (needs -DPDSGEN_BENCH_TPH_POISSON=DIR)\n"
     "  --seed S        seed of both methods (default 1)\n"
-    "  --check         verify the minimum distance of every output (untimed)\n";
+    "  --check         verify the minimum distance of every output (untimed)\n"
+    "  --threads LIST  pdsgen's thread counts, a row each (default 1); CPU s is all threads'\n"
+    "                  time, wall s the elapsed time\n";
 
 bool parse_count(const char* text, double* out) {
   char* end = nullptr;
@@ -464,6 +486,18 @@ int parse(int argc, char** argv, Options* opt) {
       if (*end != '\0') return bad("needs an unsigned integer");
     } else if (arg == "--check") {
       opt->check = true;
+    } else if (arg == "--threads") {
+      const char* v = value();
+      opt->threads.clear();
+      for (const char* p = v; p && *p;) {
+        char* end = nullptr;
+        const unsigned long n = std::strtoul(p, &end, 10);
+        if (end == p || n < 1 || n > 1024) return bad("needs thread counts such as 1,2");
+        opt->threads.push_back(static_cast<unsigned>(n));
+        p = *end == ',' ? end + 1 : end;
+        if (*end != ',' && *end != '\0') return bad("needs thread counts such as 1,2");
+      }
+      if (opt->threads.empty()) return bad("needs thread counts such as 1,2");
     } else {
       return bad("unknown option");
     }
@@ -493,13 +527,15 @@ int main(int argc, char** argv) {
   if (const int status = parse(argc, argv, &opt)) return status;
   std::printf(
       "pdsgen_bench: R = %g, periodic square/cubic box sized for the nominal count at "
-      "saturation, seed %llu, one thread, CPU time of the sampling call, peak = heap bytes via "
-      "operator new\n\n",
+      "saturation, seed %llu, CPU time (all threads) and wall time of the sampling call, peak = "
+      "heap bytes via operator new\n\n",
       kRadius, static_cast<unsigned long long>(opt.seed));
   print_header();
   bool ok = true;
   for (const Case& c : opt.cases) {
-    if (opt.run_pdsgen) ok = run_one(opt, c, Method::pdsgen) && ok;
+    if (opt.run_pdsgen) {
+      for (unsigned threads : opt.threads) ok = run_one(opt, c, Method::pdsgen, threads) && ok;
+    }
     if (opt.run_baseline) ok = run_one(opt, c, Method::baseline) && ok;
     if (opt.run_tph) ok = run_one(opt, c, Method::tph) && ok;
   }

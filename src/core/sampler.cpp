@@ -10,19 +10,27 @@
 
 #include "box_mask.h"
 #include "cell_grid.h"
+#include "chunked_store.h"
 #include "cover_geometry.h"
 #include "proposal_streams.h"
 #include "sampler_model.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <deque>
+#include <exception>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <system_error>
+#include <thread>
+#include <utility>
 
 namespace pdsgen {
 
@@ -54,6 +62,25 @@ constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole ce
 constexpr std::uint32_t kDone = 0xfffffffeu;     // no free space left (or past the time limit)
 constexpr std::uint32_t kNoPoint = 0xffffffffu;  // end of a cell's list of points
 
+// Points per block of the point store (a power of two), and log2 of the covers per chunk of the
+// cover store. A worker holds one partly used block and up to two chunks of free cover slots.
+constexpr int kPointBlockBits = 10;
+constexpr std::uint32_t kPointsPerBlock = std::uint32_t{1} << kPointBlockBits;
+constexpr int kCoverChunkBits = 6;
+constexpr std::size_t kCoversPerChunk = std::size_t{1} << kCoverChunkBits;
+
+// Kept points, a block at a time: coordinates, time and the link to the next point of the
+// same cell (the cell's list is newest first).
+template <int D>
+struct PointBlock {
+  double x[kPointsPerBlock * D];
+  double time[kPointsPerBlock];
+  std::uint32_t next[kPointsPerBlock];
+};
+
+// Thrown inside a worker when another worker has failed or the run was cancelled.
+struct Stopped {};
+
 template <int D>
 class Sampler {
  public:
@@ -64,7 +91,11 @@ class Sampler {
         radius2_(params.radius * params.radius),
         cover_limit2_(radius2_ * (1.0 - kCoverMargin)),
         mask_(side_, params.radius, cover_limit2_),
-        streams_(params.seed) {
+        streams_(params.seed),
+        threads_(detail::sampler_threads(params)),
+        concurrent_(threads_ > 1),
+        covers_(kCoverChunkBits, cover_chunks(grid_.count(), threads_)),
+        points_(0, point_blocks(params, threads_)) {
     for (int a = 0; a < D; ++a) extent_[a] = params.extent[a];
     cell_volume_ = grid_.cell_volume();
     cell_count_ = grid_.count();
@@ -73,10 +104,8 @@ class Sampler {
     double grown = 1.0;
     for (int a = 0; a < D; ++a) grown *= side_[a] + params.radius;
     max_per_cell_ = static_cast<std::size_t>(grown / ball_volume(D, params.radius / 2)) + 1;
-    images_.resize((grid_.neighbours() + 1) * max_per_cell_);
-    fresh_images_.resize(images_.size());
-    scratch_.resize(images_.size() * (kMaxLevel + 2));
-    lattice_masks_.resize(scratch_.size());
+    const std::size_t images = (grid_.neighbours() + 1) * max_per_cell_;
+    for (unsigned t = 0; t < threads_; ++t) workers_.emplace_back(images);
   }
 
   // A limit above every finite time: the run goes on to saturation.
@@ -102,105 +131,59 @@ class Sampler {
     return 1.5 * theta / (1 - theta / saturated);
   }
 
-  // Resolves every cell's proposals up to tau_limit_, reporting progress in [base, base + span].
-  void sweep(const ProgressCallback& progress, double base, double span) {
-    Index index{};
-    const std::int64_t cells = static_cast<std::int64_t>(cell_count_);
-    for (std::int64_t c = 0; c < cells; ++c) {
-      if (progress && c % kCellsPerProgress == 0) {
-        progress_fraction_ = base + span * static_cast<double>(c) / static_cast<double>(cells);
-        report(progress);
-      }
-      resolve(c, index);
-      grid_.advance(index);
-    }
-  }
-
-  // Calls the progress callback with the fraction reached; throws when it cancels.
-  void report(const ProgressCallback& progress) const {
-    if (progress && !progress(progress_fraction_)) {
-      throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
-    }
-  }
-
-  static std::array<double, D> sides(const detail::CellGrid<D>& grid) {
-    std::array<double, D> side;
-    for (int a = 0; a < D; ++a) side[a] = grid.side(a);
-    return side;
-  }
-
   PointSet run(SampleStats* stats, const ProgressCallback& progress) {
     // Done cells hold +inf, which must never be within the limit.
     tau_per_time_ = ball_volume(D, params_.radius / 2);
     tau_limit_ = first_limit();
-    // Allocated without initialising and filled here, with progress on the way: first touching
-    // the pages of a large grid takes a noticeable time (0.6 s for 9e6 cells on a small VM).
-    time_.reset(new double[cell_count_]);
+    progress_ = &progress;
+    // Allocated without initialising and filled by the workers, with progress on the way: first
+    // touching the pages of a large grid takes a noticeable time (0.6 s for 9e6 cells on a
+    // small VM).
+    time_.reset(new std::atomic<double>[cell_count_]);
     state_.reset(new std::uint32_t[cell_count_]);
     head_.reset(new std::uint32_t[cell_count_]);
-    progress_ = &progress;
-    for (std::uint64_t c = 0; c < cell_count_; ++c) {
-      if (c % kCellsPerProgress == 0) report(progress);
-      SplitMix64 first = streams_.first(static_cast<std::int64_t>(c));
-      time_[c] = first.exponential() / cell_volume_;
-      state_[c] = kFresh;
-      head_[c] = kNoPoint;
-    }
-
-    double reserve = expected_points(params_);
-    // A count's sweeps stop a little past it (vectors grow if they do not).
-    if (params_.stop == StopRule::count) {
-      reserve = std::min(reserve, 1.25 * static_cast<double>(params_.count) + 64);
-    }
-    positions_.reserve(static_cast<std::size_t>(reserve) * D);
-    times_.reserve(static_cast<std::size_t>(reserve));
-    next_.reserve(static_cast<std::size_t>(reserve));
+    if (concurrent_) claim_.reset(new std::atomic<std::uint8_t>[cell_count_]);
+    run_workers([&](Worker& w, unsigned slab) {
+      const auto [begin, end] = slab_range(slab);
+      for (std::int64_t c = begin; c < end; ++c) {
+        if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
+        SplitMix64 first = streams_.first(c);
+        time_[c].store(first.exponential() / cell_volume_, std::memory_order_relaxed);
+        state_[c] = kFresh;
+        head_[c] = kNoPoint;
+        if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
+      }
+    });
 
     // A count need not wait for saturation: sweep to a time that probably holds `count` points
     // and raise the limit when short. Resolving to a higher limit continues the same run (order
     // independence), so the earliest `count` points are those of the saturated run. Progress
     // stays monotone: each further sweep takes a quarter of what is left of the bar.
-    double progress_base = 0;
-    double progress_span = params_.stop == StopRule::count ? 0.75 : 1.0;
+    progress_base_ = 0;
+    progress_span_ = params_.stop == StopRule::count ? 0.75 : 1.0;
     for (;;) {
-      sweep(progress, progress_base, progress_span);
-      if (params_.stop != StopRule::count || times_.size() >= params_.count ||
+      swept_.store(0);
+      run_workers([&](Worker& w, unsigned slab) { sweep(w, slab); });
+      if (params_.stop != StopRule::count || kept_points() >= params_.count ||
           tau_limit_ == kNoLimit) {
         break;
       }
       tau_limit_ = tau_limit_ < kSaturateAbove ? kCountLimitGrowth * tau_limit_ : kNoLimit;
-      progress_base += progress_span;
-      progress_span *= 0.25;
+      progress_base_ += progress_span_;
+      progress_span_ *= 0.25;
     }
     if (progress) progress(1.0);
-
-    PointSet out;
-    out.dimension = D;
-    for (int a = 0; a < D; ++a) out.extent[a] = extent_[a];
-    out.radius = params_.radius;
-    out.boundary = params_.boundary;
-    for (double& t : times_) t *= tau_per_time_;
-    out.positions = std::move(positions_);
-    out.times = std::move(times_);
-    if (stats) {
-      stats->cells = cell_count_;
-      stats->darts = darts_;
-      stats->scans = scans_;
-      stats->visits = visits_;
-      stats->splits = splits_;
-      stats->dropped_slivers = dropped_;
-      stats->peak_subcells = peak_subcells_;
-    }
-    return out;
+    if (stats) fill_stats(*stats);
+    return collect();
   }
 
  private:
   using Index = typename detail::CellGrid<D>::Index;
-  // The 3^D lattice of children's corners: digits of each point, and each child's corners.
   using Mask = detail::BoxMask<D>;
   static constexpr int kMaskLevel = Mask::kLevel;
   static constexpr int kMaskWords = Mask::kWords;
   static constexpr std::size_t kNoTail = ~std::size_t{0};
+  // The 3^D lattice of children's corners: digits of each point, and each child's corners.
   static constexpr int kLatticePoints = D == 2 ? 9 : 27;
   static constexpr std::array<std::array<int, D>, kLatticePoints> kLatticeDigit = [] {
     std::array<std::array<int, D>, kLatticePoints> digit{};
@@ -242,11 +225,11 @@ class Sampler {
   };
   // The offset of child bit 1 at `level`, in fixed-point units.
   static std::uint32_t child_step(int level) { return std::uint32_t{1} << (kMaxLevel - level); }
-  // A kept point seen from a cell: its image's coordinates in the cell's frame.
   struct Step {
     std::int64_t cell;
     Index index;
   };
+  // A kept point seen from a cell: its image's coordinates in the cell's frame.
   struct Image {
     std::array<double, D> x;
     std::uint32_t point;
@@ -256,33 +239,294 @@ class Sampler {
     std::uint64_t mask[kMaskWords];
     std::vector<SubCell> tail;  // dyadic sub-cells finer than the boxes
     double measure = 0;         // |S_c| in cell volumes
+    double seen = 0;            // every point kept at or before this time has been applied
     std::uint32_t boxes = 0;    // boxes set in the mask
-    std::uint32_t seen = 0;     // points kept when the cover was last pruned
+  };
+  // What one thread needs of its own: scratch buffers, free cover slots, the block its points
+  // go to, and its counters.
+  struct Worker {
+    explicit Worker(std::size_t images)
+        : images(images),
+          fresh_images(images),
+          scratch(images * (kMaxLevel + 2)),
+          lattice_masks(scratch.size()) {}
+    std::vector<Image> images;
+    std::vector<Image> fresh_images;           // prune(): the points kept since then
+    std::vector<Image> scratch;                // per level: the balls reaching into a sub-cell
+    std::vector<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
+    std::vector<Step> path;
+    std::vector<std::uint32_t> free_covers;
+    std::uint32_t next_point = 0;  // the next id of the worker's block
+    std::uint32_t block_end = 0;   // one past the block's last id
+    std::uint64_t kept = 0;
+    std::uint64_t darts = 0;
+    std::uint64_t scans = 0;
+    std::uint64_t visits = 0;
+    std::uint64_t splits = 0;
+    std::uint64_t dropped = 0;
+    std::uint64_t clashes = 0;
+    std::uint64_t live_subcells = 0;
+    std::uint64_t peak_subcells = 0;
   };
 
-  // Resolves every proposal of cell c that falls before the time limit. `path_` holds the
+  static std::array<double, D> sides(const detail::CellGrid<D>& grid) {
+    std::array<double, D> side;
+    for (int a = 0; a < D; ++a) side[a] = grid.side(a);
+    return side;
+  }
+
+  // Chunks the cover store may need: every cell active at once, and up to two chunks of free
+  // slots per worker beside the shared pool (release_cover).
+  static std::uint64_t cover_chunks(std::uint64_t cells, unsigned threads) {
+    return (cells + kCoversPerChunk - 1) / kCoversPerChunk + 2 * threads + 1;
+  }
+
+  // Blocks the point store may need: balls of radius R/2 around the points are disjoint and
+  // lie in the box grown by R/2 on every side, which bounds the points; one partly used block
+  // per worker on top.
+  static std::uint64_t point_blocks(const SamplerParams& params, unsigned threads) {
+    double grown = 1.0;
+    for (int a = 0; a < D; ++a) grown *= params.extent[a] + params.radius;
+    const double most =
+        std::min(grown / ball_volume(D, params.radius / 2) + 1, static_cast<double>(kNoPoint - 1));
+    return static_cast<std::uint64_t>(most / kPointsPerBlock) + 1 + threads;
+  }
+
+  // --- Workers ---------------------------------------------------------------------------
+
+  // The cells of slab s: contiguous runs of the flat (x fastest) order, so slabs of the
+  // slowest axis, one per worker.
+  std::pair<std::int64_t, std::int64_t> slab_range(unsigned s) const {
+    const auto cells = static_cast<std::int64_t>(cell_count_);
+    return {cells * s / threads_, cells * (s + 1) / threads_};
+  }
+
+  // Runs task(worker, slab) for every slab, slab t on thread t (the calling thread is worker 0),
+  // and waits for all. A thread that cannot be started leaves its slab to worker 0: the output
+  // does not depend on who does the work. The first failure stops every worker and is rethrown.
+  template <typename Task>
+  void run_workers(Task&& task) {
+    stop_.store(false);
+    finished_.store(0);
+    std::vector<std::thread> threads;
+    const auto guarded = [&](unsigned worker, unsigned slab) {
+      try {
+        task(workers_[worker], slab);
+      } catch (const Stopped&) {
+      } catch (...) {
+        record_failure();
+      }
+    };
+    unsigned started = 1;
+    for (; started < threads_; ++started) {
+      try {
+        threads.emplace_back([&guarded, this, started] {
+          guarded(started, started);
+          finished_.fetch_add(1);
+        });
+      } catch (const std::system_error&) {
+        break;
+      }
+    }
+    for (unsigned slab = 0; slab < threads_; ++slab) {
+      if (slab == 0 || slab >= started) guarded(0, slab);
+    }
+    // Worker 0 reports progress (and so notices a cancel) until the others are done too.
+    while (finished_.load() + 1 < started && !stop_.load()) {
+      try {
+        check_progress(workers_[0]);
+      } catch (const Stopped&) {
+      } catch (...) {
+        record_failure();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    for (std::thread& thread : threads) thread.join();
+    if (error_) std::rethrow_exception(error_);
+  }
+
+  // Keeps the first failure of any worker and stops the others.
+  void record_failure() {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    if (!error_) error_ = std::current_exception();
+    stop_.store(true);
+  }
+
+  // Worker 0 reports the fraction swept to the progress callback (and throws when it cancels);
+  // every worker stops when another has failed.
+  void check_progress(Worker& w) {
+    if (stop_.load(std::memory_order_relaxed)) throw Stopped{};
+    if (&w != &workers_[0] || !*progress_) return;
+    const double swept = static_cast<double>(swept_.load(std::memory_order_relaxed));
+    const double fraction =
+        progress_base_ + progress_span_ * swept / static_cast<double>(cell_count_);
+    if (!(*progress_)(fraction)) throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
+  }
+
+  // Resolves every proposal of slab s's cells up to tau_limit_.
+  void sweep(Worker& w, unsigned slab) {
+    const auto [begin, end] = slab_range(slab);
+    Index index = grid_.unflatten(begin);
+    for (std::int64_t c = begin; c < end; ++c) {
+      if ((c - begin) % kCellsPerProgress == 0) {
+        if (c > begin) swept_.fetch_add(kCellsPerProgress, std::memory_order_relaxed);
+        check_progress(w);
+      }
+      resolve(w, c, index);
+      grid_.advance(index);
+    }
+  }
+
+  std::uint64_t kept_points() const {
+    std::uint64_t kept = 0;
+    for (const Worker& w : workers_) kept += w.kept;
+    return kept;
+  }
+
+  void fill_stats(SampleStats& stats) const {
+    stats = SampleStats{};
+    stats.cells = cell_count_;
+    stats.threads = threads_;
+    for (const Worker& w : workers_) {
+      stats.darts += w.darts;
+      stats.scans += w.scans;
+      stats.visits += w.visits;
+      stats.splits += w.splits;
+      stats.dropped_slivers += w.dropped;
+      stats.clashes += w.clashes;
+      stats.peak_subcells += w.peak_subcells;
+    }
+  }
+
+  // The output in a canonical order that no schedule changes: cells in index order, each
+  // cell's points in time order. The grid and the covers go first, so that the point store and
+  // the output are what is held at the end.
+  PointSet collect() {
+    time_.reset();
+    state_.reset();
+    claim_.reset();
+    covers_.clear();
+    const std::uint64_t total = kept_points();
+    for (Worker& w : workers_) w = Worker(0);
+    PointSet out;
+    out.dimension = D;
+    for (int a = 0; a < D; ++a) out.extent[a] = extent_[a];
+    out.radius = params_.radius;
+    out.boundary = params_.boundary;
+    out.positions.resize(static_cast<std::size_t>(total) * D);
+    out.times.resize(static_cast<std::size_t>(total));
+    double* position = out.positions.data();
+    double* time = out.times.data();
+    std::vector<std::uint32_t> cell_points(max_per_cell_);
+    for (std::uint64_t c = 0; c < cell_count_; ++c) {
+      std::size_t n = 0;
+      for (std::uint32_t p = head_[c]; p != kNoPoint; p = block(p).next[offset(p)]) {
+        assert(n < max_per_cell_);
+        cell_points[n++] = p;
+      }
+      while (n > 0) {
+        const std::uint32_t p = cell_points[--n];
+        const PointBlock<D>& b = block(p);
+        for (int a = 0; a < D; ++a) *position++ = b.x[offset(p) * D + a];
+        *time++ = b.time[offset(p)] * tau_per_time_;
+      }
+    }
+    assert(time == out.times.data() + out.times.size());
+    return out;
+  }
+
+  // --- The point store ---------------------------------------------------------------------
+
+  const PointBlock<D>& block(std::uint32_t point) const {
+    return points_[point >> kPointBlockBits];
+  }
+  PointBlock<D>& block(std::uint32_t point) { return points_[point >> kPointBlockBits]; }
+  static std::size_t offset(std::uint32_t point) { return point & (kPointsPerBlock - 1); }
+  const double* position(std::uint32_t point) const { return block(point).x + offset(point) * D; }
+
+  // A new point's id in worker w's block (a fresh block when it is full).
+  std::uint32_t new_point(Worker& w) {
+    if (w.next_point == w.block_end) {
+      const std::uint32_t b = points_.add_chunk();
+      if (b == points_.kFull) {
+        throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 points");
+      }
+      w.next_point = b << kPointBlockBits;
+      w.block_end = w.next_point + kPointsPerBlock;
+    }
+    ++w.kept;
+    return w.next_point++;
+  }
+
+  // --- Claims: exclusive visits when several workers run -------------------------------------
+
+  // A visit of cell m writes m and reads its neighbours, so two visits may run at once only when
+  // their cells are not neighbours. A worker claims m, then checks that no neighbour is
+  // claimed; of two neighbours claimed at once, at least one sees the other (both operations
+  // are sequentially consistent) and backs off. A cell's data is written only under its claim,
+  // and the claim's release publishes it to the next worker that claims a neighbour.
+  bool claim(std::int64_t m, const Index& im) {
+    std::uint8_t free = 0;
+    if (!claim_[m].compare_exchange_strong(free, 1)) return false;
+    bool clear = true;
+    grid_.for_each_neighbour(m, im, [&](std::int64_t j, const std::array<double, D>&) {
+      clear = clear && (j == m || claim_[j].load() == 0);
+    });
+    if (!clear) claim_[m].store(0, std::memory_order_release);
+    return clear;
+  }
+  void release(std::int64_t m) { claim_[m].store(0, std::memory_order_release); }
+
+  // After a clash: let the neighbour's visit finish.
+  void back_off(Worker& w) {
+    ++w.clashes;
+    if (stop_.load(std::memory_order_relaxed)) throw Stopped{};
+    std::this_thread::yield();
+  }
+
+  // --- Resolution ------------------------------------------------------------------------
+
+  double time_of(std::int64_t c) const { return time_[c].load(std::memory_order_relaxed); }
+  void set_time(std::int64_t c, double t) { time_[c].store(t, std::memory_order_relaxed); }
+
+  // Resolves every proposal of cell c that falls before the time limit. `path` holds the
   // walk from c towards a local minimum; after resolving one we step back one cell, whose
-  // neighbourhood changed only in that minimum's time, instead of walking again from c.
-  void resolve(std::int64_t c, const Index& ic) {
-    path_.clear();
-    path_.push_back({c, ic});
-    while (!path_.empty()) {
-      const std::int64_t m = path_.back().cell;
-      const Index im = path_.back().index;
-      if (!within_limit(time_[m])) {
-        path_.pop_back();
+  // neighbourhood changed only in that minimum's time, instead of walking again from c. With
+  // several workers the times read outside a claim may be stale (a cell's time only grows), so
+  // the choice is checked again under the claim.
+  void resolve(Worker& w, std::int64_t c, const Index& ic) {
+    std::vector<Step>& path = w.path;
+    path.clear();
+    path.push_back({c, ic});
+    while (!path.empty()) {
+      const std::int64_t m = path.back().cell;
+      const Index im = path.back().index;
+      if (!within_limit(time_of(m))) {
+        path.pop_back();
         continue;
       }
       std::int64_t rival;
       double rival_time;
       find_rival(m, im, rival, rival_time);
-      ++scans_;
-      if (earlier(m, rival, rival_time)) {
-        visit(m, im, rival, rival_time);
-        if (path_.size() > 1) path_.pop_back();
-      } else {
-        path_.push_back({rival, grid_.unflatten(rival)});
+      ++w.scans;
+      if (!earlier(m, rival, rival_time)) {
+        path.push_back({rival, grid_.unflatten(rival)});
+        continue;
       }
+      if (concurrent_) {
+        if (!claim(m, im)) {
+          back_off(w);
+          continue;
+        }
+        find_rival(m, im, rival, rival_time);
+        const bool ready = within_limit(time_of(m)) && earlier(m, rival, rival_time);
+        if (ready) visit(w, m, im, rival, rival_time);
+        release(m);
+        if (!ready) continue;
+      } else {
+        visit(w, m, im, rival, rival_time);
+      }
+      if (path.size() > 1) path.pop_back();
     }
   }
 
@@ -290,16 +534,16 @@ class Sampler {
   // branchless scan of times alone; only an exact tie with m needs the index order.
   void find_rival(std::int64_t m, const Index& im, std::int64_t& rival, double& rival_time) const {
     if (grid_.interior(im)) {
-      const double* time = time_.get() + m;
+      const std::atomic<double>* time = time_.get() + m;
       double best = kInfinity;
       std::int64_t best_delta = 0;
       for (std::int64_t delta : grid_.flat_offsets()) {
-        const double t = time[delta];
+        const double t = time[delta].load(std::memory_order_relaxed);
         const bool less = t < best;
         best = less ? t : best;
         best_delta = less ? delta : best_delta;
       }
-      if (best != time_[m]) {
+      if (best != time_of(m)) {
         rival = m + best_delta;
         rival_time = best;
         return;
@@ -308,7 +552,7 @@ class Sampler {
     rival = -1;
     rival_time = kInfinity;
     grid_.for_each_neighbour(m, im, [&](std::int64_t j, const std::array<double, D>&) {
-      const double t = time_[j];
+      const double t = time_of(j);
       if (t < rival_time || (t == rival_time && j < rival)) {
         rival = j;
         rival_time = t;
@@ -322,27 +566,38 @@ class Sampler {
 
   // Whether cell m's next proposal comes before (time, index) of its rival.
   bool earlier(std::int64_t m, std::int64_t rival, double rival_time) const {
-    return time_[m] < rival_time || (time_[m] == rival_time && m < rival);
+    const double t = time_of(m);
+    return t < rival_time || (t == rival_time && m < rival);
   }
 
-  // Collects the kept points of cell m and its neighbours as images in m's frame.
-  std::size_t gather(std::int64_t m, const Index& im) {
+  // Collects the kept points of cell m and its neighbours as images in m's frame; those kept
+  // after time `seen` also go to w.fresh_images, `fresh` of them.
+  template <bool kFilter>
+  std::size_t gather(Worker& w, std::int64_t m, const Index& im, double seen,
+                     std::size_t& fresh) const {
     std::size_t count = 0;
+    fresh = 0;
     std::array<double, D> origin;
     for (int a = 0; a < D; ++a) origin[a] = static_cast<double>(im[a]) * side_[a];
+    // Locals, so that the stores to the images do not make the loop reload them.
+    Image* const images = w.images.data();
+    Image* const fresh_images = w.fresh_images.data();
+    PointBlock<D>* const* const blocks = points_.chunks();
     const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
-      for (std::uint32_t point = head_[j]; point != kNoPoint; point = next_[point]) {
-        Image& image = images_[count++];
-        const double* p = &positions_[static_cast<std::size_t>(point) * D];
-        for (int a = 0; a < D; ++a) image.x[a] = p[a] + shift[a] - origin[a];
+      for (std::uint32_t point = head_[j]; point != kNoPoint;) {
+        const PointBlock<D>& b = *blocks[point >> kPointBlockBits];
+        const std::size_t k = offset(point);
+        Image& image = images[count++];
+        for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
         image.point = point;
+        if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+        point = b.next[k];
       }
     };
     add(m, std::array<double, D>{});
     grid_.for_each_neighbour(m, im, add);
     return count;
   }
-
   bool covers_point(const std::array<double, D>& x, const Image* images, std::size_t count) const {
     for (std::size_t n = 0; n < count; ++n) {
       double d2 = 0;
@@ -381,75 +636,73 @@ class Sampler {
   // are order-free too: a visit is a maximal run of a cell's proposals with no neighbour
   // proposal between them, and a prune removes whatever the balls of the points kept so far
   // contain, however the points are grouped.
-  void visit(std::int64_t m, const Index& im, std::int64_t rival, double rival_time) {
-    if (++visits_ % kVisitsPerProgress == 0) report(*progress_);
-    std::size_t count = gather(m, im);
-    SplitMix64 rng = streams_.at(m, time_[m]);
-    if (state_[m] != kFresh) {
-      const double pending = time_[m];
-      if (!prune(m, count, rng)) return;
-      if (time_[m] != pending) rng = streams_.at(m, time_[m]);  // thinned away: a new proposal
+  void visit(Worker& w, std::int64_t m, const Index& im, std::int64_t rival, double rival_time) {
+    if (++w.visits % kVisitsPerProgress == 0) check_progress(w);
+    // Only points kept since the cover was last pruned can drop more of it. m is locally
+    // earliest, so every point kept before its pending proposal is among the images.
+    const bool fresh_cell = state_[m] == kFresh;
+    std::size_t fresh = 0;
+    std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
+                                   : gather<true>(w, m, im, covers_[state_[m]].seen, fresh);
+    SplitMix64 rng = streams_.at(m, time_of(m));
+    if (!fresh_cell) {
+      const double pending = time_of(m);
+      if (!prune(w, m, fresh, rng)) return;
+      if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
     }
-    while (within_limit(time_[m]) && earlier(m, rival, rival_time)) {
-      if (!propose(m, im, count, rng)) return;
-      rng = streams_.at(m, time_[m]);
+    while (within_limit(time_of(m)) && earlier(m, rival, rival_time)) {
+      if (!propose(w, m, im, count, rng)) return;
+      rng = streams_.at(m, time_of(m));
     }
   }
 
   // Moves cell m's next proposal on by Exp(rate).
   void advance_time(std::int64_t m, double rate, SplitMix64& rng) {
     assert(rate > 0 && state_[m] != kDone);
-    time_[m] = detail::ProposalStreams::next_time(time_[m], rate, rng);
+    set_time(m, detail::ProposalStreams::next_time(time_of(m), rate, rng));
   }
 
   // Drops the sub-cells of cell m's cover that a single ball now contains (points kept since
   // the cover was last refined). The pending proposal was drawn on the old cover: it falls in
   // the dropped part with probability |dropped| / |old|, and then it is a wasted dart (exact
   // thinning). Returns whether the cell is still active.
-  bool prune(std::int64_t m, std::size_t count, SplitMix64& rng) {
+  bool prune(Worker& w, std::int64_t m, std::size_t fresh, SplitMix64& rng) {
     const std::uint32_t slot = state_[m];
     Cover& cover = covers_[slot];
-    // Only points kept since the cover was last pruned can drop more of it; point indices
-    // grow in the order points are kept.
-    std::size_t fresh = 0;
-    for (std::size_t n = 0; n < count; ++n) {
-      if (images_[n].point >= cover.seen) fresh_images_[fresh++] = images_[n];
-    }
-    cover.seen = static_cast<std::uint32_t>(times_.size());
+    cover.seen = time_of(m);
     if (fresh == 0) return true;
-    for (std::size_t n = 0; n < fresh; ++n) mask_.clear_ball(cover.mask, fresh_images_[n].x.data());
+    for (std::size_t n = 0; n < fresh; ++n)
+      mask_.clear_ball(cover.mask, w.fresh_images[n].x.data());
     std::vector<SubCell>& tail = cover.tail;
     std::size_t kept = 0;
     for (const SubCell& s : tail) {
-      if (!covers_subcell(s, fresh_images_.data(), fresh)) tail[kept++] = s;
+      if (!covers_subcell(s, w.fresh_images.data(), fresh)) tail[kept++] = s;
     }
-    shrink_tail(tail, kept);
+    shrink_tail(w, tail, kept);
     const double old_measure = cover.measure;
     const double measure = update_measure(cover);
     if (measure == old_measure) return true;
     if (measure == 0) {
-      release_cover(slot);
-      state_[m] = kDone;
-      time_[m] = kInfinity;
+      finish(w, m, slot);
       return false;
     }
-    thin(m, old_measure, measure, rng);
+    thin(w, m, old_measure, measure, rng);
     return true;
   }
 
   // The pending proposal of cell m was drawn on a cover of volume old_measure that has shrunk to
   // new_measure: it lands in the removed part with probability 1 - new/old, is then wasted,
   // and the next proposal follows at rate new_measure.
-  void thin(std::int64_t m, double old_measure, double new_measure, SplitMix64& rng) {
+  void thin(Worker& w, std::int64_t m, double old_measure, double new_measure, SplitMix64& rng) {
     if (new_measure < old_measure && rng.uniform() * old_measure >= new_measure) {
-      ++darts_;
+      ++w.darts;
       advance_time(m, new_measure * cell_volume_, rng);
     }
   }
 
   // Resolves the next proposal of cell m; returns whether the cell is still active.
-  bool propose(std::int64_t m, const Index& im, std::size_t& count, SplitMix64& rng) {
-    ++darts_;
+  bool propose(Worker& w, std::int64_t m, const Index& im, std::size_t& count, SplitMix64& rng) {
+    ++w.darts;
     const std::uint32_t tag = state_[m];
     // The sub-cell the dart lands in: the whole cell, a box of the mask or one of the tail.
     SubCell hit{};
@@ -482,14 +735,14 @@ class Sampler {
     const double size = kLevelSize[hit.level];
     for (int a = 0; a < D; ++a) local[a] = (hit.corner(a) + size * rng.uniform()) * side_[a];
 
-    if (!covers_point(local, images_.data(), count) && keep(m, im, local, count)) {
-      return refine_after_keep(m, im, count, rng);
+    if (!covers_point(local, w.images.data(), count) && keep(w, m, im, local, count)) {
+      return refine_after_keep(w, m, im, count, rng);
     }
 
     // Wasted dart: refine the hit sub-cell and draw the next proposal on the new cover.
     std::uint32_t slot = tag;
     if (tag == kFresh) {
-      slot = activate(m, count);
+      slot = activate(w, m, count);
       // The box the dart fell in, unless one ball contains it (then the mask has dropped it).
       const std::uint32_t index = mask_.box_of(local.data());
       hit = box(index);
@@ -506,20 +759,18 @@ class Sampler {
     } else {
       tail[tail_hit] = tail.back();
       tail.pop_back();
-      --live_subcells_;
+      --w.live_subcells;
     }
     if (refine) {
       if (hit.level < kMaxLevel) {
-        split(hit, images_.data(), count, kEagerLevels, tail);
+        split(w, hit, w.images.data(), count, kEagerLevels, tail);
       } else {
-        ++dropped_;
+        ++w.dropped;
       }
     }
     const double measure = update_measure(cover);
     if (measure == 0) {
-      release_cover(slot);
-      state_[m] = kDone;
-      time_[m] = kInfinity;
+      finish(w, m, slot);
       return false;
     }
     advance_time(m, measure * cell_volume_, rng);
@@ -528,13 +779,14 @@ class Sampler {
 
   // Gives fresh cell m its first cover: the mask of boxes that no single ball of the `count`
   // gathered points contains, and an empty tail.
-  std::uint32_t activate(std::int64_t m, std::size_t count) {
-    const std::uint32_t slot = acquire_cover();
+  std::uint32_t activate(Worker& w, std::int64_t m, std::size_t count) {
+    const std::uint32_t slot = acquire_cover(w);
     state_[m] = slot;
     Cover& cover = covers_[slot];
     for (std::uint64_t& word : cover.mask) word = Mask::kFullWord;
-    for (std::size_t n = 0; n < count; ++n) mask_.clear_ball(cover.mask, images_[n].x.data());
-    cover.seen = static_cast<std::uint32_t>(times_.size());
+    for (std::size_t n = 0; n < count; ++n) mask_.clear_ball(cover.mask, w.images[n].x.data());
+    // m is locally earliest: every point kept before its proposal is among the images.
+    cover.seen = time_of(m);
     return slot;
   }
 
@@ -572,12 +824,12 @@ class Sampler {
   // `budget` more levels) rather than waiting for a wasted dart to land in it, which is where
   // most darts of a plain implementation go. Only the balls that reach into `parent` are
   // passed on to its children.
-  void split(const SubCell& parent, const Image* images, std::size_t count, int budget,
+  void split(Worker& w, const SubCell& parent, const Image* images, std::size_t count, int budget,
              std::vector<SubCell>& cover) {
-    ++splits_;
+    ++w.splits;
     const int level = parent.level + 1;
     const double half = kLevelSize[level];
-    Image* near = scratch_.data() + static_cast<std::size_t>(level) * images_.size();
+    Image* near = w.scratch.data() + static_cast<std::size_t>(level) * w.images.size();
     std::size_t near_count = 0;
     for (std::size_t n = 0; n < count; ++n) {
       double near2 = 0;
@@ -601,7 +853,7 @@ class Sampler {
     std::uint32_t covered = 0;  // bit k: lattice point k is covered
     std::uint32_t inside = 0;   // bit c: child c lies inside one ball
     std::uint32_t* ball_covers =
-        lattice_masks_.data() + static_cast<std::size_t>(level) * images_.size();
+        w.lattice_masks.data() + static_cast<std::size_t>(level) * w.images.size();
     for (std::size_t n = 0; n < near_count; ++n) {
       std::uint32_t mine = 0;  // the lattice points this ball covers
       double d2[D][3];
@@ -636,12 +888,12 @@ class Sampler {
         SubCell s;
         s.level = level;
         for (int a = 0; a < D; ++a) s.lo[a] = parent.lo[a] + ((child >> a) & 1) * child_step(level);
-        split(s, near, near_count, budget - 1, cover);
+        split(w, s, near, near_count, budget - 1, cover);
       } else {
-        push_child(parent, child, cover);
+        push_child(w, parent, child, cover);
       }
     }
-    peak_subcells_ = std::max(peak_subcells_, live_subcells_);
+    w.peak_subcells = std::max(w.peak_subcells, w.live_subcells);
   }
 
   // Whether two of the balls reaching into `parent` together contain its child: tried only for
@@ -670,19 +922,19 @@ class Sampler {
     return false;
   }
 
-  void push_child(const SubCell& parent, int child, std::vector<SubCell>& cover) {
+  void push_child(Worker& w, const SubCell& parent, int child, std::vector<SubCell>& cover) {
     SubCell s;
     s.level = parent.level + 1;
     for (int a = 0; a < D; ++a) {
       s.lo[a] = parent.lo[a] + ((child >> a) & 1) * child_step(s.level);
     }
     cover.push_back(s);
-    ++live_subcells_;
+    ++w.live_subcells;
   }
 
   // Keeps the proposal at `local` in cell m unless the check on the returned coordinates
   // finds a neighbour nearer than R (rounding; see the header). Returns whether it was kept.
-  bool keep(std::int64_t m, const Index& im, const std::array<double, D>& local,
+  bool keep(Worker& w, std::int64_t m, const Index& im, const std::array<double, D>& local,
             std::size_t count) {
     std::array<double, 3> x{};
     for (int a = 0; a < D; ++a) {
@@ -692,38 +944,36 @@ class Sampler {
       if (x[a] < 0) x[a] = 0;
     }
     for (std::size_t n = 0; n < count; ++n) {
-      const double* p = &positions_[static_cast<std::size_t>(images_[n].point) * D];
+      const double* p = position(w.images[n].point);
       if (box_distance2(D, params_.extent, params_.boundary, x.data(), p) < radius2_) {
         return false;
       }
     }
-    if (times_.size() >= kNoPoint - 1) {
-      throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 points");
-    }
-    const std::uint32_t point = static_cast<std::uint32_t>(times_.size());
-    for (int a = 0; a < D; ++a) positions_.push_back(x[a]);
+    const std::uint32_t point = new_point(w);
+    PointBlock<D>& b = block(point);
+    const std::size_t k = offset(point);
+    for (int a = 0; a < D; ++a) b.x[k * D + a] = x[a];
     // A cell keeps its points in time order (its list is newest first).
-    assert(head_[m] == kNoPoint || times_[head_[m]] < time_[m]);
-    times_.push_back(time_[m]);
-    next_.push_back(head_[m]);
+    assert(head_[m] == kNoPoint || block(head_[m]).time[offset(head_[m])] < time_of(m));
+    b.time[k] = time_of(m);
+    b.next[k] = head_[m];
     head_[m] = point;
     return true;
   }
 
-  // After cell m kept a point (the last in times_): the point joins the images, the cover
+  // After cell m kept a point (the head of its list): the point joins the images, the cover
   // loses what its ball contains (a fresh cell gets its first cover), and the next proposal
   // follows at the rate of what is left. Returns whether the cell is still active.
-  bool refine_after_keep(std::int64_t m, const Index& im, std::size_t& count, SplitMix64& rng) {
-    const std::uint32_t point = static_cast<std::uint32_t>(times_.size() - 1);
-    Image& image = images_[count++];
-    for (int a = 0; a < D; ++a) {
-      image.x[a] = positions_[static_cast<std::size_t>(point) * D + a] -
-                   static_cast<double>(im[a]) * side_[a];
-    }
+  bool refine_after_keep(Worker& w, std::int64_t m, const Index& im, std::size_t& count,
+                         SplitMix64& rng) {
+    const std::uint32_t point = head_[m];
+    const double* p = position(point);
+    Image& image = w.images[count++];
+    for (int a = 0; a < D; ++a) image.x[a] = p[a] - static_cast<double>(im[a]) * side_[a];
     image.point = point;
     std::uint32_t slot = state_[m];
     if (slot == kFresh) {
-      slot = activate(m, count);
+      slot = activate(w, m, count);
     } else {
       mask_.clear_ball(covers_[slot].mask, image.x.data());
       std::vector<SubCell>& tail = covers_[slot].tail;
@@ -731,46 +981,64 @@ class Sampler {
       for (const SubCell& s : tail) {
         if (!covers_subcell(s, &image, 1)) tail[kept++] = s;
       }
-      shrink_tail(tail, kept);
+      shrink_tail(w, tail, kept);
     }
-    // Every earlier point was tested against this cover: at a visit's start (prune) or when
-    // it was kept here.
-    covers_[slot].seen = static_cast<std::uint32_t>(times_.size());
+    // Every point kept up to this one was tested against this cover: at a visit's start
+    // (prune) or when it was kept here.
+    covers_[slot].seen = time_of(m);
     const double measure = update_measure(covers_[slot]);
     if (measure == 0) {
-      release_cover(slot);
-      state_[m] = kDone;
-      time_[m] = kInfinity;
+      finish(w, m, slot);
       return false;
     }
     advance_time(m, measure * cell_volume_, rng);
     return true;
   }
 
+  // Cell m has no free space left: its cover goes back and it proposes no more.
+  void finish(Worker& w, std::int64_t m, std::uint32_t slot) {
+    release_cover(w, slot);
+    state_[m] = kDone;
+    set_time(m, kInfinity);
+  }
+
   // Cuts a tail down to its first `kept` sub-cells. Splits grow tails by doubling and prunes
   // shrink them, so a tail far below its capacity gives the rest back (in 3D most of the grid
   // holds a cover at once, and the slack would otherwise be most of the memory).
-  void shrink_tail(std::vector<SubCell>& tail, std::size_t kept) {
-    live_subcells_ -= tail.size() - kept;
+  static void shrink_tail(Worker& w, std::vector<SubCell>& tail, std::size_t kept) {
+    w.live_subcells -= tail.size() - kept;
     tail.resize(kept);
     if (tail.capacity() > 2 * kept + 4) tail.shrink_to_fit();
   }
 
-  std::uint32_t acquire_cover() {
-    ++live_covers_;
-    if (!free_covers_.empty()) {
-      const std::uint32_t slot = free_covers_.back();
-      free_covers_.pop_back();
-      return slot;
+  // Cover slots: each worker keeps a list of free ones; beyond two chunks' worth it hands a
+  // chunk back to the shared pool, and it takes from the pool before it adds a chunk, so the
+  // store never holds more than the live covers and a few chunks per worker.
+  std::uint32_t acquire_cover(Worker& w) {
+    if (w.free_covers.empty()) {
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      const std::size_t take = std::min(pooled_covers_.size(), kCoversPerChunk);
+      w.free_covers.assign(pooled_covers_.end() - static_cast<std::ptrdiff_t>(take),
+                           pooled_covers_.end());
+      pooled_covers_.resize(pooled_covers_.size() - take);
     }
-    covers_.emplace_back();
-    return static_cast<std::uint32_t>(covers_.size() - 1);
+    if (w.free_covers.empty()) {
+      const std::uint32_t first = covers_.add_chunk();
+      if (first == covers_.kFull) {
+        throw Error(ErrorCode::resource_limit, "extent", "too many cells hold a cover");
+      }
+      for (std::size_t k = kCoversPerChunk; k-- > 0;) {
+        w.free_covers.push_back(first + static_cast<std::uint32_t>(k));
+      }
+    }
+    const std::uint32_t slot = w.free_covers.back();
+    w.free_covers.pop_back();
+    return slot;
   }
 
-  void release_cover(std::uint32_t slot) {
-    --live_covers_;
+  void release_cover(Worker& w, std::uint32_t slot) {
     std::vector<SubCell>& tail = covers_[slot].tail;
-    live_subcells_ -= tail.size();
+    w.live_subcells -= tail.size();
     // A released slot keeps a small buffer for reuse; large ones go back to the heap, or the
     // slots of a 3D run would hold several times the live sub-cells.
     if (tail.capacity() > kKeptCoverCapacity) {
@@ -778,7 +1046,13 @@ class Sampler {
     } else {
       tail.clear();
     }
-    free_covers_.push_back(slot);
+    w.free_covers.push_back(slot);
+    if (w.free_covers.size() > 2 * kCoversPerChunk) {
+      std::lock_guard<std::mutex> lock(pool_mutex_);
+      const auto from = w.free_covers.end() - static_cast<std::ptrdiff_t>(kCoversPerChunk);
+      pooled_covers_.insert(pooled_covers_.end(), from, w.free_covers.end());
+      w.free_covers.erase(from, w.free_covers.end());
+    }
   }
 
   const SamplerParams& params_;
@@ -788,41 +1062,34 @@ class Sampler {
   const double cover_limit2_;
   const Mask mask_;
   const detail::ProposalStreams streams_;
+  const unsigned threads_;  // workers, one slab each
+  const bool concurrent_;   // more than one: visits claim their cells
   std::array<double, D> extent_{};
   std::uint64_t cell_count_ = 0;
   std::size_t max_per_cell_ = 1;
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
   double tau_limit_ = kInfinity;
-  const ProgressCallback* progress_ = nullptr;  // run()'s, for report() during a sweep
-  double progress_fraction_ = 0;                // the fraction last reported
-
-  std::vector<Image> images_;
-  std::vector<Step> path_;
-  std::vector<Image> scratch_;                // per level: the balls reaching into a sub-cell
-  std::vector<std::uint32_t> lattice_masks_;  // per level and near ball: lattice points covered
+  const ProgressCallback* progress_ = nullptr;  // run()'s
+  double progress_base_ = 0;                    // the bar this sweep fills: base + span * swept
+  double progress_span_ = 1;
 
   // Per cell (cell_count_ entries).
-  std::unique_ptr<double[]> time_;          // next proposal time, +inf when done
-  std::unique_ptr<std::uint32_t[]> state_;  // kFresh, kDone or the cell's cover slot
-  std::unique_ptr<std::uint32_t[]> head_;   // first of the cell's points, kNoPoint if none
-  std::vector<std::uint32_t> next_;         // per point: the next point of its cell
-  // Slots of cell covers, reused through free_covers_; a deque, so that growing it never copies
-  // (or holds twice) the covers alive.
-  std::deque<Cover> covers_;
-  std::vector<Image> fresh_images_;  // prune(): the points kept since then
-  std::vector<std::uint32_t> free_covers_;
-  std::vector<double> positions_;
-  std::vector<double> times_;
+  std::unique_ptr<std::atomic<double>[]> time_;         // next proposal time, +inf when done
+  std::unique_ptr<std::uint32_t[]> state_;              // kFresh, kDone or the cover slot
+  std::unique_ptr<std::uint32_t[]> head_;               // the cell's newest point, or kNoPoint
+  std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;  // with several workers: being visited
+  detail::ChunkedStore<Cover> covers_;
+  detail::ChunkedStore<PointBlock<D>> points_;
+  std::mutex pool_mutex_;
+  std::vector<std::uint32_t> pooled_covers_;
 
-  std::uint64_t darts_ = 0;
-  std::uint64_t scans_ = 0;
-  std::uint64_t visits_ = 0;
-  std::uint64_t splits_ = 0;
-  std::uint64_t dropped_ = 0;
-  std::uint64_t live_covers_ = 0;
-  std::uint64_t live_subcells_ = 0;
-  std::uint64_t peak_subcells_ = 0;
+  std::deque<Worker> workers_;
+  std::atomic<bool> stop_{false};
+  std::atomic<unsigned> finished_{0};
+  std::atomic<std::uint64_t> swept_{0};
+  std::mutex error_mutex_;
+  std::exception_ptr error_;
 };
 
 // Keeps the `count` earliest points (by time, ties by position in the list), in list order.

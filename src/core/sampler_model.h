@@ -16,8 +16,12 @@ constexpr double kSaturation3d = 0.38413;
 // Grids of more cells are refused. Cell and point indices are 32-bit; at this size saturation
 // holds about 1.5e9 points, and the engine refuses to keep more than 2^32 - 2.
 constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 31;
-// Per cell: next proposal time, cover state, head of the list of its points.
-constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_t);
+// Per cell: next proposal time, cover state, head of the list of its points, and with several
+// threads a claim byte.
+constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_t) + 1;
+// Threads: at most this many, and each with a slab of at least this many cells' thickness.
+constexpr unsigned kMaxThreads = 1024;
+constexpr double kMinSlabCells = 4;
 
 // Cells per axis: the most whose side is still at least R, so that every point within R of a
 // cell lies in the 3^d block around it. A cell holds several points.
@@ -25,6 +29,10 @@ double cells_per_axis(double extent, double radius);
 
 // Cells of the whole grid, as a double so that an absurd box cannot overflow.
 double grid_cells(const SamplerParams& p);
+
+// Threads a job samples with: SamplerParams::threads (0: the hardware's), fewer on a grid too
+// small to share.
+unsigned sampler_threads(const SamplerParams& p);
 
 // Expected number of output points, with headroom, used to reserve the output.
 double expected_points(const SamplerParams& p);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <thread>
 
 namespace pdsgen {
 
@@ -72,6 +73,20 @@ double grid_cells(const SamplerParams& p) {
   return cells;
 }
 
+unsigned sampler_threads(const SamplerParams& p) {
+  unsigned threads = p.threads;
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, kMaxThreads);
+  // A worker's slab should be several cells thick, and a periodic axis of fewer than three cells
+  // makes a cell its own neighbour.
+  double slowest = cells_per_axis(p.extent[p.dimension - 1], p.radius);
+  for (int a = 0; a < p.dimension; ++a) {
+    if (p.boundary == Boundary::periodic && cells_per_axis(p.extent[a], p.radius) < 3) return 1;
+  }
+  const double thick = std::floor(slowest / kMinSlabCells);
+  return static_cast<unsigned>(std::max(1.0, std::min(static_cast<double>(threads), thick)));
+}
+
 double expected_points(const SamplerParams& p) {
   double theta = saturation_coverage(p.dimension);
   if (p.stop == StopRule::time) theta = std::min(theta, p.time);
@@ -92,7 +107,9 @@ double estimated_peak_bytes(const SamplerParams& p) {
   const double per_point = p.dimension == 3                 ? kPeakBytesPerPoint3d
                            : p.stop == StopRule::saturation ? kPeakBytesPerPoint2d
                                                             : kPeakBytesPerPoint2dTimed;
-  const double fixed = p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d;
+  // Every thread has its own scratch and a block of the point store.
+  const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) *
+                       static_cast<double>(detail::sampler_threads(p));
   return fixed + grid_cells(p) * static_cast<double>(kBytesPerCell) + saturated * per_point;
 }
 
@@ -160,6 +177,9 @@ void SamplerParams::validate() const {
     invalid("time", "must be a finite number >= 0");
   }
   if (stop == StopRule::count && count == 0) invalid("count", "must be at least 1");
+  if (threads > detail::kMaxThreads) {
+    invalid("threads", "must be at most " + std::to_string(detail::kMaxThreads));
+  }
 
   // Size checks in floating point, before any integer arithmetic can overflow: first the
   // budget (whose message gives the figures), then the grid's 32-bit indices.

@@ -68,6 +68,9 @@ struct SamplerParams {
   std::uint64_t seed = 1;
   // Refuse jobs whose estimated_peak_bytes() exceed this many bytes (default 8 GiB).
   std::uint64_t max_memory_bytes = std::uint64_t{8} << 30;
+  // Threads that sample at once, at most 1024; 0 means one per hardware thread. The output is
+  // the same bytes for every value (a small grid uses fewer threads than asked for).
+  unsigned threads = 0;
 
   // Throws pdsgen::Error(ErrorCode::invalid_argument, resource_limit or unsatisfiable) naming
   // the bad field. Only arithmetic on doubles: any values, even 1e308 or a denormal radius,
@@ -75,8 +78,9 @@ struct SamplerParams {
   void validate() const;
 };
 
-// The output. Points are listed in the order the sampler accepted them: a deterministic sweep
-// of the grid, roughly row by row (x fastest). Sort by `times` for arrival order.
+// The output. Points are listed by the sampler's grid cells, in cell order (x fastest, so
+// roughly row by row), and within a cell in time order; the order does not depend on the number
+// of threads. Sort by `times` for arrival order.
 struct PointSet {
   int dimension = 2;
   std::array<double, 3> extent{0.0, 0.0, 0.0};
@@ -103,6 +107,8 @@ struct SampleStats {
   std::uint64_t dropped_slivers = 0;  // finest sub-cells dropped while possibly free (SAMPLER.md)
   std::uint64_t peak_subcells = 0;    // most sub-cells held at once, all cells together
   std::uint64_t estimated_bytes = 0;  // the memory estimate checked against max_memory_bytes
+  std::uint64_t threads = 0;          // threads that sampled
+  std::uint64_t clashes = 0;          // visits deferred because a neighbour was being visited
 };
 
 // Called from within sample() at least every few milliseconds of work with the fraction of the
