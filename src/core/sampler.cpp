@@ -501,15 +501,19 @@ class Sampler {
     while (!path.empty()) {
       const std::int64_t m = path.back().cell;
       const Index im = path.back().index;
-      if (!within_limit(time_of(m))) {
+      // One reading of m's time for the whole step: another worker may change it meanwhile.
+      const double tm = time_of(m);
+      if (!within_limit(tm)) {
         path.pop_back();
         continue;
       }
       std::int64_t rival;
       double rival_time;
-      find_rival(m, im, rival, rival_time);
+      find_rival(m, im, tm, rival, rival_time);
       ++w.scans;
-      if (!earlier(m, rival, rival_time)) {
+      if (!earlier(m, tm, rival, rival_time)) {
+        // m's time is finite, so a later rival exists (ties go to the lower index).
+        assert(rival >= 0);
         path.push_back({rival, grid_.unflatten(rival)});
         continue;
       }
@@ -518,8 +522,10 @@ class Sampler {
           back_off(w);
           continue;
         }
-        find_rival(m, im, rival, rival_time);
-        const bool ready = within_limit(time_of(m)) && earlier(m, rival, rival_time);
+        // Under the claim nobody else changes m or its neighbours: read them again.
+        const double held = time_of(m);
+        find_rival(m, im, held, rival, rival_time);
+        const bool ready = within_limit(held) && earlier(m, held, rival, rival_time);
         if (ready) visit(w, m, im, rival, rival_time);
         release(m);
         if (!ready) continue;
@@ -532,7 +538,8 @@ class Sampler {
 
   // The earliest neighbour of m (not m itself), ties broken by cell index. Interior cells take a
   // branchless scan of times alone; only an exact tie with m needs the index order.
-  void find_rival(std::int64_t m, const Index& im, std::int64_t& rival, double& rival_time) const {
+  void find_rival(std::int64_t m, const Index& im, double tm, std::int64_t& rival,
+                  double& rival_time) const {
     if (grid_.interior(im)) {
       const std::atomic<double>* time = time_.get() + m;
       double best = kInfinity;
@@ -543,7 +550,7 @@ class Sampler {
         best = less ? t : best;
         best_delta = less ? delta : best_delta;
       }
-      if (best != time_of(m)) {
+      if (best != tm) {
         rival = m + best_delta;
         rival_time = best;
         return;
@@ -564,10 +571,9 @@ class Sampler {
   // value returned for a kept point, so stopping at a point's returned time keeps that point.
   bool within_limit(double t) const { return t * tau_per_time_ <= tau_limit_; }
 
-  // Whether cell m's next proposal comes before (time, index) of its rival.
-  bool earlier(std::int64_t m, std::int64_t rival, double rival_time) const {
-    const double t = time_of(m);
-    return t < rival_time || (t == rival_time && m < rival);
+  // Whether cell m's next proposal, at time tm, comes before (time, index) of its rival.
+  static bool earlier(std::int64_t m, double tm, std::int64_t rival, double rival_time) {
+    return tm < rival_time || (tm == rival_time && m < rival);
   }
 
   // Collects the kept points of cell m and its neighbours as images in m's frame; those kept
@@ -650,7 +656,7 @@ class Sampler {
       if (!prune(w, m, fresh, rng)) return;
       if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
     }
-    while (within_limit(time_of(m)) && earlier(m, rival, rival_time)) {
+    while (within_limit(time_of(m)) && earlier(m, time_of(m), rival, rival_time)) {
       if (!propose(w, m, im, count, rng)) return;
       rng = streams_.at(m, time_of(m));
     }

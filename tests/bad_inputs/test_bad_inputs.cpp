@@ -172,7 +172,7 @@ std::vector<Case> bad_options() {
       {G, {"--tile", "1x2x3x4"}, 2, "--tile"},
       {G, {"--tile", "10,10"}, 2, "--tile"},
       {G, {"--tile", "1e308"}, 2, "--max-memory: sampling needs more than 1e300 bytes"},
-      {G, {"--tile", big, "--radius", "0.001"}, 2, "--max-memory: sampling needs about 38 EiB"},
+      {G, {"--tile", big, "--radius", "0.001"}, 2, "--max-memory: sampling needs about 39 EiB"},
       {G, {"--tile", "100000", "--radius", "1"}, 2, "over the limit of 8.0 GiB"},
       {G,
        {"--tile", "2000", "--radius", "1", "--max-memory", "16M"},

@@ -21,6 +21,8 @@
 //   random numbers from streams keyed by the seed, the cell and the proposal time, so a run
 //   stopped at tau returns exactly the points of the saturated run with time <= tau, and a
 //   count-N run its N earliest points.
+// - Threads: SamplerParams::threads workers sample at once and the output is the same bytes for
+//   every thread count (src/core/SAMPLER.md, "Threads").
 // - Complexity: O(N) time and memory: 16 bytes per grid cell (about 1.4 cells per point at
 //   saturation), the output itself (d + 1 doubles per point) and a 4-byte link per point, and
 //   the covers of partly resolved cells (in 2D a thin front behind the sweep, in 3D much of the
