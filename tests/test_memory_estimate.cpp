@@ -42,14 +42,19 @@ SamplerParams box(int dimension, double side, double radius, Boundary boundary) 
   return p;
 }
 
-void check(const SamplerParams& p, bool large) {
-  const double peak = measured_peak(p);
-  const double estimate = pdsgen::estimated_peak_bytes(p);
-  INFO("dimension " << p.dimension << ", extent " << p.extent[0] << ", radius " << p.radius
-                    << ", stop " << static_cast<int>(p.stop) << ": peak " << peak
-                    << " bytes, estimate " << estimate);
-  CHECK(peak <= estimate);
-  if (large) CHECK(estimate <= 2 * peak);
+// On one thread and on four: every thread has its own buffers, and the covers held at once
+// depend on the schedule, so the bound must hold for any of them.
+void check(SamplerParams p, bool large) {
+  for (const unsigned threads : {1u, 4u}) {
+    p.threads = threads;
+    const double peak = measured_peak(p);
+    const double estimate = pdsgen::estimated_peak_bytes(p);
+    INFO("dimension " << p.dimension << ", extent " << p.extent[0] << ", radius " << p.radius
+                      << ", stop " << static_cast<int>(p.stop) << ", threads " << threads
+                      << ": peak " << peak << " bytes, estimate " << estimate);
+    CHECK(peak <= estimate);
+    if (large) CHECK(estimate <= 2 * peak);
+  }
 }
 
 }  // namespace

@@ -40,8 +40,7 @@ using detail::cells_per_axis;
 using detail::expected_points;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-// Sub-cells stop splitting at this level (side 2^-kMaxLevel of the cell): the bounded departure.
-constexpr int kMaxLevel = 32;
+using detail::kMaxLevel;
 constexpr double kFixedUnit = 0x1.0p-32;  // 2^-kMaxLevel
 // Sub-cells are dropped when their farthest corner is nearer than R * sqrt(1 - kCoverMargin).
 constexpr double kCoverMargin = 1e-12;
@@ -104,6 +103,7 @@ class Sampler {
     double grown = 1.0;
     for (int a = 0; a < D; ++a) grown *= side_[a] + params.radius;
     max_per_cell_ = static_cast<std::size_t>(grown / ball_volume(D, params.radius / 2)) + 1;
+    // detail::worker_bytes() models these buffers for the memory estimate.
     const std::size_t images = (grid_.neighbours() + 1) * max_per_cell_;
     for (unsigned t = 0; t < threads_; ++t) workers_.emplace_back(images);
   }

@@ -19,6 +19,9 @@ constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 31;
 // Per cell: next proposal time, cover state, head of the list of its points, and with several
 // threads a claim byte.
 constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_t) + 1;
+// Sub-cells stop splitting at this level (side 2^-kMaxLevel of the cell): the bounded departure
+// of src/core/SAMPLER.md. Each thread keeps scratch buffers for every level.
+constexpr int kMaxLevel = 32;
 // Threads: at most this many, and each with a slab of at least this many cells' thickness.
 constexpr unsigned kMaxThreads = 1024;
 constexpr double kMinSlabCells = 4;
@@ -33,6 +36,9 @@ double grid_cells(const SamplerParams& p);
 // Threads a job samples with: SamplerParams::threads (0: the hardware's), fewer on a grid too
 // small to share.
 unsigned sampler_threads(const SamplerParams& p);
+
+// Heap bytes of one sampling thread's own buffers (scratch per level, free-cover lists aside).
+double worker_bytes(const SamplerParams& p);
 
 // Expected number of output points, with headroom, used to reserve the output.
 double expected_points(const SamplerParams& p);

@@ -87,6 +87,24 @@ unsigned sampler_threads(const SamplerParams& p) {
   return static_cast<unsigned>(std::max(1.0, std::min(static_cast<double>(threads), thick)));
 }
 
+double worker_bytes(const SamplerParams& p) {
+  // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
+  // with at most max_per_cell points), once per split level and twice more, with a lattice
+  // mask per image and level; and one block of the point store.
+  double grown = 1;
+  int cells = 1;
+  for (int a = 0; a < p.dimension; ++a) {
+    grown *= p.extent[a] / cells_per_axis(p.extent[a], p.radius) + p.radius;
+    cells *= 3;
+  }
+  const double per_cell = std::floor(grown / ball_volume(p.dimension, p.radius / 2)) + 1;
+  const double images = cells * per_cell;
+  const double image_bytes = 8.0 * p.dimension + 8;
+  const double levels = kMaxLevel + 2;
+  const double block_bytes = (8.0 * (p.dimension + 1) + 4) * 1024;
+  return images * (levels * (image_bytes + 4) + 2 * image_bytes) + block_bytes;
+}
+
 double expected_points(const SamplerParams& p) {
   double theta = saturation_coverage(p.dimension);
   if (p.stop == StopRule::time) theta = std::min(theta, p.time);
@@ -107,9 +125,9 @@ double estimated_peak_bytes(const SamplerParams& p) {
   const double per_point = p.dimension == 3                 ? kPeakBytesPerPoint3d
                            : p.stop == StopRule::saturation ? kPeakBytesPerPoint2d
                                                             : kPeakBytesPerPoint2dTimed;
-  // Every thread has its own scratch and a block of the point store.
-  const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) *
-                       static_cast<double>(detail::sampler_threads(p));
+  // The fixed pools hold one thread's buffers; every further thread has its own.
+  const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) +
+                       (detail::sampler_threads(p) - 1) * detail::worker_bytes(p);
   return fixed + grid_cells(p) * static_cast<double>(kBytesPerCell) + saturated * per_point;
 }
 

@@ -2,12 +2,14 @@
 // max_align_t's alignment, so the pointers handed out keep the alignment new guarantees.
 #include "counting_new.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <new>
 
 namespace {
-std::size_t g_live = 0;
-std::size_t g_peak = 0;
+// Atomic: the sampler allocates on several threads.
+std::atomic<std::size_t> g_live{0};
+std::atomic<std::size_t> g_peak{0};
 constexpr std::size_t kHeader = alignof(std::max_align_t);
 
 // Every non-aligned form is replaced, so that no block is allocated by one family and freed by
@@ -17,8 +19,10 @@ void* counted_new(std::size_t size) noexcept {
   auto* block = static_cast<unsigned char*>(std::malloc(size + kHeader));
   if (!block) return nullptr;
   *reinterpret_cast<std::size_t*>(block) = size;
-  g_live += size;
-  if (g_live > g_peak) g_peak = g_live;
+  const std::size_t live = g_live.fetch_add(size) + size;
+  std::size_t peak = g_peak.load();
+  while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
+  }
   return block + kHeader;
 }
 
@@ -73,7 +77,7 @@ std::size_t heap_peak() {
   return g_peak;
 }
 void reset_heap_peak() {
-  g_peak = g_live;
+  g_peak.store(g_live.load());
 }
 
 }  // namespace pdsgen::test
