@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <thread>
 
 namespace pdsgen {
 
@@ -72,6 +73,38 @@ double grid_cells(const SamplerParams& p) {
   return cells;
 }
 
+unsigned sampler_threads(const SamplerParams& p) {
+  unsigned threads = p.threads;
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min(threads, kMaxThreads);
+  // A worker's slab should be several cells thick, and a periodic axis of fewer than three cells
+  // makes a cell its own neighbour.
+  double slowest = cells_per_axis(p.extent[p.dimension - 1], p.radius);
+  for (int a = 0; a < p.dimension; ++a) {
+    if (p.boundary == Boundary::periodic && cells_per_axis(p.extent[a], p.radius) < 3) return 1;
+  }
+  const double thick = std::floor(slowest / kMinSlabCells);
+  return static_cast<unsigned>(std::max(1.0, std::min(static_cast<double>(threads), thick)));
+}
+
+double worker_bytes(const SamplerParams& p) {
+  // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
+  // with at most max_per_cell points), once per split level and twice more, with a lattice
+  // mask per image and level; and one block of the point store.
+  double grown = 1;
+  int cells = 1;
+  for (int a = 0; a < p.dimension; ++a) {
+    grown *= p.extent[a] / cells_per_axis(p.extent[a], p.radius) + p.radius;
+    cells *= 3;
+  }
+  const double per_cell = std::floor(grown / ball_volume(p.dimension, p.radius / 2)) + 1;
+  const double images = cells * per_cell;
+  const double image_bytes = 8.0 * p.dimension + 8;
+  const double levels = kMaxLevel + 2;
+  const double block_bytes = (8.0 * (p.dimension + 1) + 4) * 1024;
+  return images * (levels * (image_bytes + 4) + 2 * image_bytes) + block_bytes;
+}
+
 double expected_points(const SamplerParams& p) {
   double theta = saturation_coverage(p.dimension);
   if (p.stop == StopRule::time) theta = std::min(theta, p.time);
@@ -92,7 +125,9 @@ double estimated_peak_bytes(const SamplerParams& p) {
   const double per_point = p.dimension == 3                 ? kPeakBytesPerPoint3d
                            : p.stop == StopRule::saturation ? kPeakBytesPerPoint2d
                                                             : kPeakBytesPerPoint2dTimed;
-  const double fixed = p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d;
+  // The fixed pools hold one thread's buffers; every further thread has its own.
+  const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) +
+                       (detail::sampler_threads(p) - 1) * detail::worker_bytes(p);
   return fixed + grid_cells(p) * static_cast<double>(kBytesPerCell) + saturated * per_point;
 }
 
@@ -160,6 +195,9 @@ void SamplerParams::validate() const {
     invalid("time", "must be a finite number >= 0");
   }
   if (stop == StopRule::count && count == 0) invalid("count", "must be at least 1");
+  if (threads > detail::kMaxThreads) {
+    invalid("threads", "must be at most " + std::to_string(detail::kMaxThreads));
+  }
 
   // Size checks in floating point, before any integer arithmetic can overflow: first the
   // budget (whose message gives the figures), then the grid's 32-bit indices.

@@ -117,6 +117,7 @@ TEST_CASE("an image run loads the image module", "[startup]") {
       run(PDSGEN_EXECUTABLE, {"--tile", "64", "--radius", "4", "-o", "m.png"}, dir.path);
   std::printf("startup: pdsgen --tile 64 --radius 4 -o m.png: %.0f ms CPU, %.1f MiB\n",
               child.cpu_seconds * 1000, child.max_rss_mib);
+  INFO("status " << child.status << ", stderr: " << child.err);
   CHECK(exit_status(child) == 0);
   CHECK(child.err.empty());
   CHECK(fs::file_size(dir.path / "m.png") > 100);

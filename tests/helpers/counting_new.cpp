@@ -5,20 +5,24 @@
 // added (malloc_usable_size would count allocator slack instead of what the program asked for).
 #include "counting_new.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <new>
 
 namespace {
 
-std::size_t g_live = 0;
-std::size_t g_peak = 0;
+// Atomic: the sampler allocates on several threads.
+std::atomic<std::size_t> g_live{0};
+std::atomic<std::size_t> g_peak{0};
 
 // Header size: keeps the returned block aligned to alignof(std::max_align_t).
 constexpr std::size_t kHeader = alignof(std::max_align_t);
 
 void note_alloc(std::size_t size) {
-  g_live += size;
-  if (g_live > g_peak) g_peak = g_live;
+  const std::size_t live = g_live.fetch_add(size) + size;
+  std::size_t peak = g_peak.load();
+  while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
+  }
 }
 
 void* counted_alloc(std::size_t size) noexcept {
@@ -133,7 +137,7 @@ std::size_t heap_peak() {
   return g_peak;
 }
 void reset_heap_peak() {
-  g_peak = g_live;
+  g_peak.store(g_live.load());
 }
 
 }  // namespace pdsgen::test
