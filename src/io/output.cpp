@@ -23,15 +23,10 @@ constexpr double kMaxImageSide = 65536;
   throw Error(ErrorCode::invalid_argument, "output", "'" + path + "': " + why);
 }
 
-// The slice counter of `path`; nullopt when there is no '%'. A '%' that does not start a
-// counter, a second counter, or one in a directory name is an error: the name would be
-// ambiguous.
+// The slice counter of `path`'s file name; nullopt when it has none. A '%' in a directory is an
+// ordinary character (only the file name takes a counter); in the file name a '%' that does not
+// start a counter beside one, or a second counter, is an error: the name would be ambiguous.
 std::optional<SliceCounter> find_counter(const std::string& path) {
-  const std::size_t percent = path.find('%');
-  const std::size_t slash = path.find_last_of('/');
-  if (percent != std::string::npos && slash != std::string::npos && percent < slash) {
-    bad_output(path, "a slice counter must be in the file name, not in a directory");
-  }
   std::string error;
   const std::optional<SliceCounter> counter = find_slice_counter(path, error);
   if (!error.empty()) bad_output(path, error);

@@ -712,6 +712,12 @@ PointSet empty_set(int dimension, const std::array<double, 3>& extent, Boundary 
 
 }  // namespace
 
+std::uint64_t point_file_limit(std::uint64_t budget) {
+  // The file, then twice (growth) d doubles per 2d bytes.
+  constexpr std::uint64_t kMemoryPerFileByte = 1 + 2 * sizeof(double) / 2;
+  return std::min(budget / kMemoryPerFileByte, kMaxPointFileBytes);
+}
+
 PointFile parse_point_file(const std::string& name, std::string_view data) {
   PointFile out;
   Collect sink(out);

@@ -35,6 +35,13 @@ namespace pdsgen::io {
 // read, and while reading.
 inline constexpr std::uint64_t kMaxPointFileBytes = std::uint64_t{4} << 30;
 
+// The largest point list whose reading fits in `budget` bytes (at most kMaxPointFileBytes): the
+// file's bytes plus the coordinates parsed from them, one point per 2d bytes of text ("0 0\n")
+// at most, d doubles each, in a vector that may hold twice its size while it grows: 9 bytes of
+// memory per byte of file whatever d. For readers that know nothing else of the job
+// (pdsanalyze); pdsgen's estimate adds the rest of its job.
+std::uint64_t point_file_limit(std::uint64_t budget);
+
 // The path that stands for standard input, and its name in messages ("<stdin>:3: ...").
 // Standard input has no extension: PLY and .npy are recognised by their magic, anything else is
 // text, comma-separated when its first line that is not a comment holds a comma.

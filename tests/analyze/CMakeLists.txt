@@ -32,5 +32,10 @@ if(TARGET pdsanalyze_cli)
                      -DPDSANALYZE=$<TARGET_FILE:pdsanalyze> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mask_channel0.cmake)
     set_tests_properties(analyze.mask_channel0_as_stored PROPERTIES LABELS analyze)
+    # A corrupt PNG: one line on stderr (libpng's own is captured), exit 1.
+    add_test(NAME analyze.corrupt_png_one_line
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_png_errors.sh $<TARGET_FILE:pdsgen>
+                     $<TARGET_FILE:pdsanalyze>)
+    set_tests_properties(analyze.corrupt_png_one_line PROPERTIES LABELS analyze)
   endif()
 endif()

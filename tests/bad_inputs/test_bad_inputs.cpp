@@ -232,7 +232,11 @@ std::vector<Case> bad_options() {
        2,
        "-o: '@/v_%d_%.png': '%' must start a slice counter such as %d or %03d; write %% for a "
        "literal %"},
-      {G, {"--tile", "16x16x8", "--radius", "2", "-o", "@/%d/v.png"}, 2, "-o"},
+      // A '%' in a directory is literal: this name has no counter.
+      {G,
+       {"--tile", "16x16x8", "--radius", "2", "-o", "@/%d/v.png"},
+       2,
+       "-o: '@/%d/v.png': a 3D pattern needs a slice counter"},
       {G, {"--type", "double", "-o", "@/m.exr"}, 2, "--type"},
       {G, {"--type", "uint32", "-o", "@/m.png"}, 2, "--type"},
       {G, {"--mask", "blue"}, 2, "--mask"},
@@ -418,7 +422,21 @@ std::vector<Case> bad_files() {
                    {"--tile", "32", "--input", "@/big.csv", "-o", "@/m.png", "--max-memory", "1T"},
                    2,
                    "--input: @/big.csv: larger than 4.0 GiB"});
-  cases.push_back({A, {"@/big.csv", "--tile", "32"}, 1, "@/big.csv: larger than 4.0 GiB"});
+  // pdsanalyze's budget bounds point lists too, a ninth of it: 8 GiB by default, 99 bytes read at
+  // most 11 bytes of file (ok.csv holds 16).
+  cases.push_back({A,
+                   {"@/big.csv", "--tile", "32"},
+                   1,
+                   "@/big.csv: larger than 910 MiB, the most the memory budget allows"});
+  cases.push_back({A,
+                   {"@/big.csv", "--tile", "32", "--max-memory", "64G"},
+                   1,
+                   "@/big.csv: larger than 4.0 GiB, the most a point list may hold"});
+  cases.push_back(
+      {A,
+       {"@/ok.csv", "--tile", "32", "--max-memory", "99"},
+       1,
+       "@/ok.csv: larger than 11 bytes, the most the memory budget allows (--max-memory)"});
   // A device (which never ends) and a FIFO without a writer (which would block the open forever)
   // are refused at once; streams come through standard input (tests/cli/cli_exit_codes.sh).
   for (const std::string file : {"zero.csv", "fifo.csv"}) {

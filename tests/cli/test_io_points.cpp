@@ -314,3 +314,19 @@ TEST_CASE("'%%' is a literal '%' in output names, and so is a '%' where no count
   CHECK(run_cli({"--tile", "32", "-o", dir / "a%%b.csv", "-o", dir / "a%b.csv"}).exit ==
         pdsgen::cli::ExitCode::usage);
 }
+
+TEST_CASE("a '%' in an output's directory is an ordinary character") {
+  TempDir dir;
+  // Only the file name takes a counter: "%d" and "%%" in a directory are the directory's name.
+  for (const std::string sub : {"50%", "%d", "a%%b"}) {
+    REQUIRE(std::filesystem::create_directory(std::string(dir / sub)));
+  }
+  const auto run = run_cli({"--tile", "16x16x8", "--radius", "2", "-o", dir / "50%/v_%02d.png",
+                            "-o", dir / "%d/p.csv", "-o", dir / "a%%b/p.csv"});
+  INFO(run.err);
+  REQUIRE(run.exit == pdsgen::cli::ExitCode::success);
+  CHECK(std::filesystem::exists(std::string(dir / "50%/v_00.png")));
+  CHECK(std::filesystem::exists(std::string(dir / "50%/v_07.png")));
+  CHECK(std::filesystem::exists(std::string(dir / "%d/p.csv")));
+  CHECK(std::filesystem::exists(std::string(dir / "a%%b/p.csv")));
+}

@@ -138,7 +138,8 @@ std::optional<ExitCode> parse_command_line(int argc, const char* const* argv, Op
   output
       ->add_option("--max-memory", max_memory,
                    "Refuse masks whose analysis could need more than SIZE (64 bytes a pixel) "
-                   "before decoding them: bytes, or a number with K, M, G or T")
+                   "before decoding them, and point lists over SIZE/9 bytes: bytes, or a number "
+                   "with K, M, G or T")
       ->capture_default_str();
 
   // CLI11 2.1.2 loops forever on an empty argument after the input (it matches a nameless
@@ -191,7 +192,7 @@ ExitCode run(const Options& o, std::ostream& out, std::ostream& err) {
       if (!o.plot_dir.empty()) write_mask_plots(o.plot_dir, m);
       return ExitCode::success;
     }
-    io::PointFile file = io::read_point_file(o.input);
+    io::PointFile file = io::read_point_file(o.input, io::point_file_limit(o.max_memory));
     Points pts;
     pts.dimension = file.dimension;
     if (!o.tile.empty()) {

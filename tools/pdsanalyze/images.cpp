@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -25,6 +27,48 @@ namespace {
   throw Error(ErrorCode::invalid_argument, "input", path + ": " + message);
 }
 
+// libpng prints its errors on stderr ("libpng error: IHDR: CRC error") before OpenImageIO reports
+// them again as its own: while OpenImageIO reads, the C library's stderr is a memory stream, so
+// a bad file gives one line. glibc allows assigning stderr; OpenImageIO's threads, if any print
+// meanwhile, are captured too.
+class CapturedStderr {
+ public:
+  CapturedStderr() {
+#ifdef __GLIBC__
+    capture_ = open_memstream(&text_, &size_);
+    if (capture_) {
+      saved_ = stderr;
+      stderr = capture_;
+    }
+#endif
+  }
+  ~CapturedStderr() {
+    if (capture_) {
+      stderr = saved_;
+      std::fclose(capture_);
+    }
+    std::free(text_);
+  }
+  CapturedStderr(const CapturedStderr&) = delete;
+  CapturedStderr& operator=(const CapturedStderr&) = delete;
+
+  // What was printed so far, its first line without libpng's prefix: the cause when
+  // OpenImageIO's own message is empty.
+  std::string first_line() {
+    if (!capture_ || std::fflush(capture_) != 0 || !text_) return "";
+    std::string line(text_, size_);
+    line = line.substr(0, line.find('\n'));
+    const std::string prefix = "libpng error: ";
+    return line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : line;
+  }
+
+ private:
+  std::FILE* capture_ = nullptr;
+  std::FILE* saved_ = nullptr;
+  char* text_ = nullptr;
+  std::size_t size_ = 0;
+};
+
 struct Image {
   int width = 0, height = 0;
   std::uint64_t levels = 0;
@@ -41,8 +85,12 @@ Image read_one(const std::string& path, std::uint64_t budget) {
   // TIFF's) other channels by the last one, taking it for alpha.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
+  CapturedStderr library_output;
+  const auto fail_with = [&](const std::string& message) {
+    fail(path, message.empty() ? library_output.first_line() : message);
+  };
   auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) fail(path, OIIO::geterror());
+  if (!in) fail_with(OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
@@ -70,7 +118,7 @@ Image read_one(const std::string& path, std::uint64_t budget) {
     ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data());
     for (std::size_t i = 0; i < n; ++i) img.values[i] = px[i];
   }
-  if (!ok) fail(path, in->geterror());
+  if (!ok) fail_with(in->geterror());
   in->close();
   return img;
 }
