@@ -1,11 +1,13 @@
-// Temporary files beside their destinations, renamed into place on commit (POSIX rename(2) is
-// atomic within a directory: readers see the old file or the new one, never a mix). Every
-// temporary is listed in TemporaryFiles while it exists, so that an interrupt can remove it.
+// Temporary files in their destinations' directories, renamed into place on commit (POSIX
+// rename(2) is atomic within a directory: readers see the old file or the new one, never a mix).
+// Unnamed (O_TMPFILE) where possible, linked under their hidden name just before the rename.
+// Every temporary is listed in TemporaryFiles while it exists, so that an interrupt can remove it.
 #include "pdsgen/io/staged_files.h"
 
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -74,15 +76,90 @@ void remove_stale_temporaries(const std::string& directory) {
   ::closedir(dir);
 }
 
+// Descriptors left for everything else a run opens (the image module, OpenImageIO's files,
+// standard output's duplicate) when unnamed temporaries hold descriptors.
+constexpr rlim_t kSpareDescriptors = 64;
+
+// Whether one more unnamed temporary may hold a descriptor while `held_now` do. The first time
+// they would not fit, the soft limit is raised to the hard one (pdsgen uses no select()).
+bool descriptor_available(std::size_t held_now) {
+  rlimit limit;
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return false;
+  const auto fits = [&] {
+    return limit.rlim_cur == RLIM_INFINITY || held_now + kSpareDescriptors < limit.rlim_cur;
+  };
+  if (fits()) return true;
+  if (limit.rlim_cur == limit.rlim_max) return false;
+  limit.rlim_cur = limit.rlim_max;
+  return ::setrlimit(RLIMIT_NOFILE, &limit) == 0 && fits();
+}
+
+std::string descriptor_path(int fd) {
+  return "/proc/self/fd/" + std::to_string(fd);
+}
+
+// An unnamed temporary in `directory`, or -1 where the kernel or the file system refuses one.
+// Linking it at commit goes through /proc/self/fd (linkat with AT_EMPTY_PATH needs a
+// capability), so without /proc there are none.
+int open_unnamed(const std::string& directory) {
+#ifdef O_TMPFILE
+  static const bool proc = ::access("/proc/self/fd", X_OK) == 0;
+  if (!proc) return -1;
+  int fd;
+  do {
+    fd = ::open(directory.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0666);
+  } while (fd < 0 && errno == EINTR);
+  return fd;
+#else
+  (void)directory;
+  return -1;
+#endif
+}
+
+// Replacing a file keeps its permissions (a 0600 file stays 0600); a symbolic link is replaced
+// by a regular file with its target's permissions. Otherwise 0666 filtered by the umask, as a
+// plain create would give.
+void keep_mode(int fd, const std::string& destination) {
+  struct stat existing;
+  if (::stat(destination.c_str(), &existing) == 0 && S_ISREG(existing.st_mode)) {
+    ::fchmod(fd, existing.st_mode & 07777);
+  }
+}
+
 }  // namespace
 
 StagedFiles::~StagedFiles() {
   if (committed_) return;
   const TemporaryFiles::Lock held = TemporaryFiles::lock();
-  for (const Entry& entry : entries_) {
+  for (const Entry& entry : entries_) discard(held, entry);
+}
+
+void StagedFiles::discard(const TemporaryFiles::Lock& held, const Entry& entry) {
+  if (entry.fd >= 0) {
+    ::close(entry.fd);  // unnamed: it vanishes
+  } else {
     std::remove(entry.temporary.c_str());
-    TemporaryFiles::forget(held, entry.temporary);
   }
+  TemporaryFiles::forget(held, entry.temporary);
+}
+
+// Gives an unnamed temporary its hidden name (a fresh one if a stale file holds it), so that
+// rename() can put it in place.
+bool StagedFiles::link_unnamed(const TemporaryFiles::Lock& held, Entry& entry) {
+  for (unsigned attempt = 0; attempt < 100; ++attempt) {
+    if (::linkat(AT_FDCWD, descriptor_path(entry.fd).c_str(), AT_FDCWD, entry.temporary.c_str(),
+                 AT_SYMLINK_FOLLOW) == 0) {
+      ::close(entry.fd);
+      entry.fd = -1;
+      TemporaryFiles::add(held, entry.temporary);
+      return true;
+    }
+    if (errno != EEXIST) return false;
+    TemporaryFiles::forget(held, entry.temporary);
+    entry.temporary = temporary_name(entry.destination);
+    TemporaryFiles::add(held, entry.temporary, entry.fd);
+  }
+  return false;
 }
 
 std::string StagedFiles::stage(const std::string& destination) {
@@ -91,21 +168,31 @@ std::string StagedFiles::stage(const std::string& destination) {
   if (::stat(destination.c_str(), &info) == 0 && S_ISDIR(info.st_mode)) {
     throw Error(ErrorCode::io, "output", "cannot write '" + destination + "': it is a directory");
   }
-  remove_stale_temporaries(directory_of(destination));
+  const std::string directory = directory_of(destination);
+  remove_stale_temporaries(directory);
+  {
+    // Created and listed under the registry's lock, so an interrupt finds it listed, never
+    // misses it (here and below).
+    const TemporaryFiles::Lock held = TemporaryFiles::lock();
+    if (descriptor_available(TemporaryFiles::unnamed(held))) {
+      const int fd = open_unnamed(directory);
+      if (fd >= 0) {
+        keep_mode(fd, destination);
+        const std::string temporary = temporary_name(destination);
+        entries_.push_back({temporary, destination, fd});
+        TemporaryFiles::add(held, temporary, fd);
+        return temporary;
+      }
+    }
+  }
+  // A named temporary: any failure of the unnamed one (unsupported, a full disk, no permission)
+  // shows here again and is reported.
   for (unsigned attempt = 0; attempt < 100; ++attempt) {
     const std::string temporary = temporary_name(destination);
-    // Created and listed under the registry's lock, so an interrupt removes it or finds it
-    // listed, never misses it. Mode 0666 filtered by the umask: the final file gets the
-    // permissions a plain create would.
     const TemporaryFiles::Lock held = TemporaryFiles::lock();
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {
-      // Replacing a file keeps its permissions (a 0600 file stays 0600); a symbolic link is
-      // replaced by a regular file with its target's permissions.
-      struct stat existing;
-      if (::stat(destination.c_str(), &existing) == 0 && S_ISREG(existing.st_mode)) {
-        ::fchmod(fd, existing.st_mode & 07777);
-      }
+      keep_mode(fd, destination);
       ::close(fd);
       entries_.push_back({temporary, destination});
       TemporaryFiles::add(held, temporary);
@@ -130,10 +217,7 @@ void StagedFiles::commit() {
   // Under the registry's lock: an interrupt waits for every rename, or comes before the first.
   const TemporaryFiles::Lock held = TemporaryFiles::lock();
   const auto abandon = [&](std::size_t from, const std::string& message) {
-    for (std::size_t j = from; j < entries_.size(); ++j) {
-      std::remove(entries_[j].temporary.c_str());
-      TemporaryFiles::forget(held, entries_[j].temporary);
-    }
+    for (std::size_t j = from; j < entries_.size(); ++j) discard(held, entries_[j]);
     committed_ = true;
     throw Error(ErrorCode::io, "output", message);
   };
@@ -161,8 +245,9 @@ void StagedFiles::commit() {
     }
   }
   for (std::size_t i = 0; i < entries_.size(); ++i) {
-    const Entry& entry = entries_[i];
-    if (std::rename(entry.temporary.c_str(), entry.destination.c_str()) != 0) {
+    Entry& entry = entries_[i];
+    if ((entry.fd >= 0 && !link_unnamed(held, entry)) ||
+        std::rename(entry.temporary.c_str(), entry.destination.c_str()) != 0) {
       const std::string reason = std::strerror(errno);
       for (std::size_t j = 0; j < i; ++j) {
         if (!backups[j].empty()) {

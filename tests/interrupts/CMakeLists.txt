@@ -10,6 +10,9 @@ target_compile_definitions(pdsgen_interrupt_tests PRIVATE
   PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>"
   PDSANALYZE_EXECUTABLE="$<TARGET_FILE:pdsanalyze>")
 add_dependencies(pdsgen_interrupt_tests pdsgen pdsanalyze)
+if(PDSGEN_SANITIZE)
+  target_compile_definitions(pdsgen_interrupt_tests PRIVATE PDSGEN_SANITIZED)
+endif()
 # RUN_SERIAL: the latency bound is about this process and its child, not about a machine that
 # ctest -j fills with other tests at the same time.
 catch_discover_tests(pdsgen_interrupt_tests TEST_PREFIX "interrupts."

@@ -75,6 +75,20 @@ std::size_t temporaries_in(const fs::path& dir) {
   return n;
 }
 
+// Unnamed temporaries (O_TMPFILE) that process `pid` holds open in `dir`: their descriptors
+// read as "DIR/#INODE (deleted)" in /proc/PID/fd.
+std::size_t unnamed_temporaries(pid_t pid, const fs::path& dir) {
+  const fs::path fds = fs::path("/proc") / std::to_string(pid) / "fd";
+  const std::string prefix = dir.string() + "/#";
+  std::size_t n = 0;
+  for (const std::string& fd : names_in(fds)) {
+    std::error_code error;
+    const std::string target = fs::read_symlink(fds / fd, error).string();
+    n += !error && target.rfind(prefix, 0) == 0;
+  }
+  return n;
+}
+
 // A scratch directory, removed with its content at the end. `out` is where the child writes;
 // stdout and stderr go to files beside it, not into it.
 struct Scratch {
@@ -220,6 +234,7 @@ class Child {
     return false;
   }
 
+  pid_t pid() const { return pid_; }
   int status() const { return status_; }
   double age() const { return seconds_since(started_); }
   std::string err() const { return read_text(err_path_); }
@@ -283,8 +298,10 @@ void interrupt_after_progress(Child& child, const Scratch& scratch, const std::s
   CHECK(names_in(scratch.out).empty());
 }
 
-std::function<bool()> temporaries_at_least(const fs::path& dir, std::size_t n) {
-  return [dir, n] { return temporaries_in(dir) >= n; };
+// The child holds at least `n` temporaries in `dir`, named or unnamed.
+std::function<bool()> temporaries_at_least(const Child& child, const fs::path& dir, std::size_t n) {
+  const pid_t pid = child.pid();
+  return [pid, dir, n] { return temporaries_in(dir) + unnamed_temporaries(pid, dir) >= n; };
 }
 
 // A 3D job whose writing phase lasts seconds: 128 EXR slices of 512 x 512.
@@ -338,7 +355,7 @@ TEST_CASE("a signal while files are written removes the temporaries and keeps th
       write_text(scratch.out / "p.csv", "old\n");
       Child child(volume_job(scratch.out), scratch);
       // p.csv's temporary plus a few slices: well inside the writing phase.
-      if (!child.wait_until(temporaries_at_least(scratch.out, 4))) {
+      if (!child.wait_until(temporaries_at_least(child, scratch.out, 4))) {
         FAIL("pdsgen ended (status " << child.status() << ") before writing could be "
                                      << "interrupted: " << child.err());
       }
@@ -350,6 +367,46 @@ TEST_CASE("a signal while files are written removes the temporaries and keeps th
   }
 }
 
+// A volume written as thousands of small PNG slices: a write phase of seconds with thousands of
+// temporaries alive at once.
+std::vector<std::string> many_slices_job(const fs::path& dir, int slices) {
+  return {pdsgen(), "--tile", "16x16x" + std::to_string(slices), "--radius",
+          "2",      "-o",     (dir / "v_%05d.png").string()};
+}
+
+TEST_CASE("SIGKILL while thousands of slices are written leaves no file", "[interrupts]") {
+  Scratch scratch;
+  write_text(scratch.out / "v_00000.png", "old");
+  Child child(many_slices_job(scratch.out, 4000), scratch);
+  if (!child.wait_until(temporaries_at_least(child, scratch.out, 1000))) {
+    FAIL("pdsgen ended before its slices could be killed: " << child.err());
+  }
+  child.signal_and_wait(SIGKILL);
+  REQUIRE(WIFSIGNALED(child.status()));
+  // Unnamed temporaries vanish with the process; named ones would stay until a later run.
+  CHECK(names_in(scratch.out) == std::vector<std::string>{"v_00000.png"});
+  CHECK(read_text(scratch.out / "v_00000.png") == "old");
+}
+
+TEST_CASE("SIGTERM with thousands of temporaries ends pdsgen as fast as with a few",
+          "[interrupts]") {
+  Scratch scratch;
+  Child child(many_slices_job(scratch.out, 20000), scratch);
+  if (!child.wait_until(temporaries_at_least(child, scratch.out, 5000))) {
+    FAIL("pdsgen ended before its slices could be interrupted: " << child.err());
+  }
+  const double latency = child.signal_and_wait(SIGTERM);
+  std::printf("interrupt latency, 5000+ temporaries, SIGTERM: %.1f ms\n", latency * 1000);
+#ifndef PDSGEN_SANITIZED
+  // The README's promise for a loaded machine (a sanitizer runtime's exit is slower).
+  CHECK(latency < 0.5);
+#endif
+  REQUIRE(WIFSIGNALED(child.status()));
+  CHECK(WTERMSIG(child.status()) == SIGTERM);
+  CHECK(child.err() == "pdsgen: interrupted (SIGTERM); no file written\n");
+  CHECK(names_in(scratch.out).empty());
+}
+
 TEST_CASE("a signal while one big image is written leaves no partial image", "[interrupts]") {
   Scratch scratch;
   write_text(scratch.out / "d.exr", "old");
@@ -357,7 +414,7 @@ TEST_CASE("a signal while one big image is written leaves no partial image", "[i
                (scratch.out / "d.exr").string()},
               scratch);
   // The temporary appears once the raster is ready, when OpenImageIO starts writing.
-  if (!child.wait_until(temporaries_at_least(scratch.out, 1))) {
+  if (!child.wait_until(temporaries_at_least(child, scratch.out, 1))) {
     FAIL("pdsgen ended before the image was written: " << child.err());
   }
   const double latency = child.signal_and_wait(SIGINT);
@@ -408,7 +465,7 @@ TEST_CASE("the output directory removed while writing: exit 1, one line, nothing
   const fs::path dir = scratch.out / "sub";
   fs::create_directory(dir);
   Child child(volume_job(dir), scratch);
-  if (!child.wait_until(temporaries_at_least(dir, 4))) {
+  if (!child.wait_until(temporaries_at_least(child, dir, 4))) {
     FAIL("pdsgen ended before writing could be disturbed: " << child.err());
   }
   // pdsgen keeps adding slices while the directory is emptied: retry until rmdir wins.
@@ -453,7 +510,7 @@ TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial pictu
     fs::create_directories(figures);
     write_text(figures / "level_0.10_pattern.png", "old");
     Child child(analyze, scratch);
-    if (!child.wait_until(temporaries_at_least(figures, 2))) {
+    if (!child.wait_until(temporaries_at_least(child, figures, 2))) {
       FAIL("pdsanalyze ended before its pictures could be interrupted: " << child.err());
     }
     const double latency = child.signal_and_wait(SIGTERM);

@@ -1,6 +1,7 @@
 // The registry of live temporaries, in process: what the interrupt watcher would remove at each
 // stage of StagedFiles' life, and open_temporary() never bringing a removed file back.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -99,6 +100,15 @@ void write_text(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
 
+// Stages `destination` and writes `text` into its temporary as pdsgen's writers do, through
+// open_temporary() (an unnamed temporary has no path to open).
+void write_staged(StagedFiles& staging, const fs::path& destination, const std::string& text) {
+  const int fd = pdsgen::io::open_temporary(staging.stage(destination.string()));
+  REQUIRE(fd >= 0);
+  REQUIRE(::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()));
+  ::close(fd);
+}
+
 std::string read_text(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -112,8 +122,8 @@ TEST_CASE("a commit that fails part-way replaces no output", "[interrupts]") {
   fs::create_directory(sub);
   write_text(a, "old a\n");
   const auto stage_both = [&](StagedFiles& staging) {
-    write_text(staging.stage(a.string()), "new a\n");
-    write_text(staging.stage(z.string()), "new z\n");
+    write_staged(staging, a, "new a\n");
+    write_staged(staging, z, "new z\n");
   };
   SECTION("a destination that cannot be replaced is found before the first rename") {
     StagedFiles staging;
@@ -124,9 +134,9 @@ TEST_CASE("a commit that fails part-way replaces no output", "[interrupts]") {
   }
   SECTION("a rename that fails after the first restores what was replaced") {
     StagedFiles staging;
-    write_text(staging.stage(a.string()), "new a\n");
-    write_text(staging.stage((dir.path / "new.csv").string()), "new\n");
-    write_text(staging.stage(z.string()), "new z\n");
+    write_staged(staging, a, "new a\n");
+    write_staged(staging, (dir.path / "new.csv"), "new\n");
+    write_staged(staging, z, "new z\n");
     fs::remove_all(sub);  // z.png's temporary and directory gone: its rename fails (ENOENT)
     CHECK_THROWS_WITH(staging.commit(), Catch::Contains("No such file or directory"));
     CHECK(read_text(a) == "old a\n");
@@ -151,8 +161,8 @@ TEST_CASE("replacing an output keeps its mode; names up to NAME_MAX get a tempor
   const fs::path longest = dir.path / (std::string(251, 'n') + ".csv");
   {
     StagedFiles staging;
-    write_text(staging.stage(kept.string()), "new\n");
-    write_text(staging.stage(longest.string()), "long\n");
+    write_staged(staging, kept, "new\n");
+    write_staged(staging, longest, "long\n");
     staging.commit();
   }
   CHECK(read_text(kept) == "new\n");
@@ -179,10 +189,97 @@ TEST_CASE("temporaries of killed runs are removed once they are an hour old", "[
   fs::last_write_time(live, two_hours_ago);
   {
     StagedFiles staging;
-    write_text(staging.stage((dir.path / "out.csv").string()), "new\n");
+    write_staged(staging, (dir.path / "out.csv"), "new\n");
     staging.commit();
   }
   CHECK_FALSE(fs::exists(stale));
   CHECK(fs::exists(recent));  // its process may be alive in another PID namespace
   CHECK(fs::exists(live));    // this process's own
+}
+
+namespace {
+
+// Whether `dir` takes unnamed files (O_TMPFILE), asked directly.
+bool unnamed_files_work(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+  if (fd < 0) return false;
+  ::close(fd);
+  return true;
+}
+
+std::size_t unnamed_listed() {
+  return TemporaryFiles::unnamed(TemporaryFiles::lock());
+}
+
+}  // namespace
+
+TEST_CASE("temporaries have no name until the commit, where the file system allows",
+          "[interrupts]") {
+  Dir dir;
+  const bool unnamed = unnamed_files_work(dir.path);
+  if (!unnamed) WARN("no O_TMPFILE in " << dir.path << ": the named temporaries are tested");
+  {
+    StagedFiles staging;
+    for (int i = 0; i < 3; ++i) {
+      write_staged(staging, dir.path / ("s" + std::to_string(i) + ".csv"), std::to_string(i));
+    }
+    // Nothing in the directory that a SIGKILL now would leave behind.
+    CHECK(unnamed_listed() == (unnamed ? 3u : 0u));
+    CHECK(dir.entries() == (unnamed ? 0u : 3u));
+    staging.commit();
+    CHECK(unnamed_listed() == 0);
+  }
+  CHECK(dir.entries() == 3);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(read_text(dir.path / ("s" + std::to_string(i) + ".csv")) == std::to_string(i));
+  }
+  // Staged, then dropped: the unnamed files vanish without a trace.
+  {
+    StagedFiles staging;
+    write_staged(staging, dir.path / "gone.csv", "gone");
+  }
+  CHECK(dir.entries() == 3);
+  CHECK(unnamed_listed() == 0);
+}
+
+TEST_CASE("when descriptors run short, the remaining temporaries are named", "[interrupts]") {
+  Dir dir;
+  if (!unnamed_files_work(dir.path)) {
+    WARN("no O_TMPFILE in " << dir.path << ": nothing to test");
+    return;
+  }
+  // In a child: the descriptor limit (hard and soft: not raised) stays there.
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    const rlimit limit{128, 128};
+    if (::setrlimit(RLIMIT_NOFILE, &limit) != 0) ::_exit(10);
+    constexpr int kFiles = 200;
+    {
+      StagedFiles staging;
+      for (int i = 0; i < kFiles; ++i) {
+        const std::string name = (dir.path / ("f" + std::to_string(i))).string();
+        const int fd = pdsgen::io::open_temporary(staging.stage(name));
+        if (fd < 0 || ::write(fd, name.data(), name.size()) != static_cast<ssize_t>(name.size())) {
+          ::_exit(11);
+        }
+        ::close(fd);
+      }
+      // 64 descriptors stay free for the rest of the process: some unnamed, the rest named.
+      const std::size_t unnamed = unnamed_listed();
+      if (unnamed == 0 || unnamed > 128 - 64) ::_exit(12);
+      if (dir.entries() != kFiles - unnamed) ::_exit(13);
+      staging.commit();
+    }
+    if (dir.entries() != kFiles) ::_exit(14);
+    for (int i = 0; i < kFiles; ++i) {
+      const std::string name = (dir.path / ("f" + std::to_string(i))).string();
+      if (read_text(name) != name) ::_exit(15);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
 }
