@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <new>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "image_module.h"
@@ -51,10 +53,26 @@ int host_open_temporary(const std::string& path) {
   return open_temporary(path);
 }
 
+// Why no thread can start now ("" when one can). OpenImageIO's libraries start threads while
+// they load (log4cplus, a dependency, in a static initialiser) and abort the process when they
+// cannot (ulimit -u): a thread of our own finds out first.
+std::string thread_failure() {
+  try {
+    std::thread([] {}).join();
+    return "";
+  } catch (const std::system_error& error) {
+    return error.code().message();
+  }
+}
+
 Loaded load() {
   const std::vector<std::string> paths = candidates();
   for (const std::string& path : paths) {
     if (::access(path.c_str(), F_OK) != 0) continue;
+    if (const std::string why = thread_failure(); !why.empty()) {
+      return {nullptr, "cannot load the image module: cannot start a thread (" + why +
+                           "), which OpenImageIO needs (see ulimit -u)"};
+    }
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
       return {nullptr, "cannot load the image module " + path + ": " + dlerror()};

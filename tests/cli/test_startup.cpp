@@ -146,3 +146,58 @@ TEST_CASE("without the image module, images fail with one line and point lists w
   std::sort(names.begin(), names.end());
   CHECK(names == std::vector<std::string>{"p.csv", "prefix", "stderr.txt"});
 }
+
+namespace {
+
+// Runs pdsgen with `args` where no thread can start: RLIMIT_NPROC of 1 (ulimit -u 1) for a user
+// that already runs a process, this one; root, whom the limit does not bind, runs it as nobody.
+Child run_without_threads(const std::vector<std::string>& args, const fs::path& dir) {
+  const fs::path err_file = dir / "stderr.txt";
+  std::vector<char*> argv{const_cast<char*>(PDSGEN_EXECUTABLE)};
+  for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+  argv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int out = ::open("/dev/null", O_WRONLY);
+    const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (out < 0 || err < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(err, STDERR_FILENO) < 0) {
+      ::_exit(120);
+    }
+    if (::getuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(121);
+    const rlimit one{1, 1};
+    if (::setrlimit(RLIMIT_NPROC, &one) != 0) ::_exit(122);
+    ::execv(argv[0], argv.data());
+    ::_exit(123);
+  }
+  Child child;
+  REQUIRE(::waitpid(pid, &child.status, 0) == pid);
+  std::ifstream in(err_file);
+  std::ostringstream text;
+  text << in.rdbuf();
+  child.err = text.str();
+  return child;
+}
+
+}  // namespace
+
+TEST_CASE("where no thread can start an image run fails with one line and a point list works",
+          "[startup]") {
+  const Scratch dir;
+  fs::permissions(dir.path, fs::perms::all);  // writable by nobody
+  const std::string image = (dir.path / "m.png").string(), points = (dir.path / "p.csv").string();
+  const Child failed =
+      run_without_threads({"--tile", "64", "--radius", "4", "-o", image}, dir.path);
+  INFO("stderr: " << failed.err);
+  CHECK(exit_status(failed) == 1);
+  CHECK(failed.err == "pdsgen: error: cannot write '" + image +
+                          "': cannot load the image module: cannot start a thread (Resource "
+                          "temporarily unavailable), which OpenImageIO needs (see ulimit -u)\n");
+  CHECK(!fs::exists(image));
+  // Without its interrupt watcher (it cannot start either), pdsgen runs as before.
+  const Child worked =
+      run_without_threads({"--tile", "64", "--radius", "4", "-o", points}, dir.path);
+  CHECK(exit_status(worked) == 0);
+  CHECK(worked.err.empty());
+  CHECK(fs::file_size(points) > 100);
+}
