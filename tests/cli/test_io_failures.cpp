@@ -8,6 +8,7 @@
 
 #include "harness.h"
 #include "pdsgen/io/staged_files.h"
+#include "pdsgen/io/temporary_files.h"
 
 using pdsgen::cli::ExitCode;
 using pdsgen::test::exists;
@@ -119,14 +120,18 @@ TEST_CASE("StagedFiles removes its temporary files unless committed") {
   {
     pdsgen::io::StagedFiles staging;
     const std::string temporary = staging.stage(dir / "a.txt");
-    CHECK(exists(temporary));
-    CHECK(temporary.rfind(dir.path() + "/.a.txt.", 0) == 0);  // beside its destination
+    // Listed, as a file (or, unnamed, as the name it gets at commit) beside its destination.
+    CHECK(pdsgen::io::TemporaryFiles::contains(pdsgen::io::TemporaryFiles::lock(), temporary));
+    CHECK(temporary.rfind(dir.path() + "/.a.txt.", 0) == 0);
     CHECK(staging.destinations() == std::vector<std::string>{dir / "a.txt"});
   }
   CHECK(dir.list().empty());
   {
     pdsgen::io::StagedFiles staging;
-    write_file(staging.stage(dir / "a.txt"), "new");
+    const int fd = pdsgen::io::open_temporary(staging.stage(dir / "a.txt"));
+    REQUIRE(fd >= 0);
+    REQUIRE(::write(fd, "new", 3) == 3);
+    ::close(fd);
     staging.commit();
   }
   CHECK(dir.list() == std::vector<std::string>{"a.txt"});
