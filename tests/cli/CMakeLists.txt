@@ -26,9 +26,10 @@ add_executable(pdsgen_startup_tests catch_main.cpp test_startup.cpp)
 target_link_libraries(pdsgen_startup_tests PRIVATE Catch2::Catch2 pdsgen_flags)
 target_compile_definitions(pdsgen_startup_tests PRIVATE PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>")
 add_dependencies(pdsgen_startup_tests pdsgen)
-# Sanitizer runtimes cost more than the whole budget: there, only the module's behaviour.
+# Sanitizer runtimes cost more than the whole budget: there, only the module's behaviour; and
+# their leak check at exit needs a thread, which the [threads] case forbids.
 if(PDSGEN_SANITIZE)
-  set(startup_spec "~[cost]")
+  set(startup_spec "~[cost]~[threads]")
 else()
   set(startup_spec "")
 endif()

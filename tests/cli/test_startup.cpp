@@ -181,8 +181,9 @@ Child run_without_threads(const std::vector<std::string>& args, const fs::path& 
 
 }  // namespace
 
+// [threads]: not under sanitizers, whose leak check at exit starts a thread of its own.
 TEST_CASE("where no thread can start an image run fails with one line and a point list works",
-          "[startup]") {
+          "[startup][threads]") {
   const Scratch dir;
   fs::permissions(dir.path, fs::perms::all);  // writable by nobody
   const std::string image = (dir.path / "m.png").string(), points = (dir.path / "p.csv").string();
