@@ -18,6 +18,8 @@
 //   darts/pt     pdsgen: SampleStats::darts / points; baseline: annulus candidates tested
 //                against the grid / points;
 //   splits/pt    pdsgen: SampleStats::splits / points;
+//   clashes/visit  pdsgen: visits put off because a neighbour was being visited by another
+//                thread, per visit (SampleStats::clashes / visits): the cost of sharing;
 //   N/N_sat      coverage theta / theta_J: 1 for an exact saturated set, about 0.9 for Bridson.
 //
 // Recipes (build dir build-bench, from the repository root):
@@ -120,6 +122,7 @@ struct Row {
   double wall = 0.0;
   std::size_t peak_bytes = 0;
   double darts = -1.0;   // < 0: not measured
+  double clashes = -1.0;  // pdsgen: visits deferred / visits, < 0: not applicable
   double splits = -1.0;  // < 0: not applicable
 };
 
@@ -135,8 +138,8 @@ double box_side(const Case& c) {
 void print_header() {
   std::printf(
       "| method | dim | box side | points | CPU s | M pts/CPU-s | wall s | peak B/pt | darts/pt | "
-      "splits/pt | N/N_sat |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "splits/pt | clashes/visit | N/N_sat |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::fflush(stdout);
 }
 
@@ -144,12 +147,13 @@ void print_row(const Row& r) {
   const double n = static_cast<double>(r.points);
   const double v = pdsgen::ball_volume(r.dimension, kRadius / 2.0);
   const double theta = n * v / std::pow(r.side, r.dimension);
-  char darts[32] = "-", splits[32] = "-";
+  char darts[32] = "-", splits[32] = "-", clashes[32] = "-";
+  if (r.clashes >= 0.0) std::snprintf(clashes, sizeof clashes, "%.2g", r.clashes);
   if (r.darts >= 0.0) std::snprintf(darts, sizeof darts, "%.2f", r.darts / n);
   if (r.splits >= 0.0) std::snprintf(splits, sizeof splits, "%.2f", r.splits / n);
-  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.3f | %.1f | %s | %s | %.4f |\n",
+  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.3f | %.1f | %s | %s | %s | %.4f |\n",
               r.method.c_str(), r.dimension, r.side, r.points, r.seconds, n / r.seconds / 1e6,
-              r.wall, static_cast<double>(r.peak_bytes) / n, darts, splits,
+              r.wall, static_cast<double>(r.peak_bytes) / n, darts, splits, clashes,
               theta / saturation(r.dimension));
   std::fflush(stdout);
 }
@@ -250,6 +254,7 @@ bool run_one(const Options& opt, const Case& c, Method method, unsigned threads 
       row.points = set.size();
       row.darts = static_cast<double>(stats.darts);
       row.splits = static_cast<double>(stats.splits);
+      row.clashes = static_cast<double>(stats.clashes) / static_cast<double>(stats.visits);
       if (opt.check) positions = std::move(set.positions);
     } else if (method == Method::tph) {
 #ifdef PDSGEN_BENCH_HAVE_TPH

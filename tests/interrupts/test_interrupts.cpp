@@ -76,6 +76,20 @@ std::size_t temporaries_in(const fs::path& dir) {
   return n;
 }
 
+// Unnamed temporaries (O_TMPFILE) that process `pid` holds open in `dir`: their descriptors
+// read as "DIR/#INODE (deleted)" in /proc/PID/fd.
+std::size_t unnamed_temporaries(pid_t pid, const fs::path& dir) {
+  const fs::path fds = fs::path("/proc") / std::to_string(pid) / "fd";
+  const std::string prefix = dir.string() + "/#";
+  std::size_t n = 0;
+  for (const std::string& fd : names_in(fds)) {
+    std::error_code error;
+    const std::string target = fs::read_symlink(fds / fd, error).string();
+    n += !error && target.rfind(prefix, 0) == 0;
+  }
+  return n;
+}
+
 // A scratch directory, removed with its content at the end. `out` is where the child writes;
 // stdout and stderr go to files beside it, not into it.
 struct Scratch {
@@ -230,6 +244,7 @@ class Child {
     return status_;
   }
 
+  pid_t pid() const { return pid_; }
   int status() const { return status_; }
   std::string err() const { return read_text(err_path_); }
   std::string out() const { return read_text(out_path_); }
@@ -291,8 +306,10 @@ void interrupt_at(const std::vector<std::string>& argv, const Scratch& scratch,
   CHECK(names_in(scratch.out).empty());
 }
 
-std::function<bool()> temporaries_at_least(const fs::path& dir, std::size_t n) {
-  return [dir, n] { return temporaries_in(dir) >= n; };
+// The child holds at least `n` temporaries in `dir`, named or unnamed.
+std::function<bool()> temporaries_at_least(const Child& child, const fs::path& dir, std::size_t n) {
+  const pid_t pid = child.pid();
+  return [pid, dir, n] { return temporaries_in(dir) + unnamed_temporaries(pid, dir) >= n; };
 }
 
 // A 3D job whose writing phase lasts seconds: 128 EXR slices of 512 x 512.
@@ -345,13 +362,53 @@ TEST_CASE("a signal while files are written removes the temporaries and keeps th
       const HoldAt at("writing@5", scratch);
       Child child(volume_job(scratch.out), scratch);
       REQUIRE(child.wait_until(at.reached()));
-      CHECK(temporaries_in(scratch.out) == 3);
+      CHECK(temporaries_in(scratch.out) + unnamed_temporaries(child.pid(), scratch.out) == 3);
       const double latency = child.signal_and_wait(signo);
       check_interrupted(child, signo, latency, "pdsgen", "writing 3D slices");
       CHECK(names_in(scratch.out) == std::vector<std::string>{"p.csv"});
       CHECK(read_text(scratch.out / "p.csv") == "old\n");
     }
   }
+}
+
+// A volume written as thousands of small PNG slices: a write phase of seconds with thousands of
+// temporaries alive at once.
+std::vector<std::string> many_slices_job(const fs::path& dir, int slices) {
+  return {pdsgen(), "--tile", "16x16x" + std::to_string(slices), "--radius",
+          "2",      "-o",     (dir / "v_%05d.png").string()};
+}
+
+TEST_CASE("SIGKILL while thousands of slices are written leaves no file", "[interrupts]") {
+  Scratch scratch;
+  write_text(scratch.out / "v_00000.png", "old");
+  Child child(many_slices_job(scratch.out, 4000), scratch);
+  if (!child.wait_until(temporaries_at_least(child, scratch.out, 1000))) {
+    FAIL("pdsgen ended before its slices could be killed: " << child.err());
+  }
+  child.signal_and_wait(SIGKILL);
+  REQUIRE(WIFSIGNALED(child.status()));
+  // Unnamed temporaries vanish with the process; named ones would stay until a later run.
+  CHECK(names_in(scratch.out) == std::vector<std::string>{"v_00000.png"});
+  CHECK(read_text(scratch.out / "v_00000.png") == "old");
+}
+
+TEST_CASE("SIGTERM with thousands of temporaries ends pdsgen as fast as with a few",
+          "[interrupts]") {
+  Scratch scratch;
+  Child child(many_slices_job(scratch.out, 20000), scratch);
+  if (!child.wait_until(temporaries_at_least(child, scratch.out, 5000))) {
+    FAIL("pdsgen ended before its slices could be interrupted: " << child.err());
+  }
+  const double latency = child.signal_and_wait(SIGTERM);
+  std::printf("interrupt latency, 5000+ temporaries, SIGTERM: %.1f ms\n", latency * 1000);
+#ifndef PDSGEN_SANITIZED
+  // The README's promise for a loaded machine (a sanitizer runtime's exit is slower).
+  CHECK(latency < 0.5);
+#endif
+  REQUIRE(WIFSIGNALED(child.status()));
+  CHECK(WTERMSIG(child.status()) == SIGTERM);
+  CHECK(child.err() == "pdsgen: interrupted (SIGTERM); no file written\n");
+  CHECK(names_in(scratch.out).empty());
 }
 
 TEST_CASE("a signal while one big image is written leaves no partial image", "[interrupts]") {
@@ -363,7 +420,7 @@ TEST_CASE("a signal while one big image is written leaves no partial image", "[i
                (scratch.out / "d.exr").string()},
               scratch);
   REQUIRE(child.wait_until(at.reached()));
-  CHECK(temporaries_in(scratch.out) == 1);
+  CHECK(temporaries_in(scratch.out) + unnamed_temporaries(child.pid(), scratch.out) == 1);
   const double latency = child.signal_and_wait(SIGINT);
   check_interrupted(child, SIGINT, latency, "pdsgen", "a staged 1024^2 EXR");
   CHECK(names_in(scratch.out) == std::vector<std::string>{"d.exr"});
@@ -412,7 +469,7 @@ TEST_CASE("the output directory removed while writing: exit 1, one line, nothing
   const fs::path dir = scratch.out / "sub";
   fs::create_directory(dir);
   Child child(volume_job(dir), scratch);
-  if (!child.wait_until(temporaries_at_least(dir, 4))) {
+  if (!child.wait_until(temporaries_at_least(child, dir, 4))) {
     FAIL("pdsgen ended before writing could be disturbed: " << child.err());
   }
   // pdsgen keeps adding slices while the directory is emptied: retry until rmdir wins.
@@ -458,7 +515,7 @@ TEST_CASE("pdsanalyze --plot interrupted or out of space leaves no partial pictu
     const HoldAt at("picture@3", scratch);
     Child child(analyze, scratch);
     REQUIRE(child.wait_until(at.reached()));
-    CHECK(temporaries_in(figures) == 2);
+    CHECK(temporaries_in(figures) + unnamed_temporaries(child.pid(), figures) == 2);
     const double latency = child.signal_and_wait(SIGTERM);
     // The report went to stdout before the pictures; only stderr is checked here.
     std::printf("interrupt latency, pdsanalyze writing pictures, SIGTERM: %.1f ms\n",
