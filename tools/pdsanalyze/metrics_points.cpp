@@ -11,7 +11,7 @@
 
 #include "fft.h"
 #include "pdsgen/constants.h"
-#include "point_grid.h"
+#include "point_tree.h"
 
 namespace pdsgen::analyze {
 namespace {
@@ -56,28 +56,120 @@ struct PairCounts {
   std::size_t close = 0;
 };
 
-PairCounts count_pairs(const detail::PointGrid& grid, double r_max, int bins, std::size_t stride,
-                       double close) {
-  PairCounts out;
-  out.counts.assign(bins, 0.0);
-  const double r_max2 = r_max * r_max, close2 = close * close;
-  const int rings = static_cast<int>(std::ceil(r_max / grid.min_side())) + 1;
-  for (std::size_t i = 0; i < grid.size(); i += stride) {
-    ++out.centres;
-    const auto home = grid.cell(i);
-    for (int ring = 0; ring <= rings; ++ring) {
-      grid.visit_ring(i, home, ring, [&](std::uint32_t j, const std::array<double, 3>& u) {
-        if (j == i) return;  // the point and its own images
-        const double r2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        // sqrt, not a comparison of squares: R is often the measured minimum distance, itself a
-        // rounded sqrt, and its own pair must not count as closer than R.
-        if (r2 <= close2 * 1.000001 && std::sqrt(r2) < close) ++out.close;
-        if (r2 >= r_max2) return;
-        const int b = std::min(bins - 1, static_cast<int>(std::sqrt(r2) / r_max * bins));
-        out.counts[b] += 1.0;
-      });
+// Dual-tree counting: a pair of subtrees whose distances all fall in one bin (and all on one
+// side of `close`) is counted whole, so the work stays near O(n log n) even for a cluster or a
+// stack of coincident points, whose pairs number n^2. Every other pair is measured one by one
+// exactly as a plain double loop would, and the whole-node rule only applies with a margin far
+// above rounding, so the counts are exact and equal that loop's.
+class PairCounter {
+ public:
+  PairCounter(const detail::PointTree& tree, double r_max, int bins, std::size_t stride,
+              double close, PairCounts& out)
+      : tree_(tree),
+        d_(tree.dimension()),
+        r_max_(r_max),
+        bins_(bins),
+        stride_(stride),
+        close_(close),
+        out_(out) {
+    const auto& items = tree.items();
+    centre_prefix_.assign(items.size() + 1, 0);
+    for (std::size_t k = 0; k < items.size(); ++k)
+      centre_prefix_[k + 1] = centre_prefix_[k] + (items[k] % stride == 0 ? 1 : 0);
+  }
+
+  void count(const detail::Vec3& shift) { pair(tree_.root(), tree_.root(), shift); }
+
+ private:
+  static constexpr double kMargin = 1e-9;
+
+  std::size_t centres(std::uint32_t begin, std::uint32_t end) const {
+    return begin < end ? centre_prefix_[end] - centre_prefix_[begin] : 0;
+  }
+
+  void pair(std::int32_t ka, std::int32_t kb, const detail::Vec3& shift) {
+    const detail::PointTree::Node &a = tree_.node(ka), &b = tree_.node(kb);
+    const std::size_t ca = centres(a.begin, a.end);
+    if (ca == 0) return;
+    double near2 = 0, far2 = 0, size_a = 0, size_b = 0;
+    for (int x = 0; x < d_; ++x) {
+      const double lo = b.lo[x] + shift[x], hi = b.hi[x] + shift[x];
+      const double gap = std::max({0.0, lo - a.hi[x], a.lo[x] - hi});
+      const double span = std::max(hi - a.lo[x], a.hi[x] - lo);
+      near2 += gap * gap;
+      far2 += span * span;
+      size_a += a.hi[x] - a.lo[x];
+      size_b += b.hi[x] - b.lo[x];
+    }
+    const double near = std::sqrt(near2) * (1 - kMargin), far = std::sqrt(far2) * (1 + kMargin);
+    if (near >= r_max_ && near >= close_) return;
+    const bool all_close = far < close_, none_close = near >= close_;
+    const double t_near = near / r_max_ * bins_, t_far = far / r_max_ * bins_;
+    if (far < r_max_ && (all_close || none_close) && std::floor(t_near) == std::floor(t_far)) {
+      // Every (centre i of a, j of b) pair, less the point's own images (j == i).
+      const std::size_t own = centres(std::max(a.begin, b.begin), std::min(a.end, b.end));
+      const std::size_t pairs = ca * (b.end - b.begin) - own;
+      out_.counts[std::min(bins_ - 1, static_cast<int>(t_near))] += static_cast<double>(pairs);
+      if (all_close) out_.close += pairs;
+      return;
+    }
+    if (a.leaf() && b.leaf()) {
+      leaves(a, b, shift);
+    } else if (b.leaf() || (!a.leaf() && size_a >= size_b)) {
+      pair(a.left, kb, shift);
+      pair(a.right, kb, shift);
+    } else {
+      pair(ka, b.left, shift);
+      pair(ka, b.right, shift);
     }
   }
+
+  void leaves(const detail::PointTree::Node& a, const detail::PointTree::Node& b,
+              const detail::Vec3& shift) {
+    const double r_max2 = r_max_ * r_max_, close2 = close_ * close_;
+    for (std::uint32_t k = a.begin; k < a.end; ++k) {
+      const std::uint32_t i = tree_.items()[k];
+      if (i % stride_ != 0) continue;
+      const double* p = tree_.point(i);
+      for (std::uint32_t l = b.begin; l < b.end; ++l) {
+        const std::uint32_t j = tree_.items()[l];
+        if (j == i) continue;  // the point and its own images
+        const double* q = tree_.point(j);
+        double r2 = 0;
+        for (int x = 0; x < d_; ++x) {
+          const double u = (q[x] + shift[x]) - p[x];
+          r2 += u * u;
+        }
+        // sqrt, not a comparison of squares: R is often the measured minimum distance, itself a
+        // rounded sqrt, and its own pair must not count as closer than R.
+        if (r2 <= close2 * 1.000001 && std::sqrt(r2) < close_) ++out_.close;
+        if (r2 >= r_max2) continue;
+        const int bin = std::min(bins_ - 1, static_cast<int>(std::sqrt(r2) / r_max_ * bins_));
+        out_.counts[bin] += 1.0;
+      }
+    }
+  }
+
+  const detail::PointTree& tree_;
+  int d_;
+  double r_max_;
+  int bins_;
+  std::size_t stride_;
+  double close_;
+  PairCounts& out_;
+  std::vector<std::size_t> centre_prefix_;
+};
+
+PairCounts count_pairs(const detail::PointTree& tree, const detail::Vec3& extent, double r_max,
+                       int bins, std::size_t stride, double close) {
+  PairCounts out;
+  out.counts.assign(bins, 0.0);
+  const std::size_t n = tree.items().size();
+  out.centres = (n + stride - 1) / stride;
+  PairCounter counter(tree, r_max, bins, stride, close, out);
+  for (const detail::Vec3& shift :
+       detail::image_shifts(tree.dimension(), extent, std::max(r_max, close)))
+    counter.count(shift);
   return out;
 }
 
@@ -220,17 +312,18 @@ void periodogram(const Points& pts, const PointOptions& opt, double spacing, Poi
 // statistic, which needs frequencies far beyond the periodogram's range): nu_o is the first
 // frequency where the spectrum reaches 0.98, and Omega = 10 * RMS(P - 1) over the annulus
 // (shell in 3D) nu_o .. nu_o + 10 / (2a), weighted by area (volume).
-double oscillations(const detail::PointGrid& grid, int d, double volume, double spacing) {
-  const double n = static_cast<double>(grid.size());
-  double min_extent = grid.extent()[0];
-  for (int a = 1; a < d; ++a) min_extent = std::min(min_extent, grid.extent()[a]);
+double oscillations(const detail::PointTree& tree, const detail::Vec3& extent, int d, double volume,
+                    double spacing) {
+  const double n = static_cast<double>(tree.items().size());
+  double min_extent = extent[0];
+  for (int a = 1; a < d; ++a) min_extent = std::min(min_extent, extent[a]);
   // psa windows g(r) with a Blackman window 0.2 .. 0.5 of half its unit torus wide, which for
   // its usual 4096 points is 6.4 a .. 16 a; the same windows in units of a here. 3D: 8 a.
   const double r_max = std::min(0.5 * min_extent, (d == 2 ? 16.0 : 8.0) * spacing);
   const int bins = static_cast<int>(std::ceil(r_max / spacing * 64));
   const double per_centre = n / volume * ball_volume(d, r_max);
   const auto stride = static_cast<std::size_t>(std::max(1.0, std::ceil(n * per_centre / 3e7)));
-  const PairCounts pc = count_pairs(grid, r_max, bins, stride, 0.0);
+  const PairCounts pc = count_pairs(tree, extent, r_max, bins, stride, 0.0);
   const double density = (n - 1) / volume;
   const std::vector<double> g = pair_correlation(pc, d, r_max, density);
   const double dr = r_max / bins;
@@ -344,17 +437,20 @@ PointMetrics analyze_points(const Points& pts, const PointOptions& opt) {
                                 : std::cbrt(std::sqrt(2.0) * volume / n);
   m.normalized_radius = m.radius / d_dense;
 
-  const detail::PointGrid grid(d, pts.extent, pts.positions);
+  const std::vector<double> wrapped = detail::wrap_positions(d, pts.extent, pts.positions);
+  std::vector<std::uint32_t> all(pts.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<std::uint32_t>(i);
+  const detail::PointTree tree(d, wrapped, std::move(all));
   const double r_pair = 3.0 * m.radius;
   const int bins = 3 * opt.pair_bins_per_radius;
-  const PairCounts pc = count_pairs(grid, r_pair, bins, 1, m.radius - slack);
+  const PairCounts pc = count_pairs(tree, pts.extent, r_pair, bins, 1, m.radius - slack);
   m.close_pairs = pc.close / 2;
   m.pair_g = pair_correlation(pc, d, r_pair, (n - 1) / volume);
   m.pair_r.resize(bins);
   for (int b = 0; b < bins; ++b) m.pair_r[b] = (b + 0.5) * r_pair / bins;
 
   periodogram(pts, opt, spacing, m);
-  m.oscillations = oscillations(grid, d, volume, spacing);
+  m.oscillations = oscillations(tree, pts.extent, d, volume, spacing);
   return m;
 }
 

@@ -8,16 +8,25 @@
 // order of increasing |u|. Once |u| > 2 r_max, where r_max is the current cell's largest vertex
 // distance, the cell lies inside the ball |x| <= r_max and hence inside that and every later
 // half-space: no further point can cut it, so the cell is complete. The neighbour search sees
-// every image (point_grid.h), so small tiles and degenerate inputs (lattices, cocircular
-// points) need no special case: coincident bisectors just clip nothing. The only error is
-// floating-point rounding of the vertices, about 1e-15 of the tile size.
+// every image, so small tiles and degenerate inputs (lattices, cocircular points) need no
+// special case. The only error is floating-point rounding of the vertices, about 1e-15 of the
+// tile size.
+//
+// Bounded work whatever the layout: the points come from a k-d tree (point_tree.h), best
+// first, and a subtree is skipped when its box misses every ball B(v, |v|) around a vertex v of
+// the current cell: a point u cuts the cell exactly when it lies in such a ball
+// (v.u > |u|^2 / 2). So the cell of a point at the edge of a dense cluster, which reaches far
+// out and whose 2 r_max ball holds the whole cluster, still only opens the few subtrees along
+// its own faces. Coincident copies share one site (their bisector is undefined and their cells
+// are the same): the cell is built once and counted once per copy. Skipping only points that
+// cannot cut, in the same order, the cells are the same as from a search of every point.
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
 
 #include "metrics_points.h"
-#include "point_grid.h"
+#include "point_tree.h"
 
 namespace pdsgen::analyze {
 namespace {
@@ -58,6 +67,21 @@ struct Cell {
         {{-x, -y, -z}, {-x, -y, z}, {-x, y, z}, {-x, y, -z}},  // x = -x
         {{x, -y, -z}, {x, y, -z}, {x, y, z}, {x, -y, z}},      // x = +x
     };
+  }
+
+  // Whether some vertex v may have a point of the box [lo, hi] in its ball B(v, |v|), with a
+  // margin far above rounding (a false "yes" only costs a visit).
+  bool box_may_cut(const Vec& lo, const Vec& hi) const {
+    for (const auto& face : faces)
+      for (const Vec& v : face) {
+        double g2 = 0;
+        for (int a = 0; a < d; ++a) {
+          const double g = v[a] < lo[a] ? lo[a] - v[a] : (v[a] > hi[a] ? v[a] - hi[a] : 0.0);
+          g2 += g * g;
+        }
+        if (g2 * (1 - 1e-9) <= dot(v, v) * (1 + 1e-9)) return true;
+      }
+    return false;
   }
 
   double max_radius2(Vec* where) const {
@@ -186,62 +210,123 @@ struct Cell {
 double largest_empty_ball(const Points& points, std::array<double, 3>* center,
                           std::vector<double>* nearest, double* volume) {
   const int d = points.dimension;
-  const detail::PointGrid grid(d, points.extent, points.positions);
-  const std::size_t n = grid.size();
-  if (nearest) nearest->assign(n, std::numeric_limits<double>::infinity());
+  const std::vector<double> pos = detail::wrap_positions(d, points.extent, points.positions);
+  const std::size_t n = pos.size() / 3;
+  auto at = [&](std::uint32_t i) { return pos.data() + std::size_t{i} * 3; };
+
+  // Distinct sites (the lowest index of each position) and each point's site.
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+    const double *p = at(x), *q = at(y);
+    if (p[0] != q[0]) return p[0] < q[0];
+    if (p[1] != q[1]) return p[1] < q[1];
+    if (p[2] != q[2]) return p[2] < q[2];
+    return x < y;
+  });
+  std::vector<std::uint32_t> sites, copies, site_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = order[k];
+    if (k == 0 || !std::equal(at(i), at(i) + 3, at(order[k - 1]))) {
+      sites.push_back(i);
+      copies.push_back(0);
+    }
+    site_of[i] = static_cast<std::uint32_t>(sites.size() - 1);
+    ++copies.back();
+  }
+  const detail::PointTree tree(d, pos, sites);
+
   Vec half{0, 0, 0};
   for (int a = 0; a < d; ++a) half[a] = 0.5 * points.extent[a];
+  // The box's corner bounds every cell's r_max; no point farther than 2 r_max can cut.
+  const std::vector<Vec> shifts =
+      detail::image_shifts(d, points.extent, 2 * std::sqrt(dot(half, half)));
 
-  double best2 = 0;
-  double total_volume = 0;
+  struct Entry {
+    double r2;           // the point's squared distance, or a lower bound for a node's points
+    Vec u;               // a point's displacement
+    std::int32_t node;   // -1 for a point
+    std::uint32_t item;  // the point, or the shift of a node
+    bool operator>(const Entry& o) const { return r2 > o.r2; }
+  };
+  std::vector<Entry> heap;
+  const auto push = [&](const Entry& e) {
+    heap.push_back(e);
+    std::push_heap(heap.begin(), heap.end(), std::greater<Entry>());
+  };
+  std::vector<double> site_r2(sites.size()), site_nn2(sites.size()), site_volume(sites.size());
+  std::vector<Vec> site_where(sites.size());
   Cell cell;
   cell.d = d;
-  struct Candidate {
-    double r2;
-    Vec u;
-    bool operator>(const Candidate& o) const { return r2 > o.r2; }
-  };
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t s = 0; s < sites.size(); ++s) {
+    const std::uint32_t self = sites[s];
+    const double* p = at(self);
     cell.box(half);
     double r_max2 = cell.max_radius2(nullptr);
-    std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> pending;
-    const auto home = grid.cell(i);
     double nn2 = std::numeric_limits<double>::infinity();
-    for (int ring = 0;; ++ring) {
-      grid.visit_ring(i, home, ring, [&](std::uint32_t j, const Vec& u) {
-        const double r2 = dot(u, u);
-        if (j == i && r2 == 0) return;  // the point itself
-        if (r2 < nn2) nn2 = r2;
-        // Coincident points have no bisector; they share the cell and change nothing.
-        if (r2 > 0 && r2 <= 4 * r_max2) pending.push({r2, u});
-      });
-      // Points not yet visited are at least ring * min_side away.
-      const double bound = ring * grid.min_side();
-      const double bound2 = bound * bound;
-      while (!pending.empty() && pending.top().r2 <= bound2) {
-        const Candidate c = pending.top();
-        pending.pop();
-        if (c.r2 > 4 * r_max2) continue;
-        if (cell.clip(c.u, 0.5 * c.r2)) r_max2 = cell.max_radius2(nullptr);
+    heap.clear();
+    for (std::uint32_t k = 0; k < shifts.size(); ++k)
+      push({tree.box_distance2(tree.node(tree.root()), shifts[k], p), {0, 0, 0}, tree.root(), k});
+    while (!heap.empty()) {
+      std::pop_heap(heap.begin(), heap.end(), std::greater<Entry>());
+      const Entry e = heap.back();
+      heap.pop_back();
+      // Everything left is at least this far: too far to cut the cell.
+      if (e.r2 > 4 * r_max2) break;
+      if (e.node < 0) {
+        if (e.item == self && e.r2 == 0) continue;  // the point itself
+        // Entries come in order of distance, so the first is the nearest neighbour.
+        if (nn2 == std::numeric_limits<double>::infinity()) nn2 = e.r2;
+        if (e.r2 > 0 && cell.clip(e.u, 0.5 * e.r2)) r_max2 = cell.max_radius2(nullptr);
+        continue;
       }
-      if (bound2 > 4 * r_max2) break;
+      const detail::PointTree::Node& node = tree.node(e.node);
+      const Vec& shift = shifts[e.item];
+      // Skip a box that no vertex ball reaches, once the nearest neighbour is known.
+      if (nn2 < std::numeric_limits<double>::infinity()) {
+        Vec lo{0, 0, 0}, hi{0, 0, 0};
+        for (int a = 0; a < d; ++a) {
+          lo[a] = (node.lo[a] + shift[a]) - p[a];
+          hi[a] = (node.hi[a] + shift[a]) - p[a];
+        }
+        if (!cell.box_may_cut(lo, hi)) continue;
+      }
+      if (!node.leaf()) {
+        for (const std::int32_t child : {node.left, node.right})
+          push({tree.box_distance2(tree.node(child), shift, p), {0, 0, 0}, child, e.item});
+        continue;
+      }
+      for (std::uint32_t k = node.begin; k < node.end; ++k) {
+        const std::uint32_t j = tree.items()[k];
+        const double* q = at(j);
+        Vec u{0, 0, 0};
+        for (int a = 0; a < d; ++a) u[a] = (q[a] + shift[a]) - p[a];
+        push({dot(u, u), u, -1, j});
+      }
     }
-    // Candidates left in `pending` are farther than 2 r_max, or the loop would not have ended.
-    Vec where{0, 0, 0};
-    const double r2 = cell.max_radius2(&where);
-    if (r2 > best2) {
-      best2 = r2;
+    site_r2[s] = cell.max_radius2(&site_where[s]);
+    site_nn2[s] = copies[s] > 1 ? 0.0 : nn2;
+    site_volume[s] = cell.volume();
+  }
+
+  if (nearest) nearest->assign(n, std::numeric_limits<double>::infinity());
+  double best2 = 0;
+  double total_volume = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t s = site_of[i];
+    if (site_r2[s] > best2) {
+      best2 = site_r2[s];
       if (center) {
-        const double* p = grid.point(i);
+        const double* p = at(static_cast<std::uint32_t>(i));
         for (int a = 0; a < 3; ++a) {
-          double x = a < d ? p[a] + where[a] : 0.0;
+          double x = a < d ? p[a] + site_where[s][a] : 0.0;
           if (a < d) x -= points.extent[a] * std::floor(x / points.extent[a]);
           (*center)[a] = x;
         }
       }
     }
-    total_volume += cell.volume();
-    if (nearest) (*nearest)[i] = std::sqrt(nn2);
+    total_volume += site_volume[s];
+    if (nearest) (*nearest)[i] = std::sqrt(site_nn2[s]);
   }
   if (volume) *volume = total_volume;
   return std::sqrt(best2);
