@@ -7,11 +7,13 @@ if(TARGET pdsanalyze_cli)
     catch_main.cpp
     test_fft.cpp
     test_mask.cpp
+    test_layouts.cpp
     test_points.cpp
     test_readers_cli.cpp
   )
   target_link_libraries(pdsanalyze_tests PRIVATE pdsanalyze_cli pdsgen::core_internal Catch2::Catch2
                                                  nlohmann_json::nlohmann_json pdsgen_flags)
+  target_compile_definitions(pdsanalyze_tests PRIVATE PDSGEN_TIME_BOUNDS=${PDSGEN_TIME_BOUNDS})
   catch_discover_tests(pdsanalyze_tests TEST_PREFIX "analyze." PROPERTIES LABELS analyze)
 
   # The installed binary itself: --version, and every long option of --help documented in the
@@ -32,5 +34,11 @@ if(TARGET pdsanalyze_cli)
                      -DPDSANALYZE=$<TARGET_FILE:pdsanalyze> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_mask_channel0.cmake)
     set_tests_properties(analyze.mask_channel0_as_stored PROPERTIES LABELS analyze)
+    add_test(NAME analyze.points_golden_reports
+             COMMAND ${CMAKE_COMMAND} -DPDSGEN=$<TARGET_FILE:pdsgen>
+                     -DPDSANALYZE=$<TARGET_FILE:pdsanalyze> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+                     -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/golden
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_golden_points.cmake)
+    set_tests_properties(analyze.points_golden_reports PROPERTIES LABELS analyze)
   endif()
 endif()

@@ -301,6 +301,8 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
         const double* q = at(j);
         Vec u{0, 0, 0};
         for (int a = 0; a < d; ++a) u[a] = (q[a] + shift[a]) - p[a];
+        // The cell only shrinks: a point that cannot cut it now never will.
+        if (nn2 < std::numeric_limits<double>::infinity() && !cell.box_may_cut(u, u)) continue;
         push({dot(u, u), u, -1, j});
       }
     }
