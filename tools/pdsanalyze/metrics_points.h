@@ -88,8 +88,7 @@ struct PointMetrics {
 // minimum distance with no radius given; for a max_frequency out of range or a direct sum of
 // more than kDirectLimit terms; and when 64 or more points span less than half the tile along
 // an axis: the tile is then almost surely wrong (uniform points fail this with probability
-// about N / 2^(N-1), below 1e-17), and the exact Voronoi search around such a cluster would
-// visit the whole empty tile for every point.
+// about N / 2^(N-1), below 1e-17).
 PointMetrics analyze_points(const Points& points, const PointOptions& options = {});
 
 // Exact largest empty ball and Voronoi volume, exposed for tests. Returns the radius; writes the
