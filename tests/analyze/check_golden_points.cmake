@@ -1,6 +1,7 @@
 # pdsanalyze's report of pdsgen point sets is byte for byte the recorded one (golden/points_*):
 # the neighbour searches may change how they find points, never what they report. The golden
 # files were written by the grid-based searches these replaced.
+cmake_policy(SET CMP0007 NEW)  # keep the empty field of a case without options
 set(cases
     "g2f|--tile 512 --radius 4 --seed 3|ply|--json"
     "g2d|--tile 300 --radius 2 --seed 5 --type double|ply|"
