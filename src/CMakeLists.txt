@@ -3,6 +3,7 @@ add_library(pdsgen_core
   core/mask_raster.cpp
   core/mask_threshold.cpp
   core/nearest_points.cpp
+  core/parallel.cpp
   core/sampler.cpp
   core/sampler_params.cpp
 )
@@ -14,7 +15,9 @@ target_include_directories(pdsgen_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(pdsgen_core PRIVATE pdsgen_flags)
+# Threads: the rasterizers and masks run on several (std::thread).
+find_package(Threads REQUIRED)
+target_link_libraries(pdsgen_core PUBLIC Threads::Threads PRIVATE pdsgen_flags)
 target_compile_features(pdsgen_core PUBLIC cxx_std_17)
 
 # I/O library: point-list formats and the planning and rasterizing of images, for the pdsgen

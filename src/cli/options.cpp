@@ -50,6 +50,7 @@ struct Arguments {
   bool quiet = false;
   bool progress = false;
   bool no_progress = false;
+  int threads = 0;  // 0: not given, the machine's hardware threads
 };
 
 // The names of each enumerated option's values; the first is the default where there is one.
@@ -136,6 +137,20 @@ struct App {
   CLI::Option* format = nullptr;
   CLI::Option* layout = nullptr;
 };
+
+// The arguments recorded in the outputs: all but --threads, which changes how the work is
+// done and not one byte of it, so that every thread count writes the same files.
+std::vector<std::string> recorded_args(const std::vector<std::string>& args) {
+  std::vector<std::string> kept;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--threads") {
+      ++i;  // and its value
+    } else if (args[i].rfind("--threads=", 0) != 0) {
+      kept.push_back(args[i]);
+    }
+  }
+  return kept;
+}
 
 std::unique_ptr<App> build_app() {
   auto cli = std::make_unique<App>();
@@ -262,6 +277,13 @@ std::unique_ptr<App> build_app() {
                  "K, M, G or T (powers of 1024), e.g. 512M or 1.5G")
       ->type_name("SIZE")
       ->capture_default_str()
+      ->group(misc);
+  app.add_option("--threads", a.threads,
+                 "Threads for masks and images (the output is the same for every N; sampling "
+                 "itself uses one) [default: the machine's hardware threads]")
+      ->check(kInteger)
+      ->check(CLI::Range(1, kMaxThreads))
+      ->type_name("N")
       ->group(misc);
   app.set_version_flag("--version", version_text(), "Print 'pdsgen <version>' and exit")
       ->group(misc);
@@ -394,6 +416,7 @@ SamplerParams sampler_params(const App& cli) {
   params.radius = a.radius;
   params.seed = parse_seed(a.seed);
   params.max_memory_bytes = parse_byte_size(a.max_memory);
+  params.threads = a.threads > 0 ? a.threads : hardware_threads();
   // A threshold mask and --input sample no continuous point set: keep the sampler's checks of
   // the tile without its radius rules (extent > 2R, the grid's size and memory), with a radius
   // that makes the grid a few cells. Their own memory is checked with the job's (job_memory.h).
@@ -501,6 +524,7 @@ ParseOutcome parse_options(const std::vector<std::string>& args, std::ostream& o
       }
       t.radius = cli->radius->count() > 0 ? cli->args.radius : 0.0;
       t.seed = options.sampler.seed;
+      t.threads = options.sampler.threads;
       t.validate();
       options.sampler.radius = t.radius > 0 ? t.radius : kDefaultMaskRadius;
     }
@@ -508,7 +532,7 @@ ParseOutcome parse_options(const std::vector<std::string>& args, std::ostream& o
     options.quiet = cli->args.quiet;
     if (cli->args.progress) options.progress = true;
     if (cli->args.no_progress || cli->args.quiet) options.progress = false;
-    options.command_line = command_line(args);
+    options.command_line = command_line(recorded_args(args));
     outcome.options = std::move(options);
   } catch (const CLI::Success& e) {  // --help, --version
     cli->app.exit(e, out, err);

@@ -133,6 +133,7 @@ ExitCode run(const Options& options, Console& console) {
     };
     io::Pattern pattern;
     pattern.radius = options.sampler.radius;
+    pattern.threads = options.sampler.threads;
     const double start = cpu_seconds();
     for (channel = 0; channel < options.channels; ++channel) {
       const std::uint64_t seed = channel_seed(options.sampler.seed, channel);

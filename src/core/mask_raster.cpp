@@ -7,14 +7,17 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "nearest_points.h"
+#include "parallel.h"
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/rng.h"
+#include "point_distance.h"
 
 namespace pdsgen {
 namespace {
@@ -28,7 +31,6 @@ int pixel_index(double value, int size) {
   return std::clamp(index, 0, size - 1);
 }
 
-// Calls fn(pixel index, nearest point index, squared distance) for every pixel centre.
 // Bucket visits and distances a grid search may take before the tree answers instead: several
 // times what an evenly spread set needs (about 9 buckets and 18 points in 2D, 27 and 54 in 3D).
 constexpr std::size_t kSearchBudget = 256;
@@ -97,7 +99,8 @@ class Buckets {
             if (work > kSearchBudget) return std::nullopt;
             for (std::size_t k = start_[cell]; k < start_[cell + 1]; ++k) {
               const std::size_t i = members_[k];
-              const double d2 = distance2(p, points_.point(i), periodic);
+              const double d2 =
+                  detail::point_distance2(dim_, points_.extent, periodic, p, points_.point(i));
               if (d2 < best_d2 || (d2 == best_d2 && i < best)) {
                 best_d2 = d2;
                 best = i;
@@ -133,16 +136,6 @@ class Buckets {
     return true;
   }
 
-  double distance2(const double* a, const double* b, bool periodic) const {
-    double sum = 0;
-    for (int axis = 0; axis < dim_; ++axis) {
-      double d = std::abs(a[axis] - b[axis]);
-      if (periodic) d = std::min(d, points_.extent[axis] - d);
-      sum += d * d;
-    }
-    return sum;
-  }
-
   const PointSet& points_;
   int dim_;
   std::array<int, 3> n_{};
@@ -151,34 +144,41 @@ class Buckets {
   std::vector<std::size_t> members_;
 };
 
-// The k-d tree, built the first time a grid search gives up, and its last answer: neighbouring
-// pixels mostly share their nearest point, so each tree search starts from it.
+// Calls fn(pixel index, nearest point index, squared distance) for every pixel centre, the
+// image rows shared by `threads` threads (each pixel's answer depends on nothing else, so the
+// image is the same for any count). The k-d tree is built the first time a grid search gives
+// up, once for all threads; each thread keeps its last tree answer: neighbouring pixels mostly
+// share their nearest point, so each tree search starts from it.
 template <typename Fn>
 void for_each_nearest(const PointSet& points, const PixelGrid& grid,
-                      const ProgressCallback& progress, Fn fn) {
+                      const ProgressCallback& progress, int threads, Fn fn) {
+  validate_threads(threads);
   const Buckets buckets(points);
   std::optional<detail::NearestPoints> tree;
-  std::size_t index = 0;
-  std::size_t hint = std::numeric_limits<std::size_t>::max();
+  std::once_flag tree_built;
   const int depth = grid.dimension == 3 ? grid.size[2] : 1;
-  const double rows = static_cast<double>(depth) * grid.size[1];
-  for (int z = 0; z < depth; ++z) {
-    for (int y = 0; y < grid.size[1]; ++y) {
-      if (progress && !progress((static_cast<double>(z) * grid.size[1] + y) / rows)) {
-        throw Error(ErrorCode::cancelled, "", "rasterizing was cancelled");
-      }
-      for (int x = 0; x < grid.size[0]; ++x, ++index) {
-        const double centre[3] = {x + 0.5, y + 0.5, z + 0.5};
-        std::optional<std::pair<std::size_t, double>> found = buckets.nearest(centre);
-        if (!found) {
-          if (!tree) tree.emplace(points);
-          found = tree->nearest(centre, hint);
-          hint = found->first;
-        }
-        fn(index, found->first, found->second);
-      }
-    }
-  }
+  const std::size_t rows = static_cast<std::size_t>(depth) * grid.size[1];
+  const auto width = static_cast<std::size_t>(grid.size[0]);
+  detail::parallel_for(threads, rows, progress, "rasterizing was cancelled",
+                       [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+                         std::size_t hint = std::numeric_limits<std::size_t>::max();
+                         for (std::size_t row = begin; row < end && step(); ++row) {
+                           const auto y = static_cast<int>(row % grid.size[1]);
+                           const auto z = static_cast<int>(row / grid.size[1]);
+                           std::size_t index = row * width;
+                           for (int x = 0; x < grid.size[0]; ++x, ++index) {
+                             const double centre[3] = {x + 0.5, y + 0.5, z + 0.5};
+                             std::optional<std::pair<std::size_t, double>> found =
+                                 buckets.nearest(centre);
+                             if (!found) {
+                               std::call_once(tree_built, [&] { tree.emplace(points); });
+                               found = tree->nearest(centre, hint);
+                               hint = found->first;
+                             }
+                             fn(index, found->first, found->second);
+                           }
+                         }
+                       });
 }
 
 // A stable value per point from its coordinates' bits: reordering the points changes nothing.
@@ -224,26 +224,28 @@ std::vector<float> rasterize_dots(const PointSet& points) {
   return values;
 }
 
-std::vector<float> rasterize_distance(const PointSet& points, const ProgressCallback& progress) {
+std::vector<float> rasterize_distance(const PointSet& points, const ProgressCallback& progress,
+                                      int threads) {
   const PixelGrid grid = pixel_grid(points);
   std::vector<float> values(grid.pixels());
-  for_each_nearest(points, grid, progress, [&](std::size_t pixel, std::size_t, double d2) {
+  for_each_nearest(points, grid, progress, threads, [&](std::size_t pixel, std::size_t, double d2) {
     values[pixel] = static_cast<float>(std::sqrt(d2));
   });
   return values;
 }
 
 std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed,
-                                   const ProgressCallback& progress) {
+                                   const ProgressCallback& progress, int threads) {
   const PixelGrid grid = pixel_grid(points);
   std::vector<float> per_point(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     per_point[i] = point_value(points.point(i), points.dimension, seed);
   }
   std::vector<float> values(grid.pixels(), 0.0f);
-  for_each_nearest(points, grid, progress, [&](std::size_t pixel, std::size_t nearest, double) {
-    if (nearest < per_point.size()) values[pixel] = per_point[nearest];
-  });
+  for_each_nearest(points, grid, progress, threads,
+                   [&](std::size_t pixel, std::size_t nearest, double) {
+                     if (nearest < per_point.size()) values[pixel] = per_point[nearest];
+                   });
   return values;
 }
 

@@ -30,6 +30,7 @@
 #include <queue>
 #include <string>
 
+#include "parallel.h"
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/rng.h"
@@ -98,6 +99,20 @@ void mark_disk(const Lattice& lat, std::uint32_t p, double r2, std::vector<std::
       }
     }
   }
+}
+
+// Whether a splat centred in image row (y, z) reaches a block row in [begin, end): a kernel
+// reaches `reach_y` rows and `reach_z` slices either way, wrapping round the torus.
+template <typename BlockRowOf>
+bool reaches(int y, int z, int reach_y, int reach_z, std::size_t begin, std::size_t end,
+             const BlockRowOf& block_row_of, const Lattice& lat) {
+  for (int dz = -reach_z; dz <= reach_z; ++dz) {
+    for (int dy = -reach_y; dy <= reach_y; ++dy) {
+      const std::size_t r = block_row_of(lat.wrap(y + dy, lat.h), lat.wrap(z + dz, lat.d));
+      if (r >= begin && r < end) return true;
+    }
+  }
+  return false;
 }
 
 template <typename T>
@@ -371,6 +386,9 @@ class Builder {
 
     energy_.assign(lat_.n, 0.0f);
     tie_key_ = derive_seed(params_.seed, 1);
+    const auto block_row_of = [&](int y, int z) {
+      return static_cast<std::size_t>(z / bd) * nby + y / bh;
+    };
     auto splat = [&](std::uint32_t p, auto&& on_pixel) {
       const int x = static_cast<int>(p % lat_.w);
       const int y = static_cast<int>((p / lat_.w) % lat_.h);
@@ -392,21 +410,10 @@ class Builder {
         }
       }
     };
-    for (std::uint32_t p = 0; p < lat_.n; ++p) {
-      if (mask_.rank[p] == kNone) continue;
-      splat(p, [&](std::uint32_t q, int, int, int, float weight) { energy_[q] += weight; });
-    }
-    // A set pixel never competes: +inf stays +inf under the additions below.
-    for (std::uint32_t p = 0; p < lat_.n; ++p) {
-      if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
-    }
-
     std::vector<std::uint32_t> block_min(blocks, kNone);
     std::vector<std::uint32_t> tree(2 * leaves, kNone);
-    auto block_of = [&](int x, int y, int z) {
-      return (static_cast<std::size_t>(z / bd) * nby + y / bh) * nbx + x / bw;
-    };
-    auto rescan = [&](std::size_t b) {
+    auto block_of = [&](int x, int y, int z) { return block_row_of(y, z) * nbx + x / bw; };
+    auto scan = [&](std::size_t b) {
       const int bx = static_cast<int>(b % nbx), by = static_cast<int>((b / nbx) % nby),
                 bz = static_cast<int>(b / (static_cast<std::size_t>(nbx) * nby));
       std::uint32_t best = kNone;
@@ -426,14 +433,60 @@ class Builder {
         }
       }
       block_min[b] = best;
-      std::size_t node = leaves + b;
-      tree[node] = best;
-      for (node /= 2; node >= 1; node /= 2) {
-        const std::uint32_t a = tree[2 * node], c = tree[2 * node + 1];
-        tree[node] = less(c, a) ? c : a;
-      }
     };
-    for (std::size_t b = 0; b < blocks; ++b) rescan(b);
+    const auto merge = [&](std::size_t node) {
+      const std::uint32_t a = tree[2 * node], c = tree[2 * node + 1];
+      tree[node] = less(c, a) ? c : a;
+    };
+    auto rescan = [&](std::size_t b) {
+      scan(b);
+      std::size_t node = leaves + b;
+      tree[node] = block_min[b];
+      for (node /= 2; node >= 1; node /= 2) merge(node);
+    };
+
+    // The starting energies and block minima, the rows of blocks shared by the threads. Each
+    // thread adds the splats of the set pixels in index order, as one thread would, but only
+    // into its own rows: every pixel gets the same sums in the same order for any count.
+    const auto block_rows = static_cast<std::size_t>(nby) * nbz;
+    const auto image_rows = static_cast<std::size_t>(lat_.h) * lat_.d;
+    const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    detail::parallel_for(
+        params_.threads, block_rows, report, kCancelled,
+        [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+          const bool whole = begin == 0 && end == block_rows;
+          for (std::size_t row = 0; row < image_rows; ++row) {
+            const int y = static_cast<int>(row % lat_.h), z = static_cast<int>(row / lat_.h);
+            if (!step.poll()) return;
+            if (!whole && !reaches(y, z, reach_xy, reach_z, begin, end, block_row_of, lat_))
+              continue;
+            const std::size_t first = row * lat_.w;
+            for (std::size_t p = first; p < first + lat_.w; ++p) {
+              if (mask_.rank[p] == kNone) continue;
+              splat(static_cast<std::uint32_t>(p),
+                    [&](std::uint32_t q, int, int qy, int qz, float weight) {
+                      const std::size_t r = block_row_of(qy, qz);
+                      if (r >= begin && r < end) energy_[q] += weight;
+                    });
+            }
+          }
+          for (std::size_t r = begin; r < end && step(); ++r) {
+            // A set pixel never competes: +inf stays +inf under the additions below.
+            const int by = static_cast<int>(r % nby), bz = static_cast<int>(r / nby);
+            for (int z = bz * bd; z < std::min(lat_.d, bz * bd + bd); ++z) {
+              for (int y = by * bh; y < std::min(lat_.h, by * bh + bh); ++y) {
+                const std::size_t first = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w;
+                for (std::size_t p = first; p < first + lat_.w; ++p) {
+                  if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
+                }
+              }
+            }
+            for (std::size_t b = r * nbx; b < (r + 1) * nbx; ++b) scan(b);
+          }
+        });
+    // The tree bottom up: the values a rescan of every block in turn would leave.
+    for (std::size_t b = 0; b < blocks; ++b) tree[leaves + b] = block_min[b];
+    for (std::size_t node = leaves; node-- > 1;) merge(node);
 
     std::vector<std::size_t> dirty;
     const std::size_t total = lat_.n;
@@ -466,9 +519,10 @@ class Builder {
   double fraction_ = 0;
   std::uint64_t steps_ = 0;
 
+  static constexpr const char* kCancelled = "mask generation cancelled";
   void tick() {
     if (++steps_ % kStepsPerReport == 0 && progress_ && !progress_(fraction_)) {
-      throw Error(ErrorCode::cancelled, "", "mask generation cancelled");
+      throw Error(ErrorCode::cancelled, "", kCancelled);
     }
   }
   Xoshiro256pp rng_;
@@ -495,6 +549,7 @@ void ThresholdParams::validate() const {
   if (pixels > 2147483648.0) {
     throw Error(ErrorCode::invalid_argument, "tile", "tile: a mask holds at most 2^31 pixels");
   }
+  validate_threads(threads);
   if (!(radius == 0 || (std::isfinite(radius) && radius > 1))) {
     throw Error(ErrorCode::invalid_argument, "radius",
                 "radius: a threshold mask needs R > 1 (at R <= 1 every pixel is in the set)");

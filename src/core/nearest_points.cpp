@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "point_distance.h"
+
 namespace pdsgen::detail {
 namespace {
 
@@ -79,13 +81,7 @@ std::int32_t NearestPoints::build(std::uint32_t begin, std::uint32_t end) {
 }
 
 double NearestPoints::distance2(const double* a, const double* b) const {
-  double sum = 0;
-  for (int axis = 0; axis < dim_; ++axis) {
-    double d = std::abs(a[axis] - b[axis]);
-    if (periodic_) d = std::min(d, points_.extent[axis] - d);
-    sum += d * d;
-  }
-  return sum;
+  return point_distance2(dim_, points_.extent, periodic_, a, b);
 }
 
 // A lower bound of distance2(p, q) over the positions q in the node's box (on a torus, the gap
@@ -107,10 +103,11 @@ std::pair<std::size_t, double> NearestPoints::nearest(const double* p, std::size
   std::size_t best = std::numeric_limits<std::size_t>::max();
   double best_d2 = std::numeric_limits<double>::infinity();
   if (nodes_.empty()) return {best, best_d2};
+  std::uint64_t evaluations = 0;
   if (hint < points_.size()) {
     best = hint;
     best_d2 = distance2(p, points_.point(hint));
-    ++evaluations_;
+    ++evaluations;
   }
   // Depth-first, nearer child first. A box is skipped only when it is farther than the best
   // (a box at the same distance may hold a tie of lower index); the bound is relaxed by a
@@ -122,7 +119,7 @@ std::pair<std::size_t, double> NearestPoints::nearest(const double* p, std::size
     const Node& node = nodes_[stack[--top]];
     if (box_distance2(node, p) * (1 - 1e-12) > best_d2) continue;
     if (node.left < 0) {
-      evaluations_ += node.end - node.begin;
+      evaluations += node.end - node.begin;
       for (std::uint32_t k = node.begin; k < node.end; ++k) {
         const double d2 = distance2(p, coords_.data() + std::size_t{k} * dim_);
         if (d2 > best_d2) continue;
@@ -138,6 +135,7 @@ std::pair<std::size_t, double> NearestPoints::nearest(const double* p, std::size
     stack[top++] = left_first ? node.right : node.left;
     stack[top++] = left_first ? node.left : node.right;
   }
+  evaluations_.fetch_add(evaluations, std::memory_order_relaxed);
   return {best, best_d2};
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -26,8 +27,9 @@ class NearestPoints {
   // any point index (the previous pixel's answer, say): a close one makes the search shorter.
   std::pair<std::size_t, double> nearest(const double* p, std::size_t hint) const;
 
-  // Distances evaluated by nearest() so far: the work, for tests of the time bound.
-  std::uint64_t evaluations() const { return evaluations_; }
+  // Distances evaluated by nearest() so far: the work, for tests of the time bound. nearest()
+  // may be called from several threads at once.
+  std::uint64_t evaluations() const { return evaluations_.load(std::memory_order_relaxed); }
 
  private:
   struct Node {
@@ -47,7 +49,7 @@ class NearestPoints {
   std::vector<std::size_t> order_;  // distinct positions, lowest index of each, in tree order
   std::vector<double> coords_;      // their coordinates, in the same order (scanned by leaves)
   std::vector<Node> nodes_;
-  mutable std::uint64_t evaluations_ = 0;
+  mutable std::atomic<std::uint64_t> evaluations_{0};
 };
 
 }  // namespace pdsgen::detail

@@ -4,6 +4,7 @@
 #include <pdsgen/error.h>
 #include <pdsgen/sampler.h>
 
+#include "point_distance.h"
 #include "sampler_model.h"
 
 #include <algorithm>
@@ -127,13 +128,7 @@ double ball_volume(int dimension, double r) {
 
 double box_distance2(int dimension, const std::array<double, 3>& extent, Boundary boundary,
                      const double* a, const double* b) {
-  double d2 = 0;
-  for (int axis = 0; axis < dimension; ++axis) {
-    double d = std::fabs(a[axis] - b[axis]);
-    if (boundary == Boundary::periodic) d = std::min(d, extent[axis] - d);
-    d2 += d * d;
-  }
-  return d2;
+  return detail::point_distance2(dimension, extent, boundary == Boundary::periodic, a, b);
 }
 
 double PointSet::coverage() const {
@@ -160,6 +155,7 @@ void SamplerParams::validate() const {
     invalid("time", "must be a finite number >= 0");
   }
   if (stop == StopRule::count && count == 0) invalid("count", "must be at least 1");
+  validate_threads(threads);
 
   // Size checks in floating point, before any integer arithmetic can overflow: first the
   // budget (whose message gives the figures), then the grid's 32-bit indices.

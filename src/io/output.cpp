@@ -75,14 +75,14 @@ std::vector<float> channel_values(const OutputPlan& plan, const Pattern& pattern
   const PointSet& points = pattern.points[channel];
   switch (plan.mask) {
     case Mask::distance: {
-      std::vector<float> values = rasterize_distance(points);
+      std::vector<float> values = rasterize_distance(points, {}, pattern.threads);
       if (integer) {
         for (float& v : values) v = static_cast<float>(std::min(1.0, v / pattern.radius));
       }
       return values;
     }
     case Mask::cells:
-      return rasterize_cells(points, pattern.seeds[channel]);
+      return rasterize_cells(points, pattern.seeds[channel], {}, pattern.threads);
     default:
       return rasterize_dots(points);
   }

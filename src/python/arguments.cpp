@@ -140,6 +140,15 @@ std::uint64_t read_max_memory(py::handle value) {
   return bytes;
 }
 
+int read_threads(py::handle value) {
+  if (value.is_none()) return hardware_threads();
+  const std::uint64_t threads = read_unsigned(value, "threads");
+  if (threads < 1 || threads > static_cast<std::uint64_t>(kMaxThreads)) {
+    raise_value_error("threads: must be 1 to " + std::to_string(kMaxThreads));
+  }
+  return static_cast<int>(threads);
+}
+
 void raise_error(const Error& error) {
   const std::string& field = error.field();
   std::string message = error.what();

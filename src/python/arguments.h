@@ -37,6 +37,9 @@ void read_stop(py::handle time, py::handle count, SamplerParams& params);
 // max_memory=: bytes as an int (or a whole float such as 8e9), at least 1.
 std::uint64_t read_max_memory(py::handle value);
 
+// threads=: None (the machine's hardware threads) or 1 to kMaxThreads.
+int read_threads(py::handle value);
+
 // A Python exception for a library error: ValueError (invalid or unsatisfiable arguments),
 // MemoryError (over max_memory), RuntimeError otherwise; the message names the keyword
 // argument ("tile[1]: ...", "max_memory: ...").

@@ -23,7 +23,7 @@ whose estimated memory exceeds max_memory raises MemoryError before allocating a
 )";
 
 inline constexpr const char* kSampleDoc =
-    R"(sample(tile=512, radius=4.0, *, dim=None, seed=1, boundary='periodic', time=None, count=None, normalize=False, return_times=False, max_memory=2**33, progress=None)
+    R"(sample(tile=512, radius=4.0, *, dim=None, seed=1, boundary='periodic', time=None, count=None, normalize=False, return_times=False, max_memory=2**33, progress=None, threads=None)
 
 Sample a Poisson-disk point set: random sequential adsorption (naive dart throwing of a
 Poisson process, a dart kept when it is at least `radius` from every kept point), run to
@@ -61,13 +61,16 @@ max_memory   refuse (MemoryError) a call whose estimated peak exceeds this many 
              (default 8 GiB, as --max-memory 8G).
 progress     None, or a callable called with the fraction done (0 to 1) about every 0.1 s
              and at the end; an exception it raises stops the call and propagates.
+threads      None (the machine's hardware threads) or 1 to 1024. Sampling itself runs on
+             one thread for now; masks and rasterizing share the work. The result is the
+             same for every count.
 
 Raises TypeError or ValueError naming the argument, MemoryError over max_memory, and
 KeyboardInterrupt on Ctrl-C.
 )";
 
 inline constexpr const char* kMaskDoc =
-    R"(mask(kind='dots', tile=512, radius=None, *, dim=None, seed=1, channels=1, dtype='float32', boundary='periodic', time=None, count=None, max_memory=2**33, progress=None)
+    R"(mask(kind='dots', tile=512, radius=None, *, dim=None, seed=1, channels=1, dtype='float32', boundary='periodic', time=None, count=None, max_memory=2**33, progress=None, threads=None)
 
 Make a mask image as a NumPy array, as `pdsgen --mask KIND` writes it, with one pixel per
 unit of the tile. Shape (H, W) in 2D and (D, H, W) in 3D, with a last axis of `channels`
@@ -92,8 +95,8 @@ channels     1 to 4 independent patterns (channel 0 uses `seed`, the others seed
              from it, as the CLI's --channels).
 dtype        'uint8', 'uint16', 'float16', 'float32' (default) or 'float64'; integer types
              hold round(value * max), as the CLI's images do.
-dim, seed, boundary, time, count, max_memory, progress: as for sample() (time, count and
-             'bounded' do not apply to threshold masks).
+dim, seed, boundary, time, count, max_memory, progress, threads: as for sample() (time,
+             count and 'bounded' do not apply to threshold masks).
 
 Deterministic: the same arguments give the same array, equal to the pixels of the CLI's image
 of the same pattern. Raises TypeError or ValueError naming the argument, MemoryError over
@@ -101,7 +104,7 @@ max_memory, and KeyboardInterrupt on Ctrl-C.
 )";
 
 inline constexpr const char* kRasterizeDoc =
-    R"(rasterize(points, tile, kind='dots', *, radius=4.0, seed=1, channels=1, dtype='float32', boundary='periodic', max_memory=2**33)
+    R"(rasterize(points, tile, kind='dots', *, radius=4.0, seed=1, channels=1, dtype='float32', boundary='periodic', max_memory=2**33, threads=None)
 
 Rasterize your own points into a 'dots', 'distance' or 'cells' mask (see mask()), as
 `pdsgen --input FILE --mask KIND` does: one pixel per unit of the tile.
@@ -113,7 +116,7 @@ radius       for 'distance' in uint8/uint16: pixels hold d / radius clamped to 1
 seed         the cells' random values (channel c > 0 uses a seed derived from it).
 channels     1 to 4; more than one only for 'cells' (other kinds would repeat one pattern).
 boundary     'periodic' (torus distances, a tileable image) or 'bounded'.
-dtype, max_memory: as for mask().
+dtype, max_memory, threads: as for mask().
 
 Returns (H, W[, channels]) or (D, H, W[, channels]). Raises TypeError or ValueError naming
 the argument (a point outside the tile is 'points[i]: ...'), MemoryError over max_memory,

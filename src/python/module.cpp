@@ -27,13 +27,14 @@ const std::vector<std::string> kBoundaries{"periodic", "bounded"};
 const std::vector<std::string> kKinds{"dots", "distance", "cells", "threshold"};
 
 SamplerParams pattern_params(py::handle tile, py::handle dim, py::handle radius, py::handle seed,
-                             py::handle boundary, py::handle max_memory) {
+                             py::handle boundary, py::handle max_memory, py::handle threads) {
   SamplerParams params;
   read_tile(tile, dim, params);
   params.radius = read_real(radius, "radius");
   params.seed = read_unsigned(seed, "seed");
   params.boundary = static_cast<Boundary>(read_choice(boundary, "boundary", kBoundaries));
   params.max_memory_bytes = read_max_memory(max_memory);
+  params.threads = read_threads(threads);
   return params;
 }
 
@@ -69,10 +70,11 @@ PixelGrid grid_of(const SamplerParams& params) {
 }
 
 std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::uint64_t seed,
-                                  PixelType type, double radius, const ProgressCallback& progress) {
+                                  PixelType type, double radius, const ProgressCallback& progress,
+                                  int threads) {
   switch (kind) {
     case io::Mask::distance: {
-      std::vector<float> values = rasterize_distance(points, progress);
+      std::vector<float> values = rasterize_distance(points, progress, threads);
       // Integer types hold d / R clamped to 1, as the CLI's images do.
       if (type == PixelType::uint8 || type == PixelType::uint16) {
         for (float& v : values) v = static_cast<float>(std::min(1.0, v / radius));
@@ -80,7 +82,7 @@ std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::ui
       return values;
     }
     case io::Mask::cells:
-      return rasterize_cells(points, seed, progress);
+      return rasterize_cells(points, seed, progress, threads);
     default:
       return rasterize_dots(points);
   }
@@ -88,8 +90,9 @@ std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::ui
 
 py::object sample(py::handle tile, py::handle radius, py::handle dim, py::handle seed,
                   py::handle boundary, py::handle time, py::handle count, py::handle normalize,
-                  py::handle return_times, py::handle max_memory, py::handle progress) {
-  SamplerParams params = pattern_params(tile, dim, radius, seed, boundary, max_memory);
+                  py::handle return_times, py::handle max_memory, py::handle progress,
+                  py::handle threads) {
+  SamplerParams params = pattern_params(tile, dim, radius, seed, boundary, max_memory, threads);
   read_stop(time, count, params);
   const bool divide = read_bool(normalize, "normalize");
   const bool with_times = read_bool(return_times, "return_times");
@@ -113,13 +116,14 @@ py::object sample(py::handle tile, py::handle radius, py::handle dim, py::handle
 
 py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::handle dim,
                py::handle seed, py::handle channels_arg, py::handle dtype, py::handle boundary,
-               py::handle time, py::handle count, py::handle max_memory, py::handle progress) {
+               py::handle time, py::handle count, py::handle max_memory, py::handle progress,
+               py::handle threads) {
   const auto kind = static_cast<io::Mask>(read_choice(kind_name, "kind", kKinds));
   const bool threshold = kind == io::Mask::threshold;
   const py::object default_radius = threshold ? py::float_(0.0) : py::float_(4.0);
   SamplerParams params =
       pattern_params(tile, dim, radius.is_none() ? py::handle(default_radius) : radius, seed,
-                     boundary, max_memory);
+                     boundary, max_memory, threads);
   read_stop(time, count, params);
   const auto type = static_cast<PixelType>(read_choice(dtype, "dtype", pixel_type_names()));
   const std::uint64_t channels = read_unsigned(channels_arg, "channels");
@@ -144,6 +148,7 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
       mask_params.dimension = params.dimension;
       mask_params.size = grid.size;
       mask_params.radius = params.radius;
+      mask_params.threads = params.threads;
       mask_params.validate();
     } else {
       params.validate();
@@ -182,7 +187,7 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
       const ProgressCallback sampling = [&](double f) { return overall(0.5 * f); };
       const ProgressCallback rasterizing = [&](double f) { return overall(0.5 + 0.5 * f); };
       out.push_back(rasterize_kind(pdsgen::sample(p, nullptr, sampling), kind, p.seed, type,
-                                   params.radius, rasterizing));
+                                   params.radius, rasterizing, params.threads));
     }
     return out;
   });
@@ -237,14 +242,15 @@ PointSet points_of(const Doubles& values, const SamplerParams& params) {
 
 py::array rasterize(py::handle points_arg, py::handle tile, py::handle kind_name, py::handle radius,
                     py::handle seed, py::handle channels_arg, py::handle dtype, py::handle boundary,
-                    py::handle max_memory) {
+                    py::handle max_memory, py::handle threads) {
   const auto kind = static_cast<io::Mask>(read_choice(kind_name, "kind", kKinds));
   if (kind == io::Mask::threshold) {
     raise_value_error(
         "kind: a threshold mask ranks pixels, not given points; use "
         "pdsgen.mask('threshold')");
   }
-  SamplerParams params = pattern_params(tile, py::none(), radius, seed, boundary, max_memory);
+  SamplerParams params =
+      pattern_params(tile, py::none(), radius, seed, boundary, max_memory, threads);
   if (!(std::isfinite(params.radius) && params.radius > 0)) {
     raise_value_error("radius: must be a finite number above 0");
   }
@@ -276,7 +282,7 @@ py::array rasterize(py::handle points_arg, py::handle tile, py::handle kind_name
     std::vector<std::vector<float>> out;
     for (int c = 0; c < static_cast<int>(channels); ++c) {
       out.push_back(rasterize_kind(points, kind, cli::channel_seed(params.seed, c), type,
-                                   params.radius, check));
+                                   params.radius, check, params.threads));
     }
     return out;
   });
@@ -299,15 +305,15 @@ PYBIND11_MODULE(pdsgen, m) {
         py::arg("boundary") = "periodic", py::arg("time") = py::none(),
         py::arg("count") = py::none(), py::arg("normalize") = false,
         py::arg("return_times") = false, py::arg("max_memory") = std::uint64_t{8} << 30,
-        py::arg("progress") = py::none());
+        py::arg("progress") = py::none(), py::arg("threads") = py::none());
   m.def("mask", &mask, kMaskDoc, py::arg("kind") = "dots", py::arg("tile") = 512,
         py::arg("radius") = py::none(), py::kw_only(), py::arg("dim") = py::none(),
         py::arg("seed") = 1, py::arg("channels") = 1, py::arg("dtype") = "float32",
         py::arg("boundary") = "periodic", py::arg("time") = py::none(),
         py::arg("count") = py::none(), py::arg("max_memory") = std::uint64_t{8} << 30,
-        py::arg("progress") = py::none());
+        py::arg("progress") = py::none(), py::arg("threads") = py::none());
   m.def("rasterize", &rasterize, kRasterizeDoc, py::arg("points"), py::arg("tile"),
         py::arg("kind") = "dots", py::kw_only(), py::arg("radius") = 4.0, py::arg("seed") = 1,
         py::arg("channels") = 1, py::arg("dtype") = "float32", py::arg("boundary") = "periodic",
-        py::arg("max_memory") = std::uint64_t{8} << 30);
+        py::arg("max_memory") = std::uint64_t{8} << 30, py::arg("threads") = py::none());
 }

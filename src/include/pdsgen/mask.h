@@ -29,7 +29,8 @@ struct PixelGrid {
 // extent is a whole number from 1 to 65536.
 PixelGrid pixel_grid(const PointSet& points);
 
-// 1 at the pixel holding each point, 0 elsewhere.
+// 1 at the pixel holding each point, 0 elsewhere: O(pixels + points) memory writes, on the
+// calling thread.
 std::vector<float> rasterize_dots(const PointSet& points);
 
 // Each pixel centre's distance to the nearest point, in pixels (box units): the torus distance
@@ -37,16 +38,18 @@ std::vector<float> rasterize_dots(const PointSet& points);
 // O((pixels + points) log points) for any layout of the points (clustered, coincident, on a
 // line): a k-d tree of the distinct positions, each pixel's search starting from its
 // neighbour's nearest point.
-// `progress` is called once per image row with the fraction done; when it returns false the
-// call throws pdsgen::Error(cancelled). The same holds for rasterize_cells.
-std::vector<float> rasterize_distance(const PointSet& points,
-                                      const ProgressCallback& progress = {});
+// `progress` is called from the calling thread only, about once per image row, with the
+// fraction done; when it returns false the call throws pdsgen::Error(cancelled). `threads`
+// (1 to kMaxThreads, else Error(invalid_argument, "threads")) share the rows; the image is
+// bit-identical for every count. The same holds for rasterize_cells.
+std::vector<float> rasterize_distance(const PointSet& points, const ProgressCallback& progress = {},
+                                      int threads = 1);
 
 // Cellular noise: each pixel takes the value of its nearest point (as above), a stable random
 // number in [0, 1) derived from `seed` and the point's coordinates (not its index, so reordering
 // a point list changes nothing). Ties between equidistant points go to the lower index.
 std::vector<float> rasterize_cells(const PointSet& points, std::uint64_t seed,
-                                   const ProgressCallback& progress = {});
+                                   const ProgressCallback& progress = {}, int threads = 1);
 
 // A full-rank dither mask.
 struct ThresholdParams {
@@ -63,8 +66,13 @@ struct ThresholdParams {
   // then void-and-cluster.
   double radius = 0.0;
   std::uint64_t seed = 1;
+  // Threads, 1 to kMaxThreads: the mask is bit-identical for every count. They share the
+  // energy sums of each void-and-cluster stage; the ranking itself is sequential, so the
+  // speed-up is small (README, Performance).
+  int threads = 1;
 
-  // Throws pdsgen::Error(invalid_argument) naming the bad field ("size[1]", "radius").
+  // Throws pdsgen::Error(invalid_argument) naming the bad field ("size[1]", "radius",
+  // "threads").
   void validate() const;
 };
 
@@ -90,7 +98,8 @@ struct ThresholdMask {
 // for the dense ones, with a bounded Gaussian kernel (sigma 1.5), incremental energies and a
 // tournament tree so that the cost is O(N * k) for k kernel pixels instead of O(N^2).
 // Memory: about 14 bytes per pixel. Throws pdsgen::Error(invalid_argument) for bad parameters
-// and (cancelled) when `progress` returns false.
+// and (cancelled) when `progress` returns false; `progress` is called from the calling thread
+// only.
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress = {});
 
 // A rank turned into a sample value: (rank + 0.5) / N for float types, and for `levels`

@@ -49,7 +49,18 @@ enum class StopRule {
   count,       // stop right after the count-th acceptance (the first `count` points in time)
 };
 
-// Everything that determines a point set. Defaults are the CLI's defaults.
+// The most threads a job may be given (SamplerParams::threads, ThresholdParams::threads, the
+// rasterizers' `threads`): any count gives the same bytes, so more than this is a mistake.
+inline constexpr int kMaxThreads = 1024;
+
+// The machine's hardware threads (std::thread::hardware_concurrency()), 1 when unknown.
+int hardware_threads();
+
+// Throws pdsgen::Error(invalid_argument, "threads") unless 1 <= threads <= kMaxThreads.
+void validate_threads(int threads);
+
+// Everything that determines a point set (and, in `threads`, how it is computed). Defaults are
+// the CLI's defaults, except `threads`.
 struct SamplerParams {
   // 2 or 3.
   int dimension = 2;
@@ -68,6 +79,9 @@ struct SamplerParams {
   std::uint64_t seed = 1;
   // Refuse jobs whose estimated_peak_bytes() exceed this many bytes (default 8 GiB).
   std::uint64_t max_memory_bytes = std::uint64_t{8} << 30;
+  // Threads the job may use, 1 to kMaxThreads. Not used yet: sample() runs on the calling
+  // thread. Validated so that callers can already pass it.
+  int threads = 1;
 
   // Throws pdsgen::Error(ErrorCode::invalid_argument, resource_limit or unsatisfiable) naming
   // the bad field. Only arithmetic on doubles: any values, even 1e308 or a denormal radius,

@@ -60,6 +60,8 @@ struct Pattern {
   std::vector<std::uint64_t> seeds;
   // Distance masks in integer types hold d / radius, clamped to 1.
   double radius = 4.0;
+  // Threads for the rasterizers (the images are the same for any count).
+  int threads = 1;
 
   int channels() const { return static_cast<int>(masks.empty() ? points.size() : masks.size()); }
 };
