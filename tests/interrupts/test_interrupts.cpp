@@ -330,6 +330,25 @@ TEST_CASE("SIGTERM while a big distance image is rasterized ends pdsgen within a
   interrupt_after_progress(child, scratch, "1000/1000 sampling", SIGTERM, "distance rasterization");
 }
 
+TEST_CASE("SIGINT while threads rasterize or build a mask ends pdsgen within a second",
+          "[interrupts]") {
+  Scratch scratch;
+  SECTION("distance, 4 threads") {
+    Child child({pdsgen(), "--progress", "--threads", "4", "--tile", "4096", "--radius", "16",
+                 "--mask", "distance", "-o", (scratch.out / "d.exr").string()},
+                scratch);
+    interrupt_after_progress(child, scratch, "1000/1000 sampling", SIGINT,
+                             "distance rasterization, 4 threads");
+  }
+  SECTION("threshold, 3 threads") {
+    Child child({pdsgen(), "--progress", "--threads", "3", "--tile", "2048", "--mask",
+                 "threshold", "-o", (scratch.out / "t.png").string()},
+                scratch);
+    interrupt_after_progress(child, scratch, "/1000 threshold mask", SIGINT,
+                             "threshold mask, 3 threads");
+  }
+}
+
 TEST_CASE("a signal while files are written removes the temporaries and keeps the old file",
           "[interrupts]") {
   for (const int signo : {SIGINT, SIGTERM}) {

@@ -18,6 +18,7 @@ add_executable(pdsgen_mask_tests
   test_mask_input.cpp
   test_mask_raster.cpp
   test_mask_threshold.cpp
+  test_mask_threads.cpp
   test_nearest_points.cpp
 )
 target_include_directories(pdsgen_mask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli
