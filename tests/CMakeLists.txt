@@ -32,6 +32,13 @@ catch_discover_tests(pdsgen_tests
   TEST_LIST pdsgen_statistical_tests
   PROPERTIES LABELS statistical TIMEOUT 3600)
 
+# Threads in the core (tests/test_threads.cpp): core only, so that a ThreadSanitizer build of
+# it alone is quick (.ci/run).
+add_executable(pdsgen_thread_tests helpers/catch_main.cpp test_threads.cpp)
+target_include_directories(pdsgen_thread_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
+target_link_libraries(pdsgen_thread_tests PRIVATE pdsgen::core Catch2::Catch2 pdsgen_flags)
+catch_discover_tests(pdsgen_thread_tests TEST_PREFIX "threads." PROPERTIES LABELS unit)
+
 # The memory estimate against the sampler's real heap peak: its own executable, because it
 # replaces operator new to count the bytes.
 add_executable(pdsgen_memory_tests helpers/catch_main.cpp test_memory_estimate.cpp

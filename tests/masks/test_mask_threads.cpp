@@ -1,18 +1,13 @@
-// --threads: every mask kind writes the same bytes for 1, 2, 3, 4 and 7 threads (2D and 3D,
-// images with fewer rows than threads, --channels), the library's thread counts are validated,
-// and parallel_for() stops on a cancellation, rethrows a body's failure and carries on with
-// fewer threads when one cannot start. Built into a ThreadSanitizer run by .ci/run ("[threads]").
+// --threads through the command line: every mask kind writes the same bytes for 1, 2, 3, 4 and 7
+// threads (2D and 3D, images with fewer rows than threads, --channels, --input), and bad counts
+// are one-line usage errors. The library's side is tests/test_threads.cpp.
 #include <algorithm>
-#include <atomic>
 #include <catch2/catch.hpp>
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "harness.h"
-#include "parallel.h"
-#include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 
 using pdsgen::cli::ExitCode;
@@ -49,15 +44,6 @@ void check_same_bytes(const std::vector<std::string>& args, const std::vector<st
     INFO("--threads " << threads);
     CHECK(outputs_with(dir, args, names, threads) == serial);
   }
-}
-
-pdsgen::PointSet small_set(int dimension) {
-  pdsgen::SamplerParams params;
-  params.dimension = dimension;
-  params.extent = {23, 5, 3};
-  params.radius = 1.1;
-  params.seed = 7;
-  return pdsgen::sample(params);
 }
 
 }  // namespace
@@ -104,131 +90,12 @@ TEST_CASE("every mask kind writes the same bytes for every thread count", "[thre
   }
 }
 
-TEST_CASE("the library gives the same images and masks for every thread count", "[threads]") {
-  for (const int dimension : {2, 3}) {
-    const pdsgen::PointSet points = small_set(dimension);
-    const std::vector<float> distance = pdsgen::rasterize_distance(points);
-    const std::vector<float> cells = pdsgen::rasterize_cells(points, 5);
-    pdsgen::ThresholdParams params;
-    params.dimension = dimension;
-    params.size = {23, 5, 3};
-    const std::vector<std::uint32_t> rank = pdsgen::threshold_mask(params).rank;
-    for (const int threads : kThreadCounts) {
-      INFO(dimension << "D, " << threads << " threads");
-      CHECK(pdsgen::rasterize_distance(points, {}, threads) == distance);
-      CHECK(pdsgen::rasterize_cells(points, 5, {}, threads) == cells);
-      params.threads = threads;
-      CHECK(pdsgen::threshold_mask(params).rank == rank);
-    }
-  }
-}
-
-TEST_CASE("thread counts outside 1 to kMaxThreads are refused, naming the field", "[threads]") {
-  const pdsgen::PointSet points = small_set(2);
-  for (const int threads : {0, -1, pdsgen::kMaxThreads + 1}) {
-    INFO(threads);
-    try {
-      pdsgen::rasterize_distance(points, {}, threads);
-      FAIL("no error");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == pdsgen::ErrorCode::invalid_argument);
-      CHECK(e.field() == "threads");
-      CHECK(std::string(e.what()) == "threads: must be 1 to 1024, got " + std::to_string(threads));
-    }
-    pdsgen::ThresholdParams mask;
-    mask.threads = threads;
-    CHECK_THROWS_AS(mask.validate(), pdsgen::Error);
-    pdsgen::SamplerParams sampler;
-    sampler.threads = threads;
-    CHECK_THROWS_AS(sampler.validate(), pdsgen::Error);
-  }
+TEST_CASE("--threads outside 1 to 1024 is a usage error of one line", "[threads]") {
   for (const char* bad : {"0", "-2", "1025", "2.5", "x", ""}) {
     INFO(bad);
     const pdsgen::test::CliResult result = run_cli({"--tile", "16", "--threads", bad});
     CHECK(result.exit == ExitCode::usage);
     CHECK(result.err.rfind("pdsgen: --threads: ", 0) == 0);
     CHECK(std::count(result.err.begin(), result.err.end(), '\n') == 1);
-  }
-  CHECK(pdsgen::hardware_threads() >= 1);
-}
-
-TEST_CASE("a cancellation while threads run stops them and throws from the call", "[threads]") {
-  pdsgen::SamplerParams params;
-  params.extent = {256, 256, 1};
-  params.radius = 3;
-  const pdsgen::PointSet points = pdsgen::sample(params);
-  for (const int threads : {1, 2, 4}) {
-    INFO(threads << " threads");
-    int calls = 0;
-    const pdsgen::ProgressCallback stop_soon = [&](double) { return ++calls < 10; };
-    try {
-      pdsgen::rasterize_distance(points, stop_soon, threads);
-      FAIL("not cancelled");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == pdsgen::ErrorCode::cancelled);
-      CHECK(std::string(e.what()) == "rasterizing was cancelled");
-    }
-    CHECK(calls == 10);  // no call after the one that said stop
-    calls = 0;
-    pdsgen::ThresholdParams mask;
-    mask.size = {128, 128, 1};
-    mask.threads = threads;
-    CHECK_THROWS_AS(pdsgen::threshold_mask(mask, stop_soon), pdsgen::Error);
-  }
-}
-
-TEST_CASE("parallel_for: fixed parts, the lowest failing part's error, fewer threads",
-          "[threads]") {
-  using pdsgen::detail::parallel_for;
-  using pdsgen::detail::Steps;
-  SECTION("every unit exactly once, in parts that do not depend on the threads that started") {
-    for (const int limit : {-1, 0, 1}) {
-      pdsgen::detail::thread_start_limit = limit;
-      std::vector<int> part_of(10, -1);
-      std::atomic<int> parts{0};
-      parallel_for(4, 10, {}, "cancelled",
-                   [&](std::size_t begin, std::size_t end, const Steps& step) {
-                     const int part = parts++;
-                     for (std::size_t i = begin; i < end && step(); ++i)
-                       part_of[i] = static_cast<int>(begin);
-                     (void)part;
-                   });
-      pdsgen::detail::thread_start_limit = -1;
-      CHECK(parts == 4);
-      CHECK(part_of == std::vector<int>{0, 0, 2, 2, 2, 5, 5, 7, 7, 7});
-    }
-  }
-  SECTION("fewer units than threads") {
-    std::atomic<int> parts{0};
-    parallel_for(7, 3, {}, "cancelled", [&](std::size_t begin, std::size_t end, const Steps&) {
-      CHECK(end == begin + 1);
-      ++parts;
-    });
-    CHECK(parts == 3);
-  }
-  SECTION("failing parts: the lowest one's error, once every thread has joined") {
-    for (const int limit : {-1, 0}) {
-      pdsgen::detail::thread_start_limit = limit;
-      std::atomic<int> ended{0};
-      try {
-        parallel_for(3, 300, {}, "cancelled",
-                     [&](std::size_t begin, std::size_t end, const Steps& step) {
-                       // Parts 1 and 2 fail at once; part 1 is always taken before part 2.
-                       if (begin > 0) {
-                         ++ended;
-                         throw std::runtime_error("part from " + std::to_string(begin));
-                       }
-                       for (std::size_t i = begin; i < end && step(); ++i) {
-                       }
-                       ++ended;
-                     });
-        FAIL("no error");
-      } catch (const std::runtime_error& e) {
-        CHECK(std::string(e.what()) == "part from 100");
-      }
-      pdsgen::detail::thread_start_limit = -1;
-      const int after = ended;
-      CHECK(after >= 2);  // part 0 and part 1 at least, all ended before the throw
-    }
   }
 }

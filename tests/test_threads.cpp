@@ -1,0 +1,171 @@
+// Threads in the core: the rasterizers and threshold masks give the same result for every
+// thread count, bad counts are refused, a cancellation stops the threads, and parallel_for()
+// keeps its fixed parts, rethrows the lowest failing part's error and carries on with fewer
+// threads when one cannot start. Its own executable, core only, so that .ci/run can build and
+// run it under ThreadSanitizer in a minute.
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "parallel.h"
+#include "pdsgen/error.h"
+#include "pdsgen/mask.h"
+
+namespace {
+
+const std::vector<int> kThreadCounts{1, 2, 3, 4, 7};
+
+pdsgen::PointSet small_set(int dimension) {
+  pdsgen::SamplerParams params;
+  params.dimension = dimension;
+  params.extent = {23, 5, 3};
+  params.radius = 1.1;
+  params.seed = 7;
+  return pdsgen::sample(params);
+}
+
+}  // namespace
+
+TEST_CASE("the library gives the same images and masks for every thread count", "[threads]") {
+  for (const int dimension : {2, 3}) {
+    const pdsgen::PointSet points = small_set(dimension);
+    const std::vector<float> distance = pdsgen::rasterize_distance(points);
+    const std::vector<float> cells = pdsgen::rasterize_cells(points, 5);
+    pdsgen::ThresholdParams params;
+    params.dimension = dimension;
+    params.size = {23, 5, 3};
+    const std::vector<std::uint32_t> rank = pdsgen::threshold_mask(params).rank;
+    for (const int threads : kThreadCounts) {
+      INFO(dimension << "D, " << threads << " threads");
+      CHECK(pdsgen::rasterize_distance(points, {}, threads) == distance);
+      CHECK(pdsgen::rasterize_cells(points, 5, {}, threads) == cells);
+      params.threads = threads;
+      CHECK(pdsgen::threshold_mask(params).rank == rank);
+    }
+  }
+}
+
+TEST_CASE("rasterizing a cluster (the shared k-d tree) gives the same image on every count",
+          "[threads]") {
+  // Every point in one corner: the bucket grid gives up and the tree, built once by whichever
+  // thread needs it first, answers for all.
+  pdsgen::PointSet points;
+  points.extent = {96, 40, 0};
+  for (int i = 0; i < 400; ++i) {
+    points.positions.insert(points.positions.end(), {0.01 * (i % 20), 0.01 * (i / 20)});
+    points.times.push_back(i);
+  }
+  const std::vector<float> distance = pdsgen::rasterize_distance(points);
+  for (const int threads : kThreadCounts) {
+    INFO(threads << " threads");
+    CHECK(pdsgen::rasterize_distance(points, {}, threads) == distance);
+    CHECK(pdsgen::rasterize_cells(points, 3, {}, threads) == pdsgen::rasterize_cells(points, 3));
+  }
+}
+
+TEST_CASE("thread counts outside 1 to kMaxThreads are refused, naming the field", "[threads]") {
+  const pdsgen::PointSet points = small_set(2);
+  for (const int threads : {0, -1, pdsgen::kMaxThreads + 1}) {
+    INFO(threads);
+    try {
+      pdsgen::rasterize_distance(points, {}, threads);
+      FAIL("no error");
+    } catch (const pdsgen::Error& e) {
+      CHECK(e.code() == pdsgen::ErrorCode::invalid_argument);
+      CHECK(e.field() == "threads");
+      CHECK(std::string(e.what()) == "threads: must be 1 to 1024, got " + std::to_string(threads));
+    }
+    pdsgen::ThresholdParams mask;
+    mask.threads = threads;
+    CHECK_THROWS_AS(mask.validate(), pdsgen::Error);
+    pdsgen::SamplerParams sampler;
+    sampler.threads = threads;
+    CHECK_THROWS_AS(sampler.validate(), pdsgen::Error);
+  }
+  CHECK(pdsgen::hardware_threads() >= 1);
+}
+
+TEST_CASE("a cancellation while threads run stops them and throws from the call", "[threads]") {
+  pdsgen::SamplerParams params;
+  params.extent = {256, 256, 1};
+  params.radius = 3;
+  const pdsgen::PointSet points = pdsgen::sample(params);
+  for (const int threads : {1, 2, 4}) {
+    INFO(threads << " threads");
+    int calls = 0;
+    const pdsgen::ProgressCallback stop_soon = [&](double) { return ++calls < 10; };
+    try {
+      pdsgen::rasterize_distance(points, stop_soon, threads);
+      FAIL("not cancelled");
+    } catch (const pdsgen::Error& e) {
+      CHECK(e.code() == pdsgen::ErrorCode::cancelled);
+      CHECK(std::string(e.what()) == "rasterizing was cancelled");
+    }
+    CHECK(calls == 10);  // no call after the one that said stop
+    calls = 0;
+    pdsgen::ThresholdParams mask;
+    mask.size = {128, 128, 1};
+    mask.threads = threads;
+    CHECK_THROWS_AS(pdsgen::threshold_mask(mask, stop_soon), pdsgen::Error);
+  }
+}
+
+TEST_CASE("parallel_for: fixed parts, the lowest failing part's error, fewer threads",
+          "[threads]") {
+  using pdsgen::detail::parallel_for;
+  using pdsgen::detail::Steps;
+  SECTION("every unit exactly once, in parts that do not depend on the threads that started") {
+    for (const int limit : {-1, 0, 1}) {
+      pdsgen::detail::thread_start_limit = limit;
+      std::vector<int> part_of(10, -1);
+      std::atomic<int> parts{0};
+      parallel_for(4, 10, {}, "cancelled",
+                   [&](std::size_t begin, std::size_t end, const Steps& step) {
+                     const int part = parts++;
+                     for (std::size_t i = begin; i < end && step(); ++i)
+                       part_of[i] = static_cast<int>(begin);
+                     (void)part;
+                   });
+      pdsgen::detail::thread_start_limit = -1;
+      CHECK(parts == 4);
+      CHECK(part_of == std::vector<int>{0, 0, 2, 2, 2, 5, 5, 7, 7, 7});
+    }
+  }
+  SECTION("fewer units than threads") {
+    // No Catch assertions inside the bodies: Catch is not thread-safe.
+    std::atomic<int> parts{0}, single{0};
+    parallel_for(7, 3, {}, "cancelled", [&](std::size_t begin, std::size_t end, const Steps&) {
+      ++parts;
+      if (end == begin + 1) ++single;
+    });
+    CHECK(parts == 3);
+    CHECK(single == 3);
+  }
+  SECTION("failing parts: the lowest one's error, once every thread has joined") {
+    for (const int limit : {-1, 0}) {
+      pdsgen::detail::thread_start_limit = limit;
+      std::atomic<int> ended{0};
+      try {
+        parallel_for(3, 300, {}, "cancelled",
+                     [&](std::size_t begin, std::size_t end, const Steps& step) {
+                       // Parts 1 and 2 fail at once; part 1 is always taken before part 2.
+                       if (begin > 0) {
+                         ++ended;
+                         throw std::runtime_error("part from " + std::to_string(begin));
+                       }
+                       for (std::size_t i = begin; i < end && step(); ++i) {
+                       }
+                       ++ended;
+                     });
+        FAIL("no error");
+      } catch (const std::runtime_error& e) {
+        CHECK(std::string(e.what()) == "part from 100");
+      }
+      pdsgen::detail::thread_start_limit = -1;
+      const int after = ended;
+      CHECK(after >= 2);  // part 0 and part 1 at least, all ended before the throw
+    }
+  }
+}
