@@ -6,6 +6,8 @@
 //
 // The reference runs at 64^2 to 256^2 only; its cost grows as N^2, so the 512^2 timing is
 // extrapolated as 16 x its 256^2 time (marked "extrapolated"); --reference-512 runs it.
+// --threads-table times a threshold mask and a distance map side by side at several thread
+// counts (wall clock and CPU time).
 // --write DIR writes each 2D mask of seed 1 as a 16-bit PGM (flat levels, pdsanalyze --mask
 // reads it through OpenImageIO). --frontier prints the quality of 256^2 masks over the kernel
 // width of the schedule's half-density stage (the one knob that trades LF_half at 0.5 against
@@ -14,6 +16,8 @@
 //   cmake --build build-masks --target pdsgen_bench_masks
 //   build-masks/tools/pdsgen_bench_masks [--quick] [--timing-only | --quality-only] [--seeds N]
 //                                        [--reference-512] [--write DIR] [--frontier]
+//   build-masks/tools/pdsgen_bench_masks --threads-table [--side 4096] [--threads 1,2]
+//                                        [--repeat 3]
 #include <time.h>
 
 #include <algorithm>
@@ -187,9 +191,93 @@ void print_quality_row(const std::string& name, int bits, const Quality& q) {
   std::fflush(stdout);
 }
 
+double wall_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// --threads-table: wall-clock and CPU seconds (all threads) of a side^2 threshold mask and a
+// side^2 distance map (of a radius-4 saturated set, sampled once beforehand) at each thread
+// count, the counts interleaved within each repetition so that a change in the machine's load
+// touches them alike. Checks that every count gives the same ranks and distances.
+int threads_table(int side, const std::vector<int>& counts, int repeats) {
+  pdsgen::SamplerParams sampling;
+  sampling.extent = {static_cast<double>(side), static_cast<double>(side), 1};
+  sampling.radius = 4;
+  const pdsgen::PointSet points = pdsgen::sample(sampling);
+  std::printf("side %d, %zu points for the distance map, %d repetitions, %d hardware threads\n",
+              side, points.size(), repeats, pdsgen::hardware_threads());
+  std::printf("| job | threads | wall s (each repetition) | CPU s (each) |\n|---|---|---|---|\n");
+  struct Row {
+    std::string wall, cpu;
+  };
+  std::map<std::pair<int, int>, Row> rows;  // (job, threads)
+  std::vector<std::uint32_t> first_rank;
+  std::vector<float> first_distance;
+  bool same = true;
+  for (int r = 0; r < repeats; ++r) {
+    for (int job = 0; job < 2; ++job) {
+      for (int threads : counts) {
+        const double wall = wall_seconds(), cpu = cpu_seconds();
+        if (job == 0) {
+          pdsgen::ThresholdParams params;
+          params.size = {side, side, 1};
+          params.threads = threads;
+          std::vector<std::uint32_t> rank = pdsgen::threshold_mask(params).rank;
+          if (first_rank.empty()) {
+            first_rank = std::move(rank);
+          } else if (rank != first_rank) {
+            same = false;
+          }
+        } else {
+          std::vector<float> distance = pdsgen::rasterize_distance(points, {}, threads);
+          if (first_distance.empty()) {
+            first_distance = std::move(distance);
+          } else if (distance != first_distance) {
+            same = false;
+          }
+        }
+        Row& row = rows[{job, threads}];
+        char text[64];
+        std::snprintf(text, sizeof text, "%s%.2f", row.wall.empty() ? "" : " ",
+                      wall_seconds() - wall);
+        row.wall += text;
+        std::snprintf(text, sizeof text, "%s%.2f", row.cpu.empty() ? "" : " ", cpu_seconds() - cpu);
+        row.cpu += text;
+      }
+    }
+  }
+  for (const auto& [key, row] : rows) {
+    std::printf("| %s %d^2 | %d | %s | %s |\n", key.first == 0 ? "threshold mask" : "distance map",
+                side, key.second, row.wall.c_str(), row.cpu.c_str());
+  }
+  std::printf("same result for every thread count: %s\n", same ? "yes" : "NO");
+  return same ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && !std::strcmp(argv[1], "--threads-table")) {
+    int side = 4096, repeats = 3;
+    std::vector<int> counts{1, 2};
+    for (int i = 2; i + 1 < argc; i += 2) {
+      if (!std::strcmp(argv[i], "--side")) {
+        side = std::atoi(argv[i + 1]);
+      } else if (!std::strcmp(argv[i], "--repeat")) {
+        repeats = std::atoi(argv[i + 1]);
+      } else if (!std::strcmp(argv[i], "--threads")) {
+        counts.clear();
+        for (const char* p = argv[i + 1]; *p;) {
+          counts.push_back(std::atoi(p));
+          while (*p && *p != ',') ++p;
+          if (*p) ++p;
+        }
+      }
+    }
+    return threads_table(side, counts, repeats);
+  }
   bool quick = false, reference_512 = false, timing = true, quality = true, frontier = false;
   int seed_count = 4;
   std::string write_dir;
