@@ -412,7 +412,10 @@ class Builder {
     };
     std::vector<std::uint32_t> block_min(blocks, kNone);
     std::vector<std::uint32_t> tree(2 * leaves, kNone);
-    auto block_of = [&](int x, int y, int z) { return block_row_of(y, z) * nbx + x / bw; };
+    auto block_of = [&](int x, int y, int z) {
+      return (static_cast<std::size_t>(z / bd) * nby + y / bh) * nbx + x / bw;
+    };
+    // The pixel of least energy in block b (kNone when every pixel is set).
     auto scan = [&](std::size_t b) {
       const int bx = static_cast<int>(b % nbx), by = static_cast<int>((b / nbx) % nby),
                 bz = static_cast<int>(b / (static_cast<std::size_t>(nbx) * nby));
@@ -432,14 +435,14 @@ class Builder {
           }
         }
       }
-      block_min[b] = best;
+      return best;
     };
     const auto merge = [&](std::size_t node) {
       const std::uint32_t a = tree[2 * node], c = tree[2 * node + 1];
       tree[node] = less(c, a) ? c : a;
     };
     auto rescan = [&](std::size_t b) {
-      scan(b);
+      block_min[b] = scan(b);
       std::size_t node = leaves + b;
       tree[node] = block_min[b];
       for (node /= 2; node >= 1; node /= 2) merge(node);
@@ -451,6 +454,15 @@ class Builder {
     const auto block_rows = static_cast<std::size_t>(nby) * nbz;
     const auto image_rows = static_cast<std::size_t>(lat_.h) * lat_.d;
     const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    // The block row of each image row, for the threads' filter.
+    std::vector<std::uint32_t> block_row_at;
+    if (params_.threads > 1) {
+      block_row_at.resize(image_rows);
+      for (std::size_t row = 0; row < image_rows; ++row) {
+        block_row_at[row] = static_cast<std::uint32_t>(
+            block_row_of(static_cast<int>(row % lat_.h), static_cast<int>(row / lat_.h)));
+      }
+    }
     detail::parallel_for(
         params_.threads, block_rows, report, kCancelled,
         [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
@@ -463,11 +475,16 @@ class Builder {
             const std::size_t first = row * lat_.w;
             for (std::size_t p = first; p < first + lat_.w; ++p) {
               if (mask_.rank[p] == kNone) continue;
-              splat(static_cast<std::uint32_t>(p),
-                    [&](std::uint32_t q, int, int qy, int qz, float weight) {
-                      const std::size_t r = block_row_of(qy, qz);
-                      if (r >= begin && r < end) energy_[q] += weight;
-                    });
+              if (whole) {
+                splat(static_cast<std::uint32_t>(p),
+                      [&](std::uint32_t q, int, int, int, float weight) { energy_[q] += weight; });
+                continue;
+              }
+              splat(static_cast<std::uint32_t>(p), [&](std::uint32_t q, int, int qy, int qz,
+                                                       float weight) {
+                const std::size_t r = block_row_at[static_cast<std::size_t>(qz) * lat_.h + qy];
+                if (r - begin < end - begin) energy_[q] += weight;
+              });
             }
           }
           for (std::size_t r = begin; r < end && step(); ++r) {
@@ -481,7 +498,7 @@ class Builder {
                 }
               }
             }
-            for (std::size_t b = r * nbx; b < (r + 1) * nbx; ++b) scan(b);
+            for (std::size_t b = r * nbx; b < (r + 1) * nbx; ++b) block_min[b] = scan(b);
           }
         });
     // The tree bottom up: the values a rescan of every block in turn would leave.
