@@ -47,6 +47,25 @@ TEST_CASE("the library gives the same images and masks for every thread count", 
   }
 }
 
+TEST_CASE("a threshold mask tall enough for slabs ranks as one thread does", "[threads]") {
+  // 203 rows: 3 slabs of rows at most, the last one shorter; stages end inside rounds.
+  pdsgen::ThresholdParams params;
+  params.size = {150, 203, 1};
+  params.seed = 11;
+  const std::vector<std::uint32_t> rank = pdsgen::threshold_mask(params).rank;
+  for (const int threads : {2, 3, 4, 7}) {
+    INFO(threads << " threads");
+    params.threads = threads;
+    CHECK(pdsgen::threshold_mask(params).rank == rank);
+  }
+  // A custom schedule whose stages end at odd fractions.
+  pdsgen::detail::MaskKernel kernel{{{0.31, 1.4, 4.2}, {0.77, 1.1, 3.3}, {1.0, 1.6, 5.0}}};
+  params.threads = 1;
+  const std::vector<std::uint32_t> custom = pdsgen::detail::threshold_mask(params, kernel).rank;
+  params.threads = 3;
+  CHECK(pdsgen::detail::threshold_mask(params, kernel).rank == custom);
+}
+
 TEST_CASE("rasterizing a cluster (the shared k-d tree) gives the same image on every count",
           "[threads]") {
   // Every point in one corner: the bucket grid gives up and the tree, built once by whichever

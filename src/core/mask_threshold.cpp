@@ -505,6 +505,28 @@ class Builder {
     for (std::size_t b = 0; b < blocks; ++b) tree[leaves + b] = block_min[b];
     for (std::size_t node = leaves; node-- > 1;) merge(node);
 
+    const auto merge_in = [&](std::vector<std::uint32_t>& t, std::size_t node) {
+      const std::uint32_t a = t[2 * node], c = t[2 * node + 1];
+      t[node] = less(c, a) ? c : a;
+    };
+    // Slabs of rows, in 2D only, each at least 8 boxes (2 * reach) high, so that at most a
+    // quarter of the picks are deferred to the calling thread. (In 3D the 2 * reach box holds
+    // some 5000 pixels and slabs of slices are too thin: the deferrals cost more than the
+    // threads save.)
+    const std::size_t slabs =
+        std::min<std::size_t>(static_cast<std::size_t>(params_.threads),
+                              static_cast<std::size_t>(lat_.h / std::max(1, 16 * reach_xy)));
+    if (lat_.dim == 2 && slabs > 1) {
+      SlabRun run{1,
+                  bh,
+                  static_cast<std::size_t>(nby),
+                  static_cast<std::size_t>(nbx),
+                  2 * reach_xy,
+                  0,
+                  std::vector<Slab>(std::min<std::size_t>(slabs, nby))};
+      return fill_slabs(run, next, until, block_min, scan, splat, block_of, merge_in);
+    }
+
     std::vector<std::size_t> dirty;
     const std::size_t total = lat_.n;
     for (; next < until; ++next) {
@@ -522,6 +544,179 @@ class Builder {
       });
       energy_[p] = std::numeric_limits<float>::infinity();
       for (std::size_t b : dirty) rescan(b);
+    }
+    return until;
+  }
+
+  // The threads' void-and-cluster: the image cut into slabs of block layers (rows in 2D, slices
+  // in 3D), one per thread. The ranking is exactly the one thread's, because a pixel's rank
+  // depends only on the order of the picks near it:
+  // - Picks come in strictly increasing (energy, tie) order, since energies only grow. So the
+  //   ranks are the picks sorted by the key each had when it was picked.
+  // - A pixel p whose key is below that of every unset pixel within 2 * reach (the pixels whose
+  //   kernels overlap p's) gets no more energy before its pick, and each pixel's energy sums
+  //   the same weights in the same order as with one thread, whichever such p goes first.
+  // Rounds: each thread picks, in key order up to a common bound H, the pixels of its slab
+  // whose 2 * reach box lies inside it (their kernels touch only the slab); a pixel nearer the
+  // edge, or within 2 * reach of one so deferred, is deferred. Then the calling thread picks the
+  // rest below H in global key order, across the slabs. A stage ends after the round in which
+  // it reaches `until` picks: the lowest keys get the ranks, the others stay unset (the next
+  // stage recomputes every energy). See the top of this file.
+  struct Slab {
+    int lo = 0, hi = 0;  // pixel coordinates [lo, hi) on the slab axis
+    std::size_t b0 = 0, leaves = 1;
+    std::vector<std::uint32_t> tree;                        // the tournament over its blocks b0 ..
+    std::vector<std::pair<std::uint32_t, float>> deferred;  // pixel, energy set aside
+    std::vector<std::pair<float, std::uint32_t>> picks;     // the round's: key energy, pixel
+  };
+  struct SlabRun {
+    int axis;                       // 1 (y) or 2 (z)
+    int layer;                      // pixels per block layer on the axis
+    std::size_t layers, per_layer;  // block layers, blocks in each
+    int reach2_xy, reach2_z;        // 2 * reach: the box of pixels whose kernels overlap
+    std::vector<Slab> slabs;
+  };
+
+  template <typename Scan, typename Splat, typename BlockOf, typename Merge>
+  std::uint32_t fill_slabs(SlabRun& run, std::uint32_t next, std::uint32_t until,
+                           std::vector<std::uint32_t>& block_min, const Scan& scan,
+                           const Splat& splat, const BlockOf& block_of, const Merge& merge_in) {
+    const int side = run.axis == 2 ? lat_.d : lat_.h;
+    const int reach2 = run.axis == 2 ? run.reach2_z : run.reach2_xy;
+    const std::size_t count = run.slabs.size();
+    std::vector<std::uint16_t> slab_of_layer(run.layers);
+    for (std::size_t i = 0; i < count; ++i) {
+      Slab& slab = run.slabs[i];
+      const auto [first, last] = detail::part_range(run.layers, count, i);
+      slab.lo = static_cast<int>(first) * run.layer;
+      slab.hi = std::min(static_cast<int>(last) * run.layer, side);
+      slab.b0 = first * run.per_layer;
+      const std::size_t blocks = (last - first) * run.per_layer;
+      while (slab.leaves < blocks) slab.leaves *= 2;
+      slab.tree.assign(2 * slab.leaves, kNone);
+      for (std::size_t b = 0; b < blocks; ++b) slab.tree[slab.leaves + b] = block_min[slab.b0 + b];
+      for (std::size_t node = slab.leaves; node-- > 1;) merge_in(slab.tree, node);
+      for (std::size_t l = first; l < last; ++l) slab_of_layer[l] = static_cast<std::uint16_t>(i);
+    }
+    const auto update = [&](std::size_t b) {
+      Slab& slab = run.slabs[slab_of_layer[b / run.per_layer]];
+      block_min[b] = scan(b);
+      std::size_t node = slab.leaves + (b - slab.b0);
+      slab.tree[node] = block_min[b];
+      for (node /= 2; node >= 1; node /= 2) merge_in(slab.tree, node);
+    };
+    const auto coordinate = [&](std::uint32_t p) {
+      return run.axis == 2 ? static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h))
+                           : static_cast<int>((p / lat_.w) % lat_.h);
+    };
+    // Marks (1) or clears (0) the pixels of `slab` within 2 * reach of p.
+    std::vector<std::uint8_t> blocked(lat_.n, 0);
+    const auto mark = [&](const Slab& slab, std::uint32_t p, std::uint8_t value) {
+      const int x = static_cast<int>(p % lat_.w), y = static_cast<int>((p / lat_.w) % lat_.h),
+                z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
+      const int rz = lat_.dim == 3 ? run.reach2_z : 0, rxy = run.reach2_xy;
+      for (int dz = -rz; dz <= rz; ++dz) {
+        const int qz = lat_.wrap(z + dz, lat_.d);
+        if (run.axis == 2 && (qz < slab.lo || qz >= slab.hi)) continue;
+        for (int dy = -rxy; dy <= rxy; ++dy) {
+          const int qy = lat_.wrap(y + dy, lat_.h);
+          if (run.axis == 1 && (qy < slab.lo || qy >= slab.hi)) continue;
+          const std::size_t row = (static_cast<std::size_t>(qz) * lat_.h + qy) * lat_.w;
+          for (int dx = -rxy; dx <= rxy; ++dx) blocked[row + lat_.wrap(x + dx, lat_.w)] = value;
+        }
+      }
+    };
+    // Picks p: its energy spread (the blocks whose minimum it raised rescanned), p set.
+    const auto pick = [&](std::uint32_t p, std::vector<std::size_t>& dirty) {
+      dirty.clear();
+      splat(p, [&](std::uint32_t q, int qx, int qy, int qz, float weight) {
+        energy_[q] += weight;
+        const std::size_t b = block_of(qx, qy, qz);
+        if (block_min[b] == q && std::find(dirty.begin(), dirty.end(), b) == dirty.end()) {
+          dirty.push_back(b);
+        }
+      });
+      energy_[p] = std::numeric_limits<float>::infinity();
+      for (std::size_t b : dirty) update(b);
+    };
+    const auto global_min = [&] {
+      std::uint32_t best = kNone;
+      for (const Slab& slab : run.slabs) {
+        if (less(slab.tree[1], best)) best = slab.tree[1];
+      }
+      return best;
+    };
+    const auto key_less = [&](const std::pair<float, std::uint32_t>& a,
+                              const std::pair<float, std::uint32_t>& b) {
+      if (a.first != b.first) return a.first < b.first;
+      return mix64(tie_key_ ^ a.second) < mix64(tie_key_ ^ b.second);
+    };
+
+    // Rounds of about kRoundPicks picks per slab: H grows by a step fitted to the last round.
+    constexpr double kRoundPicks = 4096;
+    const float inf = std::numeric_limits<float>::infinity();
+    float step = 1e-3f;
+    std::vector<std::size_t> caller_dirty;
+    std::vector<std::pair<float, std::uint32_t>> round;
+    const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    while (next < until) {
+      const std::uint32_t lowest = global_min();
+      const float h = std::max(energy_[lowest] + step, std::nextafter(energy_[lowest], inf));
+      detail::parallel_for(
+          static_cast<int>(count), count, report, kCancelled,
+          [&](std::size_t begin, std::size_t end, const detail::Steps& steps) {
+            std::vector<std::size_t> dirty;
+            for (std::size_t i = begin; i < end && steps(); ++i) {
+              Slab& slab = run.slabs[i];
+              for (std::uint32_t p; (p = slab.tree[1]) != kNone && energy_[p] < h;) {
+                const int c = coordinate(p);
+                if (blocked[p] || c - reach2 < slab.lo || c + reach2 >= slab.hi) {
+                  slab.deferred.emplace_back(p, energy_[p]);
+                  energy_[p] = inf;  // out of the slab's order until the calling thread's turn
+                  mark(slab, p, 1);
+                  const std::size_t b = block_of(
+                      static_cast<int>(p % lat_.w), static_cast<int>((p / lat_.w) % lat_.h),
+                      static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h)));
+                  update(b);
+                  continue;
+                }
+                slab.picks.emplace_back(energy_[p], p);
+                pick(p, dirty);
+              }
+            }
+          });
+      // The calling thread: the deferred pixels back, then everything below H in key order.
+      for (Slab& slab : run.slabs) {
+        for (const auto& [p, e] : slab.deferred) {
+          energy_[p] = e;
+          mark(slab, p, 0);
+        }
+        for (const auto& [p, e] : slab.deferred) {
+          update(block_of(static_cast<int>(p % lat_.w), static_cast<int>((p / lat_.w) % lat_.h),
+                          static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h))));
+        }
+        slab.deferred.clear();
+      }
+      round.clear();
+      for (std::uint32_t p; (p = global_min()) != kNone && energy_[p] < h;) {
+        tick();
+        round.emplace_back(energy_[p], p);
+        pick(p, caller_dirty);
+      }
+      for (Slab& slab : run.slabs) {
+        round.insert(round.end(), slab.picks.begin(), slab.picks.end());
+        slab.picks.clear();
+      }
+      std::sort(round.begin(), round.end(), key_less);
+      for (const auto& [e, p] : round) {
+        if (next == until) break;  // the stage's last round went beyond it: left unset
+        mask_.rank[p] = next++;
+      }
+      fraction_ = static_cast<double>(next) / static_cast<double>(lat_.n);
+      const double fit = kRoundPicks * static_cast<double>(count) /
+                         std::max<double>(1.0, static_cast<double>(round.size()));
+      step = static_cast<float>(step * std::clamp(fit, 0.5, 2.0));
+      if (global_min() == kNone) break;
     }
     return until;
   }

@@ -52,6 +52,7 @@ TEST_CASE("every mask kind writes the same bytes for every thread count", "[thre
   SECTION("threshold 2D, more rows than threads and fewer") {
     check_same_bytes({"--tile", "37x29", "--mask", "threshold"}, {"t.png", "t.exr"});
     check_same_bytes({"--tile", "40x3", "--mask", "threshold", "--type", "uint16"}, {"t.tif"});
+    check_same_bytes({"--tile", "97x263", "--mask", "threshold", "--type", "uint16"}, {"t.tif"});
     check_same_bytes({"--tile", "64", "--mask", "threshold", "--radius", "5", "--channels", "2"},
                      {"t.exr"});
   }
