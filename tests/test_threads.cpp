@@ -123,11 +123,24 @@ TEST_CASE("a cancellation while threads run stops them and throws from the call"
       CHECK(std::string(e.what()) == "rasterizing was cancelled");
     }
     CHECK(calls == 10);  // no call after the one that said stop
-    calls = 0;
+    // A mask tall enough for slabs, cancelled in its void-and-cluster stages.
     pdsgen::ThresholdParams mask;
-    mask.size = {128, 128, 1};
+    mask.size = {256, 256, 1};
     mask.threads = threads;
-    CHECK_THROWS_AS(pdsgen::threshold_mask(mask, stop_soon), pdsgen::Error);
+    double last = 0;
+    const pdsgen::ProgressCallback stop_late = [&](double fraction) {
+      last = fraction;
+      return fraction < 0.4;
+    };
+    try {
+      pdsgen::threshold_mask(mask, stop_late);
+      FAIL("not cancelled");
+    } catch (const pdsgen::Error& e) {
+      CHECK(e.code() == pdsgen::ErrorCode::cancelled);
+      CHECK(std::string(e.what()) == "mask generation cancelled");
+    }
+    CHECK(last >= 0.4);
+    CHECK(last < 0.6);
   }
 }
 

@@ -378,6 +378,7 @@ class Builder {
 
     // Blocks of 64 pixels: small enough to rescan, few enough for a shallow tree.
     const int bw = lat_.dim == 3 ? 4 : 8, bh = bw, bd = lat_.dim == 3 ? 4 : 1;
+    const int shift_xy = lat_.dim == 3 ? 2 : 3, shift_z = lat_.dim == 3 ? 2 : 0;  // log2 of those
     const int nbx = (lat_.w + bw - 1) / bw, nby = (lat_.h + bh - 1) / bh,
               nbz = (lat_.d + bd - 1) / bd;
     const std::size_t blocks = static_cast<std::size_t>(nbx) * nby * nbz;
@@ -413,7 +414,8 @@ class Builder {
     std::vector<std::uint32_t> block_min(blocks, kNone);
     std::vector<std::uint32_t> tree(2 * leaves, kNone);
     auto block_of = [&](int x, int y, int z) {
-      return (static_cast<std::size_t>(z / bd) * nby + y / bh) * nbx + x / bw;
+      return (static_cast<std::size_t>(z >> shift_z) * nby + (y >> shift_xy)) * nbx +
+             (x >> shift_xy);
     };
     // The pixel of least energy in block b (kNone when every pixel is set).
     auto scan = [&](std::size_t b) {
@@ -463,44 +465,57 @@ class Builder {
             block_row_of(static_cast<int>(row % lat_.h), static_cast<int>(row / lat_.h)));
       }
     }
-    detail::parallel_for(
-        params_.threads, block_rows, report, kCancelled,
-        [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
-          const bool whole = begin == 0 && end == block_rows;
-          for (std::size_t row = 0; row < image_rows; ++row) {
-            const int y = static_cast<int>(row % lat_.h), z = static_cast<int>(row / lat_.h);
-            if (!step.poll()) return;
-            if (!whole && !reaches(y, z, reach_xy, reach_z, begin, end, block_row_of, lat_))
-              continue;
-            const std::size_t first = row * lat_.w;
-            for (std::size_t p = first; p < first + lat_.w; ++p) {
-              if (mask_.rank[p] == kNone) continue;
-              if (whole) {
-                splat(static_cast<std::uint32_t>(p),
-                      [&](std::uint32_t q, int, int, int, float weight) { energy_[q] += weight; });
+    // One thread: the plain loops (the shared form below costs the one-thread mask a few per
+    // cent more instructions); the same sums in the same order.
+    if (params_.threads == 1) {
+      for (std::uint32_t p = 0; p < lat_.n; ++p) {
+        if (mask_.rank[p] == kNone) continue;
+        splat(p, [&](std::uint32_t q, int, int, int, float weight) { energy_[q] += weight; });
+      }
+      for (std::uint32_t p = 0; p < lat_.n; ++p) {
+        if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
+      }
+      for (std::size_t b = 0; b < blocks; ++b) block_min[b] = scan(b);
+    } else {
+      detail::parallel_for(
+          params_.threads, block_rows, report, kCancelled,
+          [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+            const bool whole = begin == 0 && end == block_rows;
+            for (std::size_t row = 0; row < image_rows; ++row) {
+              const int y = static_cast<int>(row % lat_.h), z = static_cast<int>(row / lat_.h);
+              if (!step.poll()) return;
+              if (!whole && !reaches(y, z, reach_xy, reach_z, begin, end, block_row_of, lat_))
                 continue;
+              const std::size_t first = row * lat_.w;
+              for (std::size_t p = first; p < first + lat_.w; ++p) {
+                if (mask_.rank[p] == kNone) continue;
+                if (whole) {
+                  splat(static_cast<std::uint32_t>(p), [&](std::uint32_t q, int, int, int,
+                                                           float weight) { energy_[q] += weight; });
+                  continue;
+                }
+                splat(static_cast<std::uint32_t>(p), [&](std::uint32_t q, int, int qy, int qz,
+                                                         float weight) {
+                  const std::size_t r = block_row_at[static_cast<std::size_t>(qz) * lat_.h + qy];
+                  if (r - begin < end - begin) energy_[q] += weight;
+                });
               }
-              splat(static_cast<std::uint32_t>(p), [&](std::uint32_t q, int, int qy, int qz,
-                                                       float weight) {
-                const std::size_t r = block_row_at[static_cast<std::size_t>(qz) * lat_.h + qy];
-                if (r - begin < end - begin) energy_[q] += weight;
-              });
             }
-          }
-          for (std::size_t r = begin; r < end && step(); ++r) {
-            // A set pixel never competes: +inf stays +inf under the additions below.
-            const int by = static_cast<int>(r % nby), bz = static_cast<int>(r / nby);
-            for (int z = bz * bd; z < std::min(lat_.d, bz * bd + bd); ++z) {
-              for (int y = by * bh; y < std::min(lat_.h, by * bh + bh); ++y) {
-                const std::size_t first = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w;
-                for (std::size_t p = first; p < first + lat_.w; ++p) {
-                  if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
+            for (std::size_t r = begin; r < end && step(); ++r) {
+              // A set pixel never competes: +inf stays +inf under the additions below.
+              const int by = static_cast<int>(r % nby), bz = static_cast<int>(r / nby);
+              for (int z = bz * bd; z < std::min(lat_.d, bz * bd + bd); ++z) {
+                for (int y = by * bh; y < std::min(lat_.h, by * bh + bh); ++y) {
+                  const std::size_t first = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w;
+                  for (std::size_t p = first; p < first + lat_.w; ++p) {
+                    if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
+                  }
                 }
               }
+              for (std::size_t b = r * nbx; b < (r + 1) * nbx; ++b) block_min[b] = scan(b);
             }
-            for (std::size_t b = r * nbx; b < (r + 1) * nbx; ++b) block_min[b] = scan(b);
-          }
-        });
+          });
+    }
     // The tree bottom up: the values a rescan of every block in turn would leave.
     for (std::size_t b = 0; b < blocks; ++b) tree[leaves + b] = block_min[b];
     for (std::size_t node = leaves; node-- > 1;) merge(node);
@@ -626,7 +641,8 @@ class Builder {
         }
       }
     };
-    // Picks p: its energy spread (the blocks whose minimum it raised rescanned), p set.
+    // Picks p: its energy spread (the blocks whose minimum it raised rescanned), p set. The
+    // one-thread loop in fill() does the same inline: sharing one lambda made it slower.
     const auto pick = [&](std::uint32_t p, std::vector<std::size_t>& dirty) {
       dirty.clear();
       splat(p, [&](std::uint32_t q, int qx, int qy, int qz, float weight) {

@@ -66,9 +66,10 @@ struct ThresholdParams {
   // then void-and-cluster.
   double radius = 0.0;
   std::uint64_t seed = 1;
-  // Threads, 1 to kMaxThreads: the mask is bit-identical for every count. They share the
-  // energy sums of each void-and-cluster stage; the ranking itself is sequential, so the
-  // speed-up is small (README, Performance).
+  // Threads, 1 to kMaxThreads: the mask is bit-identical for every count. They share each
+  // void-and-cluster stage's starting energies and, in 2D masks at least 128 pixels high,
+  // the ranking itself (slabs of rows, mask_threshold.cpp); the lattice levels are built on
+  // the calling thread.
   int threads = 1;
 
   // Throws pdsgen::Error(invalid_argument) naming the bad field ("size[1]", "radius",
@@ -97,9 +98,9 @@ struct ThresholdMask {
 // pixel lattice), and Ulichney, "The void-and-cluster method for dither array generation" (1993)
 // for the dense ones, with a bounded Gaussian kernel (sigma 1.5), incremental energies and a
 // tournament tree so that the cost is O(N * k) for k kernel pixels instead of O(N^2).
-// Memory: about 14 bytes per pixel. Throws pdsgen::Error(invalid_argument) for bad parameters
-// and (cancelled) when `progress` returns false; `progress` is called from the calling thread
-// only.
+// Memory: about 14 bytes per pixel (threads add 1 during void-and-cluster, below that peak). Throws
+// pdsgen::Error(invalid_argument) for bad parameters and (cancelled) when `progress` returns false;
+// `progress` is called from the calling thread only.
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress = {});
 
 // A rank turned into a sample value: (rank + 0.5) / N for float types, and for `levels`
