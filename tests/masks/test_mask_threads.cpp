@@ -91,7 +91,7 @@ TEST_CASE("every mask kind writes the same bytes for every thread count", "[thre
   }
 }
 
-TEST_CASE("--threads outside 1 to 1024 is a usage error of one line", "[threads]") {
+TEST_CASE("bad --threads values are a usage error of one line", "[threads]") {
   for (const char* bad : {"0", "-2", "1025", "2.5", "x", ""}) {
     INFO(bad);
     const pdsgen::test::CliResult result = run_cli({"--tile", "16", "--threads", bad});
