@@ -21,6 +21,9 @@
 //    Energies are updated incrementally (k kernel pixels per step) and the minimum is kept by
 //    per-block minima under a tournament tree, so a step costs O(k + block + log N) instead of
 //    the O(N) scan and O(N) energy update of the textbook method.
+// With threads, each stage's starting energies are summed by slabs of rows, and in 2D the
+// void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap commute); stages
+// 1 and 2 run on the calling thread. The mask is the one-thread mask, bit for bit.
 // No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
 // plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
 #include <algorithm>
@@ -576,7 +579,7 @@ class Builder {
   // edge, or within 2 * reach of one so deferred, is deferred. Then the calling thread picks the
   // rest below H in global key order, across the slabs. A stage ends after the round in which
   // it reaches `until` picks: the lowest keys get the ranks, the others stay unset (the next
-  // stage recomputes every energy). See the top of this file.
+  // stage recomputes every energy).
   struct Slab {
     int lo = 0, hi = 0;  // pixel coordinates [lo, hi) on the slab axis
     std::size_t b0 = 0, leaves = 1;
