@@ -341,8 +341,8 @@ TEST_CASE("SIGINT while threads rasterize or build a mask ends pdsgen within a s
                              "distance rasterization, 4 threads");
   }
   SECTION("threshold, 3 threads") {
-    Child child({pdsgen(), "--progress", "--threads", "3", "--tile", "2048", "--mask",
-                 "threshold", "-o", (scratch.out / "t.png").string()},
+    Child child({pdsgen(), "--progress", "--threads", "3", "--tile", "2048", "--mask", "threshold",
+                 "-o", (scratch.out / "t.png").string()},
                 scratch);
     interrupt_after_progress(child, scratch, "/1000 threshold mask", SIGINT,
                              "threshold mask, 3 threads");
