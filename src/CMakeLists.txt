@@ -3,6 +3,7 @@ add_library(pdsgen_core
   core/mask_raster.cpp
   core/mask_threshold.cpp
   core/nearest_points.cpp
+  core/parallel.cpp
   core/sampler.cpp
   core/sampler_params.cpp
 )
@@ -15,7 +16,9 @@ target_include_directories(pdsgen_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(pdsgen_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core/internal)
-target_link_libraries(pdsgen_core PRIVATE pdsgen_flags)
+# Threads: the sampler, the rasterizers and masks run on several (std::thread).
+find_package(Threads REQUIRED)
+target_link_libraries(pdsgen_core PUBLIC Threads::Threads PRIVATE pdsgen_flags)
 target_compile_features(pdsgen_core PUBLIC cxx_std_17)
 # The core's internal headers (core/internal/pdsgen: the random number generator, describe_bytes,
 # the mask kernels) for the rest of this project; not installed, no part of the API.

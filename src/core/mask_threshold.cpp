@@ -21,6 +21,9 @@
 //    Energies are updated incrementally (k kernel pixels per step) and the minimum is kept by
 //    per-block minima under a tournament tree, so a step costs O(k + block + log N) instead of
 //    the O(N) scan and O(N) energy update of the textbook method.
+// With threads, each stage's starting energies are summed by slabs of rows, and in 2D the
+// void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap commute); stages
+// 1 and 2 run on the calling thread. The mask is the one-thread mask, bit for bit.
 // No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
 // plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
 #include <algorithm>
@@ -30,6 +33,7 @@
 #include <queue>
 #include <string>
 
+#include "parallel.h"
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/mask_kernel.h"
@@ -99,6 +103,20 @@ void mark_disk(const Lattice& lat, std::uint32_t p, double r2, std::vector<std::
       }
     }
   }
+}
+
+// Whether a splat centred in image row (y, z) reaches a block row in [begin, end): a kernel
+// reaches `reach_y` rows and `reach_z` slices either way, wrapping round the torus.
+template <typename BlockRowOf>
+bool reaches(int y, int z, int reach_y, int reach_z, std::size_t begin, std::size_t end,
+             const BlockRowOf& block_row_of, const Lattice& lat) {
+  for (int dz = -reach_z; dz <= reach_z; ++dz) {
+    for (int dy = -reach_y; dy <= reach_y; ++dy) {
+      const std::size_t r = block_row_of(lat.wrap(y + dy, lat.h), lat.wrap(z + dz, lat.d));
+      if (r >= begin && r < end) return true;
+    }
+  }
+  return false;
 }
 
 template <typename T>
@@ -364,6 +382,7 @@ class Builder {
 
     // Blocks of 64 pixels: small enough to rescan, few enough for a shallow tree.
     const int bw = lat_.dim == 3 ? 4 : 8, bh = bw, bd = lat_.dim == 3 ? 4 : 1;
+    const int shift_xy = lat_.dim == 3 ? 2 : 3, shift_z = lat_.dim == 3 ? 2 : 0;  // log2 of those
     const int nbx = (lat_.w + bw - 1) / bw, nby = (lat_.h + bh - 1) / bh,
               nbz = (lat_.d + bd - 1) / bd;
     const std::size_t blocks = static_cast<std::size_t>(nbx) * nby * nbz;
@@ -372,6 +391,9 @@ class Builder {
 
     energy_.assign(lat_.n, 0.0f);
     tie_key_ = derive_seed(params_.seed, 1);
+    const auto block_row_of = [&](int y, int z) {
+      return static_cast<std::size_t>(z / bd) * nby + y / bh;
+    };
     auto splat = [&](std::uint32_t p, auto&& on_pixel) {
       const int x = static_cast<int>(p % lat_.w);
       const int y = static_cast<int>((p / lat_.w) % lat_.h);
@@ -393,21 +415,14 @@ class Builder {
         }
       }
     };
-    for (std::uint32_t p = 0; p < lat_.n; ++p) {
-      if (mask_.rank[p] == kNone) continue;
-      splat(p, [&](std::uint32_t q, int, int, int, float weight) { energy_[q] += weight; });
-    }
-    // A set pixel never competes: +inf stays +inf under the additions below.
-    for (std::uint32_t p = 0; p < lat_.n; ++p) {
-      if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
-    }
-
     std::vector<std::uint32_t> block_min(blocks, kNone);
     std::vector<std::uint32_t> tree(2 * leaves, kNone);
     auto block_of = [&](int x, int y, int z) {
-      return (static_cast<std::size_t>(z / bd) * nby + y / bh) * nbx + x / bw;
+      return (static_cast<std::size_t>(z >> shift_z) * nby + (y >> shift_xy)) * nbx +
+             (x >> shift_xy);
     };
-    auto rescan = [&](std::size_t b) {
+    // The pixel of least energy in block b (kNone when every pixel is set).
+    auto scan = [&](std::size_t b) {
       const int bx = static_cast<int>(b % nbx), by = static_cast<int>((b / nbx) % nby),
                 bz = static_cast<int>(b / (static_cast<std::size_t>(nbx) * nby));
       std::uint32_t best = kNone;
@@ -426,15 +441,110 @@ class Builder {
           }
         }
       }
-      block_min[b] = best;
-      std::size_t node = leaves + b;
-      tree[node] = best;
-      for (node /= 2; node >= 1; node /= 2) {
-        const std::uint32_t a = tree[2 * node], c = tree[2 * node + 1];
-        tree[node] = less(c, a) ? c : a;
-      }
+      return best;
     };
-    for (std::size_t b = 0; b < blocks; ++b) rescan(b);
+    const auto merge = [&](std::size_t node) {
+      const std::uint32_t a = tree[2 * node], c = tree[2 * node + 1];
+      tree[node] = less(c, a) ? c : a;
+    };
+    auto rescan = [&](std::size_t b) {
+      block_min[b] = scan(b);
+      std::size_t node = leaves + b;
+      tree[node] = block_min[b];
+      for (node /= 2; node >= 1; node /= 2) merge(node);
+    };
+
+    // The starting energies and block minima, the rows of blocks shared by the threads. Each
+    // thread adds the splats of the set pixels in index order, as one thread would, but only
+    // into its own rows: every pixel gets the same sums in the same order for any count.
+    const auto block_rows = static_cast<std::size_t>(nby) * nbz;
+    const auto image_rows = static_cast<std::size_t>(lat_.h) * lat_.d;
+    const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    // The block row of each image row, for the threads' filter.
+    std::vector<std::uint32_t> block_row_at;
+    if (params_.threads > 1) {
+      block_row_at.resize(image_rows);
+      for (std::size_t row = 0; row < image_rows; ++row) {
+        block_row_at[row] = static_cast<std::uint32_t>(
+            block_row_of(static_cast<int>(row % lat_.h), static_cast<int>(row / lat_.h)));
+      }
+    }
+    // One thread: the plain loops (the shared form below costs the one-thread mask a few per
+    // cent more instructions); the same sums in the same order.
+    if (params_.threads == 1) {
+      for (std::uint32_t p = 0; p < lat_.n; ++p) {
+        if (mask_.rank[p] == kNone) continue;
+        splat(p, [&](std::uint32_t q, int, int, int, float weight) { energy_[q] += weight; });
+      }
+      for (std::uint32_t p = 0; p < lat_.n; ++p) {
+        if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
+      }
+      for (std::size_t b = 0; b < blocks; ++b) block_min[b] = scan(b);
+    } else {
+      detail::parallel_for(
+          params_.threads, block_rows, report, kCancelled,
+          [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+            const bool whole = begin == 0 && end == block_rows;
+            for (std::size_t row = 0; row < image_rows; ++row) {
+              const int y = static_cast<int>(row % lat_.h), z = static_cast<int>(row / lat_.h);
+              if (!step.poll()) return;
+              if (!whole && !reaches(y, z, reach_xy, reach_z, begin, end, block_row_of, lat_))
+                continue;
+              const std::size_t first = row * lat_.w;
+              for (std::size_t p = first; p < first + lat_.w; ++p) {
+                if (mask_.rank[p] == kNone) continue;
+                if (whole) {
+                  splat(static_cast<std::uint32_t>(p), [&](std::uint32_t q, int, int, int,
+                                                           float weight) { energy_[q] += weight; });
+                  continue;
+                }
+                splat(static_cast<std::uint32_t>(p), [&](std::uint32_t q, int, int qy, int qz,
+                                                         float weight) {
+                  const std::size_t r = block_row_at[static_cast<std::size_t>(qz) * lat_.h + qy];
+                  if (r - begin < end - begin) energy_[q] += weight;
+                });
+              }
+            }
+            for (std::size_t r = begin; r < end && step(); ++r) {
+              // A set pixel never competes: +inf stays +inf under the additions below.
+              const int by = static_cast<int>(r % nby), bz = static_cast<int>(r / nby);
+              for (int z = bz * bd; z < std::min(lat_.d, bz * bd + bd); ++z) {
+                for (int y = by * bh; y < std::min(lat_.h, by * bh + bh); ++y) {
+                  const std::size_t first = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w;
+                  for (std::size_t p = first; p < first + lat_.w; ++p) {
+                    if (mask_.rank[p] != kNone) energy_[p] = std::numeric_limits<float>::infinity();
+                  }
+                }
+              }
+              for (std::size_t b = r * nbx; b < (r + 1) * nbx; ++b) block_min[b] = scan(b);
+            }
+          });
+    }
+    // The tree bottom up: the values a rescan of every block in turn would leave.
+    for (std::size_t b = 0; b < blocks; ++b) tree[leaves + b] = block_min[b];
+    for (std::size_t node = leaves; node-- > 1;) merge(node);
+
+    const auto merge_in = [&](std::vector<std::uint32_t>& t, std::size_t node) {
+      const std::uint32_t a = t[2 * node], c = t[2 * node + 1];
+      t[node] = less(c, a) ? c : a;
+    };
+    // Slabs of rows, in 2D only, each at least 8 boxes (2 * reach) high, so that at most a
+    // quarter of the picks are deferred to the calling thread. (In 3D the 2 * reach box holds
+    // some 5000 pixels and slabs of slices are too thin: the deferrals cost more than the
+    // threads save.)
+    const std::size_t slabs =
+        std::min<std::size_t>(static_cast<std::size_t>(params_.threads),
+                              static_cast<std::size_t>(lat_.h / std::max(1, 16 * reach_xy)));
+    if (lat_.dim == 2 && slabs > 1) {
+      SlabRun run{1,
+                  bh,
+                  static_cast<std::size_t>(nby),
+                  static_cast<std::size_t>(nbx),
+                  2 * reach_xy,
+                  0,
+                  std::vector<Slab>(std::min<std::size_t>(slabs, nby))};
+      return fill_slabs(run, next, until, block_min, scan, splat, block_of, merge_in);
+    }
 
     std::vector<std::size_t> dirty;
     const std::size_t total = lat_.n;
@@ -457,6 +567,180 @@ class Builder {
     return until;
   }
 
+  // The threads' void-and-cluster: the image cut into slabs of block layers (rows in 2D, slices
+  // in 3D), one per thread. The ranking is exactly the one thread's, because a pixel's rank
+  // depends only on the order of the picks near it:
+  // - Picks come in strictly increasing (energy, tie) order, since energies only grow. So the
+  //   ranks are the picks sorted by the key each had when it was picked.
+  // - A pixel p whose key is below that of every unset pixel within 2 * reach (the pixels whose
+  //   kernels overlap p's) gets no more energy before its pick, and each pixel's energy sums
+  //   the same weights in the same order as with one thread, whichever such p goes first.
+  // Rounds: each thread picks, in key order up to a common bound H, the pixels of its slab
+  // whose 2 * reach box lies inside it (their kernels touch only the slab); a pixel nearer the
+  // edge, or within 2 * reach of one so deferred, is deferred. Then the calling thread picks the
+  // rest below H in global key order, across the slabs. A stage ends after the round in which
+  // it reaches `until` picks: the lowest keys get the ranks, the others stay unset (the next
+  // stage recomputes every energy).
+  struct Slab {
+    int lo = 0, hi = 0;  // pixel coordinates [lo, hi) on the slab axis
+    std::size_t b0 = 0, leaves = 1;
+    std::vector<std::uint32_t> tree;                        // the tournament over its blocks b0 ..
+    std::vector<std::pair<std::uint32_t, float>> deferred;  // pixel, energy set aside
+    std::vector<std::pair<float, std::uint32_t>> picks;     // the round's: key energy, pixel
+  };
+  struct SlabRun {
+    int axis;                       // 1 (y) or 2 (z)
+    int layer;                      // pixels per block layer on the axis
+    std::size_t layers, per_layer;  // block layers, blocks in each
+    int reach2_xy, reach2_z;        // 2 * reach: the box of pixels whose kernels overlap
+    std::vector<Slab> slabs;
+  };
+
+  template <typename Scan, typename Splat, typename BlockOf, typename Merge>
+  std::uint32_t fill_slabs(SlabRun& run, std::uint32_t next, std::uint32_t until,
+                           std::vector<std::uint32_t>& block_min, const Scan& scan,
+                           const Splat& splat, const BlockOf& block_of, const Merge& merge_in) {
+    const int side = run.axis == 2 ? lat_.d : lat_.h;
+    const int reach2 = run.axis == 2 ? run.reach2_z : run.reach2_xy;
+    const std::size_t count = run.slabs.size();
+    std::vector<std::uint16_t> slab_of_layer(run.layers);
+    for (std::size_t i = 0; i < count; ++i) {
+      Slab& slab = run.slabs[i];
+      const auto [first, last] = detail::part_range(run.layers, count, i);
+      slab.lo = static_cast<int>(first) * run.layer;
+      slab.hi = std::min(static_cast<int>(last) * run.layer, side);
+      slab.b0 = first * run.per_layer;
+      const std::size_t blocks = (last - first) * run.per_layer;
+      while (slab.leaves < blocks) slab.leaves *= 2;
+      slab.tree.assign(2 * slab.leaves, kNone);
+      for (std::size_t b = 0; b < blocks; ++b) slab.tree[slab.leaves + b] = block_min[slab.b0 + b];
+      for (std::size_t node = slab.leaves; node-- > 1;) merge_in(slab.tree, node);
+      for (std::size_t l = first; l < last; ++l) slab_of_layer[l] = static_cast<std::uint16_t>(i);
+    }
+    const auto update = [&](std::size_t b) {
+      Slab& slab = run.slabs[slab_of_layer[b / run.per_layer]];
+      block_min[b] = scan(b);
+      std::size_t node = slab.leaves + (b - slab.b0);
+      slab.tree[node] = block_min[b];
+      for (node /= 2; node >= 1; node /= 2) merge_in(slab.tree, node);
+    };
+    const auto coordinate = [&](std::uint32_t p) {
+      return run.axis == 2 ? static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h))
+                           : static_cast<int>((p / lat_.w) % lat_.h);
+    };
+    // Marks (1) or clears (0) the pixels of `slab` within 2 * reach of p.
+    std::vector<std::uint8_t> blocked(lat_.n, 0);
+    const auto mark = [&](const Slab& slab, std::uint32_t p, std::uint8_t value) {
+      const int x = static_cast<int>(p % lat_.w), y = static_cast<int>((p / lat_.w) % lat_.h),
+                z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
+      const int rz = lat_.dim == 3 ? run.reach2_z : 0, rxy = run.reach2_xy;
+      for (int dz = -rz; dz <= rz; ++dz) {
+        const int qz = lat_.wrap(z + dz, lat_.d);
+        if (run.axis == 2 && (qz < slab.lo || qz >= slab.hi)) continue;
+        for (int dy = -rxy; dy <= rxy; ++dy) {
+          const int qy = lat_.wrap(y + dy, lat_.h);
+          if (run.axis == 1 && (qy < slab.lo || qy >= slab.hi)) continue;
+          const std::size_t row = (static_cast<std::size_t>(qz) * lat_.h + qy) * lat_.w;
+          for (int dx = -rxy; dx <= rxy; ++dx) blocked[row + lat_.wrap(x + dx, lat_.w)] = value;
+        }
+      }
+    };
+    // Picks p: its energy spread (the blocks whose minimum it raised rescanned), p set. The
+    // one-thread loop in fill() does the same inline: sharing one lambda made it slower.
+    const auto pick = [&](std::uint32_t p, std::vector<std::size_t>& dirty) {
+      dirty.clear();
+      splat(p, [&](std::uint32_t q, int qx, int qy, int qz, float weight) {
+        energy_[q] += weight;
+        const std::size_t b = block_of(qx, qy, qz);
+        if (block_min[b] == q && std::find(dirty.begin(), dirty.end(), b) == dirty.end()) {
+          dirty.push_back(b);
+        }
+      });
+      energy_[p] = std::numeric_limits<float>::infinity();
+      for (std::size_t b : dirty) update(b);
+    };
+    const auto global_min = [&] {
+      std::uint32_t best = kNone;
+      for (const Slab& slab : run.slabs) {
+        if (less(slab.tree[1], best)) best = slab.tree[1];
+      }
+      return best;
+    };
+    const auto key_less = [&](const std::pair<float, std::uint32_t>& a,
+                              const std::pair<float, std::uint32_t>& b) {
+      if (a.first != b.first) return a.first < b.first;
+      return mix64(tie_key_ ^ a.second) < mix64(tie_key_ ^ b.second);
+    };
+
+    // Rounds of about kRoundPicks picks per slab: H grows by a step fitted to the last round.
+    constexpr double kRoundPicks = 4096;
+    const float inf = std::numeric_limits<float>::infinity();
+    float step = 1e-3f;
+    std::vector<std::size_t> caller_dirty;
+    std::vector<std::pair<float, std::uint32_t>> round;
+    const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    while (next < until) {
+      const std::uint32_t lowest = global_min();
+      const float h = std::max(energy_[lowest] + step, std::nextafter(energy_[lowest], inf));
+      detail::parallel_for(
+          static_cast<int>(count), count, report, kCancelled,
+          [&](std::size_t begin, std::size_t end, const detail::Steps& steps) {
+            std::vector<std::size_t> dirty;
+            for (std::size_t i = begin; i < end && steps(); ++i) {
+              Slab& slab = run.slabs[i];
+              for (std::uint32_t p; (p = slab.tree[1]) != kNone && energy_[p] < h;) {
+                const int c = coordinate(p);
+                if (blocked[p] || c - reach2 < slab.lo || c + reach2 >= slab.hi) {
+                  slab.deferred.emplace_back(p, energy_[p]);
+                  energy_[p] = inf;  // out of the slab's order until the calling thread's turn
+                  mark(slab, p, 1);
+                  const std::size_t b = block_of(
+                      static_cast<int>(p % lat_.w), static_cast<int>((p / lat_.w) % lat_.h),
+                      static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h)));
+                  update(b);
+                  continue;
+                }
+                slab.picks.emplace_back(energy_[p], p);
+                pick(p, dirty);
+              }
+            }
+          });
+      // The calling thread: the deferred pixels back, then everything below H in key order.
+      for (Slab& slab : run.slabs) {
+        for (const auto& [p, e] : slab.deferred) {
+          energy_[p] = e;
+          mark(slab, p, 0);
+        }
+        for (const auto& [p, e] : slab.deferred) {
+          update(block_of(static_cast<int>(p % lat_.w), static_cast<int>((p / lat_.w) % lat_.h),
+                          static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h))));
+        }
+        slab.deferred.clear();
+      }
+      round.clear();
+      for (std::uint32_t p; (p = global_min()) != kNone && energy_[p] < h;) {
+        tick();
+        round.emplace_back(energy_[p], p);
+        pick(p, caller_dirty);
+      }
+      for (Slab& slab : run.slabs) {
+        round.insert(round.end(), slab.picks.begin(), slab.picks.end());
+        slab.picks.clear();
+      }
+      std::sort(round.begin(), round.end(), key_less);
+      for (const auto& [e, p] : round) {
+        if (next == until) break;  // the stage's last round went beyond it: left unset
+        mask_.rank[p] = next++;
+      }
+      fraction_ = static_cast<double>(next) / static_cast<double>(lat_.n);
+      const double fit = kRoundPicks * static_cast<double>(count) /
+                         std::max<double>(1.0, static_cast<double>(round.size()));
+      step = static_cast<float>(step * std::clamp(fit, 0.5, 2.0));
+      if (global_min() == kNone) break;
+    }
+    return until;
+  }
+
   const ThresholdParams& params_;
   detail::MaskKernel kernel_;
   const ProgressCallback& progress_;
@@ -467,9 +751,10 @@ class Builder {
   double fraction_ = 0;
   std::uint64_t steps_ = 0;
 
+  static constexpr const char* kCancelled = "mask generation cancelled";
   void tick() {
     if (++steps_ % kStepsPerReport == 0 && progress_ && !progress_(fraction_)) {
-      throw Error(ErrorCode::cancelled, "", "mask generation cancelled");
+      throw Error(ErrorCode::cancelled, "", kCancelled);
     }
   }
   Xoshiro256pp rng_;
@@ -496,6 +781,7 @@ void ThresholdParams::validate() const {
   if (pixels > 2147483648.0) {
     throw Error(ErrorCode::invalid_argument, "size", "size: a mask holds at most 2^31 pixels");
   }
+  validate_threads(threads);
   if (!(radius == 0 || (std::isfinite(radius) && radius > 1))) {
     throw Error(ErrorCode::invalid_argument, "radius",
                 "radius: a threshold mask needs R > 1 (at R <= 1 every pixel is in the set)");

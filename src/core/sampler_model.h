@@ -22,8 +22,7 @@ constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_
 // Sub-cells stop splitting at this level (side 2^-kMaxLevel of the cell): the bounded departure
 // of src/core/SAMPLER.md. Each thread keeps scratch buffers for every level.
 constexpr int kMaxLevel = 32;
-// Threads: at most this many, and each with a slab of at least this many cells' thickness.
-constexpr unsigned kMaxThreads = 1024;
+// Each sampling thread's slab is at least this many cells thick.
 constexpr double kMinSlabCells = 4;
 
 // Cells per axis: the most whose side is still at least R, so that every point within R of a
@@ -33,8 +32,7 @@ double cells_per_axis(double extent, double radius);
 // Cells of the whole grid, as a double so that an absurd box cannot overflow.
 double grid_cells(const SamplerParams& p);
 
-// Threads a job samples with: SamplerParams::threads (0: the hardware's), fewer on a grid too
-// small to share.
+// Threads a job samples with: SamplerParams::threads, fewer on a grid too small to share.
 unsigned sampler_threads(const SamplerParams& p);
 
 // Heap bytes of one sampling thread's own buffers (scratch per level, free-cover lists aside).

@@ -4,13 +4,13 @@
 #include <pdsgen/error.h>
 #include <pdsgen/sampler.h>
 
+#include "point_distance.h"
 #include "sampler_model.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
-#include <thread>
 
 namespace pdsgen {
 
@@ -74,9 +74,7 @@ double grid_cells(const SamplerParams& p) {
 }
 
 unsigned sampler_threads(const SamplerParams& p) {
-  unsigned threads = p.threads;
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = std::min(threads, kMaxThreads);
+  const auto threads = static_cast<unsigned>(std::clamp(p.threads, 1, kMaxThreads));
   // A worker's slab should be several cells thick, and a periodic axis of fewer than three cells
   // makes a cell its own neighbour.
   double slowest = cells_per_axis(p.extent[p.dimension - 1], p.radius);
@@ -162,13 +160,7 @@ double ball_volume(int dimension, double r) {
 
 double box_distance2(int dimension, const std::array<double, 3>& extent, Boundary boundary,
                      const double* a, const double* b) {
-  double d2 = 0;
-  for (int axis = 0; axis < dimension; ++axis) {
-    double d = std::fabs(a[axis] - b[axis]);
-    if (boundary == Boundary::periodic) d = std::min(d, extent[axis] - d);
-    d2 += d * d;
-  }
-  return d2;
+  return detail::point_distance2(dimension, extent, boundary == Boundary::periodic, a, b);
 }
 
 double PointSet::coverage() const {
@@ -195,9 +187,7 @@ void SamplerParams::validate() const {
     invalid("time", "must be a finite number >= 0");
   }
   if (stop == StopRule::count && count == 0) invalid("count", "must be at least 1");
-  if (threads > detail::kMaxThreads) {
-    invalid("threads", "must be at most " + std::to_string(detail::kMaxThreads));
-  }
+  validate_threads(threads);
 
   // Size checks in floating point, before any integer arithmetic can overflow: first the
   // budget (whose message gives the figures), then the grid's 32-bit indices.

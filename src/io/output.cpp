@@ -76,14 +76,14 @@ std::vector<float> channel_values(const OutputPlan& plan, const Pattern& pattern
   const PointSet& points = pattern.points[channel];
   switch (plan.mask) {
     case Mask::distance: {
-      std::vector<float> values = rasterize_distance(points, hold_per_row);
+      std::vector<float> values = rasterize_distance(points, hold_per_row, pattern.threads);
       if (integer) {
         for (float& v : values) v = static_cast<float>(std::min(1.0, v / pattern.radius));
       }
       return values;
     }
     case Mask::cells:
-      return rasterize_cells(points, pattern.seeds[channel], hold_per_row);
+      return rasterize_cells(points, pattern.seeds[channel], hold_per_row, pattern.threads);
     default:
       return rasterize_dots(points);
   }

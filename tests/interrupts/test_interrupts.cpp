@@ -351,6 +351,29 @@ TEST_CASE("SIGTERM while a big distance image is rasterized ends pdsgen within a
                scratch, "rasterizing@512", "1000/1000 sampling", SIGTERM, "distance rasterization");
 }
 
+TEST_CASE("SIGINT while threads sample, rasterize or build a mask ends pdsgen within a second",
+          "[interrupts]") {
+  Scratch scratch;
+  SECTION("distance, 4 threads") {
+    interrupt_at({pdsgen(), "--progress", "--threads", "4", "--tile", "1024", "--radius", "16",
+                  "--mask", "distance", "-o", (scratch.out / "d.exr").string()},
+                 // The calling thread reports its own quarter of the rows: held halfway down it.
+                 scratch, "rasterizing@128", "1000/1000 sampling", SIGINT,
+                 "distance rasterization, 4 threads");
+  }
+  SECTION("threshold, 3 threads") {
+    interrupt_at({pdsgen(), "--progress", "--threads", "3", "--tile", "256", "--mask", "threshold",
+                  "-o", (scratch.out / "t.png").string()},
+                 scratch, "threshold@3", "/1000 threshold mask", SIGINT,
+                 "threshold mask, 3 threads");
+  }
+  SECTION("sampling, 2 threads") {
+    interrupt_at({pdsgen(), "--progress", "--threads", "2", "--tile", "1024", "--radius", "1", "-o",
+                  (scratch.out / "p.csv").string()},
+                 scratch, "sampling@3", "/1000 sampling", SIGINT, "sampling, 2 threads");
+  }
+}
+
 TEST_CASE("a signal while files are written removes the temporaries and keeps the old file",
           "[interrupts]") {
   for (const int signo : {SIGINT, SIGTERM}) {
