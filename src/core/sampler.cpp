@@ -92,6 +92,9 @@ class Sampler {
         mask_(side_, params.radius, cover_limit2_),
         streams_(params.seed),
         threads_(detail::sampler_threads(params)),
+        slab_count_(threads_ > 1 ? static_cast<unsigned>(std::min<std::uint64_t>(
+                                       grid_.count(), kSlabsPerThread * threads_))
+                                 : 1),
         concurrent_(threads_ > 1),
         covers_(kCoverChunkBits, cover_chunks(grid_.count(), threads_)),
         points_(0, point_blocks(params, threads_)) {
@@ -243,8 +246,9 @@ class Sampler {
     std::uint32_t boxes = 0;    // boxes set in the mask
   };
   // What one thread needs of its own: scratch buffers, free cover slots, the block its points
-  // go to, and its counters.
-  struct Worker {
+  // go to, and its counters. Aligned to a cache line, so that one worker's counters never share
+  // a line with another's buffers (that false sharing cost a quarter of the speed-up).
+  struct alignas(64) Worker {
     explicit Worker(std::size_t images)
         : images(images),
           fresh_images(images),
@@ -295,23 +299,28 @@ class Sampler {
   // --- Workers ---------------------------------------------------------------------------
 
   // The cells of slab s: contiguous runs of the flat (x fastest) order, so slabs of the
-  // slowest axis, one per worker.
+  // slowest axis. Several per worker, taken in turn by whichever worker is free, so that a
+  // worker whose slabs needed less work does not wait idle at the end.
+  static constexpr unsigned kSlabsPerThread = 8;
   std::pair<std::int64_t, std::int64_t> slab_range(unsigned s) const {
     const auto cells = static_cast<std::int64_t>(cell_count_);
-    return {cells * s / threads_, cells * (s + 1) / threads_};
+    return {cells * s / slab_count_, cells * (s + 1) / slab_count_};
   }
 
-  // Runs task(worker, slab) for every slab, slab t on thread t (the calling thread is worker 0),
-  // and waits for all. A thread that cannot be started leaves its slab to worker 0: the output
+  // Runs task(worker, slab) for every slab on the workers (the calling thread is worker 0) and
+  // waits for all. A thread that cannot be started leaves its share to the others: the output
   // does not depend on who does the work. The first failure stops every worker and is rethrown.
   template <typename Task>
   void run_workers(Task&& task) {
     stop_.store(false);
     finished_.store(0);
+    next_slab_.store(0);
     std::vector<std::thread> threads;
-    const auto guarded = [&](unsigned worker, unsigned slab) {
+    const auto guarded = [&](unsigned worker) {
       try {
-        task(workers_[worker], slab);
+        for (unsigned slab; (slab = next_slab_.fetch_add(1)) < slab_count_;) {
+          task(workers_[worker], slab);
+        }
       } catch (const Stopped&) {
       } catch (...) {
         record_failure();
@@ -321,16 +330,14 @@ class Sampler {
     for (; started < threads_; ++started) {
       try {
         threads.emplace_back([&guarded, this, started] {
-          guarded(started, started);
+          guarded(started);
           finished_.fetch_add(1);
         });
       } catch (const std::system_error&) {
         break;
       }
     }
-    for (unsigned slab = 0; slab < threads_; ++slab) {
-      if (slab == 0 || slab >= started) guarded(0, slab);
-    }
+    guarded(0);
     // Worker 0 reports progress (and so notices a cancel) until the others are done too.
     while (finished_.load() + 1 < started && !stop_.load()) {
       try {
@@ -1068,7 +1075,8 @@ class Sampler {
   const double cover_limit2_;
   const Mask mask_;
   const detail::ProposalStreams streams_;
-  const unsigned threads_;  // workers, one slab each
+  const unsigned threads_;     // workers
+  const unsigned slab_count_;  // slabs of the grid, shared out among the workers
   const bool concurrent_;   // more than one: visits claim their cells
   std::array<double, D> extent_{};
   std::uint64_t cell_count_ = 0;
@@ -1093,6 +1101,7 @@ class Sampler {
   std::deque<Worker> workers_;
   std::atomic<bool> stop_{false};
   std::atomic<unsigned> finished_{0};
+  std::atomic<unsigned> next_slab_{0};
   std::atomic<std::uint64_t> swept_{0};
   std::mutex error_mutex_;
   std::exception_ptr error_;
