@@ -127,9 +127,9 @@ TEST_CASE("cancelling a threaded run stops every worker", "[sampler][threads][pr
   // Progress is reported from the calling thread and reaches 1.
   std::vector<double> seen;
   pdsgen::sample(p, {nullptr, [&](double fraction) {
-                      seen.push_back(fraction);
-                      return true;
-                    }});
+                       seen.push_back(fraction);
+                       return true;
+                     }});
   REQUIRE(seen.size() >= 3);
   CHECK(seen.back() == 1.0);
 }

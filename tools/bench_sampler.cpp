@@ -121,9 +121,9 @@ struct Row {
   double seconds = 0.0;
   double wall = 0.0;
   std::size_t peak_bytes = 0;
-  double darts = -1.0;   // < 0: not measured
+  double darts = -1.0;    // < 0: not measured
   double clashes = -1.0;  // pdsgen: visits deferred / visits, < 0: not applicable
-  double splits = -1.0;  // < 0: not applicable
+  double splits = -1.0;   // < 0: not applicable
 };
 
 double saturation(int dimension) {

@@ -1077,7 +1077,7 @@ class Sampler {
   const detail::ProposalStreams streams_;
   const unsigned threads_;     // workers
   const unsigned slab_count_;  // slabs of the grid, shared out among the workers
-  const bool concurrent_;   // more than one: visits claim their cells
+  const bool concurrent_;      // more than one: visits claim their cells
   std::array<double, D> extent_{};
   std::uint64_t cell_count_ = 0;
   std::size_t max_per_cell_ = 1;
