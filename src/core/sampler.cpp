@@ -61,9 +61,9 @@ constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole ce
 constexpr std::uint32_t kDone = 0xfffffffeu;     // no free space left (or past the time limit)
 constexpr std::uint32_t kNoPoint = 0xffffffffu;  // end of a cell's list of points
 
-// Points per block of the point store (a power of two), and log2 of the covers per chunk of the
-// cover store. A worker holds one partly used block and up to two chunks of free cover slots.
-constexpr int kPointBlockBits = 10;
+// Points per block of the point store, and log2 of the covers per chunk of the cover store. A
+// worker holds one partly used block and up to two chunks of free cover slots.
+using detail::kPointBlockBits;
 constexpr std::uint32_t kPointsPerBlock = std::uint32_t{1} << kPointBlockBits;
 constexpr int kCoverChunkBits = 6;
 constexpr std::size_t kCoversPerChunk = std::size_t{1} << kCoverChunkBits;
@@ -101,11 +101,8 @@ class Sampler {
     for (int a = 0; a < D; ++a) extent_[a] = params.extent[a];
     cell_volume_ = grid_.cell_volume();
     cell_count_ = grid_.count();
-    // Balls of radius R/2 around a cell's points are disjoint and lie in the cell grown by
-    // R/2 on every side: that bounds the points per cell, and so the images of a gather.
-    double grown = 1.0;
-    for (int a = 0; a < D; ++a) grown *= side_[a] + params.radius;
-    max_per_cell_ = static_cast<std::size_t>(grown / ball_volume(D, params.radius / 2)) + 1;
+    // The points per cell bound the images of a gather.
+    max_per_cell_ = static_cast<std::size_t>(detail::max_points_per_cell(params));
     // detail::worker_bytes() models these buffers for the memory estimate.
     const std::size_t images = (grid_.neighbours() + 1) * max_per_cell_;
     for (unsigned t = 0; t < threads_; ++t) workers_.emplace_back(images);

@@ -22,6 +22,9 @@ constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_
 // Sub-cells stop splitting at this level (side 2^-kMaxLevel of the cell): the bounded departure
 // of src/core/SAMPLER.md. Each thread keeps scratch buffers for every level.
 constexpr int kMaxLevel = 32;
+// log2 of the points per block of the sampler's point store: each thread fills one block at a
+// time.
+constexpr int kPointBlockBits = 10;
 // Each sampling thread's slab is at least this many cells thick.
 constexpr double kMinSlabCells = 4;
 
@@ -34,6 +37,10 @@ double grid_cells(const SamplerParams& p);
 
 // Threads a job samples with: SamplerParams::threads, fewer on a grid too small to share.
 unsigned sampler_threads(const SamplerParams& p);
+
+// The most points one grid cell can hold: balls of radius R/2 around them are disjoint and lie
+// in the cell grown by R/2 on every side.
+double max_points_per_cell(const SamplerParams& p);
 
 // Heap bytes of one sampling thread's own buffers (scratch per level, free-cover lists aside).
 double worker_bytes(const SamplerParams& p);

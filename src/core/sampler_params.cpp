@@ -85,21 +85,22 @@ unsigned sampler_threads(const SamplerParams& p) {
   return static_cast<unsigned>(std::max(1.0, std::min(static_cast<double>(threads), thick)));
 }
 
-double worker_bytes(const SamplerParams& p) {
-  // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
-  // with at most max_per_cell points), once per split level and twice more, with a lattice
-  // mask per image and level; and one block of the point store.
+double max_points_per_cell(const SamplerParams& p) {
   double grown = 1;
-  int cells = 1;
   for (int a = 0; a < p.dimension; ++a) {
     grown *= p.extent[a] / cells_per_axis(p.extent[a], p.radius) + p.radius;
-    cells *= 3;
   }
-  const double per_cell = std::floor(grown / ball_volume(p.dimension, p.radius / 2)) + 1;
-  const double images = cells * per_cell;
+  return std::floor(grown / ball_volume(p.dimension, p.radius / 2)) + 1;
+}
+
+double worker_bytes(const SamplerParams& p) {
+  // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
+  // with at most max_points_per_cell points), once per split level and twice more, with a
+  // lattice mask per image and level; and one block of the point store.
+  const double images = (p.dimension == 2 ? 9 : 27) * max_points_per_cell(p);
   const double image_bytes = 8.0 * p.dimension + 8;
   const double levels = kMaxLevel + 2;
-  const double block_bytes = (8.0 * (p.dimension + 1) + 4) * 1024;
+  const double block_bytes = (8.0 * (p.dimension + 1) + 4) * (1 << kPointBlockBits);
   return images * (levels * (image_bytes + 4) + 2 * image_bytes) + block_bytes;
 }
 
