@@ -42,6 +42,9 @@ std::vector<Case> cases() {
   for (const Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
     const std::string b = boundary == Boundary::periodic ? "periodic" : "bounded";
     list.push_back({"2D 160 x 120 " + b, make(2, {160, 120, 0}, boundary, 3)});
+    // Slabs thick enough for private cells, which only their own worker touches, up to 4
+    // threads (SAMPLER.md, "Threads").
+    list.push_back({"2D 300 x 600 " + b, make(2, {300, 600, 0}, boundary, 11)});
     list.push_back({"3D 24 x 20 x 28 " + b, make(3, {24, 20, 28}, boundary, 4)});
     SamplerParams timed = make(2, {150, 90.5, 0}, boundary, 5);
     timed.stop = StopRule::time;
@@ -91,6 +94,8 @@ TEST_CASE("every thread count gives the same bytes", "[sampler][threads]") {
       // The same work, whoever did it: every visit is a maximal run of one cell's proposals.
       CHECK(stats.darts == serial_stats.darts);
       CHECK(stats.visits == serial_stats.visits);
+      // Walks that left their slab were deferred, and finished later.
+      if (c.name.rfind("2D 300 x 600", 0) == 0 && threads <= 4) CHECK(stats.deferred > 0);
     }
   }
 }

@@ -20,6 +20,8 @@
 //   splits/pt    pdsgen: SampleStats::splits / points;
 //   clashes/visit  pdsgen: visits put off because a neighbour was being visited by another
 //                thread, per visit (SampleStats::clashes / visits): the cost of sharing;
+//   deferred/cell  pdsgen: cells whose walk left their thread's slab, finished in a second
+//                pass with claims (SampleStats::deferred / cells);
 //   N/N_sat      coverage theta / theta_J: 1 for an exact saturated set, about 0.9 for Bridson.
 //
 // Recipes (build dir build-bench, from the repository root):
@@ -121,9 +123,10 @@ struct Row {
   double seconds = 0.0;
   double wall = 0.0;
   std::size_t peak_bytes = 0;
-  double darts = -1.0;    // < 0: not measured
-  double clashes = -1.0;  // pdsgen: visits deferred / visits, < 0: not applicable
-  double splits = -1.0;   // < 0: not applicable
+  double darts = -1.0;     // < 0: not measured
+  double clashes = -1.0;   // pdsgen: visits put off / visits, < 0: not applicable
+  double deferred = -1.0;  // pdsgen: cells deferred / cells, < 0: not applicable
+  double splits = -1.0;    // < 0: not applicable
 };
 
 double saturation(int dimension) {
@@ -138,8 +141,8 @@ double box_side(const Case& c) {
 void print_header() {
   std::printf(
       "| method | dim | box side | points | CPU s | M pts/CPU-s | wall s | peak B/pt | darts/pt | "
-      "splits/pt | clashes/visit | N/N_sat |\n");
-  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+      "splits/pt | clashes/visit | deferred/cell | N/N_sat |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::fflush(stdout);
 }
 
@@ -147,13 +150,14 @@ void print_row(const Row& r) {
   const double n = static_cast<double>(r.points);
   const double v = pdsgen::ball_volume(r.dimension, kRadius / 2.0);
   const double theta = n * v / std::pow(r.side, r.dimension);
-  char darts[32] = "-", splits[32] = "-", clashes[32] = "-";
+  char darts[32] = "-", splits[32] = "-", clashes[32] = "-", deferred[32] = "-";
   if (r.clashes >= 0.0) std::snprintf(clashes, sizeof clashes, "%.2g", r.clashes);
+  if (r.deferred >= 0.0) std::snprintf(deferred, sizeof deferred, "%.2g", r.deferred);
   if (r.darts >= 0.0) std::snprintf(darts, sizeof darts, "%.2f", r.darts / n);
   if (r.splits >= 0.0) std::snprintf(splits, sizeof splits, "%.2f", r.splits / n);
-  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.3f | %.1f | %s | %s | %s | %.4f |\n",
+  std::printf("| %s | %dD | %.2f | %zu | %.3f | %.3f | %.3f | %.1f | %s | %s | %s | %s | %.4f |\n",
               r.method.c_str(), r.dimension, r.side, r.points, r.seconds, n / r.seconds / 1e6,
-              r.wall, static_cast<double>(r.peak_bytes) / n, darts, splits, clashes,
+              r.wall, static_cast<double>(r.peak_bytes) / n, darts, splits, clashes, deferred,
               theta / saturation(r.dimension));
   std::fflush(stdout);
 }
@@ -255,6 +259,7 @@ bool run_one(const Options& opt, const Case& c, Method method, unsigned threads 
       row.darts = static_cast<double>(stats.darts);
       row.splits = static_cast<double>(stats.splits);
       row.clashes = static_cast<double>(stats.clashes) / static_cast<double>(stats.visits);
+      row.deferred = static_cast<double>(stats.deferred) / static_cast<double>(stats.cells);
       if (opt.check) positions = std::move(set.positions);
     } else if (method == Method::tph) {
 #ifdef PDSGEN_BENCH_HAVE_TPH

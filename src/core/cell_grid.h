@@ -71,6 +71,11 @@ class CellGrid {
   }
   const std::vector<std::int64_t>& flat_offsets() const { return flat_offsets_; }
 
+  // The slowest axis's layers (rows in 2D, planes in 3D): cells per layer, and the layers a
+  // neighbourhood reaches on either side.
+  std::int64_t layer_cells() const { return stride_[D - 1]; }
+  std::int64_t layer_reach() const { return reach_[D - 1]; }
+
   // Calls visit(cell, image_shift) for every neighbour of the cell c at multi-index i; the shift
   // (a multiple of the extents) maps the neighbour's coordinates to the image next to i.
   template <typename Visit>

@@ -1,13 +1,13 @@
-// A parallel loop for the core's rasterizers and masks: std::thread only, no I/O.
+// The core's threads: std::thread only, no I/O. run_parts() shares parts out among threads
+// (the sampler's slabs); parallel_for() is the loop of the rasterizers and masks on top of it.
 //
 // parallel_for() splits [0, count) into contiguous parts fixed by (count, threads) alone and
 // hands each part to a body that writes only its own outputs, so the result is the same for
-// every thread count. The calling thread runs the first part and is the only one that calls the
-// progress callback (user code, a console or Python: never called concurrently). A cancellation
-// or a body's exception stops the other parts at their next step and is rethrown on the calling
-// thread once every worker has joined; when several parts fail, the lowest part's exception wins.
-// A thread that cannot be started is not an error: its parts run on the threads that did start.
-// Internal to the core.
+// every thread count. Only the calling thread calls the progress callback (user code, a console
+// or Python: never called concurrently). A cancellation or a body's exception stops the other
+// parts at their next step and is rethrown on the calling thread once every worker has joined;
+// when several parts fail, the lowest part's exception wins. A thread that cannot be started is
+// not an error: its parts run on the threads that did start. Internal to the core.
 #pragma once
 
 #include <algorithm>
@@ -58,6 +58,7 @@ class ParallelRun {
   bool report() { return report(done_.load(std::memory_order_relaxed)); }
 
   void stop() { stop_.store(true, std::memory_order_relaxed); }
+  std::atomic<bool>& stop_flag() { return stop_; }
   bool stopping() const { return stop_.load(std::memory_order_relaxed); }
   bool cancelled() const { return cancelled_; }
 
@@ -88,6 +89,80 @@ inline std::pair<std::size_t, std::size_t> part_range(std::size_t count, std::si
   return {count * i / parts, count * (i + 1) / parts};
 }
 
+// Runs task(part, worker) for every part in [0, parts) on up to `threads` threads: the calling
+// thread is worker 0, the others 1, 2, ...; each takes the next part not yet taken, so a part's
+// output must not depend on which worker ran it. A task's exception sets `stop`, no further
+// part starts (running tasks should watch `stop` and return), and once every worker has joined
+// the exception of the lowest failed part is rethrown. While the calling thread waits for the
+// others it calls wait() every few milliseconds (progress); what wait() throws sets `stop` and
+// is rethrown first. A thread that cannot be started is not an error: the others take its parts.
+template <typename Task, typename Wait>
+void run_parts(std::size_t threads, std::size_t parts, std::atomic<bool>& stop, Task&& task,
+               Wait&& wait) {
+  std::vector<std::exception_ptr> failures(parts);
+  std::exception_ptr wait_failure;
+  std::atomic<std::size_t> next_part{0};
+  const auto take_parts = [&](std::size_t worker) {
+    for (std::size_t i;
+         !stop.load(std::memory_order_relaxed) && (i = next_part.fetch_add(1)) < parts;) {
+      try {
+        task(i, worker);
+      } catch (...) {
+        failures[i] = std::current_exception();
+        stop.store(true);
+      }
+    }
+  };
+  std::mutex mutex;
+  std::condition_variable finished;
+  std::size_t running = 0;
+  std::vector<std::thread> pool;
+  const std::size_t wanted = std::min(threads, parts);
+  for (std::size_t worker = 1; worker < wanted; ++worker) {
+    if (thread_start_limit.load() >= 0 &&
+        static_cast<int>(pool.size()) >= thread_start_limit.load()) {
+      break;
+    }
+    try {
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ++running;
+      }
+      pool.emplace_back([&, worker] {
+        take_parts(worker);
+        const std::lock_guard<std::mutex> lock(mutex);
+        --running;
+        finished.notify_one();
+      });
+    } catch (const std::system_error&) {
+      const std::lock_guard<std::mutex> lock(mutex);
+      --running;
+      break;  // fewer threads: the ones running (and this one) take the remaining parts
+    }
+  }
+  take_parts(0);
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    while (running > 0) {
+      if (finished.wait_for(lock, std::chrono::milliseconds(2)) == std::cv_status::timeout) {
+        lock.unlock();
+        try {
+          wait();
+        } catch (...) {
+          if (!wait_failure) wait_failure = std::current_exception();
+          stop.store(true);
+        }
+        lock.lock();
+      }
+    }
+  }
+  for (std::thread& thread : pool) thread.join();
+  if (wait_failure) std::rethrow_exception(wait_failure);
+  for (const std::exception_ptr& failure : failures) {
+    if (failure) std::rethrow_exception(failure);
+  }
+}
+
 // Runs body(begin, end, steps) over the parts of [0, count) on up to `threads` threads, the
 // calling one included. `steps()` must be called once per unit; when it returns false the
 // body returns. With one thread this is a plain call on the calling thread. Throws
@@ -100,75 +175,14 @@ void parallel_for(int threads, std::size_t count, const ProgressCallback& progre
   ParallelRun run(count, progress);
   if (parts == 1) {
     body(std::size_t{0}, count, Steps{run, true});
-    if (run.cancelled()) throw Error(ErrorCode::cancelled, "", cancel_message);
-    return;
-  }
-  std::vector<std::exception_ptr> failures(parts);
-  // Parts are taken in order by whichever thread is free; a part's output does not depend on
-  // which thread ran it.
-  std::atomic<std::size_t> next_part{1};
-  std::mutex mutex;
-  std::condition_variable finished;
-  std::size_t running = 0;
-  const auto run_part = [&](std::size_t i, bool on_caller) {
-    try {
-      const auto [begin, end] = part_range(count, parts, i);
-      body(begin, end, Steps{run, on_caller});
-    } catch (...) {
-      failures[i] = std::current_exception();
-      run.stop();
-    }
-  };
-  const auto worker = [&] {
-    for (std::size_t i; !run.stopping() && (i = next_part.fetch_add(1)) < parts;) {
-      run_part(i, false);
-    }
-    const std::lock_guard<std::mutex> lock(mutex);
-    --running;
-    finished.notify_one();
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(parts - 1);
-  for (std::size_t t = 1; t < parts; ++t) {
-    if (thread_start_limit.load() >= 0 &&
-        static_cast<int>(pool.size()) >= thread_start_limit.load()) {
-      break;
-    }
-    try {
-      {
-        const std::lock_guard<std::mutex> lock(mutex);
-        ++running;
-      }
-      pool.emplace_back(worker);
-    } catch (const std::system_error&) {
-      const std::lock_guard<std::mutex> lock(mutex);
-      --running;
-      break;  // fewer threads: the ones running (and this one) take the remaining parts
-    }
-  }
-  run_part(0, true);
-  for (std::size_t i; !run.stopping() && (i = next_part.fetch_add(1)) < parts;) {
-    run_part(i, true);
-  }
-  // Wait for the workers, still reporting progress so that a cancellation is seen promptly.
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    while (running > 0) {
-      if (finished.wait_for(lock, std::chrono::milliseconds(5)) == std::cv_status::timeout) {
-        lock.unlock();
-        try {
-          run.report();
-        } catch (...) {  // a callback that throws: stop, and rethrow once all have joined
-          if (!failures[0]) failures[0] = std::current_exception();
-          run.stop();
-        }
-        lock.lock();
-      }
-    }
-  }
-  for (std::thread& thread : pool) thread.join();
-  for (const std::exception_ptr& failure : failures) {
-    if (failure) std::rethrow_exception(failure);
+  } else {
+    run_parts(
+        parts, parts, run.stop_flag(),
+        [&](std::size_t i, std::size_t worker) {
+          const auto [begin, end] = part_range(count, parts, i);
+          body(begin, end, Steps{run, worker == 0});
+        },
+        [&] { run.report(); });
   }
   if (run.cancelled()) throw Error(ErrorCode::cancelled, "", cancel_message);
 }

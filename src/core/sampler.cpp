@@ -12,18 +12,17 @@
 #include "cell_grid.h"
 #include "chunked_store.h"
 #include "cover_geometry.h"
+#include "parallel.h"
 #include "proposal_streams.h"
 #include "sampler_model.h"
 
 #include <algorithm>
 #include <atomic>
 #include <cassert>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <deque>
-#include <exception>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -106,6 +105,10 @@ class Sampler {
     // detail::worker_bytes() models these buffers for the memory estimate.
     const std::size_t images = (grid_.neighbours() + 1) * max_per_cell_;
     for (unsigned t = 0; t < threads_; ++t) workers_.emplace_back(images);
+    deferred_.resize(slab_count_);
+    slab_swept_.reset(new std::atomic<bool>[slab_count_]);
+    adopted_.reset(new std::atomic<bool>[slab_count_]);
+    leftover_.resize(slab_count_);
   }
 
   // A limit above every finite time: the run goes on to saturation.
@@ -163,7 +166,13 @@ class Sampler {
     progress_span_ = params_.stop == StopRule::count ? 0.75 : 1.0;
     for (;;) {
       swept_.store(0);
+      for (unsigned slab = 0; slab < slab_count_; ++slab) {
+        slab_swept_[slab].store(false);
+        adopted_[slab].store(false);
+        leftover_[slab].clear();
+      }
       run_workers([&](Worker& w, unsigned slab) { sweep(w, slab); });
+      if (concurrent_) run_workers([&](Worker& w, unsigned slab) { resolve_deferred(w, slab); });
       if (params_.stop != StopRule::count || kept_points() >= params_.count ||
           tau_limit_ == kNoLimit) {
         break;
@@ -229,6 +238,13 @@ class Sampler {
     std::int64_t cell;
     Index index;
   };
+  // A slab being swept: its flat cell range and the cells whose walks left it.
+  struct Slab {
+    std::int64_t begin, end;
+    std::pair<std::int64_t, std::int64_t> private_layers;
+    std::vector<std::int64_t>* deferred;
+    bool holds(std::int64_t c) const { return c >= begin && c < end; }
+  };
   // A kept point seen from a cell: its image's coordinates in the cell's frame.
   struct Image {
     std::array<double, D> x;
@@ -266,6 +282,7 @@ class Sampler {
     std::uint64_t splits = 0;
     std::uint64_t dropped = 0;
     std::uint64_t clashes = 0;
+    std::uint64_t deferred = 0;
     std::uint64_t live_subcells = 0;
     std::uint64_t peak_subcells = 0;
   };
@@ -299,61 +316,35 @@ class Sampler {
   // slowest axis. Several per worker, taken in turn by whichever worker is free, so that a
   // worker whose slabs needed less work does not wait idle at the end.
   static constexpr unsigned kSlabsPerThread = 8;
+  // Layers at each end of a slab whose cells other workers' walks may visit (open_to_all): the
+  // more, the fewer walks are deferred and the more visits claim.
+  static constexpr std::int64_t kSharedLayers = 2;
   std::pair<std::int64_t, std::int64_t> slab_range(unsigned s) const {
     const auto cells = static_cast<std::int64_t>(cell_count_);
     return {cells * s / slab_count_, cells * (s + 1) / slab_count_};
   }
 
-  // Runs task(worker, slab) for every slab on the workers (the calling thread is worker 0) and
-  // waits for all. A thread that cannot be started leaves its share to the others: the output
-  // does not depend on who does the work. The first failure stops every worker and is rethrown.
+  // Runs task(worker, slab) for every slab on the workers (the calling thread is worker 0,
+  // detail::run_parts) and waits for all. A thread that cannot be started leaves its share to
+  // the others: the output does not depend on who does the work. A failure stops every worker
+  // (they throw Stopped at their next check) and is rethrown.
   template <typename Task>
   void run_workers(Task&& task) {
     stop_.store(false);
-    finished_.store(0);
-    next_slab_.store(0);
-    std::vector<std::thread> threads;
-    const auto guarded = [&](unsigned worker) {
-      try {
-        for (unsigned slab; (slab = next_slab_.fetch_add(1)) < slab_count_;) {
-          task(workers_[worker], slab);
-        }
-      } catch (const Stopped&) {
-      } catch (...) {
-        record_failure();
-      }
-    };
-    unsigned started = 1;
-    for (; started < threads_; ++started) {
-      try {
-        threads.emplace_back([&guarded, this, started] {
-          guarded(started);
-          finished_.fetch_add(1);
+    detail::run_parts(
+        threads_, slab_count_, stop_,
+        [&](std::size_t slab, std::size_t worker) {
+          try {
+            task(workers_[worker], static_cast<unsigned>(slab));
+          } catch (const Stopped&) {
+          }
+        },
+        [&] {
+          try {
+            check_progress(workers_[0]);
+          } catch (const Stopped&) {
+          }
         });
-      } catch (const std::system_error&) {
-        break;
-      }
-    }
-    guarded(0);
-    // Worker 0 reports progress (and so notices a cancel) until the others are done too.
-    while (finished_.load() + 1 < started && !stop_.load()) {
-      try {
-        check_progress(workers_[0]);
-      } catch (const Stopped&) {
-      } catch (...) {
-        record_failure();
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-    for (std::thread& thread : threads) thread.join();
-    if (error_) std::rethrow_exception(error_);
-  }
-
-  // Keeps the first failure of any worker and stops the others.
-  void record_failure() {
-    std::lock_guard<std::mutex> lock(error_mutex_);
-    if (!error_) error_ = std::current_exception();
-    stop_.store(true);
   }
 
   // Worker 0 reports the fraction swept to the progress callback (and throws when it cancels);
@@ -367,17 +358,89 @@ class Sampler {
     if (!(*progress_)(fraction)) throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
   }
 
-  // Resolves every proposal of slab s's cells up to tau_limit_.
+  // Resolves every proposal of slab s's cells up to tau_limit_. With several workers the walks
+  // stay inside the slab (SAMPLER.md, "Threads"): a cell whose walk leads out of it goes to the
+  // slab's deferred list instead.
   void sweep(Worker& w, unsigned slab) {
     const auto [begin, end] = slab_range(slab);
+    const Slab own{begin, end, private_layers_of(slab), &deferred_[slab]};
+    own.deferred->clear();
     Index index = grid_.unflatten(begin);
     for (std::int64_t c = begin; c < end; ++c) {
       if ((c - begin) % kCellsPerProgress == 0) {
         if (c > begin) swept_.fetch_add(kCellsPerProgress, std::memory_order_relaxed);
         check_progress(w);
       }
-      resolve(w, c, index);
+      resolve(w, c, index, concurrent_ ? &own : nullptr);
       grid_.advance(index);
+    }
+    if (!concurrent_) return;
+    // The slabs next to this one may be swept by now, which lets some deferred walks through.
+    std::vector<std::int64_t> retry;
+    retry.swap(*own.deferred);
+    for (const std::int64_t c : retry) resolve(w, c, grid_.unflatten(c), &own);
+    w.deferred += own.deferred->size();
+    slab_swept_[slab].store(true);
+    // Deferred cells hold their covers until resolved: finish them as soon as every slab next
+    // to theirs is swept, not at the end of the pass.
+    for (const unsigned next : {slab + slab_count_ - 1, slab, slab + 1})
+      adopt(w, next % slab_count_);
+  }
+
+  // Resolves the cells deferred in slab s once s and the slabs on either side are swept, by
+  // walks that may visit any cell open_to_all() allows, each visit claimed; a walk that would
+  // go elsewhere leaves its cell to the last pass.
+  void adopt(Worker& w, unsigned s) {
+    for (const unsigned n : {s + slab_count_ - 1, s, s + 1}) {
+      if (!slab_swept_[n % slab_count_].load()) return;
+    }
+    if (adopted_[s].exchange(true)) return;
+    const Slab guest{0, 0, {0, 0}, &leftover_[s]};
+    for (const std::int64_t c : deferred_[s]) resolve(w, c, grid_.unflatten(c), &guest);
+  }
+
+  // The layers of slab s whose cells are private to its sweep: their neighbourhoods lie in
+  // whole layers of the slab, kSharedLayers or more from its ends. None in a slab thinner than
+  // kPrivateMargins margins: there the few private cells save less than the walks they defer
+  // cost, in time and in covers held.
+  static constexpr std::int64_t kPrivateMargins = 6;
+  std::pair<std::int64_t, std::int64_t> private_layers_of(unsigned s) const {
+    const auto [begin, end] = slab_range(s);
+    const std::int64_t layer = grid_.layer_cells();
+    const std::int64_t margin = kSharedLayers + grid_.layer_reach();
+    const std::int64_t first = (begin + layer - 1) / layer, last = end / layer;
+    if (last - first < kPrivateMargins * margin) return {0, 0};
+    return {first + margin, last - margin};
+  }
+  static bool holds(const std::pair<std::int64_t, std::int64_t>& layers, std::int64_t y) {
+    return y >= layers.first && y < layers.second;
+  }
+
+  // Whether a walk from another slab may visit cell c (with a claim) during a sweep: c's slab
+  // has been swept, or c is no neighbour of a private cell of its slab. Reading the swept flag
+  // makes what the slab's worker wrote unclaimed visible.
+  bool open_to_all(std::int64_t c) const {
+    const auto cells = static_cast<std::int64_t>(cell_count_);
+    auto slab = static_cast<unsigned>(c * slab_count_ / cells);
+    while (slab_range(slab).first > c) --slab;
+    while (slab_range(slab).second <= c) ++slab;
+    if (slab_swept_[slab].load()) return true;
+    const auto [first, last] = private_layers_of(slab);
+    const std::int64_t reach = grid_.layer_reach();
+    return first >= last || !holds({first - reach, last + reach}, c / grid_.layer_cells());
+  }
+
+  // The last pass, once every slab is swept: resolves the cells left in slab s, with walks that
+  // go anywhere and a claim for every visit.
+  void resolve_deferred(Worker& w, unsigned slab) {
+    const bool adopted = adopted_[slab].exchange(true);
+    for (const auto* cells : {adopted ? nullptr : &deferred_[slab], &leftover_[slab]}) {
+      if (!cells) continue;
+      std::int64_t n = 0;
+      for (const std::int64_t c : *cells) {
+        if (n++ % kCellsPerProgress == 0) check_progress(w);
+        resolve(w, c, grid_.unflatten(c), nullptr);
+      }
     }
   }
 
@@ -398,6 +461,7 @@ class Sampler {
       stats.splits += w.splits;
       stats.dropped_slivers += w.dropped;
       stats.clashes += w.clashes;
+      stats.deferred += w.deferred;
       stats.peak_subcells += w.peak_subcells;
     }
   }
@@ -498,7 +562,10 @@ class Sampler {
   // neighbourhood changed only in that minimum's time, instead of walking again from c. With
   // several workers the times read outside a claim may be stale (a cell's time only grows), so
   // the choice is checked again under the claim.
-  void resolve(Worker& w, std::int64_t c, const Index& ic) {
+  //
+  // `own`, during a sweep with several workers: the slab being swept. The walk then stays in it,
+  // and a visit claims only cells with a neighbour in another slab (SAMPLER.md, "Threads").
+  void resolve(Worker& w, std::int64_t c, const Index& ic, const Slab* own) {
     std::vector<Step>& path = w.path;
     path.clear();
     path.push_back({c, ic});
@@ -518,10 +585,17 @@ class Sampler {
       if (!earlier(m, tm, rival, rival_time)) {
         // m's time is finite, so a later rival exists (ties go to the lower index).
         assert(rival >= 0);
+        if (own && !own->holds(rival) && !open_to_all(rival)) {
+          // Another slab's cell, which its own sweep may be visiting without a claim.
+          own->deferred->push_back(c);
+          return;
+        }
         path.push_back({rival, grid_.unflatten(rival)});
         continue;
       }
-      if (concurrent_) {
+      // Only the worker sweeping its slab reads or writes a private cell.
+      const bool alone = own && holds(own->private_layers, m / grid_.layer_cells());
+      if (concurrent_ && !alone) {
         if (!claim(m, im)) {
           back_off(w);
           continue;
@@ -1096,12 +1170,12 @@ class Sampler {
   std::vector<std::uint32_t> pooled_covers_;
 
   std::deque<Worker> workers_;
+  std::vector<std::vector<std::int64_t>> deferred_;  // per slab: cells sweep() left to finish
+  std::unique_ptr<std::atomic<bool>[]> slab_swept_;  // per slab: its sweep of this pass is done
+  std::unique_ptr<std::atomic<bool>[]> adopted_;     // per slab: its deferred cells are taken
+  std::vector<std::vector<std::int64_t>> leftover_;  // per slab: what adopt() left to the last pass
   std::atomic<bool> stop_{false};
-  std::atomic<unsigned> finished_{0};
-  std::atomic<unsigned> next_slab_{0};
   std::atomic<std::uint64_t> swept_{0};
-  std::mutex error_mutex_;
-  std::exception_ptr error_;
 };
 
 // Keeps the `count` earliest points (by time, ties by position in the list), in list order.

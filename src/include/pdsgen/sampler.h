@@ -121,7 +121,8 @@ struct SampleStats {
   std::uint64_t peak_subcells = 0;    // most sub-cells held at once, all cells together
   std::uint64_t estimated_bytes = 0;  // the memory estimate checked against max_memory_bytes
   std::uint64_t threads = 0;          // threads that sampled
-  std::uint64_t clashes = 0;          // visits deferred because a neighbour was being visited
+  std::uint64_t clashes = 0;          // visits put off because a neighbour was being visited
+  std::uint64_t deferred = 0;         // cells whose walk left their thread's slab (SAMPLER.md)
 };
 
 // Called from within sample() at least every few milliseconds of work with the fraction of the
