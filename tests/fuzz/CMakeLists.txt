@@ -19,11 +19,12 @@ target_link_libraries(pdsgen_fuzz_regressions PRIVATE pdsgen_fuzz_targets pdsgen
 
 # Named tests of the cases fuzzing and review found (Catch2, one CTest test per case).
 find_package(Catch2 REQUIRED)
+find_package(OpenEXR REQUIRED)  # the library's version: which compressions it decodes
 include(Catch)
 add_executable(pdsgen_fuzz_tests ${PROJECT_SOURCE_DIR}/tests/helpers/catch_main.cpp
                                  test_reader_limits.cpp)
 target_link_libraries(pdsgen_fuzz_tests PRIVATE pdsanalyze_io pdsgen::io Catch2::Catch2
-                      OpenImageIO::OpenImageIO pdsgen_flags)
+                      OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore pdsgen_flags)
 target_include_directories(pdsgen_fuzz_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/pdsanalyze)
 target_compile_definitions(pdsgen_fuzz_tests PRIVATE PDSGEN_FUZZ_DATA="${PROJECT_SOURCE_DIR}/data/fuzz")
 catch_discover_tests(pdsgen_fuzz_tests TEST_PREFIX "fuzz." PROPERTIES LABELS fuzz)

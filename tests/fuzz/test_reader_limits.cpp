@@ -3,16 +3,21 @@
 // before allocation; the in-memory point parsers agree with the file readers.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
 
+#include <OpenEXR/openexr.h>
+#include <OpenImageIO/deepdata.h>
 #include <OpenImageIO/imageio.h>
 
 #include "images.h"
@@ -125,15 +130,17 @@ TEST_CASE("read_mask refuses a declared image size over the cap before allocatin
   CHECK_THROWS_WITH(read_mask(dir / "v_%d.png", 0, 127), Catch::Contains("v_1.png"));
 }
 
-TEST_CASE("read_mask walks an OpenEXR header before OpenEXR allocates what it declares",
+TEST_CASE("read_mask has OpenEXR check a header before it allocates what the header declares",
           "[fuzz][mask]") {
   const ScratchDir dir;
   // Found by fuzz_mask_image: a 1.4 KB EXR whose string attribute declares ~2 GB, which
   // OpenEXR allocated and zeroed before failing.
   write_bytes(dir / "attr.exr", regression_input("mask_image/openexr_string_attribute_2gb"));
-  CHECK_THROWS_WITH(read_mask(dir / "attr.exr"),
-                    Catch::Contains("attr.exr") && Catch::Contains("more than the file holds"));
-  // A valid float mask, then the same with its data window grown to 2^31 x 2^31 pixels.
+  CHECK_THROWS_WITH(read_mask(dir / "attr.exr"), Catch::Contains("attr.exr") &&
+                                                     Catch::Contains("'pdsgen:software'") &&
+                                                     Catch::Contains("Invalid size 2004117103"));
+  // A valid float mask, then the same with its data window grown to 2^31 x 2^31 pixels (past
+  // what OpenEXR allows: a corrupt file), then to 65536 x 65536 (over the pixel cap).
   Mask m = tiny_mask(4, 2);
   m.levels = 0;
   pdsgen::analyze::write_mask(dir / "ok.exr", m);
@@ -149,8 +156,14 @@ TEST_CASE("read_mask walks an OpenEXR header before OpenEXR allocates what it de
                           16));
   write_bytes(dir / "window.exr", exr);
   CHECK_THROWS_WITH(read_mask(dir / "window.exr"),
-                    Catch::Contains("window.exr") && Catch::Contains("4294967295x4294967295"));
-  CHECK(code_of(dir / "window.exr") == ErrorCode::invalid_argument);
+                    Catch::Contains("window.exr") && Catch::Contains("Invalid data window"));
+  CHECK(code_of(dir / "window.exr") == ErrorCode::io);
+  exr.replace(window + 21, 16, std::string(8, '\0') + std::string("\xff\xff\0\0\xff\xff\0\0", 8));
+  write_bytes(dir / "cap.exr", exr);
+  CHECK_THROWS_WITH(read_mask(dir / "cap.exr"), Catch::Contains("cap.exr") &&
+                                                    Catch::Contains("65536x65536") &&
+                                                    Catch::Contains("more than the 268435456"));
+  CHECK(code_of(dir / "cap.exr") == ErrorCode::invalid_argument);
 }
 
 TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against the file",
@@ -164,14 +177,16 @@ TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against 
                                                       Catch::Contains("more than the file holds"));
   CHECK(code_of(dir / "chunk.png") == ErrorCode::io);
 
-  // Found by fuzz_mask_image: OpenEXR reads the size of a fixed-size type (16 bytes for a
-  // box2i) and a channel list up to its empty name, whatever the attribute declares; the rest
-  // was read as attributes our walk had not seen, one a 2 GB string.
+  // Found by fuzz_mask_image: OpenEXR's C++ library reads the size of a fixed-size type (16
+  // bytes for a box2i) and a channel list up to its empty name, whatever the attribute
+  // declares; the rest was read as other attributes, one a 2 GB string.
   write_bytes(dir / "box.exr", regression_input("mask_image/openexr_box2i_declared_80_bytes"));
   CHECK_THROWS_WITH(read_mask(dir / "box.exr"),
-                    Catch::Contains("'dataWindow' of type box2i declares 80 bytes instead of 16"));
+                    Catch::Contains("Attribute 'dataWindow': Invalid size 80 (exp 'box2i'"));
   write_bytes(dir / "chlist.exr", regression_input("mask_image/openexr_chlist_past_its_attribute"));
-  CHECK_THROWS_WITH(read_mask(dir / "chlist.exr"), Catch::Contains("'channels': a channel"));
+  // The channel name OpenEXR quotes holds bytes that are not text: printed as '?'.
+  CHECK_THROWS_WITH(read_mask(dir / "chlist.exr"),
+                    Catch::Contains("Out of data parsing 'channels', last channel '????????Y'"));
 
   Mask m = tiny_mask(4, 2);
   m.levels = 0;
@@ -186,27 +201,41 @@ TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against 
       exr_attribute("names", "stringvector", int32_bytes(0x78000018) + "ab");
   CHECK(refused("strings.exr", with_attribute(exr, "", strings)) == ErrorCode::io);
   CHECK_THROWS_WITH(read_mask(dir / "strings.exr"),
-                    Catch::Contains("'names'") && Catch::Contains("a string declares 2013265944"));
+                    Catch::Contains("'names'") && Catch::Contains("Invalid size (2013265944)"));
   // A preview image larger than its attribute.
   const std::string preview =
       exr_attribute("preview", "preview", int32_bytes(30000) + int32_bytes(30000) + "rgba");
   CHECK(refused("preview.exr", with_attribute(exr, "", preview)) == ErrorCode::io);
-  // Offset tables that cannot be in a file of a few hundred bytes: a chunkCount, and a data
-  // window of 1 x 2^22 lines within the pixel cap (8 bytes of offset for every chunk of 16
-  // lines, write_mask's ZIP compression).
+  // A chunkCount the data window contradicts: OpenEXR counts the chunks itself, so nothing is
+  // allocated for 2^31 - 1 of them and the mask reads.
   const std::string chunks = exr_attribute("chunkCount", "int", int32_bytes(0x7fffffff));
-  CHECK(refused("chunks.exr", with_attribute(exr, "", chunks)) == ErrorCode::io);
-  CHECK_THROWS_WITH(read_mask(dir / "chunks.exr"),
-                    Catch::Contains("offset tables take 17179869176 bytes"));
+  write_bytes(dir / "chunks.exr", with_attribute(exr, "", chunks));
+  CHECK(read_mask(dir / "chunks.exr").values == m.values);
+  // An offset table that cannot be in a file of a few hundred bytes: a data window of
+  // 1 x 2^22 lines within the pixel cap (8 bytes of offset for every chunk of 16 lines,
+  // write_mask's ZIP compression).
   const std::string tall =
       exr_attribute("dataWindow", "box2i",
                     int32_bytes(0) + int32_bytes(0) + int32_bytes(0) + int32_bytes((1u << 22) - 1));
   CHECK(refused("tall.exr", with_attribute(exr, "dataWindow", tall)) == ErrorCode::io);
-  CHECK_THROWS_WITH(read_mask(dir / "tall.exr"), Catch::Contains("offset tables take 2097152"));
-  // Deep data is no mask (bit 11 of the version word).
+  CHECK_THROWS_WITH(read_mask(dir / "tall.exr"),
+                    Catch::Contains("chunk table size (2097152) too big for file size"));
+  // Deep data is no mask: a deep image, and the deep flag (bit 11 of the version word) on a
+  // scanline file, a corrupt header.
+  {
+    OIIO::ImageSpec spec(4, 2, 1, OIIO::TypeDesc::FLOAT);
+    spec.deep = true;
+    const OIIO::DeepData samples(spec);
+    auto out = OIIO::ImageOutput::create(dir / "deep.exr");
+    REQUIRE(out);
+    REQUIRE(out->open(dir / "deep.exr", spec));
+    REQUIRE(out->write_deep_image(samples));
+    REQUIRE(out->close());
+    CHECK_THROWS_WITH(read_mask(dir / "deep.exr"), Catch::Contains("deep OpenEXR images"));
+  }
   std::string deep = exr;
   deep[5] = static_cast<char>(deep[5] | 0x08);
-  CHECK(refused("deep.exr", deep) == ErrorCode::io);
+  CHECK(refused("deep_flag.exr", deep) == ErrorCode::io);
   // Five float channels are 20 bytes a pixel: more than 16 at the pixel cap, within it when the
   // image has fewer pixels than the cap allows.
   std::string channels;
@@ -241,9 +270,14 @@ TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against 
 
 TEST_CASE("read_mask's header checks accept every OpenEXR layout OpenImageIO writes",
           "[fuzz][mask]") {
-  // The offset-table rule counts the fewest chunks a file can have: a count too high would
-  // refuse valid files. Every compression (its lines per chunk), scanline and tiled, single
-  // part and multipart, on an image of more chunks than the header's size.
+  // OpenEXR's strict header parse and offset-table check accept what OpenImageIO writes, and
+  // its core library decodes the same pixels: every compression, scanline and tiled, single
+  // part and multipart, on an image of more chunks than the header's size. DWAA and DWAB are
+  // decoded from OpenEXR 3.1.8 on; before, a file stored so is refused with a line saying so.
+  int major = 0, minor = 0, patch = 0;
+  const char* extra = nullptr;
+  exr_get_library_version(&major, &minor, &patch, &extra);
+  const bool decodes_dwa = std::tuple(major, minor, patch) >= std::tuple(3, 1, 8);
   const ScratchDir dir;
   const int width = 37, height = 300;
   std::vector<float> pixels(static_cast<std::size_t>(width) * height);
@@ -270,8 +304,24 @@ TEST_CASE("read_mask's header checks accept every OpenEXR layout OpenImageIO wri
         const std::string bytes = read_bytes(path);
         CHECK((bytes[5] & 0x10) == (parts == 2 ? 0x10 : 0));
         if (parts == 1) CHECK((bytes[5] & 0x02) == (tile > 0 ? 0x02 : 0));
+        auto in = OIIO::ImageInput::open(path);
+        REQUIRE(in);
+        const std::string stored = in->spec().get_string_attribute("compression");
+        if (!decodes_dwa && (stored == "dwaa" || stored == "dwab")) {
+          CHECK_THROWS_WITH(read_mask(path), Catch::Contains("cannot decode DWAA or DWAB"));
+          continue;
+        }
         const Mask mask = read_mask(path);
         CHECK(mask.size == std::array<std::size_t, 3>{width, height, 1});
+        // Lossless but for PXR24 (floats to 24 bits) and DWA; B44 leaves float channels as they
+        // are.
+        double error = 0;
+        for (std::size_t i = 0; i < pixels.size() && i < mask.values.size(); ++i)
+          error = std::max(error, std::abs(mask.values[i] - pixels[i]));
+        if (stored == "pxr24")
+          CHECK(error < 1e-4);
+        else if (stored != "dwaa" && stored != "dwab")
+          CHECK(error == 0);
       }
     }
   }

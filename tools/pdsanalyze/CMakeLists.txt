@@ -14,6 +14,7 @@ target_link_libraries(pdsanalyze_metrics PUBLIC pdsgen::core_internal PRIVATE pd
 
 find_package(fmt REQUIRED)
 find_package(OpenImageIO REQUIRED)
+find_package(OpenEXR REQUIRED)  # its core library checks OpenEXR headers (image_headers.cpp)
 find_package(CLI11 REQUIRED)
 # Built from the top-level project, whose src/ has repaired OpenImageIO's include list
 # (cmake/pdsgen_drop_missing_includes.cmake); imported targets are per directory, so this one
@@ -27,7 +28,7 @@ add_library(pdsanalyze_io STATIC
   report.cpp
 )
 target_link_libraries(pdsanalyze_io PUBLIC pdsanalyze_metrics pdsgen::io PRIVATE fmt::fmt
-                      pdsgen_image_io OpenImageIO::OpenImageIO pdsgen_flags)
+                      pdsgen_image_io OpenImageIO::OpenImageIO OpenEXR::OpenEXRCore pdsgen_flags)
 
 add_library(pdsanalyze_cli STATIC cli.cpp)
 target_link_libraries(pdsanalyze_cli PUBLIC pdsanalyze_io pdsgen_cli_toolkit PRIVATE pdsgen_flags)

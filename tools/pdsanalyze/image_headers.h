@@ -24,18 +24,18 @@ void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t
 void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,
                         std::uint64_t bytes_per_pixel, std::uint64_t max_pixels);
 
-// Walks the header of a PNG, OpenEXR or classic TIFF file (recognised by its magic number,
+// Checks the header of a PNG, classic TIFF or OpenEXR file (recognised by its magic number,
 // whatever its extension; any other file passes) and throws pdsgen::Error naming the file when:
-//   io                a PNG chunk, an OpenEXR attribute or a string inside one declares more
-//                     bytes than the file holds; a PNG's image data is too short for its pixels
-//                     even at deflate's largest ratio; a TIFF strip or tile lies past the end; an
-//                     OpenEXR attribute's size differs from what OpenEXR reads for its type (it
-//                     would read past it, or short of it); OpenEXR's chunk-offset tables would not
-//                     fit in the file; an OpenEXR part is deep, or its data window empty;
-//   invalid_argument  an OpenEXR part declares more than `max_pixels` pixels, or pixels and
-//                     channels that decode to more than kMaxBytesPerPixel * `max_pixels` bytes.
+//   io                a PNG chunk declares more bytes than the file holds, or a PNG's image data
+//                     is too short for its pixels even at deflate's largest ratio; a TIFF strip
+//                     or tile lies past the end; OpenEXR's core library refuses the header
+//                     (strictly: an attribute not of its type's size or layout, or not in the
+//                     file; a chunk offset table not in the file; a tile of more than
+//                     `max_pixels` pixels), the image is deep, or its compression is one this
+//                     OpenEXR cannot decode (DWAA and DWAB before OpenEXR 3.1.8);
+//   invalid_argument  a PNG or an OpenEXR part declares more than `max_pixels` pixels.
 // Reads only the header (for PNG, the eight bytes that start each chunk; for TIFF, the first
-// directory and its strip tables).
+// directory and its strip tables; for OpenEXR, the headers and offset tables).
 void check_image_header(const std::string& path, std::uint64_t max_pixels);
 
 }  // namespace pdsgen::analyze

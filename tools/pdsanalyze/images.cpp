@@ -86,7 +86,12 @@ Image read_one(const std::string& path, std::uint64_t budget) {
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   CapturedStderr library_output;
-  const auto fail_with = [&](const std::string& message) {
+  // OpenImageIO's first line (OpenEXR reports the cause, then what followed from it) without
+  // the file name it adds; libpng's line when OpenImageIO gives none.
+  const auto fail_with = [&](std::string message) {
+    message = message.substr(0, message.find('\n'));
+    const std::string prefix = "EXR Error (" + path + "): ";
+    if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
     fail(path, message.empty() ? library_output.first_line() : message);
   };
   auto in = OIIO::ImageInput::open(path, &config);
@@ -142,6 +147,10 @@ Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixel
   // Only the documented formats: when the reader its extension names refuses a file,
   // OpenImageIO would otherwise try every reader it has (LibRaw among them) on the bytes.
   OIIO::attribute("try_all_readers", 0);
+  // OpenEXR through its core library, the parser check_image_header ran: OpenImageIO 2.4's
+  // default, OpenEXR's C++ library, reads some attributes differently and allocates what a
+  // header declares.
+  OIIO::attribute("openexr:core", 1);
   Mask mask;
   if (const std::optional<io::SliceCounter> counter = find_counter(path)) {
     std::vector<Image> slices;
