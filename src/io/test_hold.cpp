@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -39,8 +40,12 @@ Hold& hold() {
 void test_hold(const char* point) {
   Hold& h = hold();
   if (h.point.empty() || h.point != point || ++h.reached != h.at) return;
-  if (const char* file = std::getenv("PDSGEN_TEST_HOLD_FILE")) std::ofstream{file};
-  for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+  const char* file = std::getenv("PDSGEN_TEST_HOLD_FILE");
+  const bool marked = file && std::ofstream{file}.good();
+  for (std::error_code error;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (marked && !std::filesystem::exists(file, error) && !error) return;  // released
+  }
 }
 
 }  // namespace pdsgen::io

@@ -136,6 +136,8 @@ class HoldAt {
   std::function<bool()> reached() const {
     return [marker = marker_] { return fs::exists(marker); };
   }
+  // Lets a held child go on.
+  void release() const { fs::remove(marker_); }
 
  private:
   fs::path marker_;
@@ -491,19 +493,21 @@ TEST_CASE("the output directory removed while writing: exit 1, one line, nothing
   Scratch scratch;
   const fs::path dir = scratch.out / "sub";
   fs::create_directory(dir);
+  // Held at the fifth report of the writing phase, p.csv and two slices staged; the directory
+  // is removed, then the run goes on to the next slice.
+  const HoldAt at("writing@5", scratch);
   Child child(volume_job(dir), scratch);
-  if (!child.wait_until(temporaries_at_least(child, dir, 4))) {
-    FAIL("pdsgen ended before writing could be disturbed: " << child.err());
-  }
-  // pdsgen keeps adding slices while the directory is emptied: retry until rmdir wins.
-  for (std::error_code error; fs::exists(dir) && child.running();) fs::remove_all(dir, error);
+  REQUIRE(child.wait_until(at.reached()));
+  CHECK(temporaries_in(dir) + unnamed_temporaries(child.pid(), dir) == 3);
+  fs::remove_all(dir);
+  at.release();
   const int status = child.wait();
   INFO("stderr: " << child.err());
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 1);
   const std::string err = child.err();
   CHECK(std::count(err.begin(), err.end(), '\n') == 1);
-  CHECK(err.rfind("pdsgen: error: cannot write '" + dir.string() + "/vol_", 0) == 0);
+  CHECK(err.rfind("pdsgen: error: cannot write '" + (dir / "vol_002.exr").string() + "'", 0) == 0);
   CHECK(err.find("No such file or directory") != std::string::npos);
   CHECK(names_in(scratch.out).empty());
 }

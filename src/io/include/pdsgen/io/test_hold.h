@@ -3,7 +3,8 @@
 // the run stops there until the signal ends it, so no machine is fast enough to get past it.
 //
 //   PDSGEN_TEST_HOLD=POINT[@N]   hold at the Nth time (default 1) the run reaches POINT
-//   PDSGEN_TEST_HOLD_FILE=PATH   created (empty) once the run holds, for the test to wait on
+//   PDSGEN_TEST_HOLD_FILE=PATH   created (empty) once the run holds, for the test to wait on;
+//                                the run goes on when the test removes it
 //
 // Points: "sampling", "threshold" (progress of the sampler or the threshold mask), "rasterizing"
 // (per image row of a distance or cells image), "writing" (before each output file), "committing"
@@ -13,8 +14,9 @@
 
 namespace pdsgen::io {
 
-// Holds the calling thread for good when the environment names `point` (above); returns at once
-// otherwise. A held run ends only by a signal (the interrupt watcher then cleans up as usual).
+// Holds the calling thread when the environment names `point` (above); returns at once
+// otherwise. A held run ends by a signal (the interrupt watcher then cleans up as usual), or
+// goes on once the hold file is removed (a test that changes the file system meanwhile).
 void test_hold(const char* point);
 
 }  // namespace pdsgen::io
