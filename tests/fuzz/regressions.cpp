@@ -1,10 +1,13 @@
 // Replays files through a fuzz target (targets.h), in every build: the seed corpora of
 // data/fuzz/<target>/ and the inputs of crashes found and fixed, data/fuzz/regressions/<target>/.
 //   pdsgen_fuzz_regressions TARGET DIR...
-// Prints one line per file that breaks the contract (an exception other than pdsgen::Error) and
-// exits 1 if any did; a crash or a broken invariant ends the process, naming the file last
-// printed on stderr. Exits 1 too when the directories hold no file, so that a corpus lost in a
+// Prints one line per file that breaks the contract (an exception other than pdsgen::Error, or a
+// peak of memory over kMaxPeakMiB: a refused input must not have been allocated first) and exits
+// 1 if any did; a crash or a broken invariant ends the process, naming the file last printed on
+// stderr. Exits 1 too when the directories hold no file, so that a corpus lost in a
 // move does not pass silently.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -16,6 +19,20 @@
 #include <vector>
 
 #include "targets.h"
+
+namespace {
+
+// Far above what the inputs need (the mask target caps images at 2^22 pixels), far below the
+// gigabytes a decoder trusting a corrupt header allocates and fills.
+constexpr long kMaxPeakMiB = 1024;
+
+long peak_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024;  // KiB on Linux
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
@@ -49,6 +66,12 @@ int main(int argc, char** argv) {
     } catch (...) {
       std::cout << file.string() << ": unexpected exception of an unknown type\n";
       ++failures;
+    }
+    if (const long peak = peak_mib(); peak > kMaxPeakMiB) {
+      std::cout << file.string() << ": the peak memory reached " << peak << " MiB (at most "
+                << kMaxPeakMiB << ")\n";
+      ++failures;
+      break;  // the peak stays: later files cannot be judged
     }
   }
   std::cout << argv[1] << ": " << files.size() << " files replayed, " << failures
