@@ -13,11 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "helpers/error_matcher.h"
+
 using pdsgen::Boundary;
 using pdsgen::ErrorCode;
 using pdsgen::PointSet;
 using pdsgen::SamplerParams;
 using pdsgen::StopRule;
+using pdsgen_test::ErrorIs;
 
 namespace {
 
@@ -122,12 +125,8 @@ TEST_CASE("cancelling a threaded run stops every worker", "[sampler][threads][pr
   SamplerParams p = make(3, {40, 40, 40}, Boundary::periodic, 2);
   p.threads = 4;
   std::atomic<int> calls{0};
-  try {
-    pdsgen::sample(p, {nullptr, [&](double) { return ++calls < 3; }});
-    FAIL("cancelling did not throw");
-  } catch (const pdsgen::Error& e) {
-    CHECK(e.code() == ErrorCode::cancelled);
-  }
+  CHECK_THROWS_MATCHES(pdsgen::sample(p, {nullptr, [&](double) { return ++calls < 3; }}),
+                       pdsgen::Error, ErrorIs(ErrorCode::cancelled));
   CHECK(calls == 3);
   // Progress is reported from the calling thread and reaches 1.
   std::vector<double> seen;

@@ -13,6 +13,7 @@ if(TARGET pdsanalyze_cli)
   )
   target_link_libraries(pdsanalyze_tests PRIVATE pdsanalyze_cli pdsgen::core_internal Catch2::Catch2
                                                  nlohmann_json::nlohmann_json pdsgen_flags)
+  target_include_directories(pdsanalyze_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # helpers/
   target_compile_definitions(pdsanalyze_tests PRIVATE PDSGEN_TIME_BOUNDS=${PDSGEN_TIME_BOUNDS})
   catch_discover_tests(pdsanalyze_tests TEST_PREFIX "analyze." PROPERTIES LABELS analyze)
 

@@ -14,12 +14,14 @@
 #include <pdsgen/sampler.h>
 
 #include "cli.h"
+#include "helpers/error_matcher.h"
 #include "images.h"
 #include "pdsgen/io/read_points.h"
 
 using namespace pdsgen::analyze;
 using pdsgen::io::PointFile;
 using pdsgen::io::read_point_file;
+using pdsgen_test::ErrorIs;
 namespace fs = std::filesystem;
 
 namespace {
@@ -139,18 +141,10 @@ TEST_CASE("readers: errors name the file and the line", "[readers]") {
   CHECK_THROWS_WITH(read_point_file((dir / "a.xyz").string()),
                     Catch::Contains("unknown point-list extension"));
   // One error type with pdsgen --input: bad content is invalid_argument, an unreadable file io.
-  try {
-    read_point_file(bad);
-    FAIL("no error");
-  } catch (const pdsgen::Error& e) {
-    CHECK(e.code() == pdsgen::ErrorCode::invalid_argument);
-  }
-  try {
-    read_point_file((dir / "none.csv").string());
-    FAIL("no error");
-  } catch (const pdsgen::Error& e) {
-    CHECK(e.code() == pdsgen::ErrorCode::io);
-  }
+  CHECK_THROWS_MATCHES(read_point_file(bad), pdsgen::Error,
+                       ErrorIs(pdsgen::ErrorCode::invalid_argument));
+  CHECK_THROWS_MATCHES(read_point_file((dir / "none.csv").string()), pdsgen::Error,
+                       ErrorIs(pdsgen::ErrorCode::io));
 }
 
 TEST_CASE("cli: exit codes and usage errors", "[cli]") {
