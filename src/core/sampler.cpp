@@ -557,7 +557,13 @@ class Sampler {
   double time_of(std::int64_t c) const { return time_[c].load(std::memory_order_relaxed); }
   void set_time(std::int64_t c, double t) { time_[c].store(t, std::memory_order_relaxed); }
 
-  // Resolves every proposal of cell c that falls before the time limit. `path` holds the
+  static void push_step(std::vector<Step>& path, std::size_t& length, const Step& step) {
+    if (length == path.size()) grow(path);
+    path[length++] = step;
+  }
+  [[gnu::noinline]] static void grow(std::vector<Step>& path) { path.resize(2 * path.size() + 16); }
+
+  // Resolves every proposal of cell c that falls before the time limit. The path holds the
   // walk from c towards a local minimum; after resolving one we step back one cell, whose
   // neighbourhood changed only in that minimum's time, instead of walking again from c. With
   // several workers the times read outside a claim may be stale (a cell's time only grows), so
@@ -566,16 +572,16 @@ class Sampler {
   // `own`, during a sweep with several workers: the slab being swept. The walk then stays in it,
   // and a visit claims only cells with a neighbour in another slab (SAMPLER.md, "Threads").
   void resolve(Worker& w, std::int64_t c, const Index& ic, const Slab* own) {
-    std::vector<Step>& path = w.path;
-    path.clear();
-    path.push_back({c, ic});
-    while (!path.empty()) {
-      const std::int64_t m = path.back().cell;
-      const Index im = path.back().index;
+    // The path as a length over w.path's storage, which only grows: no call per step.
+    std::size_t length = 0;
+    push_step(w.path, length, {c, ic});
+    while (length > 0) {
+      const std::int64_t m = w.path[length - 1].cell;
+      const Index im = w.path[length - 1].index;
       // One reading of m's time for the whole step: another worker may change it meanwhile.
       const double tm = time_of(m);
       if (!within_limit(tm)) {
-        path.pop_back();
+        --length;
         continue;
       }
       std::int64_t rival;
@@ -590,7 +596,7 @@ class Sampler {
           own->deferred->push_back(c);
           return;
         }
-        path.push_back({rival, grid_.unflatten(rival)});
+        push_step(w.path, length, {rival, grid_.unflatten(rival)});
         continue;
       }
       // Only the worker sweeping its slab reads or writes a private cell.
@@ -610,7 +616,7 @@ class Sampler {
       } else {
         visit(w, m, im, rival, rival_time);
       }
-      if (path.size() > 1) path.pop_back();
+      if (length > 1) --length;
     }
   }
 
