@@ -62,19 +62,13 @@ target_include_directories(pdsgen_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/inclu
 target_link_libraries(pdsgen_io PUBLIC pdsgen::core_internal PRIVATE fmt::fmt nlohmann_json::nlohmann_json
                       ${CMAKE_DL_LIBS} pdsgen_flags)
 
-# OpenImageIO output through a checked descriptor (pdsgen/io/staged_image.h): for the image
-# module and pdsanalyze's pictures.
-add_library(pdsgen_image_io STATIC io/staged_image.cpp)
-target_include_directories(pdsgen_image_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io)
-target_link_libraries(pdsgen_image_io PUBLIC pdsgen::io OpenImageIO::OpenImageIO PRIVATE
-                      pdsgen_flags)
-
 # The image module, pdsgen_image.so: the OpenImageIO writers, loaded with dlopen from
 # LIBDIR/pdsgen, found relative to the executable (the install layout's BINDIR -> LIBDIR/pdsgen,
 # and in the build tree LIBDIR/pdsgen of the build directory, where it is built).
-# It compiles provenance.cpp and staged_image.cpp itself rather than linking pdsgen_io (which
-# depends on the module being built) or pdsgen_image_io (which links pdsgen_io);
-# open_temporary() comes from the loading process (image_module.cpp).
+# It compiles provenance.cpp and staged_image.cpp (OpenImageIO output through a checked
+# descriptor, pdsgen/io/staged_image.h) itself rather than linking pdsgen_io, which depends on
+# the module being built; open_temporary() comes from the loading process (image_module.cpp).
+# pdsanalyze adds its own side (tools/pdsanalyze/CMakeLists.txt), a second entry point.
 add_library(pdsgen_image MODULE io/image_module.cpp io/image_writer.cpp io/provenance.cpp
             io/staged_image.cpp)
 set_target_properties(pdsgen_image PROPERTIES PREFIX "" OUTPUT_NAME pdsgen_image
@@ -84,7 +78,7 @@ target_include_directories(pdsgen_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/i
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(pdsgen_image PRIVATE pdsgen::core_internal fmt::fmt OpenImageIO::OpenImageIO
                       pdsgen_flags)
-foreach(library pdsgen_core pdsgen_io pdsgen_image_io)
+foreach(library pdsgen_core pdsgen_io)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()
 file(RELATIVE_PATH image_module_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}

@@ -2,6 +2,8 @@
 // from the directory the install layout puts it in relative to the running executable, so that
 // an installed tree can be moved and a build tree works as it is.
 #include <dlfcn.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -44,11 +46,6 @@ std::vector<std::string> candidates() {
   return paths;
 }
 
-struct Loaded {
-  const ImageModule* module = nullptr;
-  std::string error;  // why there is none
-};
-
 int host_open_temporary(const std::string& path) {
   return open_temporary(path);
 }
@@ -65,22 +62,52 @@ std::string thread_failure() {
   }
 }
 
-Loaded load() {
+// The address space that loading OpenImageIO's libraries takes, with a margin: about 440 MiB on
+// Debian 12, four threads' stacks included, which log4cplus starts while it loads.
+constexpr std::size_t kModuleAddressSpace = std::size_t{512} << 20;
+
+// Why the address space left under ulimit -v is too small to load the module ("" when it is
+// not, or there is no limit). Short of it, the libraries fail to map (a clean dlopen error),
+// or they map but a thread their static initialisers start cannot get its stack, which
+// aborts the process or leaves it waiting forever: a reservation of our own finds out first.
+std::string address_space_failure() {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return "";
+  void* probe = ::mmap(nullptr, kModuleAddressSpace, PROT_NONE,
+                       MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+  if (probe != MAP_FAILED) {
+    ::munmap(probe, kModuleAddressSpace);
+    return "";
+  }
+  return "cannot load the image module: OpenImageIO's libraries need about " +
+         std::to_string(kModuleAddressSpace >> 20) + " MiB of address space, more than the " +
+         std::to_string(limit.rlim_cur >> 20) + " MiB limit leaves (see ulimit -v)";
+}
+
+const LoadedImageModule& loaded() {
+  static const LoadedImageModule result = load_image_module(kImageModuleEntry);  // once
+  return result;
+}
+
+}  // namespace
+
+LoadedImageModule load_image_module(const char* entry_name) {
   const std::vector<std::string> paths = candidates();
   for (const std::string& path : paths) {
     if (::access(path.c_str(), F_OK) != 0) continue;
+    if (std::string why = address_space_failure(); !why.empty()) return {nullptr, std::move(why)};
     if (const std::string why = thread_failure(); !why.empty()) {
       return {nullptr, "cannot load the image module: cannot start a thread (" + why +
                            "), which OpenImageIO needs (see ulimit -u)"};
     }
+    // A second entry point of the same file gets the handle of the first.
     void* handle = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (handle == nullptr) {
       return {nullptr, "cannot load the image module " + path + ": " + dlerror()};
     }
-    const auto entry = reinterpret_cast<ImageModuleEntry>(::dlsym(handle, kImageModuleEntry));
+    const auto entry = reinterpret_cast<ImageModuleEntry>(::dlsym(handle, entry_name));
     static const ImageModuleHost host{&host_open_temporary};
-    const ImageModule* module =
-        entry ? entry(kImageModuleAbi, PDSGEN_VERSION_STRING, &host) : nullptr;
+    const void* module = entry ? entry(kImageModuleAbi, PDSGEN_VERSION_STRING, &host) : nullptr;
     if (module == nullptr) {
       return {nullptr, "the image module " + path +
                            " is not from pdsgen " PDSGEN_VERSION_STRING " (reinstall pdsgen)"};
@@ -93,23 +120,14 @@ Loaded load() {
               " (reinstall pdsgen)"};
 }
 
-const Loaded& loaded() {
-  static const Loaded result = load();  // once, thread-safe
-  return result;
-}
-
-}  // namespace
-
 void write_image_file(const ImageFile& file, int width, int height, int channels,
                       const float* values, const Provenance& provenance,
                       const std::vector<std::pair<std::string, std::string>>& extra) {
   load_image_writer(file.destination);
-  const Loaded& image = loaded();
   ImageModuleResult result;
-  image.module->write_image_file(file, width, height, channels, values, provenance, extra, result);
-  if (result.ok) return;
-  if (result.out_of_memory) throw std::bad_alloc();
-  throw Error(result.code, result.field, result.message);
+  static_cast<const ImageModule*>(loaded().module)
+      ->write_image_file(file, width, height, channels, values, provenance, extra, result);
+  throw_module_failure(result);
 }
 
 }  // namespace pdsgen::io::detail
@@ -117,7 +135,7 @@ void write_image_file(const ImageFile& file, int width, int height, int channels
 namespace pdsgen::io {
 
 void load_image_writer(const std::string& destination) {
-  const detail::Loaded& image = detail::loaded();
+  const detail::LoadedImageModule& image = detail::loaded();
   if (image.module == nullptr) {
     throw Error(ErrorCode::io, "output", "cannot write '" + destination + "': " + image.error);
   }

@@ -3,7 +3,6 @@
 #include "image_module.h"
 
 #include <cstring>
-#include <new>
 
 #include "pdsgen/io/temporary_files.h"
 #include "pdsgen/version.h"
@@ -17,16 +16,10 @@ void write_image(const detail::ImageFile& file, int width, int height, int chann
                  const float* values, const Provenance& provenance,
                  const std::vector<std::pair<std::string, std::string>>& extra,
                  detail::ImageModuleResult& result) {
-  try {
-    detail::write_image_file(file, width, height, channels, values, provenance, extra);
-  } catch (const Error& error) {
-    result = {false, false, error.code(), error.field(), error.what()};
-  } catch (const std::bad_alloc&) {
-    result = {false, true, ErrorCode::io, "output", "out of memory"};
-  } catch (const std::exception& error) {
-    result = {false, false, ErrorCode::io, "output",
-              "cannot write '" + file.destination + "': " + error.what()};
-  }
+  detail::run_in_module(
+      result, "output",
+      [&] { detail::write_image_file(file, width, height, channels, values, provenance, extra); },
+      [&](const char* what) { return "cannot write '" + file.destination + "': " + what; });
 }
 
 const detail::ImageModule module{&write_image};
@@ -37,15 +30,21 @@ int open_temporary(const std::string& path) {
   return host.open_temporary(path);
 }
 
+namespace detail {
+
+bool accept_host(int abi, const char* version, const ImageModuleHost* loader) {
+  if (abi != kImageModuleAbi || std::strcmp(version, PDSGEN_VERSION_STRING) != 0 ||
+      loader == nullptr || loader->open_temporary == nullptr) {
+    return false;
+  }
+  host = *loader;
+  return true;
+}
+
+}  // namespace detail
 }  // namespace pdsgen::io
 
-extern "C" __attribute__((visibility("default"))) const pdsgen::io::detail::ImageModule*
-pdsgen_image_module(int abi, const char* version, const pdsgen::io::detail::ImageModuleHost* host) {
-  if (abi != pdsgen::io::detail::kImageModuleAbi ||
-      std::strcmp(version, PDSGEN_VERSION_STRING) != 0 || host == nullptr ||
-      host->open_temporary == nullptr) {
-    return nullptr;
-  }
-  pdsgen::io::host = *host;
-  return &pdsgen::io::module;
+extern "C" __attribute__((visibility("default"))) const void* pdsgen_image_module(
+    int abi, const char* version, const pdsgen::io::detail::ImageModuleHost* host) {
+  return pdsgen::io::detail::accept_host(abi, version, host) ? &pdsgen::io::module : nullptr;
 }

@@ -8,6 +8,8 @@
 // not cross the boundary: the module reports failures in an ImageModuleResult.
 #pragma once
 
+#include <new>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,8 +19,9 @@
 
 namespace pdsgen::io::detail {
 
-// Bumped whenever anything below changes.
-inline constexpr int kImageModuleAbi = 1;
+// Bumped whenever anything below, or pdsanalyze's interface (tools/pdsanalyze/image_module.h),
+// changes.
+inline constexpr int kImageModuleAbi = 2;
 inline constexpr const char* kImageModuleEntry = "pdsgen_image_module";
 
 // What the module uses of the process that loads it (one registry of temporaries, so that an
@@ -43,9 +46,44 @@ struct ImageModule {
                            ImageModuleResult& result) = nullptr;
 };
 
-// The module's entry point (extern "C", named kImageModuleEntry): nullptr when `abi` or
-// `version` (PDSGEN_VERSION_STRING) is not the module's own.
-using ImageModuleEntry = const ImageModule* (*)(int abi, const char* version,
-                                                const ImageModuleHost* host);
+// The module's entry points (extern "C"): kImageModuleEntry returns an ImageModule, pdsanalyze's
+// its own interface; nullptr when `abi` or `version` (PDSGEN_VERSION_STRING) is not the module's.
+using ImageModuleEntry = const void* (*)(int abi, const char* version, const ImageModuleHost* host);
+
+// The module's side of an entry point: whether `abi`, `version` and `host` are usable, and if
+// so, keeps `host` for the module's calls.
+bool accept_host(int abi, const char* version, const ImageModuleHost* host);
+
+// The interface behind `entry` (an ImageModuleEntry), the module loaded on first use (see
+// image_loader.cpp for where it is looked for); nullptr with why in `error` when it is missing,
+// from another version, or cannot be loaded.
+struct LoadedImageModule {
+  const void* module = nullptr;
+  std::string error;
+};
+LoadedImageModule load_image_module(const char* entry);
+
+// The module's side of a call: runs `work`, recording in `result` what it throws, whose
+// message, for an exception that is no pdsgen::Error, `describe` makes from what().
+template <class Work, class Describe>
+void run_in_module(ImageModuleResult& result, const std::string& field, Work&& work,
+                   Describe&& describe) noexcept {
+  try {
+    work();
+  } catch (const Error& error) {
+    result = {false, false, error.code(), error.field(), error.what()};
+  } catch (const std::bad_alloc&) {
+    result = {false, true, ErrorCode::io, field, "out of memory"};
+  } catch (const std::exception& error) {
+    result = {false, false, ErrorCode::io, field, describe(error.what())};
+  }
+}
+
+// The loading side: throws what the module recorded (nothing when it succeeded).
+inline void throw_module_failure(const ImageModuleResult& result) {
+  if (result.ok) return;
+  if (result.out_of_memory) throw std::bad_alloc();
+  throw Error(result.code, result.field, result.message);
+}
 
 }  // namespace pdsgen::io::detail

@@ -25,12 +25,14 @@ catch_discover_tests(pdsgen_cli_tests TEST_PREFIX "cli." PROPERTIES LABELS cli)
 # memory of one child process, not of a machine that ctest -j fills.
 add_executable(pdsgen_startup_tests catch_main.cpp test_startup.cpp)
 target_link_libraries(pdsgen_startup_tests PRIVATE Catch2::Catch2 pdsgen_flags)
-target_compile_definitions(pdsgen_startup_tests PRIVATE PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>")
-add_dependencies(pdsgen_startup_tests pdsgen)
-# Sanitizer runtimes cost more than the whole budget: there, only the module's behaviour; and
-# their leak check at exit needs a thread, which the [threads] case forbids.
+target_compile_definitions(pdsgen_startup_tests PRIVATE PDSGEN_EXECUTABLE="$<TARGET_FILE:pdsgen>"
+                           PDSANALYZE_EXECUTABLE="$<TARGET_FILE:pdsanalyze>")
+add_dependencies(pdsgen_startup_tests pdsgen pdsanalyze)
+# Sanitizer runtimes cost more than the whole budget: there, only the module's behaviour; their
+# leak check at exit needs a thread, which the [threads] cases forbid; and their shadow memory
+# needs more address space than the [limits] case allows.
 if(PDSGEN_SANITIZE)
-  set(startup_spec "~[cost]~[threads]")
+  set(startup_spec "~[cost]~[threads]~[limits]")
 else()
   set(startup_spec "")
 endif()

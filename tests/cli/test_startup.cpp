@@ -2,7 +2,8 @@
 // --help, a summary line, point lists, a usage error) must not load the image libraries, so it
 // costs at most 20 ms of CPU and 10 MiB of resident memory; an image run loads the image module
 // and writes the image; without the module an image run fails with one line and a point-list run
-// still works.
+// still works. The same for pdsanalyze (masks and pictures need the module, point lists do not),
+// and where no thread can start (ulimit -u) or the address space is capped (ulimit -v).
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -150,11 +151,19 @@ TEST_CASE("without the image module, images fail with one line and point lists w
 
 namespace {
 
-// Runs pdsgen with `args` where no thread can start: RLIMIT_NPROC of 1 (ulimit -u 1) for a user
-// that already runs a process, this one; root, whom the limit does not bind, runs it as nobody.
-Child run_without_threads(const std::vector<std::string>& args, const fs::path& dir) {
+// A resource limit for run_limited(): RLIMIT_NPROC of 1 (ulimit -u 1) means no thread can start
+// for a user that already runs a process, this one; root, whom that limit does not bind, runs
+// the child as nobody.
+struct Limit {
+  int resource = RLIMIT_NPROC;
+  rlim_t value = 1;
+};
+
+// Runs `program` with `args` under `limit` (fork, setrlimit, exec: posix_spawn sets no limits).
+Child run_limited(const std::string& program, const std::vector<std::string>& args,
+                  const fs::path& dir, Limit limit) {
   const fs::path err_file = dir / "stderr.txt";
-  std::vector<char*> argv{const_cast<char*>(PDSGEN_EXECUTABLE)};
+  std::vector<char*> argv{const_cast<char*>(program.c_str())};
   for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
   argv.push_back(nullptr);
   const pid_t pid = ::fork();
@@ -162,12 +171,16 @@ Child run_without_threads(const std::vector<std::string>& args, const fs::path& 
   if (pid == 0) {
     const int out = ::open("/dev/null", O_WRONLY);
     const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
-    if (out < 0 || err < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(err, STDERR_FILENO) < 0) {
+    if (out < 0 || err < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(err, STDERR_FILENO) < 0 ||
+        ::chdir(dir.c_str()) != 0) {
       ::_exit(120);
     }
-    if (::getuid() == 0 && (::setgid(65534) != 0 || ::setuid(65534) != 0)) ::_exit(121);
-    const rlimit one{1, 1};
-    if (::setrlimit(RLIMIT_NPROC, &one) != 0) ::_exit(122);
+    if (limit.resource == RLIMIT_NPROC && ::getuid() == 0 &&
+        (::setgid(65534) != 0 || ::setuid(65534) != 0)) {
+      ::_exit(121);
+    }
+    const rlimit value{limit.value, limit.value};
+    if (::setrlimit(limit.resource, &value) != 0) ::_exit(122);
     ::execv(argv[0], argv.data());
     ::_exit(123);
   }
@@ -178,6 +191,14 @@ Child run_without_threads(const std::vector<std::string>& args, const fs::path& 
   text << in.rdbuf();
   child.err = text.str();
   return child;
+}
+
+Child run_without_threads(const std::vector<std::string>& args, const fs::path& dir) {
+  return run_limited(PDSGEN_EXECUTABLE, args, dir, Limit{});
+}
+
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
 }  // namespace
@@ -202,4 +223,95 @@ TEST_CASE("where no thread can start an image run fails with one line and a poin
   CHECK(exit_status(worked) == 0);
   CHECK(worked.err.empty());
   CHECK(fs::file_size(points) > 100);
+}
+
+// pdsanalyze reads and writes images through the same module: a point-list run loads no image
+// library, and a run that needs one and cannot load it fails with one line.
+TEST_CASE("pdsanalyze: without the image module, masks fail with one line and points work",
+          "[startup]") {
+  const Scratch dir;
+  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
+                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"},
+                          dir.path)) == 0);
+  fs::create_directories(dir.path / "prefix/bin");
+  const fs::path copy = dir.path / "prefix/bin/pdsanalyze";
+  fs::copy_file(PDSANALYZE_EXECUTABLE, copy);
+  const Child points = run(copy, {"p.csv", "--tile", "64", "--json"}, dir.path);
+  INFO("stderr: " << points.err);
+  CHECK(exit_status(points) == 0);
+  CHECK(points.err.empty());
+  const Child mask = run(copy, {"m.png", "--mask"}, dir.path);
+  INFO("stderr: " << mask.err);
+  CHECK(exit_status(mask) == 1);
+  CHECK(lines(mask.err) == 1);
+  CHECK(mask.err.find("pdsanalyze: m.png: the image module is missing: no ") == 0);
+  CHECK(mask.err.find("/lib/pdsgen/pdsgen_image.so") != std::string::npos);
+  // A point list's pictures include a PNG: none of them is written.
+  const Child plots = run(copy, {"p.csv", "--tile", "64", "--plot", "figures"}, dir.path);
+  INFO("stderr: " << plots.err);
+  CHECK(exit_status(plots) == 1);
+  CHECK(lines(plots.err) == 1);
+  CHECK(plots.err.find("the image module is missing") != std::string::npos);
+  CHECK((!fs::exists(dir.path / "figures") || fs::is_empty(dir.path / "figures")));
+}
+
+TEST_CASE("pdsanalyze: where no thread can start a mask fails with one line and points work",
+          "[startup][threads]") {
+  const Scratch dir;
+  fs::permissions(dir.path, fs::perms::all);  // writable by nobody
+  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
+                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"},
+                          dir.path)) == 0);
+  const std::string mask = (dir.path / "m.png").string();
+  const Child failed = run_limited(PDSANALYZE_EXECUTABLE, {mask, "--mask"}, dir.path, Limit{});
+  INFO("stderr: " << failed.err);
+  CHECK(exit_status(failed) == 1);
+  CHECK(failed.err == "pdsanalyze: " + mask +
+                          ": cannot load the image module: cannot start a thread (Resource "
+                          "temporarily unavailable), which OpenImageIO needs (see ulimit -u)\n");
+  const Child worked =
+      run_limited(PDSANALYZE_EXECUTABLE, {(dir.path / "p.csv").string(), "--tile", "64", "--json"},
+                  dir.path, Limit{});
+  INFO("stderr: " << worked.err);
+  CHECK(exit_status(worked) == 0);
+  CHECK(worked.err.empty());
+}
+
+// [limits]: not under sanitizers, whose shadow memory needs terabytes of address space.
+TEST_CASE("under ulimit -v runs without images work and image runs fail with one line",
+          "[startup][limits]") {
+  const Scratch dir;
+  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
+                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"},
+                          dir.path)) == 0);
+  // 64 MiB: far below what OpenImageIO's libraries map. 470 MiB: enough to map them but not to
+  // start the threads log4cplus starts while it loads, which aborted or hung the process.
+  for (const rlim_t mib : {64, 470}) {
+    CAPTURE(mib);
+    const Limit limit{RLIMIT_AS, mib << 20};
+    const std::string refusal =
+        "cannot load the image module: OpenImageIO's libraries need about 512 MiB of address "
+        "space, more than the " +
+        std::to_string(mib) + " MiB limit leaves (see ulimit -v)\n";
+    const Child points = run_limited(
+        PDSGEN_EXECUTABLE, {"--tile", "64", "--radius", "4", "-o", "q.csv"}, dir.path, limit);
+    INFO("pdsgen points: " << points.err);
+    CHECK(exit_status(points) == 0);
+    CHECK(points.err.empty());
+    const Child image = run_limited(
+        PDSGEN_EXECUTABLE, {"--tile", "64", "--radius", "4", "-o", "n.png"}, dir.path, limit);
+    INFO("pdsgen image: " << image.err);
+    CHECK(exit_status(image) == 1);
+    CHECK(image.err == "pdsgen: error: cannot write 'n.png': " + refusal);
+    CHECK(!fs::exists(dir.path / "n.png"));
+    const Child analysis =
+        run_limited(PDSANALYZE_EXECUTABLE, {"p.csv", "--tile", "64", "--json"}, dir.path, limit);
+    INFO("pdsanalyze points: " << analysis.err);
+    CHECK(exit_status(analysis) == 0);
+    CHECK(analysis.err.empty());
+    const Child mask = run_limited(PDSANALYZE_EXECUTABLE, {"m.png", "--mask"}, dir.path, limit);
+    INFO("pdsanalyze mask: " << mask.err);
+    CHECK(exit_status(mask) == 1);
+    CHECK(mask.err == "pdsanalyze: m.png: " + refusal);
+  }
 }

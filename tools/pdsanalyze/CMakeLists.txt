@@ -1,7 +1,8 @@
 # pdsanalyze: the analysis tool. Three layers, dependencies pointing one way:
 #   pdsanalyze_metrics  the metrics and FFTs (standard library only; reusable by other tools)
-#   pdsanalyze_io       mask images and pictures (OpenImageIO, fmt); point lists are read by
-#                       pdsgen::io (pdsgen/io/read_points.h), the parser pdsgen --input uses
+#   pdsanalyze_io       mask images and pictures (fmt; OpenImageIO only in the image module, see
+#                       below); point lists are read by pdsgen::io (pdsgen/io/read_points.h),
+#                       the parser pdsgen --input uses
 #   pdsanalyze          the CLI (CLI11 and the toolkit it shares with pdsgen, src/cli/toolkit)
 add_library(pdsanalyze_metrics STATIC
   fft.cpp
@@ -13,12 +14,7 @@ target_include_directories(pdsanalyze_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(pdsanalyze_metrics PUBLIC pdsgen::core_internal PRIVATE pdsgen_flags)
 
 find_package(fmt REQUIRED)
-find_package(OpenImageIO REQUIRED)
 find_package(CLI11 REQUIRED)
-# Built from the top-level project, whose src/ has repaired OpenImageIO's include list
-# (cmake/pdsgen_drop_missing_includes.cmake); imported targets are per directory, so this one
-# repairs its own copy with the same function.
-pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
 
 add_library(pdsanalyze_io STATIC
   image_headers.cpp
@@ -26,8 +22,16 @@ add_library(pdsanalyze_io STATIC
   plots.cpp
   report.cpp
 )
+target_include_directories(pdsanalyze_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 target_link_libraries(pdsanalyze_io PUBLIC pdsanalyze_metrics pdsgen::io PRIVATE fmt::fmt
-                      pdsgen_image_io OpenImageIO::OpenImageIO pdsgen_flags)
+                      pdsgen_flags)
+
+# OpenImageIO's side (the decoder of masks, the picture writers) is part of pdsgen's image
+# module (src/CMakeLists.txt), loaded with dlopen only by runs that read or write an image:
+# OpenImageIO's dependencies start threads while they load and take a few hundred MB of
+# address space, which a point-list run then does without (ulimit -u, ulimit -v).
+target_sources(pdsgen_image PRIVATE image_codec.cpp image_headers.cpp)
+target_include_directories(pdsgen_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(pdsanalyze_cli STATIC cli.cpp)
 target_link_libraries(pdsanalyze_cli PUBLIC pdsanalyze_io pdsgen_cli_toolkit PRIVATE pdsgen_flags)

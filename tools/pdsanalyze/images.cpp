@@ -1,4 +1,5 @@
-// OpenImageIO-backed mask reader and picture writer (images.h).
+// The mask reader and picture writers (images.h): files and slices here, OpenImageIO in the
+// image module (image_codec.h), loaded on first use.
 #include "images.h"
 
 #include <cmath>
@@ -10,9 +11,9 @@
 #include <limits>
 #include <optional>
 
-#include <OpenImageIO/imageio.h>
 #include <pdsgen/error.h>
 
+#include "image_codec.h"
 #include "image_headers.h"
 #include "pdsgen/io/slice_counter.h"
 
@@ -27,100 +28,27 @@ namespace {
   throw Error(ErrorCode::invalid_argument, "input", path + ": " + message);
 }
 
-// libpng prints its errors on stderr ("libpng error: IHDR: CRC error") before OpenImageIO reports
-// them again as its own: while OpenImageIO reads, the C library's stderr is a memory stream, so
-// a bad file gives one line. glibc allows assigning stderr; OpenImageIO's threads, if any print
-// meanwhile, are captured too.
-class CapturedStderr {
- public:
-  CapturedStderr() {
-#ifdef __GLIBC__
-    capture_ = open_memstream(&text_, &size_);
-    if (capture_) {
-      saved_ = stderr;
-      stderr = capture_;
-    }
-#endif
-  }
-  ~CapturedStderr() {
-    if (capture_) {
-      stderr = saved_;
-      std::fclose(capture_);
-    }
-    std::free(text_);
-  }
-  CapturedStderr(const CapturedStderr&) = delete;
-  CapturedStderr& operator=(const CapturedStderr&) = delete;
+// pdsanalyze's interface of the image module, loaded on the first image read or written;
+// throws pdsgen::Error(io) about `path` when it cannot be loaded.
+const detail::AnalyzeImageModule& image_module(const std::string& path) {
+  static const io::detail::LoadedImageModule loaded =
+      io::detail::load_image_module(detail::kAnalyzeImageModuleEntry);  // once
+  if (loaded.module == nullptr) fail(path, loaded.error);
+  return *static_cast<const detail::AnalyzeImageModule*>(loaded.module);
+}
 
-  // What was printed so far, its first line without libpng's prefix: the cause when
-  // OpenImageIO's own message is empty.
-  std::string first_line() {
-    if (!capture_ || std::fflush(capture_) != 0 || !text_) return "";
-    std::string line(text_, size_);
-    line = line.substr(0, line.find('\n'));
-    const std::string prefix = "libpng error: ";
-    return line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : line;
-  }
-
- private:
-  std::FILE* capture_ = nullptr;
-  std::FILE* saved_ = nullptr;
-  char* text_ = nullptr;
-  std::size_t size_ = 0;
-};
-
-struct Image {
-  int width = 0, height = 0;
-  std::uint64_t levels = 0;
-  std::vector<double> values;
-};
-
-// Opens `path` and checks its declared size against what may still be read (`budget` pixels)
-// before anything is allocated: a 20-byte PNG header can declare 65535 x 65535 pixels.
-Image read_one(const std::string& path, std::uint64_t budget) {
+// Checks the header here and decodes in the module, which checks the declared size against
+// `budget` pixels before anything is allocated.
+detail::DecodedImage read_one(const std::string& path, std::uint64_t budget) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) fail(path, "is a directory");
   check_image_header(path, budget);
-  // The samples as stored: OpenImageIO would otherwise multiply a PNG's (or an unassociated
-  // TIFF's) other channels by the last one, taking it for alpha.
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  CapturedStderr library_output;
-  const auto fail_with = [&](const std::string& message) {
-    fail(path, message.empty() ? library_output.first_line() : message);
-  };
-  auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) fail_with(OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-    fail(path, "the image declares no pixels");
-  check_pixel_count(path, spec.width, spec.height, budget);
-  check_decoded_size(path, spec.width, spec.height, spec.pixel_bytes(true), budget);
-  Image img;
-  img.width = spec.width;
-  img.height = spec.height;
-  const std::size_t n =
-      static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height);
-  img.values.resize(n);
-  const OIIO::TypeDesc::BASETYPE base = static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
-  bool ok = false;
-  if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::UINT16) {
-    // Read integers as integers: a 16-bit rank must not pass through a float conversion.
-    std::vector<std::uint16_t> px(n);
-    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, px.data());
-    const bool eight = base == OIIO::TypeDesc::UINT8;
-    img.levels = eight ? 256 : 65536;
-    // OIIO widens 8-bit data to 16 bits by v * 257.
-    for (std::size_t i = 0; i < n; ++i) img.values[i] = eight ? px[i] / 257 : px[i];
-  } else {
-    std::vector<float> px(n);
-    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data());
-    for (std::size_t i = 0; i < n; ++i) img.values[i] = px[i];
-  }
-  if (!ok) fail_with(in->geterror());
-  in->close();
-  return img;
+  const detail::AnalyzeImageModule& module = image_module(path);
+  detail::DecodedImage image;
+  detail::ImageModuleResult result;
+  module.decode(path, budget, image, result);
+  io::detail::throw_module_failure(result);
+  return image;
 }
 
 bool exists(const std::string& path) {
@@ -139,18 +67,15 @@ std::optional<io::SliceCounter> find_counter(const std::string& path) {
 }  // namespace
 
 Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixels) {
-  // Only the documented formats: when the reader its extension names refuses a file,
-  // OpenImageIO would otherwise try every reader it has (LibRaw among them) on the bytes.
-  OIIO::attribute("try_all_readers", 0);
   Mask mask;
   if (const std::optional<io::SliceCounter> counter = find_counter(path)) {
-    std::vector<Image> slices;
+    std::vector<detail::DecodedImage> slices;
     std::uint64_t budget = max_pixels;
     for (int z = 0; z < std::numeric_limits<int>::max(); ++z) {
       const std::string name = io::slice_name(path, *counter, z);
       if (!exists(name)) break;
       slices.push_back(read_one(name, budget));
-      const Image& s = slices.back();
+      const detail::DecodedImage& s = slices.back();
       if (s.width != slices[0].width || s.height != slices[0].height ||
           s.levels != slices[0].levels)
         fail(name, "slice size or type differs from slice 0");
@@ -161,11 +86,11 @@ Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixel
                  static_cast<std::size_t>(slices[0].height), slices.size()};
     mask.levels = slices[0].levels;
     mask.values.reserve(max_pixels - budget);
-    for (const Image& s : slices)
+    for (const detail::DecodedImage& s : slices)
       mask.values.insert(mask.values.end(), s.values.begin(), s.values.end());
     return mask;
   }
-  Image img = read_one(io::literal_name(path), max_pixels);
+  detail::DecodedImage img = read_one(io::literal_name(path), max_pixels);
   mask.levels = img.levels;
   if (atlas_depth <= 0) {
     mask.size = {static_cast<std::size_t>(img.width), static_cast<std::size_t>(img.height), 1};
@@ -195,36 +120,24 @@ Mask read_mask(const std::string& path, int atlas_depth, std::uint64_t max_pixel
 
 void write_mask(const std::string& path, const Mask& mask) {
   if (mask.size[2] != 1) throw Error(ErrorCode::invalid_argument, "mask", "write_mask: 2D only");
-  const int w = static_cast<int>(mask.size[0]), h = static_cast<int>(mask.size[1]);
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw Error(ErrorCode::io, "mask", path + ": " + OIIO::geterror());
-  const OIIO::TypeDesc type = mask.levels == 256     ? OIIO::TypeDesc::UINT8
-                              : mask.levels == 65536 ? OIIO::TypeDesc::UINT16
-                                                     : OIIO::TypeDesc::FLOAT;
-  bool ok = out->open(path, OIIO::ImageSpec(w, h, 1, type));
-  if (type == OIIO::TypeDesc::FLOAT) {
-    const std::vector<float> px(mask.values.begin(), mask.values.end());
-    ok = ok && out->write_image(OIIO::TypeDesc::FLOAT, px.data());
-  } else {
-    std::vector<std::uint16_t> px(mask.values.size());
-    for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint16_t>(mask.values[i]);
-    // OIIO converts 16-bit input to the file's 8 bits by rescaling: give it v * 257.
-    if (type == OIIO::TypeDesc::UINT8)
-      for (auto& v : px) v = static_cast<std::uint16_t>(v * 257);
-    ok = ok && out->write_image(OIIO::TypeDesc::UINT16, px.data());
-  }
-  if (!ok || !out->close()) throw Error(ErrorCode::io, "mask", path + ": " + out->geterror());
+  detail::ImageModuleResult result;
+  image_module(path).write_mask(path, mask, result);
+  io::detail::throw_module_failure(result);
 }
 
 void write_grey_image(const std::string& path, int width, int height,
                       const std::vector<std::uint8_t>& pixels) {
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw Error(ErrorCode::io, "plot", path + ": " + OIIO::geterror());
-  OIIO::ImageSpec spec(width, height, 1, OIIO::TypeDesc::UINT8);
-  spec.attribute("Software", "pdsanalyze");
-  if (!out->open(path, spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) ||
-      !out->close())
-    throw Error(ErrorCode::io, "plot", path + ": " + out->geterror());
+  detail::ImageModuleResult result;
+  image_module(path).write_grey_image(path, width, height, pixels, result);
+  io::detail::throw_module_failure(result);
+}
+
+void write_staged_grey_image(const std::string& temporary, const std::string& destination,
+                             int width, int height, const std::vector<std::uint8_t>& pixels) {
+  detail::ImageModuleResult result;
+  image_module(destination)
+      .write_staged_grey_image(temporary, destination, width, height, pixels, result);
+  io::detail::throw_module_failure(result);
 }
 
 }  // namespace pdsgen::analyze

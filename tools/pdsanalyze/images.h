@@ -1,5 +1,7 @@
 // Image I/O for pdsanalyze through OpenImageIO: reading masks (PNG 8/16-bit, EXR, TIFF; 3D as
-// numbered slices or an atlas) and writing greyscale PNG pictures.
+// numbered slices or an atlas) and writing greyscale PNG pictures. OpenImageIO is in the image
+// module (image_codec.h), loaded by the first call here: a failure to load it is an
+// Error(io) naming the file, as any other failure to read or write it.
 #pragma once
 
 #include <cstdint>
@@ -45,5 +47,10 @@ void write_mask(const std::string& path, const Mask& mask);
 // top. Throws pdsgen::Error(io).
 void write_grey_image(const std::string& path, int width, int height,
                       const std::vector<std::uint8_t>& pixels);
+
+// The same picture, always PNG, into `temporary`, a file io::StagedFiles::stage() created for
+// `destination` (io::write_staged_image: every byte checked).
+void write_staged_grey_image(const std::string& temporary, const std::string& destination,
+                             int width, int height, const std::vector<std::uint8_t>& pixels);
 
 }  // namespace pdsgen::analyze

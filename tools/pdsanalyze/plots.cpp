@@ -4,19 +4,16 @@
 // leaves no partial picture and existing ones unchanged.
 #include "plots.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <memory>
 
 #include <fmt/format.h>
 #include <pdsgen/error.h>
 
+#include "images.h"
 #include "pdsgen/io/staged_files.h"
-#include "pdsgen/io/staged_image.h"
 #include "pdsgen/io/test_hold.h"
 #include "pdsgen/io/text_file.h"
 
@@ -48,16 +45,12 @@ std::string escape(const std::string& s) {
   return out;
 }
 
-// An 8-bit greyscale PNG, row 0 on top (what images.h's write_grey_image writes, staged).
+// An 8-bit greyscale PNG, row 0 on top, staged.
 void write_picture(io::StagedFiles& staging, const std::string& path, std::size_t width,
                    std::size_t height, const std::vector<std::uint8_t>& pixels) {
   io::test_hold("picture");
-  const std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
-  if (!out) throw Error(ErrorCode::io, "plot", path + ": " + OIIO::geterror());
-  OIIO::ImageSpec spec(static_cast<int>(width), static_cast<int>(height), 1, OIIO::TypeDesc::UINT8);
-  spec.attribute("Software", "pdsanalyze");
-  io::write_staged_image(*out, staging.stage(path), path, spec, OIIO::TypeDesc::UINT8,
-                         pixels.data());
+  write_staged_grey_image(staging.stage(path), path, static_cast<int>(width),
+                          static_cast<int>(height), pixels);
 }
 
 std::string level_name(double level) {

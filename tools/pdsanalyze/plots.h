@@ -1,6 +1,7 @@
 // Pictures for people: SVG line plots with axes, ticks and labels, and greyscale PNGs of
-// periodograms and thresholded patterns. Uses fmt and OpenImageIO. Each call writes its pictures
-// together: all of them or, on failure or interrupt, none (existing ones stay as they were).
+// periodograms and thresholded patterns (through the image module, images.h). Each call writes its
+// pictures together: all of them or, on failure or interrupt, none (existing ones stay as they
+// were).
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,194 @@
+// The image module's pdsanalyze side (image_codec.h): OpenImageIO's decoding of masks and the
+// writing of pictures. Compiled into pdsgen_image.so, next to pdsgen's writers.
+#include "image_codec.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include <pdsgen/error.h>
+
+#include "image_headers.h"
+#include "pdsgen/io/staged_image.h"
+
+namespace pdsgen::analyze::detail {
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& message) {
+  throw Error(ErrorCode::io, "input", path + ": " + message);
+}
+
+// libpng prints its errors on stderr ("libpng error: IHDR: CRC error") before OpenImageIO reports
+// them again as its own: while OpenImageIO reads, the C library's stderr is a memory stream, so
+// a bad file gives one line. glibc allows assigning stderr; OpenImageIO's threads, if any print
+// meanwhile, are captured too.
+class CapturedStderr {
+ public:
+  CapturedStderr() {
+#ifdef __GLIBC__
+    capture_ = open_memstream(&text_, &size_);
+    if (capture_) {
+      saved_ = stderr;
+      stderr = capture_;
+    }
+#endif
+  }
+  ~CapturedStderr() {
+    if (capture_) {
+      stderr = saved_;
+      std::fclose(capture_);
+    }
+    std::free(text_);
+  }
+  CapturedStderr(const CapturedStderr&) = delete;
+  CapturedStderr& operator=(const CapturedStderr&) = delete;
+
+  // What was printed so far, its first line without libpng's prefix: the cause when
+  // OpenImageIO's own message is empty.
+  std::string first_line() {
+    if (!capture_ || std::fflush(capture_) != 0 || !text_) return "";
+    std::string line(text_, size_);
+    line = line.substr(0, line.find('\n'));
+    const std::string prefix = "libpng error: ";
+    return line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : line;
+  }
+
+ private:
+  std::FILE* capture_ = nullptr;
+  std::FILE* saved_ = nullptr;
+  char* text_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+// Checks the declared size against `budget` pixels before anything is allocated: a 20-byte PNG
+// header can declare 65535 x 65535 pixels.
+DecodedImage read_one(const std::string& path, std::uint64_t budget) {
+  // Only the documented formats: when the reader its extension names refuses a file,
+  // OpenImageIO would otherwise try every reader it has (LibRaw among them) on the bytes.
+  OIIO::attribute("try_all_readers", 0);
+  // The samples as stored: OpenImageIO would otherwise multiply a PNG's (or an unassociated
+  // TIFF's) other channels by the last one, taking it for alpha.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  CapturedStderr library_output;
+  const auto fail_with = [&](const std::string& message) {
+    fail(path, message.empty() ? library_output.first_line() : message);
+  };
+  auto in = OIIO::ImageInput::open(path, &config);
+  if (!in) fail_with(OIIO::geterror());
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    fail(path, "the image declares no pixels");
+  check_pixel_count(path, spec.width, spec.height, budget);
+  check_decoded_size(path, spec.width, spec.height, spec.pixel_bytes(true), budget);
+  DecodedImage img;
+  img.width = spec.width;
+  img.height = spec.height;
+  const std::size_t n =
+      static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height);
+  img.values.resize(n);
+  const OIIO::TypeDesc::BASETYPE base = static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
+  bool ok = false;
+  if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::UINT16) {
+    // Read integers as integers: a 16-bit rank must not pass through a float conversion.
+    std::vector<std::uint16_t> px(n);
+    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, px.data());
+    const bool eight = base == OIIO::TypeDesc::UINT8;
+    img.levels = eight ? 256 : 65536;
+    // OIIO widens 8-bit data to 16 bits by v * 257.
+    for (std::size_t i = 0; i < n; ++i) img.values[i] = eight ? px[i] / 257 : px[i];
+  } else {
+    std::vector<float> px(n);
+    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data());
+    for (std::size_t i = 0; i < n; ++i) img.values[i] = px[i];
+  }
+  if (!ok) fail_with(in->geterror());
+  in->close();
+  return img;
+}
+
+void write_mask(const std::string& path, const Mask& mask) {
+  const int w = static_cast<int>(mask.size[0]), h = static_cast<int>(mask.size[1]);
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw Error(ErrorCode::io, "mask", path + ": " + OIIO::geterror());
+  const OIIO::TypeDesc type = mask.levels == 256     ? OIIO::TypeDesc::UINT8
+                              : mask.levels == 65536 ? OIIO::TypeDesc::UINT16
+                                                     : OIIO::TypeDesc::FLOAT;
+  bool ok = out->open(path, OIIO::ImageSpec(w, h, 1, type));
+  if (type == OIIO::TypeDesc::FLOAT) {
+    const std::vector<float> px(mask.values.begin(), mask.values.end());
+    ok = ok && out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+  } else {
+    std::vector<std::uint16_t> px(mask.values.size());
+    for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint16_t>(mask.values[i]);
+    // OIIO converts 16-bit input to the file's 8 bits by rescaling: give it v * 257.
+    if (type == OIIO::TypeDesc::UINT8)
+      for (auto& v : px) v = static_cast<std::uint16_t>(v * 257);
+    ok = ok && out->write_image(OIIO::TypeDesc::UINT16, px.data());
+  }
+  if (!ok || !out->close()) throw Error(ErrorCode::io, "mask", path + ": " + out->geterror());
+}
+
+OIIO::ImageSpec grey_spec(int width, int height) {
+  OIIO::ImageSpec spec(width, height, 1, OIIO::TypeDesc::UINT8);
+  spec.attribute("Software", "pdsanalyze");
+  return spec;
+}
+
+void write_grey_image(const std::string& path, int width, int height,
+                      const std::vector<std::uint8_t>& pixels) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw Error(ErrorCode::io, "plot", path + ": " + OIIO::geterror());
+  if (!out->open(path, grey_spec(width, height)) ||
+      !out->write_image(OIIO::TypeDesc::UINT8, pixels.data()) || !out->close())
+    throw Error(ErrorCode::io, "plot", path + ": " + out->geterror());
+}
+
+void write_staged_grey_image(const std::string& temporary, const std::string& destination,
+                             int width, int height, const std::vector<std::uint8_t>& pixels) {
+  const std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create("png");
+  if (!out) throw Error(ErrorCode::io, "plot", destination + ": " + OIIO::geterror());
+  io::write_staged_image(*out, temporary, destination, grey_spec(width, height),
+                         OIIO::TypeDesc::UINT8, pixels.data());
+}
+
+// Other exceptions than pdsgen::Error are OpenImageIO's (or its libraries'), about `path`.
+auto about(const std::string& path) {
+  return [&path](const char* what) { return path + ": " + what; };
+}
+
+const AnalyzeImageModule module{
+    [](const std::string& path, std::uint64_t max_pixels, DecodedImage& image,
+       ImageModuleResult& result) {
+      io::detail::run_in_module(
+          result, "input", [&] { image = read_one(path, max_pixels); }, about(path));
+    },
+    [](const std::string& path, const Mask& mask, ImageModuleResult& result) {
+      io::detail::run_in_module(
+          result, "mask", [&] { write_mask(path, mask); }, about(path));
+    },
+    [](const std::string& path, int width, int height, const std::vector<std::uint8_t>& pixels,
+       ImageModuleResult& result) {
+      io::detail::run_in_module(
+          result, "plot", [&] { write_grey_image(path, width, height, pixels); }, about(path));
+    },
+    [](const std::string& temporary, const std::string& destination, int width, int height,
+       const std::vector<std::uint8_t>& pixels, ImageModuleResult& result) {
+      io::detail::run_in_module(
+          result, "plot",
+          [&] { write_staged_grey_image(temporary, destination, width, height, pixels); },
+          about(destination));
+    },
+};
+
+}  // namespace
+}  // namespace pdsgen::analyze::detail
+
+extern "C" __attribute__((visibility("default"))) const void* pdsanalyze_image_module(
+    int abi, const char* version, const pdsgen::io::detail::ImageModuleHost* host) {
+  return pdsgen::io::detail::accept_host(abi, version, host) ? &pdsgen::analyze::detail::module
+                                                             : nullptr;
+}
