@@ -1,9 +1,9 @@
 // Adversarial layouts for the neighbour searches (a tight cluster beside uniform points,
 // coincident copies, a line, a lattice): the figures are exact (checked against brute force on
-// small sets) and a large set (10 000 to 20 000 points) takes bounded time, where the grid sized
-// for the mean density that the searches replaced took seconds to minutes (its one crowded cell was
-// scanned by every point near it). Time bounds hold on a loaded two-core machine; a sanitized build
-// omits them.
+// small sets) and a large set (20 000 points; 100 000 on a line) takes bounded time, where the grid
+// sized for the mean density that the searches replaced took seconds to minutes (its one crowded
+// cell was scanned by every point near it). Time bounds hold on a loaded two-core machine; a
+// sanitized build omits them.
 #include <catch2/catch.hpp>
 
 #include <pdsgen/rng.h>
@@ -118,11 +118,9 @@ TEST_CASE("adversarial layouts: exact figures against brute force", "[points]") 
 }
 
 TEST_CASE("adversarial layouts: large sets in bounded time", "[points]") {
-  // The line's cells are strips as long as the tile whose vertex balls hug the line, so its
-  // work grows faster than n log n (about n^1.5): a smaller set keeps the bound far from load.
   for (const std::string kind : {"cluster", "coincident", "line", "lattice"}) {
     CAPTURE(kind);
-    const Points p = layout(kind, kind == "line" ? 10000 : 20000, 5);
+    const Points p = layout(kind, 20000, 5);
     PointOptions opt;
     opt.radius = 2;
     const auto start = std::chrono::steady_clock::now();
@@ -133,5 +131,27 @@ TEST_CASE("adversarial layouts: large sets in bounded time", "[points]") {
     CHECK(m.points == p.size());
     CHECK_FALSE(m.maximal);
     if (PDSGEN_TIME_BOUNDS) CHECK(seconds < 10);
+  }
+}
+
+TEST_CASE("adversarial layouts: the Voronoi cells of points on a line take near-linear time",
+          "[points]") {
+  // Each cell is a strip as long as the tile. Its vertex balls are tangent to the line, and the
+  // axis-aligned boxes of the tree's segments of the diagonal bulge into them: searched by those
+  // boxes alone, about sqrt(n) leaves per cell: n^1.5 in all.
+  for (const std::size_t n : {20000, 100000}) {
+    CAPTURE(n);
+    const Points p = layout("line", n, 5);
+    std::array<double, 3> centre{};
+    double volume = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const double ball = largest_empty_ball(p, &centre, nullptr, &volume);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CAPTURE(seconds);
+    // The widest gap is between the diagonal and its images: half their distance, kSide / 8^0.5.
+    CHECK(ball == Approx(kSide / std::sqrt(8.0)).epsilon(1e-3));
+    CHECK(volume == Approx(kSide * kSide).epsilon(1e-9));
+    if (PDSGEN_TIME_BOUNDS) CHECK(seconds < 5);
   }
 }

@@ -1,9 +1,10 @@
-// Start-up cost of the real pdsgen executable: a run that reads and writes no image (--version,
-// --help, a summary line, point lists, a usage error) must not load the image libraries, so it
-// costs at most 20 ms of CPU and 10 MiB of resident memory; an image run loads the image module
-// and writes the image; without the module an image run fails with one line and a point-list run
-// still works. The same for pdsanalyze (masks and pictures need the module, point lists do not),
-// and where no thread can start (ulimit -u) or the address space is capped (ulimit -v).
+// Start-up cost of the real pdsgen and pdsanalyze executables: a run that reads and writes no
+// image (--version, --help, a summary line, point lists, a usage error) must not load the image
+// libraries, so it costs at most 20 ms of CPU and 10 MiB of resident memory; an image run loads
+// the image module and writes the image; without the module an image run fails with one line
+// and a point-list run still works. The same for pdsanalyze (masks and pictures need the module,
+// point lists do not), and where no thread can start (ulimit -u) or the address space is capped
+// (ulimit -v).
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -77,36 +78,47 @@ struct Scratch {
   ~Scratch() { fs::remove_all(path); }
 };
 
-const std::vector<std::vector<std::string>> kRunsWithoutImages{
-    {"--version"},
-    {"--help"},
-    {"--tile", "64", "--radius", "4"},
-    {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "p.npy", "-o", "p.ply", "--json"},
-    {"--radius", "-1"},
+struct Run {
+  const char* program;
+  std::vector<std::string> args;
+  int status = 0;
+};
+
+// pdsanalyze's analysis of a point list is work, not start-up (its periodogram alone takes
+// longer): the limits below test that it needs no image library.
+const std::vector<Run> kRunsWithoutImages{
+    {PDSGEN_EXECUTABLE, {"--version"}},
+    {PDSGEN_EXECUTABLE, {"--help"}},
+    {PDSGEN_EXECUTABLE, {"--tile", "64", "--radius", "4"}},
+    {PDSGEN_EXECUTABLE,
+     {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "p.npy", "-o", "p.ply", "--json"}},
+    {PDSGEN_EXECUTABLE, {"--radius", "-1"}, 2},
+    {PDSANALYZE_EXECUTABLE, {"--version"}},
+    {PDSANALYZE_EXECUTABLE, {"--help"}},
 };
 
 }  // namespace
 
 TEST_CASE("a run without images costs at most 20 ms of CPU and 10 MiB", "[startup][cost]") {
   const Scratch dir;
-  for (const std::vector<std::string>& args : kRunsWithoutImages) {
+  for (const Run& each : kRunsWithoutImages) {
     // The median of five runs: a shared machine can stall any one of them.
     std::vector<double> cpu, rss;
     int status = -1;
     for (int i = 0; i < 5; ++i) {
-      const Child child = run(PDSGEN_EXECUTABLE, args, dir.path);
+      const Child child = run(each.program, each.args, dir.path);
       status = exit_status(child);
       cpu.push_back(child.cpu_seconds);
       rss.push_back(child.max_rss_mib);
     }
     std::sort(cpu.begin(), cpu.end());
     std::sort(rss.begin(), rss.end());
-    std::string command = "pdsgen";
-    for (const std::string& arg : args) command += " " + arg;
+    std::string command = fs::path(each.program).filename();
+    for (const std::string& arg : each.args) command += " " + arg;
     INFO(command << ": exit " << status << ", median " << cpu[2] * 1000 << " ms CPU, " << rss[2]
                  << " MiB");
     std::printf("startup: %s: %.1f ms CPU, %.1f MiB\n", command.c_str(), cpu[2] * 1000, rss[2]);
-    CHECK(status == (args.front() == "--radius" ? 2 : 0));
+    CHECK(status == each.status);
     CHECK(cpu[2] <= 0.020);
     CHECK(rss[2] <= 10.0);
   }

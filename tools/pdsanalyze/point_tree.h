@@ -69,6 +69,7 @@ class PointTree {
 
   int dimension() const { return d_; }
   const Node& node(std::int32_t k) const { return nodes_[k]; }
+  std::size_t nodes() const { return nodes_.size(); }
   static constexpr std::int32_t root() { return 0; }
   const std::vector<std::uint32_t>& items() const { return items_; }
   const double* point(std::uint32_t i) const { return pos_.data() + std::size_t{i} * 3; }

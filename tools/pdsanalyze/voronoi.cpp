@@ -17,9 +17,14 @@
 // the current cell: a point u cuts the cell exactly when it lies in such a ball
 // (v.u > |u|^2 / 2). So the cell of a point at the edge of a dense cluster, which reaches far
 // out and whose 2 r_max ball holds the whole cluster, still only opens the few subtrees along
-// its own faces. Coincident copies share one site (their bisector is undefined and their cells
-// are the same): the cell is built once and counted once per copy. Skipping only points that
-// cannot cut, in the same order, the cells are the same as from a search of every point.
+// its own faces. A subtree's points are bounded twice: by the tree's axis-aligned box, and by a
+// box along their principal axes (Frame), which for points on a line of any direction is a thin
+// segment where the axis-aligned box of a diagonal segment is a square. Without it, the cells
+// of points on a diagonal line, strips as long as the tile whose vertex balls are tangent to
+// the line, open every subtree whose square bulges into those balls: about sqrt(n) leaves per
+// cell. Coincident copies share one site (their bisector is undefined and their cells are the
+// same): the cell is built once and counted once per copy. Skipping only points that cannot
+// cut, in the same order, the cells are the same as from a search of every point.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -80,6 +85,26 @@ struct Cell {
           g2 += g * g;
         }
         if (g2 * (1 - 1e-9) <= dot(v, v) * (1 + 1e-9)) return true;
+      }
+    return false;
+  }
+
+  // The same for a box in another frame: [lo, hi] along the orthonormal `axes`, from a corner
+  // `origin` (relative to the site). Twice box_may_cut's margin: a box this test refuses holds
+  // no point that box_may_cut would accept.
+  bool frame_may_cut(const std::array<Vec, 3>& axes, const Vec& origin, const Vec& lo,
+                     const Vec& hi) const {
+    Vec base{0, 0, 0};
+    for (int a = 0; a < d; ++a) base[a] = dot(axes[a], origin);
+    for (const auto& face : faces)
+      for (const Vec& v : face) {
+        double g2 = 0;
+        for (int a = 0; a < d; ++a) {
+          const double t = dot(axes[a], v) - base[a];
+          const double g = t < lo[a] ? lo[a] - t : (t > hi[a] ? t - hi[a] : 0.0);
+          g2 += g * g;
+        }
+        if (g2 * (1 - 2e-9) <= dot(v, v) * (1 + 2e-9)) return true;
       }
     return false;
   }
@@ -205,6 +230,131 @@ struct Cell {
   }
 };
 
+// A tree node's points in their own frame: the box [lo, hi] along their principal axes, from
+// their mean, widened by `slack` (far above the rounding of the projections, so that no point's
+// distance to a vertex, as the searches compute it, is below the box's).
+struct Frame {
+  Vec centre{0, 0, 0};
+  std::array<Vec, 3> axes{};
+  Vec lo{0, 0, 0}, hi{0, 0, 0};
+
+  // A lower bound for the squared distance from the site to the points, the frame's centre at
+  // `origin` from the site: never above a point's squared displacement as the search computes
+  // it, the slack being far above rounding.
+  double distance2(int d, const Vec& origin) const {
+    double s = 0;
+    for (int a = 0; a < d; ++a) {
+      const double t = -dot(axes[a], origin);
+      const double g = t < lo[a] ? lo[a] - t : (t > hi[a] ? t - hi[a] : 0.0);
+      s += g * g;
+    }
+    return s;
+  }
+};
+
+// The eigenvectors of a symmetric matrix (cyclic Jacobi rotations; 3 x 3, or 2 x 2 in its
+// upper-left corner), as orthonormal rows; `m` ends diagonal, the eigenvalues on it.
+std::array<Vec, 3> principal_axes(int d, std::array<Vec, 3>& m) {
+  std::array<Vec, 3> axes{Vec{1, 0, 0}, Vec{0, 1, 0}, Vec{0, 0, 1}};
+  for (int sweep = 0; sweep < 16; ++sweep) {
+    double off = 0, all = 0;
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j < d; ++j) (i == j ? all : off) += m[i][j] * m[i][j];
+    if (off <= 1e-30 * (all + off)) break;
+    for (int i = 0; i < d; ++i)
+      for (int j = i + 1; j < d; ++j) {
+        if (m[i][j] == 0) continue;
+        const double theta = 0.5 * std::atan2(2 * m[i][j], m[j][j] - m[i][i]);
+        const double c = std::cos(theta), sn = std::sin(theta);
+        for (int k = 0; k < d; ++k) {  // m <- m R, then R^T m
+          const double a = m[k][i], b = m[k][j];
+          m[k][i] = c * a - sn * b;
+          m[k][j] = sn * a + c * b;
+        }
+        for (int k = 0; k < d; ++k) {
+          const double a = m[i][k], b = m[j][k];
+          m[i][k] = c * a - sn * b;
+          m[j][k] = sn * a + c * b;
+        }
+        for (int k = 0; k < d; ++k) {
+          const double a = axes[i][k], b = axes[j][k];
+          axes[i][k] = c * a - sn * b;
+          axes[j][k] = sn * a + c * b;
+        }
+      }
+  }
+  return axes;
+}
+
+// Sorts v[0, d) (d at most 3) into increasing order.
+void sort_first(int d, Vec& v) {
+  for (int i = 1; i < d; ++i)
+    for (int j = i; j > 0 && v[j] < v[j - 1]; --j) std::swap(v[j], v[j - 1]);
+}
+
+// The frames of the nodes where they are worth testing (frame_of[node], -1 elsewhere): where the
+// spread along some principal axis, in increasing order, is below a quarter of the spread along
+// the coordinate axis of the same rank (a tilted line or plane; not a cloud, a lattice or a line
+// along an axis, whose box is as tight).
+struct Frames {
+  std::vector<std::int32_t> frame_of;
+  std::vector<Frame> frames;
+};
+
+Frames node_frames(const detail::PointTree& tree, double slack) {
+  const int d = tree.dimension();
+  Frames out;
+  out.frame_of.assign(tree.nodes(), -1);
+  for (std::size_t k = 0; k < tree.nodes(); ++k) {
+    const detail::PointTree::Node& node = tree.node(static_cast<std::int32_t>(k));
+    // Moments about the box's centre (the axes need not be exact: any orthonormal frame bounds
+    // the points, these only make it tight).
+    Vec mid{0, 0, 0}, mean{0, 0, 0};
+    std::array<Vec, 3> spread{};
+    for (int a = 0; a < d; ++a) mid[a] = 0.5 * (node.lo[a] + node.hi[a]);
+    const double count = node.end - node.begin;
+    for (std::uint32_t i = node.begin; i < node.end; ++i) {
+      const double* q = tree.point(tree.items()[i]);
+      for (int a = 0; a < d; ++a) {
+        mean[a] += (q[a] - mid[a]) / count;
+        for (int b = 0; b < d; ++b) spread[a][b] += (q[a] - mid[a]) * (q[b] - mid[b]) / count;
+      }
+    }
+    for (int a = 0; a < d; ++a)
+      for (int b = 0; b < d; ++b) spread[a][b] -= mean[a] * mean[b];
+    Vec along_axes{0, 0, 0}, along_principal{0, 0, 0};
+    for (int a = 0; a < d; ++a) along_axes[a] = spread[a][a];
+    Frame f;
+    f.axes = principal_axes(d, spread);
+    for (int a = 0; a < d; ++a) along_principal[a] = spread[a][a];
+    sort_first(d, along_axes);
+    sort_first(d, along_principal);
+    bool useful = false;
+    for (int a = 0; a < d; ++a) useful = useful || along_principal[a] < 0.0625 * along_axes[a];
+    if (!useful) continue;
+    for (int a = 0; a < d; ++a) {
+      f.centre[a] = mid[a] + mean[a];
+      f.lo[a] = std::numeric_limits<double>::infinity();
+      f.hi[a] = -f.lo[a];
+    }
+    for (std::uint32_t i = node.begin; i < node.end; ++i) {
+      const double* q = tree.point(tree.items()[i]);
+      const Vec r = sub(Vec{q[0], q[1], q[2]}, f.centre);
+      for (int a = 0; a < d; ++a) {
+        f.lo[a] = std::min(f.lo[a], dot(f.axes[a], r));
+        f.hi[a] = std::max(f.hi[a], dot(f.axes[a], r));
+      }
+    }
+    for (int a = 0; a < d; ++a) {
+      f.lo[a] -= slack;
+      f.hi[a] += slack;
+    }
+    out.frame_of[k] = static_cast<std::int32_t>(out.frames.size());
+    out.frames.push_back(f);
+  }
+  return out;
+}
+
 }  // namespace
 
 double largest_empty_ball(const Points& points, std::array<double, 3>* center,
@@ -235,6 +385,11 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
     ++copies.back();
   }
   const detail::PointTree tree(d, pos, sites);
+  // Rounding of the frames' projections and of the searches' displacements is a few units in
+  // the last place of the largest coordinate (about the tile's, with its images).
+  double largest = 0;
+  for (int a = 0; a < d; ++a) largest = std::max(largest, points.extent[a]);
+  const Frames frames = node_frames(tree, 1e-12 * largest);
 
   Vec half{0, 0, 0};
   for (int a = 0; a < d; ++a) half[a] = 0.5 * points.extent[a];
@@ -242,17 +397,34 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
   const std::vector<Vec> shifts =
       detail::image_shifts(d, points.extent, 2 * std::sqrt(dot(half, half)));
 
+  // Entries in one total order, ties broken by what they hold (points before nodes, then by
+  // index and shift), so that the order in which points reach the cell does not depend on what
+  // else the heap holds: skipping subtrees changes nothing else.
+  int shift_bits = 0;
+  while ((std::size_t{1} << shift_bits) < shifts.size()) ++shift_bits;
+  const std::uint64_t shift_mask = (std::uint64_t{1} << shift_bits) - 1;
+  constexpr std::uint64_t kNode = std::uint64_t{1} << 63;
   struct Entry {
-    double r2;           // the point's squared distance, or a lower bound for a node's points
-    Vec u;               // a point's displacement
-    std::int32_t node;   // -1 for a point
-    std::uint32_t item;  // the point, or the shift of a node
-    bool operator>(const Entry& o) const { return r2 > o.r2; }
+    double r2;            // the point's squared distance, or a lower bound for a node's points
+    Vec u;                // a point's displacement
+    std::uint64_t which;  // point << shift_bits | shift, or kNode | node << shift_bits | shift
+    bool operator>(const Entry& o) const { return r2 > o.r2 || (r2 == o.r2 && which > o.which); }
   };
   std::vector<Entry> heap;
   const auto push = [&](const Entry& e) {
     heap.push_back(e);
     std::push_heap(heap.begin(), heap.end(), std::greater<Entry>());
+  };
+  // A node's entry, at the larger of its two lower bounds.
+  const auto push_node = [&](std::int32_t k, std::uint32_t shift, const double* p) {
+    double r2 = tree.box_distance2(tree.node(k), shifts[shift], p);
+    if (const std::int32_t f = frames.frame_of[k]; f >= 0) {
+      const Frame& frame = frames.frames[f];
+      Vec origin{0, 0, 0};
+      for (int a = 0; a < d; ++a) origin[a] = (frame.centre[a] + shifts[shift][a]) - p[a];
+      r2 = std::max(r2, frame.distance2(d, origin));
+    }
+    push({r2, {0, 0, 0}, kNode | static_cast<std::uint64_t>(k) << shift_bits | shift});
   };
   std::vector<double> site_r2(sites.size()), site_nn2(sites.size()), site_volume(sites.size());
   std::vector<Vec> site_where(sites.size());
@@ -265,23 +437,25 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
     double r_max2 = cell.max_radius2(nullptr);
     double nn2 = std::numeric_limits<double>::infinity();
     heap.clear();
-    for (std::uint32_t k = 0; k < shifts.size(); ++k)
-      push({tree.box_distance2(tree.node(tree.root()), shifts[k], p), {0, 0, 0}, tree.root(), k});
+    for (std::uint32_t k = 0; k < shifts.size(); ++k) push_node(tree.root(), k, p);
     while (!heap.empty()) {
       std::pop_heap(heap.begin(), heap.end(), std::greater<Entry>());
       const Entry e = heap.back();
       heap.pop_back();
       // Everything left is at least this far: too far to cut the cell.
       if (e.r2 > 4 * r_max2) break;
-      if (e.node < 0) {
-        if (e.item == self && e.r2 == 0) continue;  // the point itself
+      const std::uint64_t index = (e.which & ~kNode) >> shift_bits;  // the point or node
+      const auto shift_index = static_cast<std::uint32_t>(e.which & shift_mask);
+      if (e.which < kNode) {
+        if (e.r2 == 0 && index == self) continue;  // the point itself
         // Entries come in order of distance, so the first is the nearest neighbour.
         if (nn2 == std::numeric_limits<double>::infinity()) nn2 = e.r2;
         if (e.r2 > 0 && cell.clip(e.u, 0.5 * e.r2)) r_max2 = cell.max_radius2(nullptr);
         continue;
       }
-      const detail::PointTree::Node& node = tree.node(e.node);
-      const Vec& shift = shifts[e.item];
+      const auto node_index = static_cast<std::int32_t>(index);
+      const detail::PointTree::Node& node = tree.node(node_index);
+      const Vec& shift = shifts[shift_index];
       // Skip a box that no vertex ball reaches, once the nearest neighbour is known.
       if (nn2 < std::numeric_limits<double>::infinity()) {
         Vec lo{0, 0, 0}, hi{0, 0, 0};
@@ -290,10 +464,15 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
           hi[a] = (node.hi[a] + shift[a]) - p[a];
         }
         if (!cell.box_may_cut(lo, hi)) continue;
+        if (const std::int32_t f = frames.frame_of[node_index]; f >= 0) {
+          const Frame& frame = frames.frames[f];
+          Vec origin{0, 0, 0};
+          for (int a = 0; a < d; ++a) origin[a] = (frame.centre[a] + shift[a]) - p[a];
+          if (!cell.frame_may_cut(frame.axes, origin, frame.lo, frame.hi)) continue;
+        }
       }
       if (!node.leaf()) {
-        for (const std::int32_t child : {node.left, node.right})
-          push({tree.box_distance2(tree.node(child), shift, p), {0, 0, 0}, child, e.item});
+        for (const std::int32_t child : {node.left, node.right}) push_node(child, shift_index, p);
         continue;
       }
       for (std::uint32_t k = node.begin; k < node.end; ++k) {
@@ -303,7 +482,7 @@ double largest_empty_ball(const Points& points, std::array<double, 3>* center,
         for (int a = 0; a < d; ++a) u[a] = (q[a] + shift[a]) - p[a];
         // The cell only shrinks: a point that cannot cut it now never will.
         if (nn2 < std::numeric_limits<double>::infinity() && !cell.box_may_cut(u, u)) continue;
-        push({dot(u, u), u, -1, j});
+        push({dot(u, u), u, std::uint64_t{j} << shift_bits | shift_index});
       }
     }
     site_r2[s] = cell.max_radius2(&site_where[s]);
