@@ -9,7 +9,9 @@
 #include <pdsgen/rng.h>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <string>
+#include <utility>
 
 #include "metrics_points.h"
 
@@ -138,20 +140,21 @@ TEST_CASE("adversarial layouts: the Voronoi cells of points on a line take near-
           "[points]") {
   // Each cell is a strip as long as the tile. Its vertex balls are tangent to the line, and the
   // axis-aligned boxes of the tree's segments of the diagonal bulge into them: searched by those
-  // boxes alone, about sqrt(n) leaves per cell: n^1.5 in all.
-  for (const std::size_t n : {20000, 100000}) {
+  // boxes alone, about sqrt(n) leaves per cell: n^1.5 in all. The bounds are CPU seconds (the
+  // search runs on one thread), about ten times what a quiet machine takes and a quarter or
+  // less of what the n^1.5 search took.
+  for (const auto& [n, bound] : {std::pair<std::size_t, double>{20000, 1.0}, {100000, 5.0}}) {
     CAPTURE(n);
     const Points p = layout("line", n, 5);
     std::array<double, 3> centre{};
     double volume = 0;
-    const auto start = std::chrono::steady_clock::now();
+    const std::clock_t start = std::clock();
     const double ball = largest_empty_ball(p, &centre, nullptr, &volume);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
     CAPTURE(seconds);
     // The widest gap is between the diagonal and its images: half their distance, kSide / 8^0.5.
     CHECK(ball == Approx(kSide / std::sqrt(8.0)).epsilon(1e-3));
     CHECK(volume == Approx(kSide * kSide).epsilon(1e-9));
-    if (PDSGEN_TIME_BOUNDS) CHECK(seconds < 5);
+    if (PDSGEN_TIME_BOUNDS) CHECK(seconds < bound);
   }
 }

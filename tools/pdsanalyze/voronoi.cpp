@@ -24,7 +24,8 @@
 // the line, open every subtree whose square bulges into those balls: about sqrt(n) leaves per
 // cell. Coincident copies share one site (their bisector is undefined and their cells are the
 // same): the cell is built once and counted once per copy. Skipping only points that cannot
-// cut, in the same order, the cells are the same as from a search of every point.
+// cut, in the same order (the search's entries are totally ordered, ties included), the cells
+// are the same as from a search of every point.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -89,9 +90,9 @@ struct Cell {
     return false;
   }
 
-  // The same for a box in another frame: [lo, hi] along the orthonormal `axes`, from a corner
-  // `origin` (relative to the site). Twice box_may_cut's margin: a box this test refuses holds
-  // no point that box_may_cut would accept.
+  // The same for a box in another frame: [lo, hi] along the orthonormal `axes`, from `origin`
+  // (the frame's centre, relative to the site). Twice box_may_cut's margin: a box this test refuses
+  // holds no point that box_may_cut would accept.
   bool frame_may_cut(const std::array<Vec, 3>& axes, const Vec& origin, const Vec& lo,
                      const Vec& hi) const {
     Vec base{0, 0, 0};
@@ -293,9 +294,9 @@ void sort_first(int d, Vec& v) {
 }
 
 // The frames of the nodes where they are worth testing (frame_of[node], -1 elsewhere): where the
-// spread along some principal axis, in increasing order, is below a quarter of the spread along
-// the coordinate axis of the same rank (a tilted line or plane; not a cloud, a lattice or a line
-// along an axis, whose box is as tight).
+// standard deviation along some principal axis, in increasing order, is below a quarter of that
+// along the coordinate axis of the same rank (a tilted line or plane; not a cloud, a lattice or
+// a line along an axis, whose box is as tight).
 struct Frames {
   std::vector<std::int32_t> frame_of;
   std::vector<Frame> frames;
