@@ -5,9 +5,11 @@
 // not be so loose that it refuses jobs that would fit: on boxes of 1e4 points or more it stays
 // within 2x of the peak. The runs are deterministic (fixed seeds), so the peaks are exact,
 // repeatable numbers, not samples.
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -16,6 +18,7 @@
 
 #include "pdsgen/describe_bytes.h"
 #include "pdsgen/error.h"
+#include "pdsgen/mask.h"
 #include "pdsgen/sampler.h"
 
 namespace {
@@ -103,6 +106,100 @@ TEST_CASE("the memory estimate bounds the sampler's heap peak, 3D") {
     p.stop = StopRule::count;
     p.count = count;
     check(p, false);
+  }
+}
+
+namespace {
+
+// threshold_mask()'s heap peak above what was live before, the mask kept alive until it is read.
+double measured_mask_peak(const pdsgen::ThresholdParams& params) {
+  const std::size_t before = pdsgen::test::heap_live();
+  pdsgen::test::reset_heap_peak();
+  const pdsgen::ThresholdMask mask = pdsgen::threshold_mask(params);
+  REQUIRE(mask.rank.size() == mask.grid.pixels());
+  return static_cast<double>(pdsgen::test::heap_peak() - before);
+}
+
+void check_mask(int dimension, std::array<int, 3> size, double radius, bool tight,
+                std::vector<int> thread_counts = {1, 2, 4, 7}) {
+  pdsgen::ThresholdParams p;
+  p.dimension = dimension;
+  p.size = size;
+  p.radius = radius;
+  p.seed = 3;
+  // 2D slabs of rows (one per thread, 64 rows or more each) hold per-slab buffers: 2, 4 and 7
+  // threads leave 2, 4 and 7 slabs on 448 rows.
+  for (const int threads : thread_counts) {
+    p.threads = threads;
+    const double peak = measured_mask_peak(p);
+    const double estimate = pdsgen::estimated_peak_bytes(p);
+    INFO("dimension " << dimension << ", size " << size[0] << "x" << size[1] << "x" << size[2]
+                      << ", radius " << radius << ", threads " << threads << ": peak " << peak
+                      << " bytes, estimate " << estimate);
+    CHECK(peak <= estimate);
+    if (tight) CHECK(estimate <= 1.5 * peak);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the memory estimate bounds the threshold mask's heap peak, 2D and 3D") {
+  check_mask(2, {64, 64, 1}, 0, true);
+  check_mask(2, {320, 448, 1}, 0, true);
+  check_mask(3, {16, 16, 16}, 0, true);
+  check_mask(3, {40, 32, 24}, 0, true);
+  // Other radii: the bound on the lattice levels' pixels (a packing bound) is loose below R = 3.
+  check_mask(2, {160, 192, 1}, 1.5, false, {1, 3});
+  check_mask(2, {256, 128, 1}, 12, true, {1, 2});
+  check_mask(3, {24, 24, 24}, 1.2, false, {1, 2});
+  check_mask(3, {24, 24, 24}, 8, true, {1, 2});
+}
+
+namespace {
+
+// The peak of a rasterizer above the live bytes, its image kept until the peak is read.
+template <typename Rasterize>
+double measured_raster_peak(const Rasterize& rasterize) {
+  const std::size_t before = pdsgen::test::heap_live();
+  pdsgen::test::reset_heap_peak();
+  const std::vector<float> image = rasterize();
+  REQUIRE(!image.empty());
+  return static_cast<double>(pdsgen::test::heap_peak() - before);
+}
+
+}  // namespace
+
+// The image outputs' estimate (pdsgen::io::output_peak_bytes) charges a rasterizer its image
+// and kNearestIndexBytesPerPoint: the threads' own state is a few words, so the peak must not
+// grow with their count.
+TEST_CASE("the rasterizers' heap peak: the image, the nearest-point index, nothing per thread") {
+  for (const int dimension : {2, 3}) {
+    SamplerParams s;
+    s.dimension = dimension;
+    s.extent =
+        dimension == 2 ? std::array<double, 3>{384, 256, 1} : std::array<double, 3>{48, 40, 32};
+    s.radius = 3;
+    const pdsgen::PointSet points = pdsgen::sample(s);
+    const double pixels = s.extent[0] * s.extent[1] * s.extent[2];
+    const double model = 4 * pixels + pdsgen::kNearestIndexBytesPerPoint * points.size();
+    double first[3] = {0, 0, 0};
+    for (const int threads : {1, 2, 4, 7}) {
+      const double peaks[3] = {
+          measured_raster_peak([&] { return pdsgen::rasterize_dots(points, {}, threads); }),
+          measured_raster_peak([&] { return pdsgen::rasterize_distance(points, {}, threads); }),
+          measured_raster_peak([&] { return pdsgen::rasterize_cells(points, 5, {}, threads); })};
+      for (int kind = 0; kind < 3; ++kind) {
+        INFO("dimension " << dimension << ", "
+                          << (kind == 0   ? "dots"
+                              : kind == 1 ? "distance"
+                                          : "cells")
+                          << ", threads " << threads << ": peak " << peaks[kind] << " bytes, model "
+                          << model << ", one thread " << first[kind]);
+        CHECK(peaks[kind] <= model);
+        if (threads == 1) first[kind] = peaks[kind];
+        CHECK(peaks[kind] <= first[kind] + 256.0 * threads);
+      }
+    }
   }
 }
 

@@ -34,6 +34,7 @@ TEST_CASE("the library gives the same images and masks for every thread count", 
     const pdsgen::PointSet points = small_set(dimension);
     const std::vector<float> distance = pdsgen::rasterize_distance(points);
     const std::vector<float> cells = pdsgen::rasterize_cells(points, 5);
+    const std::vector<float> dots = pdsgen::rasterize_dots(points);
     pdsgen::ThresholdParams params;
     params.dimension = dimension;
     params.size = {23, 5, 3};
@@ -42,8 +43,31 @@ TEST_CASE("the library gives the same images and masks for every thread count", 
       INFO(dimension << "D, " << threads << " threads");
       CHECK(pdsgen::rasterize_distance(points, {}, threads) == distance);
       CHECK(pdsgen::rasterize_cells(points, 5, {}, threads) == cells);
+      CHECK(pdsgen::rasterize_dots(points, {}, threads) == dots);
       params.threads = threads;
       CHECK(pdsgen::threshold_mask(params).rank == rank);
+    }
+  }
+}
+
+TEST_CASE("dots: every thread count sets the same pixels, 2D and 3D", "[threads]") {
+  // Many rows per thread, and points on the last pixel of each axis (clamped into the image).
+  for (const int dimension : {2, 3}) {
+    pdsgen::SamplerParams params;
+    params.dimension = dimension;
+    params.extent = {61, 47, 9};
+    params.radius = 1.3;
+    params.seed = 3;
+    pdsgen::PointSet points = pdsgen::sample(params);
+    for (int axis = 0; axis < dimension; ++axis)
+      points.positions[axis] = params.extent[axis] - 1e-9;
+    const std::vector<float> dots = pdsgen::rasterize_dots(points);
+    std::size_t set = 0;
+    for (float v : dots) set += v == 1.0f;
+    CHECK(set > points.size() / 2);
+    for (const int threads : kThreadCounts) {
+      INFO(dimension << "D, " << threads << " threads");
+      CHECK(pdsgen::rasterize_dots(points, {}, threads) == dots);
     }
   }
 }
@@ -82,6 +106,7 @@ TEST_CASE("rasterizing a cluster (the shared k-d tree) gives the same image on e
     INFO(threads << " threads");
     CHECK(pdsgen::rasterize_distance(points, {}, threads) == distance);
     CHECK(pdsgen::rasterize_cells(points, 3, {}, threads) == pdsgen::rasterize_cells(points, 3));
+    CHECK(pdsgen::rasterize_dots(points, {}, threads) == pdsgen::rasterize_dots(points));
   }
 }
 
@@ -124,6 +149,10 @@ TEST_CASE("a cancellation while threads run stops them and throws from the call"
       CHECK(std::string(e.what()) == "rasterizing was cancelled");
     }
     CHECK(calls == 10);  // no call after the one that said stop
+    calls = 0;
+    CHECK_THROWS_WITH(pdsgen::rasterize_dots(points, stop_soon, threads),
+                      "rasterizing was cancelled");
+    CHECK(calls == 10);
     // A mask tall enough for slabs, cancelled in its void-and-cluster stages.
     pdsgen::ThresholdParams mask;
     mask.size = {256, 256, 1};

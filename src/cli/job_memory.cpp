@@ -2,8 +2,8 @@
 // peak is the largest phase. Figures per part:
 // - sampling: the channels already sampled (estimated_result_bytes each) plus the sampler's
 //   own peak (estimated_peak_bytes, a measured bound);
-// - threshold masks: kThresholdBuildBytesPerPixel while one mask is built, 4 bytes per pixel
-//   for each finished one (its ranks);
+// - threshold masks: estimated_peak_bytes() of the mask's parameters while one mask is built
+//   (its own ranks included), 4 bytes per pixel for each finished one (its ranks);
 // - --input: the file's bytes (read whole) plus the parsed points, at most one per
 //   kMinBytesPerPoint bytes of file, each (d + 1) doubles in vectors that may have doubled
 //   their capacity while growing;
@@ -23,9 +23,6 @@
 namespace pdsgen::cli {
 namespace {
 
-// Threshold mask construction, per pixel: ranks (4), energies (4), the lattice pass's order (4),
-// marks (1), the tournament tree and shells (below 3): measured 14, with headroom.
-constexpr double kThresholdBuildBytesPerPixel = 20;
 constexpr double kRankBytesPerPixel = 4;
 // The shortest text line holding a point is "0 0\n" (2D) or "0 0 0\n" (3D); binary formats need
 // 4 bytes per coordinate, so text is the worst case.
@@ -60,7 +57,7 @@ JobMemory job_memory_reading(const Options& options, double input_bytes) {
   if (options.mask == io::Mask::threshold) {
     const double pixels = pixels_of(params);
     per_channel = kRankBytesPerPixel * pixels;
-    consider((channels - 1) * per_channel + kThresholdBuildBytesPerPixel * pixels,
+    consider((channels - 1) * per_channel + estimated_peak_bytes(options.threshold),
              "building the threshold mask");
   } else if (!options.input.empty()) {
     const double file = input_bytes;

@@ -211,16 +211,33 @@ PixelGrid pixel_grid(const PointSet& points) {
   return grid;
 }
 
-std::vector<float> rasterize_dots(const PointSet& points) {
+std::vector<float> rasterize_dots(const PointSet& points, const ProgressCallback& progress,
+                                  int threads) {
+  validate_threads(threads);
   const PixelGrid grid = pixel_grid(points);
   std::vector<float> values(grid.pixels(), 0.0f);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const double* p = points.point(i);
-    const std::size_t x = pixel_index(p[0], grid.size[0]);
-    const std::size_t y = pixel_index(p[1], grid.size[1]);
-    const std::size_t z = points.dimension == 3 ? pixel_index(p[2], grid.size[2]) : 0;
-    values[(z * grid.size[1] + y) * grid.size[0] + x] = 1.0f;
-  }
+  const auto width = static_cast<std::size_t>(grid.size[0]);
+  const auto height = static_cast<std::size_t>(grid.size[1]);
+  const std::size_t rows = (grid.dimension == 3 ? grid.size[2] : 1) * height;
+  // The image rows shared by the threads: each scans every point and sets the dots in its own
+  // rows (the scan is sequential and cheap beside the scattered writes it splits), so the image
+  // is the same for any count.
+  constexpr std::size_t kPointsPerPoll = 1 << 16;
+  detail::parallel_for(threads, rows, progress, "rasterizing was cancelled",
+                       [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+                         for (std::size_t i = 0; i < points.size(); ++i) {
+                           if (i % kPointsPerPoll == kPointsPerPoll - 1 && !step.poll()) return;
+                           const double* p = points.point(i);
+                           const std::size_t x = pixel_index(p[0], grid.size[0]);
+                           const std::size_t y = pixel_index(p[1], grid.size[1]);
+                           const std::size_t z =
+                               points.dimension == 3 ? pixel_index(p[2], grid.size[2]) : 0;
+                           const std::size_t row = z * height + y;
+                           if (row - begin < end - begin) values[row * width + x] = 1.0f;
+                         }
+                         for (std::size_t row = begin; row < end && step();)
+                           ++row;  // progress: its rows done
+                       });
   return values;
 }
 

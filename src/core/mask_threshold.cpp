@@ -29,9 +29,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <queue>
 #include <string>
+#include <vector>
 
 #include "parallel.h"
 #include "pdsgen/error.h"
@@ -53,6 +55,12 @@ constexpr double kShellSigma = 0.6;
 // and memory of a shell stay proportional to its size). Only shells of radius above 20, below
 // level 0.002, get a kernel narrower than 0.6 r.
 constexpr double kMaxShellSigma = 12;
+
+// The threads' void-and-cluster (fill_slabs()): rounds of about kRoundPicks picks per slab, each
+// slab holding at most kSlabRoundCap picks and deferrals in a round (what is left below the
+// round's bound falls to the calling thread), so that its buffers have a fixed size.
+constexpr double kRoundPicks = 4096;
+constexpr std::size_t kSlabRoundCap = 4 * 4096;
 
 struct Lattice {
   int dim = 2;
@@ -119,9 +127,51 @@ bool reaches(int y, int z, int reach_y, int reach_z, std::size_t begin, std::siz
   return false;
 }
 
+// The slabs of rows that fill() shares among `threads` threads for a kernel of `reach` pixels
+// (1: the one-thread loop): 2D only, each at least 8 boxes (2 * reach) high and at least one row
+// of 8-pixel blocks.
+std::size_t slab_count(const Lattice& lat, int threads, int reach) {
+  if (lat.dim != 2) return 1;
+  const std::size_t slabs = std::min<std::size_t>(
+      static_cast<std::size_t>(threads), static_cast<std::size_t>(lat.h / std::max(1, 16 * reach)));
+  return slabs > 1 ? std::min<std::size_t>(slabs, (lat.h + 7) / 8) : 1;
+}
+
+template <typename T>
+void release(std::vector<T>& items) {
+  std::vector<T>().swap(items);
+}
+
 template <typename T>
 void shuffle(std::vector<T>& items, Xoshiro256pp& rng) {
   for (std::size_t i = items.size(); i > 1; --i) std::swap(items[i - 1], items[rng.below(i)]);
+}
+
+// The kernel of fill_shell() for a shell completing a set of radius r: a Gaussian of width
+// sigma cut off at 3 sigma, and at half the tile, which a kernel would otherwise wrap around.
+struct ShellKernel {
+  double sigma;
+  int rx, ry, rz;  // reach on each axis
+};
+ShellKernel shell_kernel_shape(const Lattice& lat, double r) {
+  const double sigma = std::min(kShellSigma * r, kMaxShellSigma);
+  const int reach = static_cast<int>(std::floor(3 * sigma));
+  return {sigma, std::min(reach, (lat.w - 1) / 2), std::min(reach, (lat.h - 1) / 2),
+          lat.dim == 3 ? std::min(reach, (lat.d - 1) / 2) : 0};
+}
+template <typename Fn>
+void for_each_shell_offset(const ShellKernel& k, Fn&& fn) {
+  const double cutoff2 = 9 * k.sigma * k.sigma;
+  for (int dz = -k.rz; dz <= k.rz; ++dz)
+    for (int dy = -k.ry; dy <= k.ry; ++dy)
+      for (int dx = -k.rx; dx <= k.rx; ++dx) {
+        if (static_cast<double>(dx) * dx + dy * dy + dz * dz <= cutoff2) fn(dx, dy, dz);
+      }
+}
+std::size_t shell_kernel_size(const ShellKernel& k) {
+  std::size_t n = 0;
+  for_each_shell_offset(k, [&](int, int, int) { ++n; });
+  return n;
 }
 
 class Builder {
@@ -144,7 +194,6 @@ class Builder {
     // Stage 1: the R pass, then denser constrained passes. The passes' points are ranked after
     // stage 2, so collect them per pass first.
     std::vector<std::vector<std::uint32_t>> passes;
-    std::vector<std::uint32_t> kept;
     std::vector<std::uint8_t> marks(lat_.n);
     std::vector<double> radii{top};
     if (top > kDefaultMaskRadius) {
@@ -154,9 +203,10 @@ class Builder {
       }
       radii.push_back(kDefaultMaskRadius);
     }
+    std::size_t kept = 0;
     for (double r : radii) {
-      passes.push_back(lattice_pass(r, kept, marks));
-      kept.insert(kept.end(), passes.back().begin(), passes.back().end());
+      passes.push_back(lattice_pass(r, passes, marks));
+      kept += passes.back().size();
     }
     mask_.radius = top;
     mask_.radius_level = passes.front().size();
@@ -180,11 +230,13 @@ class Builder {
           mark_disk(lat_, p, r * r, marks);
         }
       }
+      rest.shrink_to_fit();
       shells.push_back(std::move(rest));
       current = std::move(subset);
     }
     std::uint32_t next = 0;
     std::vector<std::uint32_t> ranked;
+    ranked.reserve(kept);
     for (std::uint32_t p : current) {
       mask_.rank[p] = next++;
       ranked.push_back(p);
@@ -203,19 +255,26 @@ class Builder {
         ranked.push_back(p);
       }
     }
-    marks = {};
+    // Void-and-cluster needs none of these: free them (`= {}` would keep the capacity).
+    release(marks);
+    release(passes);
+    release(shells);
+    release(ranked);
     void_and_cluster(next);
     return std::move(mask_);
   }
 
  private:
-  // Random sequential adsorption on the lattice at radius r, constrained by `kept`; returns the
-  // pixels it keeps, in order of acceptance.
-  std::vector<std::uint32_t> lattice_pass(double r, const std::vector<std::uint32_t>& kept,
+  // Random sequential adsorption on the lattice at radius r, constrained by the pixels of the
+  // earlier passes; returns the pixels it keeps, in order of acceptance.
+  std::vector<std::uint32_t> lattice_pass(double r,
+                                          const std::vector<std::vector<std::uint32_t>>& earlier,
                                           std::vector<std::uint8_t>& marks) {
     std::fill(marks.begin(), marks.end(), 0);
     const double r2 = r * r;
-    for (std::uint32_t p : kept) mark_disk(lat_, p, r2, marks);
+    for (const std::vector<std::uint32_t>& pass : earlier) {
+      for (std::uint32_t p : pass) mark_disk(lat_, p, r2, marks);
+    }
     std::vector<std::uint32_t> order(lat_.n);
     for (std::size_t i = 0; i < lat_.n; ++i) order[i] = static_cast<std::uint32_t>(i);
     shuffle(order, rng_);
@@ -226,6 +285,7 @@ class Builder {
       accepted.push_back(p);
       mark_disk(lat_, p, r2, marks);
     }
+    accepted.shrink_to_fit();  // kept to the end: no slack from growing
     return accepted;
   }
 
@@ -244,15 +304,12 @@ class Builder {
   // re-pushed when popped yields the least energy.
   std::vector<std::uint32_t> fill_shell(const std::vector<std::uint32_t>& shell,
                                         const std::vector<std::uint32_t>& ranked, double r) {
-    const double sigma = std::min(kShellSigma * r, kMaxShellSigma);
-    // Cut off at 3 sigma, and at half the tile, which a kernel would otherwise wrap around.
-    const int reach = static_cast<int>(std::floor(3 * sigma));
-    const int rx = std::min(reach, (lat_.w - 1) / 2), ry = std::min(reach, (lat_.h - 1) / 2),
-              rz = lat_.dim == 3 ? std::min(reach, (lat_.d - 1) / 2) : 0;
-    const double cutoff2 = 9 * sigma * sigma;
+    const ShellKernel shape = shell_kernel_shape(lat_, r);
+    const int rx = shape.rx, ry = shape.ry, rz = shape.rz;
+    const double sigma = shape.sigma;
     struct Near {
-      int dx, dy, dz;
       std::ptrdiff_t linear;
+      int dx, dy, dz;
       float weight;
     };
     // The Gaussian is separable: one exponential per axis offset, not per kernel pixel.
@@ -261,17 +318,12 @@ class Builder {
       axis[a] = detail::plain_exp(-static_cast<double>(a * a) / (2 * sigma * sigma));
     }
     std::vector<Near> kernel;
-    kernel.reserve(static_cast<std::size_t>(2 * rx + 1) * (2 * ry + 1) * (2 * rz + 1));
-    for (int dz = -rz; dz <= rz; ++dz)
-      for (int dy = -ry; dy <= ry; ++dy)
-        for (int dx = -rx; dx <= rx; ++dx) {
-          const double d2 = static_cast<double>(dx) * dx + dy * dy + dz * dz;
-          if (d2 > cutoff2) continue;
-          const std::ptrdiff_t linear =
-              (static_cast<std::ptrdiff_t>(dz) * lat_.h + dy) * lat_.w + dx;
-          const double weight = axis[std::abs(dx)] * axis[std::abs(dy)] * axis[std::abs(dz)];
-          kernel.push_back({dx, dy, dz, linear, static_cast<float>(weight)});
-        }
+    kernel.reserve(shell_kernel_size(shape));
+    for_each_shell_offset(shape, [&](int dx, int dy, int dz) {
+      const std::ptrdiff_t linear = (static_cast<std::ptrdiff_t>(dz) * lat_.h + dy) * lat_.w + dx;
+      const double weight = axis[std::abs(dx)] * axis[std::abs(dy)] * axis[std::abs(dz)];
+      kernel.push_back({linear, dx, dy, dz, static_cast<float>(weight)});
+    });
     const std::vector<int> wrap_x = wrap_table(lat_.w, rx), wrap_y = wrap_table(lat_.h, ry),
                            wrap_z = wrap_table(lat_.d, rz);
     // slot[p]: the shell index of pixel p, or kNone.
@@ -303,18 +355,22 @@ class Builder {
       splat(p);
     }
     struct Entry {
+      std::uint64_t tie;  // distinct per pixel, so the order of the pops is fixed
       float energy;
-      std::uint64_t tie;
       std::uint32_t index;
       bool operator<(const Entry& o) const {  // the least energy on top
         return energy != o.energy ? energy > o.energy : tie > o.tie;
       }
     };
     const std::uint64_t key = derive_seed(params_.seed, 2);
-    std::priority_queue<Entry> heap;
+    // One entry per pixel at any time (a stale one is popped before its replacement is pushed),
+    // so the heap never outgrows its first size.
+    std::vector<Entry> entries;
+    entries.reserve(shell.size());
     for (std::uint32_t i = 0; i < shell.size(); ++i) {
-      heap.push({energy[i], mix64(key ^ shell[i]), i});
+      entries.push_back({mix64(key ^ shell[i]), energy[i], i});
     }
+    std::priority_queue<Entry> heap(std::less<Entry>(), std::move(entries));
     std::vector<std::uint32_t> order;
     order.reserve(shell.size());
     while (!heap.empty()) {
@@ -323,7 +379,7 @@ class Builder {
       heap.pop();
       if (taken[top.index]) continue;
       if (top.energy != energy[top.index]) {
-        heap.push({energy[top.index], top.tie, top.index});
+        heap.push({top.tie, energy[top.index], top.index});
         continue;
       }
       taken[top.index] = 1;
@@ -532,17 +588,15 @@ class Builder {
     // quarter of the picks are deferred to the calling thread. (In 3D the 2 * reach box holds
     // some 5000 pixels and slabs of slices are too thin: the deferrals cost more than the
     // threads save.)
-    const std::size_t slabs =
-        std::min<std::size_t>(static_cast<std::size_t>(params_.threads),
-                              static_cast<std::size_t>(lat_.h / std::max(1, 16 * reach_xy)));
-    if (lat_.dim == 2 && slabs > 1) {
+    const std::size_t slabs = slab_count(lat_, params_.threads, reach_xy);
+    if (slabs > 1) {
       SlabRun run{1,
                   bh,
                   static_cast<std::size_t>(nby),
                   static_cast<std::size_t>(nbx),
                   2 * reach_xy,
                   0,
-                  std::vector<Slab>(std::min<std::size_t>(slabs, nby))};
+                  std::vector<Slab>(slabs)};
       return fill_slabs(run, next, until, block_min, scan, splat, block_of, merge_in);
     }
 
@@ -578,7 +632,8 @@ class Builder {
   // Rounds: each thread picks, in key order up to a common bound H, the pixels of its slab
   // whose 2 * reach box lies inside it (their kernels touch only the slab); a pixel nearer the
   // edge, or within 2 * reach of one so deferred, is deferred. Then the calling thread picks the
-  // rest below H in global key order, across the slabs. A stage ends after the round in which
+  // rest below H in global key order, across the slabs (and a slab's pixels beyond its cap). A
+  // stage ends after the round in which
   // it reaches `until` picks: the lowest keys get the ranks, the others stay unset (the next
   // stage recomputes every energy).
   struct Slab {
@@ -672,12 +727,39 @@ class Builder {
       return mix64(tie_key_ ^ a.second) < mix64(tie_key_ ^ b.second);
     };
 
-    // Rounds of about kRoundPicks picks per slab: H grows by a step fitted to the last round.
-    constexpr double kRoundPicks = 4096;
     const float inf = std::numeric_limits<float>::infinity();
     float step = 1e-3f;
     std::vector<std::size_t> caller_dirty;
-    std::vector<std::pair<float, std::uint32_t>> round;
+    for (Slab& slab : run.slabs) {
+      slab.picks.reserve(kSlabRoundCap);
+      slab.deferred.reserve(kSlabRoundCap);
+    }
+    // The ranks of a round: the slabs' picks (each slab's in key order) merged with the calling
+    // thread's (in key order too) as they come, so that no list of the round's picks is kept.
+    using Key = std::pair<float, std::uint32_t>;
+    std::vector<std::size_t> merged(count);  // per slab, its picks ranked so far
+    const auto head_after = [&](const std::pair<Key, std::size_t>& a,
+                                const std::pair<Key, std::size_t>& b) {
+      return key_less(b.first, a.first);
+    };
+    std::priority_queue<std::pair<Key, std::size_t>, std::vector<std::pair<Key, std::size_t>>,
+                        decltype(head_after)>
+        heads(head_after);
+    std::size_t picked = 0;  // this round's picks, ranked or left beyond `until`
+    const auto assign = [&](std::uint32_t p) {
+      ++picked;
+      if (next < until) mask_.rank[p] = next++;  // the stage's last round may go beyond it
+    };
+    // Ranks the slabs' picks below `key` (all of them when null).
+    const auto rank_slab_picks = [&](const Key* key) {
+      while (!heads.empty() && (!key || key_less(heads.top().first, *key))) {
+        const std::size_t i = heads.top().second;
+        heads.pop();
+        assign(run.slabs[i].picks[merged[i]].second);
+        if (++merged[i] < run.slabs[i].picks.size())
+          heads.emplace(run.slabs[i].picks[merged[i]], i);
+      }
+    };
     const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
     while (next < until) {
       const std::uint32_t lowest = global_min();
@@ -688,7 +770,9 @@ class Builder {
             std::vector<std::size_t> dirty;
             for (std::size_t i = begin; i < end && steps(); ++i) {
               Slab& slab = run.slabs[i];
-              for (std::uint32_t p; (p = slab.tree[1]) != kNone && energy_[p] < h;) {
+              // Stopping at the cap is safe: the calling thread picks the rest below H.
+              for (std::uint32_t p; (p = slab.tree[1]) != kNone && energy_[p] < h &&
+                                    slab.picks.size() + slab.deferred.size() < kSlabRoundCap;) {
                 const int c = coordinate(p);
                 if (blocked[p] || c - reach2 < slab.lo || c + reach2 >= slab.hi) {
                   slab.deferred.emplace_back(p, energy_[p]);
@@ -717,24 +801,23 @@ class Builder {
         }
         slab.deferred.clear();
       }
-      round.clear();
+      picked = 0;
+      for (std::size_t i = 0; i < count; ++i) {
+        merged[i] = 0;
+        if (!run.slabs[i].picks.empty()) heads.emplace(run.slabs[i].picks.front(), i);
+      }
       for (std::uint32_t p; (p = global_min()) != kNone && energy_[p] < h;) {
         tick();
-        round.emplace_back(energy_[p], p);
+        const Key key{energy_[p], p};
+        rank_slab_picks(&key);
+        assign(p);
         pick(p, caller_dirty);
       }
-      for (Slab& slab : run.slabs) {
-        round.insert(round.end(), slab.picks.begin(), slab.picks.end());
-        slab.picks.clear();
-      }
-      std::sort(round.begin(), round.end(), key_less);
-      for (const auto& [e, p] : round) {
-        if (next == until) break;  // the stage's last round went beyond it: left unset
-        mask_.rank[p] = next++;
-      }
+      rank_slab_picks(nullptr);
+      for (Slab& slab : run.slabs) slab.picks.clear();
       fraction_ = static_cast<double>(next) / static_cast<double>(lat_.n);
       const double fit = kRoundPicks * static_cast<double>(count) /
-                         std::max<double>(1.0, static_cast<double>(round.size()));
+                         std::max<double>(1.0, static_cast<double>(picked));
       step = static_cast<float>(step * std::clamp(fit, 0.5, 2.0));
       if (global_min() == kNone) break;
     }
@@ -809,6 +892,88 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& ke
 
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress) {
   return detail::threshold_mask(params, detail::default_mask_kernel(), progress);
+}
+
+// The most bytes Builder holds at once, phase by phase, from what each allocates (n pixels, P
+// pixels in the lattice passes, each pass's vector shrunk when it ends):
+// - lattice passes: ranks (4n), marks (1n), the shuffled order (4n), the earlier passes and the
+//   accepted pixels, which may hold 3x their size while growing (12P);
+// - sparse levels, choosing the subsets: ranks, marks, the passes and the shells (4P each), the
+//   level being split and its shuffled copy (4P each), the subset and the shell growing (12P);
+// - sparse levels, ranking a shell (fill_shell()): ranks, marks and the shell slots (4n each),
+//   the passes, the shells and the ranked pixels (4P each), per shell pixel 25 bytes (energy,
+//   taken flag, heap entry, order and its copy returned), the widest kernel (24 bytes an offset)
+//   and the wrap tables;
+// - void-and-cluster, per stage (the marks, passes and shells freed): ranks and energies (4n each),
+// the block minima and the tree
+//   over them, the kernel (grown by push_back: 3x) and, with threads, the block row of each
+//   image row; with slabs (2D), the blocked flags (1n), each slab's tree, its picks and
+//   deferrals (kSlabRoundCap each) and the merge's cursors and heads.
+// P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius) apart,
+// so balls of half that radius around them are disjoint on the torus and fill at most the
+// densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
+namespace detail {
+double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& kernel) {
+  Lattice lat;
+  lat.dim = params.dimension;
+  lat.w = params.size[0];
+  lat.h = params.size[1];
+  lat.d = params.dimension == 3 ? params.size[2] : 1;
+  const double n = static_cast<double>(lat.w) * lat.h * lat.d;
+  const double top = params.radius > 0 ? params.radius : kDefaultMaskRadius;
+  const double half = std::min(top, kDefaultMaskRadius) / 2;
+  const double pi = 3.14159265358979323846;
+  const double ball = lat.dim == 3 ? 4 * pi / 3 * half * half * half : pi * half * half;
+  const double packing = lat.dim == 3 ? pi / std::sqrt(18.0) : pi / std::sqrt(12.0);
+  const double points = std::min(n, packing * n / ball);
+  const double rows = static_cast<double>(lat.h) * lat.d;
+  const double threads = params.threads;
+  // Each parallel_for part: its thread, its exception slot and a body's few dirty blocks; and
+  // the vectors of a few dozen entries (radii, the stage list, callbacks).
+  const double per_thread = 256;
+  const double small = 16 << 10;
+
+  const double passes = 9 * n + 12 * points;
+  const double subsets = 5 * n + 28 * points;
+  // The widest shell kernel: sigma at its cap (sigma grows with the shell's radius).
+  const ShellKernel widest = shell_kernel_shape(lat, kMaxShellSigma / kShellSigma);
+  const double wrap_tables =
+      4.0 * (lat.w + lat.h + lat.d + 2 * (widest.rx + widest.ry + widest.rz));
+  const double shells = 9 * n + 12 * points + 25 * points +
+                        24.0 * static_cast<double>(shell_kernel_size(widest)) + wrap_tables;
+  double peak = std::max({passes, subsets, shells});
+
+  const int bw = lat.dim == 3 ? 4 : 8, bd = lat.dim == 3 ? 4 : 1;
+  const std::size_t nbx = (lat.w + bw - 1) / bw, nby = (lat.h + bw - 1) / bw,
+                    nbz = (lat.d + bd - 1) / bd;
+  const std::size_t blocks = nbx * nby * nbz;
+  const auto leaves_of = [](std::size_t count) {
+    std::size_t leaves = 1;
+    while (leaves < count) leaves *= 2;
+    return static_cast<double>(leaves);
+  };
+  for (const MaskStage& stage : kernel.stages) {
+    const int reach = static_cast<int>(std::floor(stage.cutoff));
+    const double box = std::pow(2.0 * reach + 1, lat.dim);
+    double bytes = 8 * n + 4.0 * static_cast<double>(blocks) + 8 * leaves_of(blocks) +
+                   3 * 32 * box + 4.0 * (lat.w + lat.h + lat.d + 6 * reach) + per_thread * threads;
+    if (params.threads > 1) bytes += 4 * rows;
+    const std::size_t slabs = slab_count(lat, params.threads, reach);
+    if (slabs > 1) {
+      bytes += n + 2.0 * static_cast<double>(nby) + 24.0 * static_cast<double>(slabs);
+      for (std::size_t i = 0; i < slabs; ++i) {
+        const auto [first, last] = part_range(nby, slabs, i);
+        bytes += 8 * leaves_of((last - first) * nbx) + 2 * 8.0 * kSlabRoundCap;
+      }
+    }
+    peak = std::max(peak, bytes);
+  }
+  return peak + small;
+}
+}  // namespace detail
+
+double estimated_peak_bytes(const ThresholdParams& params) {
+  return detail::estimated_peak_bytes(params, detail::default_mask_kernel());
 }
 
 }  // namespace pdsgen

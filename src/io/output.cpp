@@ -85,7 +85,7 @@ std::vector<float> channel_values(const OutputPlan& plan, const Pattern& pattern
     case Mask::cells:
       return rasterize_cells(points, pattern.seeds[channel], hold_per_row, pattern.threads);
     default:
-      return rasterize_dots(points);
+      return rasterize_dots(points, hold_per_row, pattern.threads);
   }
 }
 
@@ -148,10 +148,6 @@ double sample_bytes(std::optional<SampleType> type) {
 
 // Codec buffers (a few scanlines or tiles, zlib and EXR compression state).
 constexpr double kImageWriterSlack = 16 << 20;
-// The nearest-point index of rasterize_distance() and rasterize_cells(): the bucket grid (per
-// point its cell, its slot and a fill cursor, per cell a start offset: 32 bytes) and, where a
-// search gives up, the k-d tree (per point its slot and coordinates, half a 64-byte node).
-constexpr double kNearestIndexBytesPerPoint = 96;
 
 }  // namespace
 

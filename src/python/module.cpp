@@ -85,7 +85,7 @@ std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::ui
     case io::Mask::cells:
       return rasterize_cells(points, seed, progress, threads);
     default:
-      return rasterize_dots(points);
+      return rasterize_dots(points, progress, threads);
   }
 }
 

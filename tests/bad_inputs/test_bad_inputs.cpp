@@ -183,7 +183,7 @@ std::vector<Case> bad_options() {
       {G,
        {"--tile", "30000", "--mask", "threshold", "-o", "@/m.png"},
        2,
-       "--max-memory: the job needs about 17 GiB while building the threshold mask"},
+       "--max-memory: the job needs about 13 GiB while writing"},
       {G,
        {"--tile", "20000", "--mask", "distance", "--channels", "4", "-o", "@/m.exr"},
        2,

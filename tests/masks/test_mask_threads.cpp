@@ -83,6 +83,14 @@ TEST_CASE("every mask kind writes the same bytes for every thread count", "[thre
   }
   SECTION("dots, and --input") {
     check_same_bytes({"--tile", "31x17", "--radius", "2", "--mask", "dots"}, {"d.png"});
+    check_same_bytes({"--tile", "29x11", "--radius", "1.5", "--mask", "dots", "--type", "uint16",
+                      "--channels", "3"},
+                     {"d.tif"});
+    check_same_bytes({"--tile", "13x7x5", "--radius", "1.5", "--mask", "dots", "--type", "half"},
+                     {"v_%02d.exr"});
+    check_same_bytes({"--tile", "9x6x4", "--radius", "1.2", "--mask", "dots", "--layout", "atlas",
+                      "--channels", "2"},
+                     {"a.png"});
     TempDir input;
     pdsgen::test::write_file(input / "p.csv", "0.5,0.5\n10.25,2.5\n19.75,4.5\n3,1.5\n");
     check_same_bytes(

@@ -32,9 +32,11 @@ inline constexpr int kMaxImageSide = 65536;
 // extent is a whole number from 1 to kMaxImageSide.
 PixelGrid pixel_grid(const PointSet& points);
 
-// 1 at the pixel holding each point, 0 elsewhere: O(pixels + points) memory writes, on the
-// calling thread.
-std::vector<float> rasterize_dots(const PointSet& points);
+// 1 at the pixel holding each point, 0 elsewhere: O(pixels + points) memory writes. `progress`
+// and `threads` as for rasterize_distance (the image is bit-identical for every count); the
+// threads share the scattered writes, not the zeroing of the image.
+std::vector<float> rasterize_dots(const PointSet& points, const ProgressCallback& progress = {},
+                                  int threads = 1);
 
 // Each pixel centre's distance to the nearest point, in pixels (box units): the torus distance
 // when the box is periodic, so the image tiles (Worley F1). An empty set gives +infinity.
@@ -47,6 +49,12 @@ std::vector<float> rasterize_dots(const PointSet& points);
 // bit-identical for every count. The same holds for rasterize_cells.
 std::vector<float> rasterize_distance(const PointSet& points, const ProgressCallback& progress = {},
                                       int threads = 1);
+
+// The heap bytes rasterize_distance() and rasterize_cells() hold besides the image they return,
+// per point, at most: the bucket grid (per point its cell, its slot and a fill cursor, per cell
+// a start offset: 32 bytes) and, where a search gives up, the k-d tree (per point its slot and
+// coordinates, half a 64-byte node); cells adds its 4-byte value per point.
+inline constexpr double kNearestIndexBytesPerPoint = 96;
 
 // Cellular noise: each pixel takes the value of its nearest point (as above), a stable random
 // number in [0, 1) derived from `seed` and the point's coordinates (not its index, so reordering
@@ -101,10 +109,16 @@ struct ThresholdMask {
 // pixel lattice), and Ulichney, "The void-and-cluster method for dither array generation" (1993)
 // for the dense ones, with a bounded Gaussian kernel (sigma 1.5), incremental energies and a
 // tournament tree so that the cost is O(N * k) for k kernel pixels instead of O(N^2).
-// Memory: about 14 bytes per pixel (threads add 1 during void-and-cluster, below that peak). Throws
-// pdsgen::Error(invalid_argument) for bad parameters and (cancelled) when `progress` returns false;
-// `progress` is called from the calling thread only.
+// Memory: estimated_peak_bytes(params), about 11 bytes per pixel in 2D at one thread (the ranks
+// included); threads add 256 KiB per slab of rows in 2D. Throws pdsgen::Error(invalid_argument)
+// for bad parameters and (cancelled) when `progress` returns false; `progress` is called from the
+// calling thread only.
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress = {});
+
+// The most heap bytes threshold_mask(params) holds at once, the returned mask included: an upper
+// bound from what it allocates (mask_threshold.cpp), for parameters that pass validate(). 3D
+// masks also hold a kernel of up to 4.7 MB for the sparsest levels (a Gaussian of 12 pixels).
+double estimated_peak_bytes(const ThresholdParams& params);
 
 // A rank turned into a sample value: (rank + 0.5) / N for float types, and for `levels`
 // integer levels (256 for uint8, 65536 for uint16) the level floor(rank * levels / N), so that

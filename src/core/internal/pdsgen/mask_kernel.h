@@ -24,5 +24,7 @@ struct MaskKernel {
 MaskKernel default_mask_kernel();
 ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& kernel,
                              const ProgressCallback& progress = {});
+// estimated_peak_bytes(params) for another schedule.
+double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& kernel);
 
 }  // namespace pdsgen::detail
