@@ -6,8 +6,8 @@
 //
 // The reference runs at 64^2 to 256^2 only; its cost grows as N^2, so the 512^2 timing is
 // extrapolated as 16 x its 256^2 time (marked "extrapolated"); --reference-512 runs it.
-// --threads-table times a threshold mask and a distance map side by side at several thread
-// counts (wall clock and CPU time).
+// --threads-table times a threshold mask, a distance map and a dots image side by side at
+// several thread counts (wall clock and CPU time).
 // --write DIR writes each 2D mask of seed 1 as a 16-bit PGM (flat levels, pdsanalyze --mask
 // reads it through OpenImageIO). --frontier prints the quality of 256^2 masks over the kernel
 // width of the schedule's half-density stage (the one knob that trades LF_half at 0.5 against
@@ -17,7 +17,7 @@
 //   build-masks/tools/pdsgen_bench_masks [--quick] [--timing-only | --quality-only] [--seeds N]
 //                                        [--reference-512] [--write DIR] [--frontier]
 //   build-masks/tools/pdsgen_bench_masks --threads-table [--side 4096] [--threads 1,2]
-//                                        [--repeat 3]
+//                                        [--repeat 3] [--jobs threshold,distance,dots]
 #include <time.h>
 
 #include <algorithm>
@@ -192,17 +192,20 @@ void print_quality_row(const std::string& name, int bits, const Quality& q) {
   std::fflush(stdout);
 }
 
+const char* const kJobNames[] = {"threshold", "distance", "dots"};
+
 double wall_seconds() {
   timespec t{};
   clock_gettime(CLOCK_MONOTONIC, &t);
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-// --threads-table: wall-clock and CPU seconds (all threads) of a side^2 threshold mask and a
-// side^2 distance map (of a radius-4 saturated set, sampled once beforehand) at each thread
-// count, the counts interleaved within each repetition so that a change in the machine's load
-// touches them alike. Checks that every count gives the same ranks and distances.
-int threads_table(int side, const std::vector<int>& counts, int repeats) {
+// --threads-table: wall-clock and CPU seconds (all threads) of a side^2 threshold mask, a
+// side^2 distance map and a side^2 dots image (of a radius-4 saturated set, sampled once
+// beforehand) at each thread count, the counts interleaved within each repetition so that a change
+// in the machine's load touches them alike. Checks that every count gives the same ranks and
+// distances.
+int threads_table(int side, const std::vector<int>& counts, int repeats, const std::string& jobs) {
   pdsgen::SamplerParams sampling;
   sampling.extent = {static_cast<double>(side), static_cast<double>(side), 1};
   sampling.radius = 4;
@@ -215,10 +218,11 @@ int threads_table(int side, const std::vector<int>& counts, int repeats) {
   };
   std::map<std::pair<int, int>, Row> rows;  // (job, threads)
   std::vector<std::uint32_t> first_rank;
-  std::vector<float> first_distance;
+  std::vector<float> first_distance, first_dots;
   bool same = true;
   for (int r = 0; r < repeats; ++r) {
-    for (int job = 0; job < 2; ++job) {
+    for (int job = 0; job < 3; ++job) {
+      if (jobs.find(kJobNames[job]) == std::string::npos) continue;
       for (int threads : counts) {
         const double wall = wall_seconds(), cpu = cpu_seconds();
         if (job == 0) {
@@ -232,10 +236,12 @@ int threads_table(int side, const std::vector<int>& counts, int repeats) {
             same = false;
           }
         } else {
-          std::vector<float> distance = pdsgen::rasterize_distance(points, {}, threads);
-          if (first_distance.empty()) {
-            first_distance = std::move(distance);
-          } else if (distance != first_distance) {
+          std::vector<float> image = job == 1 ? pdsgen::rasterize_distance(points, {}, threads)
+                                              : pdsgen::rasterize_dots(points, {}, threads);
+          std::vector<float>& first = job == 1 ? first_distance : first_dots;
+          if (first.empty()) {
+            first = std::move(image);
+          } else if (image != first) {
             same = false;
           }
         }
@@ -250,8 +256,8 @@ int threads_table(int side, const std::vector<int>& counts, int repeats) {
     }
   }
   for (const auto& [key, row] : rows) {
-    std::printf("| %s %d^2 | %d | %s | %s |\n", key.first == 0 ? "threshold mask" : "distance map",
-                side, key.second, row.wall.c_str(), row.cpu.c_str());
+    std::printf("| %s %d^2 | %d | %s | %s |\n", kJobNames[key.first], side, key.second,
+                row.wall.c_str(), row.cpu.c_str());
   }
   std::printf("same result for every thread count: %s\n", same ? "yes" : "NO");
   return same ? 0 : 1;
@@ -263,11 +269,14 @@ int main(int argc, char** argv) {
   if (argc > 1 && !std::strcmp(argv[1], "--threads-table")) {
     int side = 4096, repeats = 3;
     std::vector<int> counts{1, 2};
+    std::string jobs = "threshold,distance,dots";
     for (int i = 2; i + 1 < argc; i += 2) {
       if (!std::strcmp(argv[i], "--side")) {
         side = std::atoi(argv[i + 1]);
       } else if (!std::strcmp(argv[i], "--repeat")) {
         repeats = std::atoi(argv[i + 1]);
+      } else if (!std::strcmp(argv[i], "--jobs")) {
+        jobs = argv[i + 1];
       } else if (!std::strcmp(argv[i], "--threads")) {
         counts.clear();
         for (const char* p = argv[i + 1]; *p;) {
@@ -277,7 +286,7 @@ int main(int argc, char** argv) {
         }
       }
     }
-    return threads_table(side, counts, repeats);
+    return threads_table(side, counts, repeats, jobs);
   }
   bool quick = false, reference_512 = false, timing = true, quality = true, frontier = false;
   int seed_count = 4;

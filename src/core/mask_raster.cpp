@@ -194,6 +194,27 @@ float point_value(const double* p, int dimension, std::uint64_t seed) {
   return static_cast<float>(derive_seed(seed, key) >> 40) * 0x1.0p-24f;
 }
 
+// Sets the pixels of the points that lie in image rows [begin, end) (a row: y + z * height) to
+// 1; false when `step` says stop.
+bool set_dots(const PointSet& points, const PixelGrid& grid, std::size_t begin, std::size_t end,
+              float* out, const detail::Steps& step) {
+  constexpr std::size_t kPointsPerPoll = 1 << 16;
+  const auto width = static_cast<std::size_t>(grid.size[0]);
+  const auto height = static_cast<std::size_t>(grid.size[1]);
+  const int dimension = points.dimension;
+  const double* p = points.positions.data();
+  for (std::size_t i = 0, n = points.size(); i < n; i += kPointsPerPoll) {
+    if (i > 0 && !step.poll()) return false;
+    for (const double* last = p + std::min(n - i, kPointsPerPoll) * dimension; p < last;
+         p += dimension) {
+      const std::size_t z = dimension == 3 ? pixel_index(p[2], grid.size[2]) : 0;
+      const std::size_t row = z * height + pixel_index(p[1], grid.size[1]);
+      if (row - begin < end - begin) out[row * width + pixel_index(p[0], grid.size[0])] = 1.0f;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 PixelGrid pixel_grid(const PointSet& points) {
@@ -216,27 +237,15 @@ std::vector<float> rasterize_dots(const PointSet& points, const ProgressCallback
   validate_threads(threads);
   const PixelGrid grid = pixel_grid(points);
   std::vector<float> values(grid.pixels(), 0.0f);
-  const auto width = static_cast<std::size_t>(grid.size[0]);
-  const auto height = static_cast<std::size_t>(grid.size[1]);
-  const std::size_t rows = (grid.dimension == 3 ? grid.size[2] : 1) * height;
+  const std::size_t rows = static_cast<std::size_t>(grid.dimension == 3 ? grid.size[2] : 1) *
+                           static_cast<std::size_t>(grid.size[1]);
   // The image rows shared by the threads: each scans every point and sets the dots in its own
   // rows (the scan is sequential and cheap beside the scattered writes it splits), so the image
   // is the same for any count.
-  constexpr std::size_t kPointsPerPoll = 1 << 16;
   detail::parallel_for(threads, rows, progress, "rasterizing was cancelled",
                        [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
-                         for (std::size_t i = 0; i < points.size(); ++i) {
-                           if (i % kPointsPerPoll == kPointsPerPoll - 1 && !step.poll()) return;
-                           const double* p = points.point(i);
-                           const std::size_t x = pixel_index(p[0], grid.size[0]);
-                           const std::size_t y = pixel_index(p[1], grid.size[1]);
-                           const std::size_t z =
-                               points.dimension == 3 ? pixel_index(p[2], grid.size[2]) : 0;
-                           const std::size_t row = z * height + y;
-                           if (row - begin < end - begin) values[row * width + x] = 1.0f;
-                         }
-                         for (std::size_t row = begin; row < end && step();)
-                           ++row;  // progress: its rows done
+                         if (!set_dots(points, grid, begin, end, values.data(), step)) return;
+                         for (std::size_t row = begin; row < end && step();) ++row;
                        });
   return values;
 }
