@@ -633,9 +633,8 @@ class Builder {
   // whose 2 * reach box lies inside it (their kernels touch only the slab); a pixel nearer the
   // edge, or within 2 * reach of one so deferred, is deferred. Then the calling thread picks the
   // rest below H in global key order, across the slabs (and a slab's pixels beyond its cap). A
-  // stage ends after the round in which
-  // it reaches `until` picks: the lowest keys get the ranks, the others stay unset (the next
-  // stage recomputes every energy).
+  // stage ends after the round in which it reaches `until` picks: the lowest keys get the ranks,
+  // the others stay unset (the next stage recomputes every energy).
   struct Slab {
     int lo = 0, hi = 0;  // pixel coordinates [lo, hi) on the slab axis
     std::size_t b0 = 0, leaves = 1;
@@ -902,16 +901,15 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallba
 //   level being split and its shuffled copy (4P each), the subset and the shell growing (12P);
 // - sparse levels, ranking a shell (fill_shell()): ranks, marks and the shell slots (4n each),
 //   the passes, the shells and the ranked pixels (4P each), per shell pixel 25 bytes (energy,
-//   taken flag, heap entry, order and its copy returned), the widest kernel (24 bytes an offset)
-//   and the wrap tables;
-// - void-and-cluster, per stage (the marks, passes and shells freed): ranks and energies (4n each),
-// the block minima and the tree
-//   over them, the kernel (grown by push_back: 3x) and, with threads, the block row of each
-//   image row; with slabs (2D), the blocked flags (1n), each slab's tree, its picks and
-//   deferrals (kSlabRoundCap each) and the merge's cursors and heads.
-// P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius) apart,
-// so balls of half that radius around them are disjoint on the torus and fill at most the
-// densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
+//   taken flag, heap entry, order and its copy returned), the widest kernel (24 bytes an
+//   offset) and the wrap tables;
+// - void-and-cluster, per stage (marks, passes and shells freed): ranks and energies (4n each),
+//   the block minima and the tree over them, the kernel (grown by push_back: 3x) and, with
+//   threads, the block row of each image row; with slabs (2D), the blocked flags (1n), each
+//   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads.
+// P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius)
+// apart, so balls of half that radius around them are disjoint on the torus and fill at most
+// the densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
 namespace detail {
 double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& kernel) {
   Lattice lat;

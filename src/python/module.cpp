@@ -158,6 +158,7 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
     raise_error(error);
   }
   job.sampler = params;
+  job.threshold = mask_params;
   check_budget(cli::job_memory(job).bytes, params.max_memory_bytes);
 
   const ProgressCallback progress_callback = call.callback();
