@@ -21,9 +21,10 @@
 //    Energies are updated incrementally (k kernel pixels per step) and the minimum is kept by
 //    per-block minima under a tournament tree, so a step costs O(k + block + log N) instead of
 //    the O(N) scan and O(N) energy update of the textbook method.
-// With threads, each stage's starting energies are summed by slabs of rows, and in 2D the
-// void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap commute); stages
-// 1 and 2 run on the calling thread. The mask is the one-thread mask, bit for bit.
+// With threads, each stage's starting energies (and each shell's) are summed by slabs of rows,
+// and in 2D the void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap
+// commute); the lattice passes, the subsets and the shells' picks run on the calling thread.
+// The mask is the one-thread mask, bit for bit.
 // No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
 // plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
 #include <algorithm>
@@ -350,9 +351,36 @@ class Builder {
         if (slot[q] != kNone) energy[slot[q]] += k.weight;
       }
     };
-    for (std::uint32_t p : ranked) {
-      tick();
-      splat(p);
+    if (params_.threads == 1) {
+      for (std::uint32_t p : ranked) {
+        tick();
+        splat(p);
+      }
+    } else {
+      // The image rows shared by the threads: each adds the splats of the ranked pixels in their
+      // order, as one thread would, but only into the shell pixels of its own rows.
+      const auto row_of = [&](int y, int z) { return static_cast<std::size_t>(z) * lat_.h + y; };
+      const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+      detail::parallel_for(
+          params_.threads, static_cast<std::size_t>(lat_.h) * lat_.d, report, kCancelled,
+          [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+            for (std::size_t i = 0; i < ranked.size(); ++i) {
+              if (i % kStepsPerReport == 0 && !step.poll()) return;
+              const std::uint32_t p = ranked[i];
+              const int x = static_cast<int>(p % lat_.w);
+              const int y = static_cast<int>((p / lat_.w) % lat_.h);
+              const int z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
+              if (!reaches(y, z, ry, rz, begin, end, row_of, lat_)) continue;
+              for (const Near& k : kernel) {
+                const int qy = wrap_y[y + k.dy + ry], qz = wrap_z[z + k.dz + rz];
+                const std::size_t row = row_of(qy, qz);
+                if (row - begin >= end - begin) continue;
+                const std::uint32_t slot_q = slot[row * lat_.w + wrap_x[x + k.dx + rx]];
+                if (slot_q != kNone) energy[slot_q] += k.weight;
+              }
+            }
+            for (std::size_t row = begin; row < end && step();) ++row;
+          });
     }
     struct Entry {
       std::uint64_t tie;  // distinct per pixel, so the order of the pops is fixed
@@ -445,7 +473,10 @@ class Builder {
     std::size_t leaves = 1;
     while (leaves < blocks) leaves *= 2;
 
-    energy_.assign(lat_.n, 0.0f);
+    // With threads, each part clears its own rows below once the energies exist (every stage
+    // after the first).
+    const bool clear_in_parts = params_.threads > 1 && energy_.size() == lat_.n;
+    if (!clear_in_parts) energy_.assign(lat_.n, 0.0f);
     tie_key_ = derive_seed(params_.seed, 1);
     const auto block_row_of = [&](int y, int z) {
       return static_cast<std::size_t>(z / bd) * nby + y / bh;
@@ -541,6 +572,21 @@ class Builder {
           params_.threads, block_rows, report, kCancelled,
           [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
             const bool whole = begin == 0 && end == block_rows;
+            const auto for_each_row = [&](auto&& fn) {  // the image rows of block rows [begin, end)
+              for (std::size_t r = begin; r < end; ++r) {
+                const int by = static_cast<int>(r % nby), bz = static_cast<int>(r / nby);
+                for (int z = bz * bd; z < std::min(lat_.d, bz * bd + bd); ++z) {
+                  for (int y = by * bh; y < std::min(lat_.h, by * bh + bh); ++y) {
+                    fn((static_cast<std::size_t>(z) * lat_.h + y) * lat_.w);
+                  }
+                }
+              }
+            };
+            if (clear_in_parts) {
+              for_each_row([&](std::size_t first) {
+                std::fill_n(energy_.begin() + static_cast<std::ptrdiff_t>(first), lat_.w, 0.0f);
+              });
+            }
             for (std::size_t row = 0; row < image_rows; ++row) {
               const int y = static_cast<int>(row % lat_.h), z = static_cast<int>(row / lat_.h);
               if (!step.poll()) return;
@@ -584,8 +630,9 @@ class Builder {
       const std::uint32_t a = t[2 * node], c = t[2 * node + 1];
       t[node] = less(c, a) ? c : a;
     };
-    // Slabs of rows, in 2D only, each at least 8 boxes (2 * reach) high, so that at most a
-    // quarter of the picks are deferred to the calling thread. (In 3D the 2 * reach box holds
+    // Slabs of rows, in 2D only, each at least 8 boxes (2 * reach) high, so that the rows near
+    // an edge are at most a quarter of a slab (the deferrals they start can spread further in
+    // rounds dense enough on small images). (In 3D the 2 * reach box holds
     // some 5000 pixels and slabs of slices are too thin: the deferrals cost more than the
     // threads save.)
     const std::size_t slabs = slab_count(lat_, params_.threads, reach_xy);

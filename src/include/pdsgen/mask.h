@@ -110,9 +110,9 @@ struct ThresholdMask {
 // for the dense ones, with a bounded Gaussian kernel (sigma 1.5), incremental energies and a
 // tournament tree so that the cost is O(N * k) for k kernel pixels instead of O(N^2).
 // Memory: estimated_peak_bytes(params), about 11 bytes per pixel in 2D at one thread (the ranks
-// included); threads add 256 KiB per slab of rows in 2D. Throws pdsgen::Error(invalid_argument)
-// for bad parameters and (cancelled) when `progress` returns false; `progress` is called from the
-// calling thread only.
+// included); in 2D, threads add 1 byte per pixel and 256 KiB per slab of rows. Throws
+// pdsgen::Error(invalid_argument) for bad parameters and (cancelled) when `progress` returns
+// false; `progress` is called from the calling thread only.
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress = {});
 
 // The most heap bytes threshold_mask(params) holds at once, the returned mask included: an upper
