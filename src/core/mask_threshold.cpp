@@ -138,6 +138,13 @@ std::size_t slab_count(const Lattice& lat, int threads, int reach) {
   return slabs > 1 ? std::min<std::size_t>(slabs, (lat.h + 7) / 8) : 1;
 }
 
+// How far v lies outside [lo, hi] on a circle of `size` positions (0 inside).
+int circular_gap(int v, int lo, int hi, int size) {
+  if (v >= lo && v <= hi) return 0;
+  const int before = ((lo - v) % size + size) % size, after = ((v - hi) % size + size) % size;
+  return std::min(before, after);
+}
+
 template <typename T>
 void release(std::vector<T>& items) {
   std::vector<T>().swap(items);
@@ -361,16 +368,30 @@ class Builder {
       // order, as one thread would, but only into the shell pixels of its own rows.
       const auto row_of = [&](int y, int z) { return static_cast<std::size_t>(z) * lat_.h + y; };
       const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+      const bool flat = lat_.dim == 2;
       detail::parallel_for(
           params_.threads, static_cast<std::size_t>(lat_.h) * lat_.d, report, kCancelled,
           [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+            // The part's rows as a span of rows (2D) or of whole slices (3D), for a quick test
+            // of the kernels that reach it; the offsets are filtered by row where they may not.
+            const int axis = flat ? lat_.h : lat_.d, reach = flat ? ry : rz;
+            const int lo = static_cast<int>(flat ? begin : begin / lat_.h),
+                      hi = static_cast<int>(flat ? end - 1 : (end - 1) / lat_.h);
             for (std::size_t i = 0; i < ranked.size(); ++i) {
               if (i % kStepsPerReport == 0 && !step.poll()) return;
               const std::uint32_t p = ranked[i];
               const int x = static_cast<int>(p % lat_.w);
               const int y = static_cast<int>((p / lat_.w) % lat_.h);
               const int z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
-              if (!reaches(y, z, ry, rz, begin, end, row_of, lat_)) continue;
+              const int c = flat ? y : z;
+              if (circular_gap(c, lo, hi, axis) > reach) continue;
+              const std::int64_t first = flat ? y - ry : std::int64_t{z - rz} * lat_.h;
+              const std::int64_t last = flat ? y + ry : std::int64_t{z + rz + 1} * lat_.h - 1;
+              if (first >= static_cast<std::int64_t>(begin) &&
+                  last < static_cast<std::int64_t>(end)) {
+                splat(p);  // every row the kernel reaches is the part's
+                continue;
+              }
               for (const Near& k : kernel) {
                 const int qy = wrap_y[y + k.dy + ry], qz = wrap_z[z + k.dz + rz];
                 const std::size_t row = row_of(qy, qz);

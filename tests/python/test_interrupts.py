@@ -46,12 +46,16 @@ def test_sigint_raises_keyboard_interrupt_quickly(call):
         def wait():
             os.read(read, 1)
             arrived.append(time.process_time())
-        threading.Thread(target=wait, daemon=True).start()
+        waiter = threading.Thread(target=wait, daemon=True)
+        waiter.start()
         print("ready", flush=True)
         try:
             {LONG_CALLS[call]}
         except KeyboardInterrupt:
-            print("interrupted", time.process_time() - arrived[0], flush=True)
+            raised = time.process_time()
+            # With every core busy, the waiter may run only after the call has raised.
+            waiter.join(5)
+            print("interrupted", raised - arrived[0], flush=True)
             raise
         print("finished", flush=True)
     """)
