@@ -85,7 +85,7 @@ std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::ui
     case io::Mask::cells:
       return rasterize_cells(points, seed, progress, threads);
     default:
-      return rasterize_dots(points);
+      return rasterize_dots(points, progress, threads);
   }
 }
 
@@ -158,6 +158,7 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
     raise_error(error);
   }
   job.sampler = params;
+  job.threshold = mask_params;
   check_budget(cli::job_memory(job).bytes, params.max_memory_bytes);
 
   const ProgressCallback progress_callback = call.callback();
