@@ -9,10 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "helpers/error_matcher.h"
 #include "parallel.h"
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/mask_kernel.h"
+
+using pdsgen_test::ErrorIs;
 
 namespace {
 
@@ -114,14 +117,9 @@ TEST_CASE("thread counts outside 1 to kMaxThreads are refused, naming the field"
   const pdsgen::PointSet points = small_set(2);
   for (const int threads : {0, -1, pdsgen::kMaxThreads + 1}) {
     INFO(threads);
-    try {
-      pdsgen::rasterize_distance(points, {}, threads);
-      FAIL("no error");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == pdsgen::ErrorCode::invalid_argument);
-      CHECK(e.field() == "threads");
-      CHECK(std::string(e.what()) == "threads: must be 1 to 1024, got " + std::to_string(threads));
-    }
+    CHECK_THROWS_MATCHES(pdsgen::rasterize_distance(points, {}, threads), pdsgen::Error,
+                         ErrorIs(pdsgen::ErrorCode::invalid_argument, {"threads"},
+                                 "threads: must be 1 to 1024, got " + std::to_string(threads)));
     pdsgen::ThresholdParams mask;
     mask.threads = threads;
     CHECK_THROWS_AS(mask.validate(), pdsgen::Error);
@@ -141,13 +139,8 @@ TEST_CASE("a cancellation while threads run stops them and throws from the call"
     INFO(threads << " threads");
     int calls = 0;
     const pdsgen::ProgressCallback stop_soon = [&](double) { return ++calls < 10; };
-    try {
-      pdsgen::rasterize_distance(points, stop_soon, threads);
-      FAIL("not cancelled");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == pdsgen::ErrorCode::cancelled);
-      CHECK(std::string(e.what()) == "rasterizing was cancelled");
-    }
+    CHECK_THROWS_MATCHES(pdsgen::rasterize_distance(points, stop_soon, threads), pdsgen::Error,
+                         ErrorIs(pdsgen::ErrorCode::cancelled, {}, "rasterizing was cancelled"));
     CHECK(calls == 10);  // no call after the one that said stop
     calls = 0;
     CHECK_THROWS_WITH(pdsgen::rasterize_dots(points, stop_soon, threads),
@@ -162,13 +155,8 @@ TEST_CASE("a cancellation while threads run stops them and throws from the call"
       last = fraction;
       return fraction < 0.4;
     };
-    try {
-      pdsgen::threshold_mask(mask, stop_late);
-      FAIL("not cancelled");
-    } catch (const pdsgen::Error& e) {
-      CHECK(e.code() == pdsgen::ErrorCode::cancelled);
-      CHECK(std::string(e.what()) == "mask generation cancelled");
-    }
+    CHECK_THROWS_MATCHES(pdsgen::threshold_mask(mask, stop_late), pdsgen::Error,
+                         ErrorIs(pdsgen::ErrorCode::cancelled, {}, "mask generation cancelled"));
     CHECK(last >= 0.4);
     CHECK(last < 0.6);
   }
@@ -209,22 +197,19 @@ TEST_CASE("parallel_for: fixed parts, the lowest failing part's error, fewer thr
     for (const int limit : {-1, 0}) {
       pdsgen::detail::thread_start_limit = limit;
       std::atomic<int> ended{0};
-      try {
-        parallel_for(3, 300, {}, "cancelled",
-                     [&](std::size_t begin, std::size_t end, const Steps& step) {
-                       // Parts 1 and 2 fail at once; part 1 is always taken before part 2.
-                       if (begin > 0) {
+      CHECK_THROWS_WITH(
+          parallel_for(3, 300, {}, "cancelled",
+                       [&](std::size_t begin, std::size_t end, const Steps& step) {
+                         // Parts 1 and 2 fail at once; part 1 is always taken before part 2.
+                         if (begin > 0) {
+                           ++ended;
+                           throw std::runtime_error("part from " + std::to_string(begin));
+                         }
+                         for (std::size_t i = begin; i < end && step(); ++i) {
+                         }
                          ++ended;
-                         throw std::runtime_error("part from " + std::to_string(begin));
-                       }
-                       for (std::size_t i = begin; i < end && step(); ++i) {
-                       }
-                       ++ended;
-                     });
-        FAIL("no error");
-      } catch (const std::runtime_error& e) {
-        CHECK(std::string(e.what()) == "part from 100");
-      }
+                       }),
+          "part from 100");
       pdsgen::detail::thread_start_limit = -1;
       const int after = ended;
       CHECK(after >= 2);  // part 0 and part 1 at least, all ended before the throw

@@ -90,8 +90,9 @@ inline std::pair<std::size_t, std::size_t> part_range(std::size_t count, std::si
 }
 
 // Runs task(part, worker) for every part in [0, parts) on up to `threads` threads: the calling
-// thread is worker 0, the others 1, 2, ...; each takes the next part not yet taken, so a part's
-// output must not depend on which worker ran it. A task's exception sets `stop`, no further
+// thread is worker 0 and runs part 0 (so a short job still reports progress from it), the
+// others are 1, 2, ...; then each takes the next part not yet taken, so a part's output must not
+// depend on which worker ran it. A task's exception sets `stop`, no further
 // part starts (running tasks should watch `stop` and return), and once every worker has joined
 // the exception of the lowest failed part is rethrown. While the calling thread waits for the
 // others it calls wait() every few milliseconds (progress); what wait() throws sets `stop` and
@@ -101,16 +102,19 @@ void run_parts(std::size_t threads, std::size_t parts, std::atomic<bool>& stop, 
                Wait&& wait) {
   std::vector<std::exception_ptr> failures(parts);
   std::exception_ptr wait_failure;
-  std::atomic<std::size_t> next_part{0};
+  std::atomic<std::size_t> next_part{1};
+  const auto run_part = [&](std::size_t i, std::size_t worker) {
+    try {
+      task(i, worker);
+    } catch (...) {
+      failures[i] = std::current_exception();
+      stop.store(true);
+    }
+  };
   const auto take_parts = [&](std::size_t worker) {
     for (std::size_t i;
          !stop.load(std::memory_order_relaxed) && (i = next_part.fetch_add(1)) < parts;) {
-      try {
-        task(i, worker);
-      } catch (...) {
-        failures[i] = std::current_exception();
-        stop.store(true);
-      }
+      run_part(i, worker);
     }
   };
   std::mutex mutex;
@@ -140,6 +144,7 @@ void run_parts(std::size_t threads, std::size_t parts, std::atomic<bool>& stop, 
       break;  // fewer threads: the ones running (and this one) take the remaining parts
     }
   }
+  if (parts > 0) run_part(0, 0);
   take_parts(0);
   {
     std::unique_lock<std::mutex> lock(mutex);

@@ -237,14 +237,23 @@ TEST_CASE("where no thread can start an image run fails with one line and a poin
   CHECK(fs::file_size(points) > 100);
 }
 
+namespace {
+
+// p.csv and m.png, from one pdsgen run in `dir`.
+void write_points_and_mask(const fs::path& dir) {
+  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
+                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"}, dir)) ==
+          0);
+}
+
+}  // namespace
+
 // pdsanalyze reads and writes images through the same module: a point-list run loads no image
 // library, and a run that needs one and cannot load it fails with one line.
 TEST_CASE("pdsanalyze: without the image module, masks fail with one line and points work",
           "[startup]") {
   const Scratch dir;
-  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
-                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"},
-                          dir.path)) == 0);
+  write_points_and_mask(dir.path);
   fs::create_directories(dir.path / "prefix/bin");
   const fs::path copy = dir.path / "prefix/bin/pdsanalyze";
   fs::copy_file(PDSANALYZE_EXECUTABLE, copy);
@@ -271,9 +280,7 @@ TEST_CASE("pdsanalyze: where no thread can start a mask fails with one line and 
           "[startup][threads]") {
   const Scratch dir;
   fs::permissions(dir.path, fs::perms::all);  // writable by nobody
-  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
-                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"},
-                          dir.path)) == 0);
+  write_points_and_mask(dir.path);
   const std::string mask = (dir.path / "m.png").string();
   const Child failed = run_limited(PDSANALYZE_EXECUTABLE, {mask, "--mask"}, dir.path, Limit{});
   INFO("stderr: " << failed.err);
@@ -293,9 +300,7 @@ TEST_CASE("pdsanalyze: where no thread can start a mask fails with one line and 
 TEST_CASE("under ulimit -v runs without images work and image runs fail with one line",
           "[startup][limits]") {
   const Scratch dir;
-  REQUIRE(exit_status(run(PDSGEN_EXECUTABLE,
-                          {"--tile", "64", "--radius", "4", "-o", "p.csv", "-o", "m.png"},
-                          dir.path)) == 0);
+  write_points_and_mask(dir.path);
   // 64 MiB: far below what OpenImageIO's libraries map. 470 MiB: enough to map them but not to
   // start the threads log4cplus starts while it loads, which aborted or hung the process.
   for (const rlim_t mib : {64, 470}) {
