@@ -71,6 +71,9 @@ SamplerParams params_for(int dimension, double units, std::uint64_t seed) {
   p.radius = 1;
   p.boundary = Boundary::periodic;
   p.seed = seed;
+  // On threads: every count gives the same bytes (test_sampler_threads.cpp), so this also checks
+  // the law of the threaded path on large sets, where slabs have private cells and defer walks.
+  p.threads = 4;
   return p;
 }
 
