@@ -20,8 +20,8 @@
 //   splits/pt    pdsgen: SampleStats::splits / points;
 //   clashes/visit  pdsgen: visits put off because a neighbour was being visited by another
 //                thread, per visit (SampleStats::clashes / visits): the cost of sharing;
-//   deferred/cell  pdsgen: cells whose walk left their thread's slab, finished in a second
-//                pass with claims (SampleStats::deferred / cells);
+//   deferred/cell  pdsgen: cells whose walk was put off to spare another thread's private
+//                cells, finished later with claims (SampleStats::deferred / cells);
 //   N/N_sat      coverage theta / theta_J: 1 for an exact saturated set, about 0.9 for Bridson.
 //
 // Recipes (build dir build-bench, from the repository root):

@@ -57,7 +57,6 @@ class ParallelRun {
   }
   bool report() { return report(done_.load(std::memory_order_relaxed)); }
 
-  void stop() { stop_.store(true, std::memory_order_relaxed); }
   std::atomic<bool>& stop_flag() { return stop_; }
   bool stopping() const { return stop_.load(std::memory_order_relaxed); }
   bool cancelled() const { return cancelled_; }
@@ -92,9 +91,9 @@ inline std::pair<std::size_t, std::size_t> part_range(std::size_t count, std::si
 // Runs task(part, worker) for every part in [0, parts) on up to `threads` threads: the calling
 // thread is worker 0 and runs part 0 (so a short job still reports progress from it), the
 // others are 1, 2, ...; then each takes the next part not yet taken, so a part's output must not
-// depend on which worker ran it. A task's exception sets `stop`, no further
-// part starts (running tasks should watch `stop` and return), and once every worker has joined
-// the exception of the lowest failed part is rethrown. While the calling thread waits for the
+// depend on which worker ran it. A task's exception sets `stop`, no further part starts (running
+// tasks should watch `stop` and return), and once every worker has joined the exception of the
+// lowest failed part is rethrown. While the calling thread waits for the
 // others it calls wait() every few milliseconds (progress); what wait() throws sets `stop` and
 // is rethrown first. A thread that cannot be started is not an error: the others take its parts.
 template <typename Task, typename Wait>

@@ -358,9 +358,9 @@ class Sampler {
     if (!(*progress_)(fraction)) throw Error(ErrorCode::cancelled, "", "sampling was cancelled");
   }
 
-  // Resolves every proposal of slab s's cells up to tau_limit_. With several workers the walks
-  // stay inside the slab (SAMPLER.md, "Threads"): a cell whose walk leads out of it goes to the
-  // slab's deferred list instead.
+  // Resolves every proposal of slab s's cells up to tau_limit_. With several workers a cell whose
+  // walk would leave the slab for cells open_to_all() refuses goes to the slab's deferred list
+  // instead (SAMPLER.md, "Threads").
   void sweep(Worker& w, unsigned slab) {
     const auto [begin, end] = slab_range(slab);
     const Slab own{begin, end, private_layers_of(slab), &deferred_[slab]};
@@ -569,8 +569,9 @@ class Sampler {
   // several workers the times read outside a claim may be stale (a cell's time only grows), so
   // the choice is checked again under the claim.
   //
-  // `own`, during a sweep with several workers: the slab being swept. The walk then stays in it,
-  // and a visit claims only cells with a neighbour in another slab (SAMPLER.md, "Threads").
+  // `own`, during a sweep with several workers: the slab being swept, or a guest with no cells of
+  // its own (adopt). The walk then goes only where open_to_all() allows outside the slab, and a
+  // visit skips the claim only on the slab's private cells (SAMPLER.md, "Threads").
   void resolve(Worker& w, std::int64_t c, const Index& ic, const Slab* own) {
     // The path as a length over w.path's storage, which only grows: no call per step.
     std::size_t length = 0;

@@ -122,7 +122,8 @@ struct SampleStats {
   std::uint64_t estimated_bytes = 0;  // the memory estimate checked against max_memory_bytes
   std::uint64_t threads = 0;          // threads that sampled
   std::uint64_t clashes = 0;          // visits put off because a neighbour was being visited
-  std::uint64_t deferred = 0;         // cells whose walk left their thread's slab (SAMPLER.md)
+  std::uint64_t deferred = 0;         // cells whose walk was put off to spare another thread's
+                                      // private cells (SAMPLER.md, "Threads")
 };
 
 // Called from within sample() at least every few milliseconds of work with the fraction of the
