@@ -61,6 +61,10 @@ void write_pgm(const std::string& path, int width, int height,
 
 using Ranks = std::vector<std::uint32_t>;
 
+// --dense-levels F: void-and-cluster up to F, the rest ordered as the dense side's levels
+// (MaskKernel::dense_levels; 1: void-and-cluster to the end, as before they were added).
+double dense_levels_default = -1;  // < 0: the default schedule's
+
 // Masks made once and shared by the timing and quality tables: (method, side, seed) -> ranks.
 struct Masks {
   std::map<std::string, Ranks> made;
@@ -68,6 +72,7 @@ struct Masks {
 
   // The default schedule, or with its half-density stage's sigma replaced (`middle_sigma` > 0).
   double middle_sigma = 0;
+  double dense_levels = dense_levels_default;
 
   const Ranks& get(const std::string& method, int dimension, int side, std::uint64_t seed) {
     const std::string key = method + " " + std::to_string(dimension) + " " + std::to_string(side) +
@@ -93,6 +98,7 @@ struct Masks {
   // (the neighbouring stages at least as wide), cutoffs at 3 sigma or more.
   pdsgen::detail::MaskKernel kernel() const {
     pdsgen::detail::MaskKernel k = pdsgen::detail::default_mask_kernel();
+    if (dense_levels >= 0) k.dense_levels = dense_levels;
     if (middle_sigma <= 0) return k;
     for (pdsgen::detail::MaskStage& stage : k.stages) {
       if (stage.until > 0.2 && stage.until < 0.9) {
@@ -303,6 +309,8 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--frontier")) {
       frontier = true;
       timing = quality = false;
+    } else if (!std::strcmp(argv[i], "--dense-levels") && i + 1 < argc) {
+      dense_levels_default = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       seed_count = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--write") && i + 1 < argc) {
@@ -314,7 +322,7 @@ int main(int argc, char** argv) {
   if (seed_count < 1 || (!timing && !quality && !frontier)) {
     std::fprintf(stderr,
                  "usage: %s [--quick] [--timing-only | --quality-only] [--seeds N>=1] "
-                 "[--reference-512] [--write DIR] [--frontier]\n",
+                 "[--reference-512] [--write DIR] [--frontier] [--dense-levels F]\n",
                  argv[0]);
     return 2;
   }

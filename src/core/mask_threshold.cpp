@@ -199,10 +199,6 @@ class Builder {
 
   ThresholdMask build() {
     const double top = params_.radius > 0 ? params_.radius : kDefaultMaskRadius;
-    // Stage 1: the R pass, then denser constrained passes. The passes' points are ranked after
-    // stage 2, so collect them per pass first.
-    std::vector<std::vector<std::uint32_t>> passes;
-    std::vector<std::uint8_t> marks(lat_.n);
     std::vector<double> radii{top};
     if (top > kDefaultMaskRadius) {
       for (double r = top / std::sqrt(2.0); r > kDefaultMaskRadius * (1 + 1e-9);
@@ -211,19 +207,48 @@ class Builder {
       }
       radii.push_back(kDefaultMaskRadius);
     }
+    // The sparse side: stages 1 and 2, the lowest ranks.
+    std::vector<std::uint32_t> order = nested_levels(radii, &mask_.radius_level, false);
+    mask_.radius = top;
+    std::uint32_t next = 0;
+    for (std::uint32_t p : order) mask_.rank[p] = next++;
+    // Void-and-cluster up to the dense side's levels; the pixels left (about kDenseLevels of
+    // them, blue as a set of empty pixels) are ordered by the sparse side's construction among
+    // themselves and get the highest ranks, sparsest last: the empty pixels of the densest
+    // levels are nested Poisson-disk sets too, exactly as the sparse side's set ones.
+    const double end = std::ceil(kernel_.dense_levels * static_cast<double>(lat_.n));
+    const auto dense_from = static_cast<std::uint32_t>(std::min<double>(end, lat_.n));
+    void_and_cluster(next, dense_from);
+    if (dense_from < lat_.n) {
+      order = nested_levels(radii, nullptr, true);
+      std::uint32_t last = static_cast<std::uint32_t>(lat_.n);
+      for (std::uint32_t p : order) mask_.rank[p] = --last;
+    }
+    return std::move(mask_);
+  }
+
+ private:
+  // Stages 1 and 2 on the pixels not ranked yet: the lattice passes at `radii` (the first
+  // alone decides its level; its size goes to *first_level), their nested sparser subsets and
+  // the shells between, returned sparsest first.
+  std::vector<std::uint32_t> nested_levels(const std::vector<double>& radii,
+                                           std::size_t* first_level, bool every_pixel) {
+    // Stage 1: the R pass, then denser constrained passes. The passes' points are ordered after
+    // stage 2, so collect them per pass first.
+    std::vector<std::vector<std::uint32_t>> passes;
+    std::vector<std::uint8_t> marks(lat_.n);
     std::size_t kept = 0;
     for (double r : radii) {
       passes.push_back(lattice_pass(r, passes, marks));
       kept += passes.back().size();
     }
-    mask_.radius = top;
-    mask_.radius_level = passes.front().size();
+    if (first_level) *first_level = passes.front().size();
 
-    // Stage 2: nested sparser subsets of the R set; rank the sparsest first.
+    // Stage 2: nested sparser subsets of the R set; order the sparsest first.
     std::vector<std::vector<std::uint32_t>> shells;  // R set minus subset, per level, dense first
     std::vector<double> shell_radii;                 // the radius of the set each shell completes
     std::vector<std::uint32_t> current = passes.front();
-    for (double r = top * std::sqrt(2.0); current.size() > 1; r *= std::sqrt(2.0)) {
+    for (double r = radii.front() * std::sqrt(2.0); current.size() > 1; r *= std::sqrt(2.0)) {
       shell_radii.push_back(r / std::sqrt(2.0));
       std::vector<std::uint32_t> subset, rest;
       std::vector<std::uint32_t> order = current;
@@ -242,34 +267,31 @@ class Builder {
       shells.push_back(std::move(rest));
       current = std::move(subset);
     }
-    std::uint32_t next = 0;
+    release(marks);
     std::vector<std::uint32_t> ranked;
     ranked.reserve(kept);
-    for (std::uint32_t p : current) {
-      mask_.rank[p] = next++;
-      ranked.push_back(p);
-    }
+    for (std::uint32_t p : current) ranked.push_back(p);
     for (std::size_t level = shells.size(); level-- > 0;) {
       for (std::uint32_t p : fill_shell(shells[level], ranked, shell_radii[level])) {
-        mask_.rank[p] = next++;
         ranked.push_back(p);
       }
     }
     // The denser lattice passes (--radius above the default) likewise: each adds pixels to the
-    // ranked set, in void-and-cluster order.
+    // ordered set, in void-and-cluster order.
     for (std::size_t pass = 1; pass < passes.size(); ++pass) {
-      for (std::uint32_t p : fill_shell(passes[pass], ranked, radii[pass])) {
-        mask_.rank[p] = next++;
-        ranked.push_back(p);
-      }
+      for (std::uint32_t p : fill_shell(passes[pass], ranked, radii[pass])) ranked.push_back(p);
     }
-    // Void-and-cluster needs none of these: free them (`= {}` would keep the capacity).
-    release(marks);
-    release(passes);
-    release(shells);
-    release(ranked);
-    void_and_cluster(next);
-    return std::move(mask_);
+    if (every_pixel) {  // the pixels of no pass, likewise
+      std::vector<std::uint32_t> rest;
+      std::vector<std::uint8_t> in_pass(lat_.n, 0);
+      for (std::uint32_t p : ranked) in_pass[p] = 1;
+      for (std::uint32_t p = 0; p < lat_.n; ++p) {
+        if (mask_.rank[p] == kNone && !in_pass[p]) rest.push_back(p);
+      }
+      release(in_pass);
+      for (std::uint32_t p : fill_shell(rest, ranked, radii.back())) ranked.push_back(p);
+    }
+    return ranked;
   }
 
  private:
@@ -283,6 +305,7 @@ class Builder {
     for (const std::vector<std::uint32_t>& pass : earlier) {
       for (std::uint32_t p : pass) mark_disk(lat_, p, r2, marks);
     }
+    for (std::size_t p = 0; p < lat_.n; ++p) marks[p] |= mask_.rank[p] != kNone;
     std::vector<std::uint32_t> order(lat_.n);
     for (std::size_t i = 0; i < lat_.n; ++i) order[i] = static_cast<std::uint32_t>(i);
     shuffle(order, rng_);
@@ -453,10 +476,10 @@ class Builder {
     return mix64(tie_key_ ^ a) < mix64(tie_key_ ^ b);
   }
 
-  void void_and_cluster(std::uint32_t next) {
+  void void_and_cluster(std::uint32_t next, std::uint32_t stop) {
     for (const detail::MaskStage& stage : kernel_.stages) {
       const double end = std::ceil(stage.until * static_cast<double>(lat_.n));
-      const auto until = static_cast<std::uint32_t>(std::min<double>(end, lat_.n));
+      const auto until = static_cast<std::uint32_t>(std::min<double>(end, stop));
       if (next < until) next = fill(stage, next, until);
     }
   }

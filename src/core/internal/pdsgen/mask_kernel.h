@@ -19,6 +19,10 @@ struct MaskStage {
 };
 struct MaskKernel {
   std::vector<MaskStage> stages;
+  // Void-and-cluster ranks up to this fraction; the pixels left are ordered by the sparse
+  // side's construction (nested lattice Poisson-disk sets, shells) among themselves and get
+  // the highest ranks, the sparsest last. 1: void-and-cluster to the end.
+  double dense_levels = 0.85;
 };
 // The schedule threshold_mask() uses (see mask_threshold.cpp for the measurements).
 MaskKernel default_mask_kernel();
