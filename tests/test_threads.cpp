@@ -87,7 +87,9 @@ TEST_CASE("a threshold mask tall enough for slabs ranks as one thread does", "[t
     CHECK(pdsgen::threshold_mask(params).rank == rank);
   }
   // A custom schedule whose stages end at odd fractions.
-  pdsgen::detail::MaskKernel kernel{{{0.31, 1.4, 4.2}, {0.77, 1.1, 3.3}, {1.0, 1.6, 5.0}}};
+  pdsgen::detail::MaskKernel kernel;
+  kernel.stages = {{0.31, 1.4, 4.2}, {0.77, 1.1, 3.3}, {1.0, 1.6, 5.0}};
+  kernel.swap_passes = 1;
   params.threads = 1;
   const std::vector<std::uint32_t> custom = pdsgen::detail::threshold_mask(params, kernel).rank;
   params.threads = 3;

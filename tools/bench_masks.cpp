@@ -61,9 +61,8 @@ void write_pgm(const std::string& path, int width, int height,
 
 using Ranks = std::vector<std::uint32_t>;
 
-// --dense-levels F: void-and-cluster up to F, the rest ordered as the dense side's levels
-// (MaskKernel::dense_levels; 1: void-and-cluster to the end, as before they were added).
-double dense_levels_default = -1;  // < 0: the default schedule's
+// --no-swaps: the masks without the final swap pass (MaskKernel::swap_passes 0), as before it.
+bool swaps_default = true;
 
 // Masks made once and shared by the timing and quality tables: (method, side, seed) -> ranks.
 struct Masks {
@@ -72,7 +71,8 @@ struct Masks {
 
   // The default schedule, or with its half-density stage's sigma replaced (`middle_sigma` > 0).
   double middle_sigma = 0;
-  double dense_levels = dense_levels_default;
+  bool swaps = swaps_default;                              // false: without the final swap pass
+  std::function<void(pdsgen::detail::MaskKernel&)> tweak;  // changes the schedule, if set
 
   const Ranks& get(const std::string& method, int dimension, int side, std::uint64_t seed) {
     const std::string key = method + " " + std::to_string(dimension) + " " + std::to_string(side) +
@@ -86,7 +86,7 @@ struct Masks {
         params.dimension = dimension;
         params.size = {side, side, dimension == 3 ? side : 1};
         params.seed = seed;
-        rank = pdsgen::detail::threshold_mask(params, kernel()).rank;
+        rank = pdsgen::detail::threshold_mask(params, kernel(dimension)).rank;
       } else {
         rank = pdsgen::bench::void_and_cluster_reference(side, side, 1.5, seed);
       }
@@ -96,9 +96,10 @@ struct Masks {
   }
   // The default schedule; with middle_sigma, the stages around half density get that width
   // (the neighbouring stages at least as wide), cutoffs at 3 sigma or more.
-  pdsgen::detail::MaskKernel kernel() const {
-    pdsgen::detail::MaskKernel k = pdsgen::detail::default_mask_kernel();
-    if (dense_levels >= 0) k.dense_levels = dense_levels;
+  pdsgen::detail::MaskKernel kernel(int dimension) const {
+    pdsgen::detail::MaskKernel k = pdsgen::detail::default_mask_kernel(dimension);
+    if (!swaps) k.swap_passes = 0;
+    if (tweak) tweak(k);
     if (middle_sigma <= 0) return k;
     for (pdsgen::detail::MaskStage& stage : k.stages) {
       if (stage.until > 0.2 && stage.until < 0.9) {
@@ -136,18 +137,30 @@ struct Quality {
   double seam_low = 1e300, seam_high = 0;
 };
 
-Quality measure(const std::vector<const Ranks*>& seeds, int side, std::uint64_t levels) {
+// The metrics of each seed's mask (side^dimension pixels), or with `slices` of each of its z
+// slices in turn (3D masks: the 2D figures a slice gives).
+Quality measure(const std::vector<const Ranks*>& seeds, int side, std::uint64_t levels,
+                int dimension = 2, bool slices = false) {
   Quality q;
   double ring[5] = {0, 0, 0, 0, 0};
-  const double count = static_cast<double>(seeds.size());
+  std::vector<pdsgen::analyze::Mask> masks;
   for (const Ranks* rank : seeds) {
-    pdsgen::analyze::Mask mask;
-    mask.size = {static_cast<std::size_t>(side), static_cast<std::size_t>(side), 1};
-    mask.levels = levels;
-    for (std::uint32_t r : *rank) {
-      mask.values.push_back(
-          pdsgen::rank_level(r, rank->size(), static_cast<std::uint32_t>(levels)));
+    const auto s = static_cast<std::size_t>(side);
+    const std::size_t depth = dimension == 3 ? s : 1, parts = slices ? depth : 1;
+    for (std::size_t part = 0; part < parts; ++part) {
+      pdsgen::analyze::Mask mask;
+      mask.size = {s, s, slices ? 1 : depth};
+      mask.levels = levels;
+      const std::size_t first = part * s * s, count = mask.size[0] * mask.size[1] * mask.size[2];
+      for (std::size_t i = first; i < first + count; ++i) {
+        mask.values.push_back(
+            pdsgen::rank_level((*rank)[i], rank->size(), static_cast<std::uint32_t>(levels)));
+      }
+      masks.push_back(std::move(mask));
     }
+  }
+  const double count = static_cast<double>(masks.size());
+  for (const pdsgen::analyze::Mask& mask : masks) {
     const pdsgen::analyze::MaskMetrics m = pdsgen::analyze::analyze_mask(mask);
     for (int i = 0; i < 5; ++i) {
       const pdsgen::analyze::MaskLevel& l = m.levels[i];
@@ -294,7 +307,8 @@ int main(int argc, char** argv) {
     }
     return threads_table(side, counts, repeats, jobs);
   }
-  bool quick = false, reference_512 = false, timing = true, quality = true, frontier = false;
+  bool quick = false, reference_512 = false, timing = true, quality = true, frontier = false,
+       three_d = false;
   int seed_count = 4;
   std::string write_dir;
   for (int i = 1; i < argc; ++i) {
@@ -306,11 +320,14 @@ int main(int argc, char** argv) {
       quality = false;
     } else if (!std::strcmp(argv[i], "--quality-only")) {
       timing = false;
+    } else if (!std::strcmp(argv[i], "--3d")) {
+      three_d = true;
+      timing = quality = false;
     } else if (!std::strcmp(argv[i], "--frontier")) {
       frontier = true;
       timing = quality = false;
-    } else if (!std::strcmp(argv[i], "--dense-levels") && i + 1 < argc) {
-      dense_levels_default = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--no-swaps")) {
+      swaps_default = false;
     } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       seed_count = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--write") && i + 1 < argc) {
@@ -319,10 +336,10 @@ int main(int argc, char** argv) {
       seed_count = 0;
     }
   }
-  if (seed_count < 1 || (!timing && !quality && !frontier)) {
+  if (seed_count < 1 || (!timing && !quality && !frontier && !three_d)) {
     std::fprintf(stderr,
                  "usage: %s [--quick] [--timing-only | --quality-only] [--seeds N>=1] "
-                 "[--reference-512] [--write DIR] [--frontier] [--dense-levels F]\n",
+                 "[--reference-512] [--write DIR] [--frontier] [--3d] [--no-swaps]\n",
                  argv[0]);
     return 2;
   }
@@ -366,6 +383,20 @@ int main(int argc, char** argv) {
       }
     }
   }
+  if (three_d) {
+    std::printf("64^3 masks, 8 bit: 3D metrics (26-neighbour touching) and z slices (2D):\n");
+    print_quality_header(seed_count);
+    std::vector<const Ranks*> seeds;
+    double seconds = 0;
+    for (int seed = 1; seed <= seed_count; ++seed) {
+      seconds += masks.time_of("pdsgen", 3, 64, static_cast<std::uint64_t>(seed));
+      seeds.push_back(&masks.get("pdsgen", 3, 64, static_cast<std::uint64_t>(seed)));
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "pdsgen 64^3, 3D (%.2f CPU s)", seconds / seed_count);
+    print_quality_row(name, 8, measure(seeds, 64, 256, 3));
+    print_quality_row("pdsgen 64^3, z slices", 8, measure(seeds, 64, 256, 3, true));
+  }
   if (frontier) {
     std::printf("Frontier over the half-density stage's sigma (256^2, 8 bit):\n");
     print_quality_header(seed_count);
@@ -380,6 +411,41 @@ int main(int argc, char** argv) {
       }
       char name[64];
       std::snprintf(name, sizeof name, "sigma %.2f (%.3f CPU s)", sigma, seconds / seed_count);
+      print_quality_row(name, 8, measure(seeds, 256, 256));
+    }
+  }
+  if (frontier) {
+    std::printf("\nFrontier over the swap pass (256^2, 8 bit; the others as the default):\n");
+    print_quality_header(seed_count);
+    struct Variant {
+      const char* name;
+      int passes, reach;
+      double gap, levels;
+    };
+    for (const Variant& v :
+         {Variant{"no swaps", 0, 3, 0.05, 0.3}, Variant{"reach 2", 1, 2, 0.05, 0.3},
+          Variant{"reach 3 (default)", 1, 3, 0.05, 0.3},
+          Variant{"reach 3, gap 0.03", 1, 3, 0.03, 0.3},
+          Variant{"reach 3, gap 0.1", 1, 3, 0.1, 0.3},
+          Variant{"reach 3, levels 0.2", 1, 3, 0.05, 0.2},
+          Variant{"reach 3, levels 1", 1, 3, 0.05, 1.0},
+          Variant{"reach 2, gap 0.1, no levels' term", 1, 2, 0.1, 0.0},
+          Variant{"reach 3, two passes", 2, 3, 0.05, 0.3}}) {
+      Masks tuned;
+      tuned.tweak = [&](pdsgen::detail::MaskKernel& k) {
+        k.swap_passes = v.passes;
+        k.swap_reach = v.reach;
+        k.swap_gap = v.gap;
+        k.swap_levels = v.levels;
+      };
+      std::vector<const Ranks*> seeds;
+      double seconds = 0;
+      for (int seed = 1; seed <= seed_count; ++seed) {
+        seconds += tuned.time_of("pdsgen", 2, 256, static_cast<std::uint64_t>(seed));
+        seeds.push_back(&tuned.get("pdsgen", 2, 256, static_cast<std::uint64_t>(seed)));
+      }
+      char name[96];
+      std::snprintf(name, sizeof name, "%s (%.3f CPU s)", v.name, seconds / seed_count);
       print_quality_row(name, 8, measure(seeds, 256, 256));
     }
   }

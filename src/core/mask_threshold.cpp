@@ -199,6 +199,10 @@ class Builder {
 
   ThresholdMask build() {
     const double top = params_.radius > 0 ? params_.radius : kDefaultMaskRadius;
+    // Stage 1: the R pass, then denser constrained passes. The passes' points are ranked after
+    // stage 2, so collect them per pass first.
+    std::vector<std::vector<std::uint32_t>> passes;
+    std::vector<std::uint8_t> marks(lat_.n);
     std::vector<double> radii{top};
     if (top > kDefaultMaskRadius) {
       for (double r = top / std::sqrt(2.0); r > kDefaultMaskRadius * (1 + 1e-9);
@@ -207,48 +211,19 @@ class Builder {
       }
       radii.push_back(kDefaultMaskRadius);
     }
-    // The sparse side: stages 1 and 2, the lowest ranks.
-    std::vector<std::uint32_t> order = nested_levels(radii, &mask_.radius_level, false);
-    mask_.radius = top;
-    std::uint32_t next = 0;
-    for (std::uint32_t p : order) mask_.rank[p] = next++;
-    // Void-and-cluster up to the dense side's levels; the pixels left (about kDenseLevels of
-    // them, blue as a set of empty pixels) are ordered by the sparse side's construction among
-    // themselves and get the highest ranks, sparsest last: the empty pixels of the densest
-    // levels are nested Poisson-disk sets too, exactly as the sparse side's set ones.
-    const double end = std::ceil(kernel_.dense_levels * static_cast<double>(lat_.n));
-    const auto dense_from = static_cast<std::uint32_t>(std::min<double>(end, lat_.n));
-    void_and_cluster(next, dense_from);
-    if (dense_from < lat_.n) {
-      order = nested_levels(radii, nullptr, true);
-      std::uint32_t last = static_cast<std::uint32_t>(lat_.n);
-      for (std::uint32_t p : order) mask_.rank[p] = --last;
-    }
-    return std::move(mask_);
-  }
-
- private:
-  // Stages 1 and 2 on the pixels not ranked yet: the lattice passes at `radii` (the first
-  // alone decides its level; its size goes to *first_level), their nested sparser subsets and
-  // the shells between, returned sparsest first.
-  std::vector<std::uint32_t> nested_levels(const std::vector<double>& radii,
-                                           std::size_t* first_level, bool every_pixel) {
-    // Stage 1: the R pass, then denser constrained passes. The passes' points are ordered after
-    // stage 2, so collect them per pass first.
-    std::vector<std::vector<std::uint32_t>> passes;
-    std::vector<std::uint8_t> marks(lat_.n);
     std::size_t kept = 0;
     for (double r : radii) {
       passes.push_back(lattice_pass(r, passes, marks));
       kept += passes.back().size();
     }
-    if (first_level) *first_level = passes.front().size();
+    mask_.radius = top;
+    mask_.radius_level = passes.front().size();
 
-    // Stage 2: nested sparser subsets of the R set; order the sparsest first.
+    // Stage 2: nested sparser subsets of the R set; rank the sparsest first.
     std::vector<std::vector<std::uint32_t>> shells;  // R set minus subset, per level, dense first
     std::vector<double> shell_radii;                 // the radius of the set each shell completes
     std::vector<std::uint32_t> current = passes.front();
-    for (double r = radii.front() * std::sqrt(2.0); current.size() > 1; r *= std::sqrt(2.0)) {
+    for (double r = top * std::sqrt(2.0); current.size() > 1; r *= std::sqrt(2.0)) {
       shell_radii.push_back(r / std::sqrt(2.0));
       std::vector<std::uint32_t> subset, rest;
       std::vector<std::uint32_t> order = current;
@@ -267,34 +242,194 @@ class Builder {
       shells.push_back(std::move(rest));
       current = std::move(subset);
     }
-    release(marks);
+    std::uint32_t next = 0;
     std::vector<std::uint32_t> ranked;
     ranked.reserve(kept);
-    for (std::uint32_t p : current) ranked.push_back(p);
+    for (std::uint32_t p : current) {
+      mask_.rank[p] = next++;
+      ranked.push_back(p);
+    }
     for (std::size_t level = shells.size(); level-- > 0;) {
       for (std::uint32_t p : fill_shell(shells[level], ranked, shell_radii[level])) {
+        mask_.rank[p] = next++;
         ranked.push_back(p);
       }
     }
     // The denser lattice passes (--radius above the default) likewise: each adds pixels to the
-    // ordered set, in void-and-cluster order.
+    // ranked set, in void-and-cluster order.
     for (std::size_t pass = 1; pass < passes.size(); ++pass) {
-      for (std::uint32_t p : fill_shell(passes[pass], ranked, radii[pass])) ranked.push_back(p);
-    }
-    if (every_pixel) {  // the pixels of no pass, likewise
-      std::vector<std::uint32_t> rest;
-      std::vector<std::uint8_t> in_pass(lat_.n, 0);
-      for (std::uint32_t p : ranked) in_pass[p] = 1;
-      for (std::uint32_t p = 0; p < lat_.n; ++p) {
-        if (mask_.rank[p] == kNone && !in_pass[p]) rest.push_back(p);
+      for (std::uint32_t p : fill_shell(passes[pass], ranked, radii[pass])) {
+        mask_.rank[p] = next++;
+        ranked.push_back(p);
       }
-      release(in_pass);
-      for (std::uint32_t p : fill_shell(rest, ranked, radii.back())) ranked.push_back(p);
     }
-    return ranked;
+    // Void-and-cluster needs none of these: free them (`= {}` would keep the capacity).
+    release(marks);
+    release(passes);
+    release(shells);
+    release(ranked);
+    void_and_cluster(next);
+    release(energy_);
+    for (int pass = 0; pass < kernel_.swap_passes; ++pass) swap_pass();
+    return std::move(mask_);
   }
 
  private:
+  // The final swap pass: neighbouring pixels swap ranks where that lowers, over N,
+  //   E = sum over pixel pairs i != j of G(i - j) (v_i - 1/2) (v_j - 1/2)
+  //       + swap_levels * (the sum over levels of the set pixels' Gaussian energies),
+  // v the rank over N. The first term is the rank field's power weighted by the Gaussian's
+  // spectrum, which is large only at low frequencies (the grey-value band); the second keeps
+  // each level blue. With S_i the sum over j != i of G(i - j) (v_i - 1/2), swapping p and q
+  // (d = v_q - v_p) changes the first term by 2 d (S_p - S_q - G(p - q) d). Only ranks in
+  // [swap_low, swap_high] above the sparse side's Poisson-disk levels move, and by at most
+  // swap_gap, so the sparsest and densest levels stay as they are.
+  void swap_pass() {
+    const double n = static_cast<double>(lat_.n);
+    const auto low = static_cast<std::uint32_t>(
+        std::max<double>(static_cast<double>(mask_.radius_level), std::ceil(kernel_.swap_low * n)));
+    const auto high = static_cast<std::uint32_t>(std::floor(kernel_.swap_high * n));
+    const auto gap = static_cast<std::uint32_t>(kernel_.swap_gap * n);
+    // Gaussians cut off at 3 sigma and at half the tile (a kernel must not wrap onto itself);
+    // the field's on a square (it is separable: its starting sums cost 2 or 3 passes of one
+    // axis each), the levels' on a disk.
+    const auto gaussian = [&](double sigma, bool square) {
+      const int r =
+          std::min({static_cast<int>(std::floor(3 * sigma)), (lat_.w - 1) / 2, (lat_.h - 1) / 2});
+      const int rz = lat_.dim == 3 ? std::min(r, (lat_.d - 1) / 2) : 0;
+      std::vector<double> axis(static_cast<std::size_t>(std::max(r, 0)) + 1);
+      for (std::size_t a = 0; a < axis.size(); ++a) {
+        axis[a] = detail::plain_exp(-static_cast<double>(a * a) / (2 * sigma * sigma));
+      }
+      std::vector<Offset> offsets;
+      offsets.reserve(static_cast<std::size_t>(2 * r + 1) * (2 * r + 1) * (2 * rz + 1));
+      for (int dz = -rz; dz <= rz; ++dz)
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            const double d2 = static_cast<double>(dx) * dx + dy * dy + dz * dz;
+            if (d2 == 0 || (!square && d2 > 9 * sigma * sigma)) continue;
+            const std::ptrdiff_t linear =
+                (static_cast<std::ptrdiff_t>(dz) * lat_.h + dy) * lat_.w + dx;
+            const double weight = axis[std::abs(dx)] * axis[std::abs(dy)] * axis[std::abs(dz)];
+            offsets.push_back({dx, dy, dz, linear, static_cast<float>(weight)});
+          }
+      return std::make_pair(std::move(offsets), std::move(axis));
+    };
+    const auto [field, field_axis] = gaussian(kernel_.swap_sigma, true);
+    const std::vector<Offset> level = gaussian(kernel_.swap_level_sigma, false).first;
+    std::vector<Offset> candidates;
+    candidates.reserve(field.size());
+    for (const Offset& o : field) {
+      if (std::max({std::abs(o.dx), std::abs(o.dy), std::abs(o.dz)}) <= kernel_.swap_reach) {
+        candidates.push_back(o);
+      }
+    }
+    if (field.empty() || candidates.empty() || high <= low) return;
+    int reach = 0;
+    for (const std::vector<Offset>* offsets : {&field, &level}) {
+      for (const Offset& o : *offsets) {
+        reach = std::max({reach, std::abs(o.dx), std::abs(o.dy), std::abs(o.dz)});
+      }
+    }
+    const int reach_z = lat_.dim == 3 ? reach : 0;
+    const std::vector<int> wrap_x = wrap_table(lat_.w, reach), wrap_y = wrap_table(lat_.h, reach),
+                           wrap_z = wrap_table(lat_.d, reach_z);
+    // fn(q, offset) for the pixels q = p + offset (offsets within `reach`).
+    const auto around = [&](std::size_t p, const std::vector<Offset>& offsets, auto&& fn) {
+      const int x = static_cast<int>(p % lat_.w), y = static_cast<int>((p / lat_.w) % lat_.h),
+                z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
+      if (x >= reach && x + reach < lat_.w && y >= reach && y + reach < lat_.h && z >= reach_z &&
+          z + reach_z < lat_.d) {
+        for (const Offset& o : offsets) fn(static_cast<std::size_t>(p + o.linear), o);
+        return;
+      }
+      for (const Offset& o : offsets) {
+        fn((static_cast<std::size_t>(wrap_z[z + o.dz + reach_z]) * lat_.h +
+            wrap_y[y + o.dy + reach]) *
+                   lat_.w +
+               wrap_x[x + o.dx + reach],
+           o);
+      }
+    };
+    const auto value = [&](std::size_t p) {
+      return static_cast<float>((mask_.rank[p] + 0.5) / n - 0.5);
+    };
+    // S: the field's Gaussian over each axis in turn (x, y, z), then without the pixel itself.
+    std::vector<float> sum(lat_.n), line;
+    for (std::size_t p = 0; p < lat_.n; ++p) sum[p] = value(p);
+    const int axis_reach = static_cast<int>(field_axis.size()) - 1;
+    const std::size_t strides[3] = {1, static_cast<std::size_t>(lat_.w),
+                                    static_cast<std::size_t>(lat_.w) * lat_.h};
+    const int sides[3] = {lat_.w, lat_.h, lat_.d};
+    for (int a = 0; a < lat_.dim; ++a) {
+      const int side = sides[a];
+      const int r = std::min(axis_reach, (side - 1) / 2);
+      const std::vector<int> wrap = wrap_table(side, r);
+      line.resize(static_cast<std::size_t>(side));
+      for (std::size_t start = 0; start < lat_.n; ++start) {
+        if ((start / strides[a]) % side != 0) continue;  // the first pixel of a line along a
+        for (int i = 0; i < side; ++i) line[i] = sum[start + i * strides[a]];
+        for (int i = 0; i < side; ++i) {
+          float t = 0;
+          for (int o = -r; o <= r; ++o) {
+            t += static_cast<float>(field_axis[std::abs(o)]) * line[wrap[i + o + r]];
+          }
+          sum[start + i * strides[a]] = t;
+        }
+      }
+    }
+    for (std::size_t p = 0; p < lat_.n; ++p) sum[p] -= value(p);
+    // The levels' energy change of moving the set pixel of levels (a, b] from p (rank a) to q
+    // (rank b), over N: a neighbour of rank r is set in b - max(a, r) of those levels.
+    const auto level_change = [&](std::size_t p, std::size_t q) {
+      const std::uint32_t a = mask_.rank[p], b = mask_.rank[q];
+      const auto count = [&](std::size_t j) {
+        const std::uint32_t r = mask_.rank[j];
+        return r >= b ? 0.0f : static_cast<float>(b - std::max(a, r));
+      };
+      float e = 0;
+      around(q, level, [&](std::size_t j, const Offset& o) {
+        if (j != p) e += o.weight * count(j);
+      });
+      around(p, level, [&](std::size_t j, const Offset& o) { e -= o.weight * count(j); });
+      return e / static_cast<float>(n);
+    };
+    const auto level_weight = static_cast<float>(kernel_.swap_levels);
+    // Every pixel once: the tiles of 8 x 8 (4 x 4 x 4) pixels in turn, each in one random
+    // order, so that the neighbourhoods stay in cache and no direction is favoured.
+    const int tile = lat_.dim == 3 ? 4 : 8, tile_z = lat_.dim == 3 ? 4 : 1;
+    std::vector<int> in_tile(static_cast<std::size_t>(tile * tile * tile_z));
+    for (std::size_t i = 0; i < in_tile.size(); ++i) in_tile[i] = static_cast<int>(i);
+    shuffle(in_tile, rng_);
+    for (int tz = 0; tz < lat_.d; tz += tile_z)
+      for (int ty = 0; ty < lat_.h; ty += tile)
+        for (int tx = 0; tx < lat_.w; tx += tile)
+          for (int i : in_tile) {
+            const int x = tx + i % tile, y = ty + (i / tile) % tile, z = tz + i / (tile * tile);
+            if (x >= lat_.w || y >= lat_.h || z >= lat_.d) continue;
+            const std::size_t p = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w + x;
+            tick();
+            if (mask_.rank[p] < low || mask_.rank[p] >= high) continue;
+            around(p, candidates, [&](std::size_t q, const Offset& c) {
+              const std::uint32_t rp = mask_.rank[p], rq = mask_.rank[q];
+              if (rq < low || rq >= high || (rp > rq ? rp - rq : rq - rp) > gap) return;
+              const float d = value(q) - value(p);
+              // The rank field's term first (O(1)): only a swap that lowers it is worth the
+              // levels'.
+              float change = d * (sum[p] - sum[q] - c.weight * d);
+              if (!(change < 0)) return;
+              if (level_weight > 0) {
+                change += level_weight * (rp < rq ? level_change(p, q) : level_change(q, p));
+                if (!(change < 0)) return;
+              }
+              std::swap(mask_.rank[p], mask_.rank[q]);
+              // p's value grew by d, q's fell by d.
+              around(p, field, [&](std::size_t j, const Offset& o) { sum[j] += o.weight * d; });
+              around(q, field, [&](std::size_t j, const Offset& o) { sum[j] -= o.weight * d; });
+            });
+          }
+  }
+
   // Random sequential adsorption on the lattice at radius r, constrained by the pixels of the
   // earlier passes; returns the pixels it keeps, in order of acceptance.
   std::vector<std::uint32_t> lattice_pass(double r,
@@ -305,7 +440,6 @@ class Builder {
     for (const std::vector<std::uint32_t>& pass : earlier) {
       for (std::uint32_t p : pass) mark_disk(lat_, p, r2, marks);
     }
-    for (std::size_t p = 0; p < lat_.n; ++p) marks[p] |= mask_.rank[p] != kNone;
     std::vector<std::uint32_t> order(lat_.n);
     for (std::size_t i = 0; i < lat_.n; ++i) order[i] = static_cast<std::uint32_t>(i);
     shuffle(order, rng_);
@@ -476,10 +610,10 @@ class Builder {
     return mix64(tie_key_ ^ a) < mix64(tie_key_ ^ b);
   }
 
-  void void_and_cluster(std::uint32_t next, std::uint32_t stop) {
+  void void_and_cluster(std::uint32_t next) {
     for (const detail::MaskStage& stage : kernel_.stages) {
       const double end = std::ceil(stage.until * static_cast<double>(lat_.n));
-      const auto until = static_cast<std::uint32_t>(std::min<double>(end, stop));
+      const auto until = static_cast<std::uint32_t>(std::min<double>(end, lat_.n));
       if (next < until) next = fill(stage, next, until);
     }
   }
@@ -969,8 +1103,29 @@ namespace detail {
 // the kernel narrows towards half density, where the minority spacing is smallest, and widens
 // again beyond: mean 0.084, no touching pixels at 0.1 and 0.9. Cutoffs are >= 3 sigma (the
 // first stage's must also exceed kDefaultMaskRadius, see the top of this file).
-MaskKernel default_mask_kernel() {
-  return {{{0.15, 1.5, 4.5}, {0.3, 1.3, 4.0}, {0.7, 1.05, 3.5}, {0.85, 1.3, 4.0}, {1.0, 1.5, 4.5}}};
+// The swap pass then takes the grey-value band from about 0.0006 to 0.0002 at every size
+// (64^2-512^2), LF_half moving by at most 0.002; a reach of 2 leaves it at 0.0004, and without
+// the levels' term (swap_levels 0) LF_half at 0.25-0.75 nearly doubles.
+// In 3D the minority spacing at f is f^(-1/3), closer than in 2D: at 64^3 the schedule with
+// every sigma times 0.8 gives LF_half (3D periodogram) 0.042 0.050 0.081 0.055 0.054 against
+// 0.037 0.055 0.093 0.065 0.049 and fewer touching pixels (26 neighbours, and 8 in z slices);
+// the 2D swap reach of 3 is 342 candidates there, so 3D swaps reach 1.
+MaskKernel default_mask_kernel(int dimension) {
+  MaskKernel k;
+  if (dimension == 3) {
+    k.stages = {{0.15, 1.2, 3.6},
+                {0.3, 1.04, 3.12},
+                {0.7, 0.84, 3.01},
+                {0.85, 1.04, 3.12},
+                {1.0, 1.2, 3.6}};
+    k.swap_reach = 1;
+  } else {
+    k.stages = {
+        {0.15, 1.5, 4.5}, {0.3, 1.3, 4.0}, {0.7, 1.05, 3.5}, {0.85, 1.3, 4.0}, {1.0, 1.5, 4.5}};
+    k.swap_reach = 3;
+  }
+  k.swap_passes = 1;
+  return k;
 }
 
 ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& kernel,
@@ -981,7 +1136,7 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& ke
 }  // namespace detail
 
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress) {
-  return detail::threshold_mask(params, detail::default_mask_kernel(), progress);
+  return detail::threshold_mask(params, detail::default_mask_kernel(params.dimension), progress);
 }
 
 // The most bytes Builder holds at once, phase by phase, from what each allocates (n pixels, P
@@ -997,7 +1152,10 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallba
 // - void-and-cluster, per stage (marks, passes and shells freed): ranks and energies (4n each),
 //   the block minima and the tree over them, the kernel (grown by push_back: 3x) and, with
 //   threads, the block row of each image row; with slabs (2D), the blocked flags (1n), each
-//   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads.
+//   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads;
+// - the swap pass (energies freed): ranks and the field's sums (4n each), one line of an axis,
+//   the two kernels and the candidates (32 bytes an offset), the wrap tables and the tile
+//   order.
 // P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius)
 // apart, so balls of half that radius around them are disjoint on the torus and fill at most
 // the densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
@@ -1057,12 +1215,26 @@ double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& ker
     }
     peak = std::max(peak, bytes);
   }
+  if (kernel.swap_passes > 0) {
+    // Each kernel's square (reserved whole), as swap_pass() cuts it.
+    const auto box = [&](double sigma) {
+      const int r =
+          std::min({static_cast<int>(std::floor(3 * sigma)), (lat.w - 1) / 2, (lat.h - 1) / 2});
+      const int rz = lat.dim == 3 ? std::min(r, (lat.d - 1) / 2) : 0;
+      return static_cast<double>(2 * r + 1) * (2 * r + 1) * (2 * rz + 1);
+    };
+    const double side = std::max({lat.w, lat.h, lat.d});
+    const double offsets = 2 * box(kernel.swap_sigma) + box(kernel.swap_level_sigma);
+    const double reach = std::floor(3 * std::max(kernel.swap_sigma, kernel.swap_level_sigma));
+    peak = std::max(peak, 8 * n + 4 * side + 32 * offsets +
+                              4.0 * (lat.w + lat.h + lat.d + 6 * reach) + 256 + per_thread);
+  }
   return peak + small;
 }
 }  // namespace detail
 
 double estimated_peak_bytes(const ThresholdParams& params) {
-  return detail::estimated_peak_bytes(params, detail::default_mask_kernel());
+  return detail::estimated_peak_bytes(params, detail::default_mask_kernel(params.dimension));
 }
 
 }  // namespace pdsgen

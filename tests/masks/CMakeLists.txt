@@ -23,7 +23,7 @@ add_executable(pdsgen_mask_tests
 )
 target_include_directories(pdsgen_mask_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli
                            ${PROJECT_SOURCE_DIR}/src/core)
-target_link_libraries(pdsgen_mask_tests PRIVATE pdsgen_cli_lib pdsgen::io
+target_link_libraries(pdsgen_mask_tests PRIVATE pdsgen_cli_lib pdsgen::io pdsgen::core_internal
                       OpenImageIO::OpenImageIO PNG::PNG TIFF::TIFF OpenEXR::OpenEXR
                       Catch2::Catch2 nlohmann_json::nlohmann_json pdsgen_flags)
 catch_discover_tests(pdsgen_mask_tests TEST_PREFIX "masks." PROPERTIES LABELS masks)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <stdexcept>
+#include <utility>
 
 namespace pdsgen::test {
 namespace {
@@ -46,16 +47,12 @@ std::vector<std::uint8_t> threshold_pattern(const std::vector<std::uint32_t>& ra
   return on;
 }
 
-double lf_half(const std::vector<std::uint8_t>& on, int width) {
-  const std::size_t n = on.size();
-  if (static_cast<std::size_t>(width) * width != n || (width & (width - 1)) != 0) {
-    throw std::invalid_argument("lf_half: a square power-of-two pattern");
+namespace {
+// The 2D DFT of a width x width signal (width a power of two), rows then columns.
+std::vector<Complex> fft2(std::vector<Complex> a, int width) {
+  if (static_cast<std::size_t>(width) * width != a.size() || (width & (width - 1)) != 0) {
+    throw std::invalid_argument("test metrics: a square power-of-two pattern");
   }
-  double g = 0;
-  for (std::uint8_t v : on) g += v;
-  g /= static_cast<double>(n);
-  std::vector<Complex> a(n);
-  for (std::size_t i = 0; i < n; ++i) a[i] = on[i] - g;
   std::vector<Complex> line(width);
   for (int y = 0; y < width; ++y) {  // rows, then columns
     for (int x = 0; x < width; ++x) line[x] = a[static_cast<std::size_t>(y) * width + x];
@@ -67,20 +64,49 @@ double lf_half(const std::vector<std::uint8_t>& on, int width) {
     fft(line);
     for (int y = 0; y < width; ++y) a[static_cast<std::size_t>(y) * width + x] = line[y];
   }
-  const double fg = std::sqrt(g <= 0.5 ? g : 1 - g);
+  return a;
+}
+
+// The mean of |a(k)|^2 / scale over 0 < |k| / width < limit.
+double band_mean(const std::vector<Complex>& a, int width, double limit, double scale) {
   double sum = 0;
   std::size_t count = 0;
   for (int y = 0; y < width; ++y) {
     for (int x = 0; x < width; ++x) {
       const int kx = x <= width / 2 ? x : x - width, ky = y <= width / 2 ? y : y - width;
       const double k = std::sqrt(static_cast<double>(kx) * kx + ky * ky) / width;
-      if (k <= 0 || k >= fg / 2) continue;
-      sum += std::norm(a[static_cast<std::size_t>(y) * width + x]) /
-             (static_cast<double>(n) * g * (1 - g));
+      if (k <= 0 || k >= limit) continue;
+      sum += std::norm(a[static_cast<std::size_t>(y) * width + x]) / scale;
       ++count;
     }
   }
   return count ? sum / static_cast<double>(count) : 0.0;
+}
+}  // namespace
+
+double lf_half(const std::vector<std::uint8_t>& on, int width) {
+  const std::size_t n = on.size();
+  double g = 0;
+  for (std::uint8_t v : on) g += v;
+  g /= static_cast<double>(n);
+  std::vector<Complex> a(n);
+  for (std::size_t i = 0; i < n; ++i) a[i] = on[i] - g;
+  const double fg = std::sqrt(g <= 0.5 ? g : 1 - g);
+  return band_mean(fft2(std::move(a), width), width, fg / 2, static_cast<double>(n) * g * (1 - g));
+}
+
+double grey_low_band(const std::vector<std::uint32_t>& rank, int width) {
+  const std::size_t n = rank.size();
+  std::vector<Complex> a(n);
+  double mean = 0, var = 0;
+  for (std::size_t i = 0; i < n; ++i) mean += rank[i];
+  mean /= static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    a[i] = rank[i] - mean;
+    var += (rank[i] - mean) * (rank[i] - mean);
+  }
+  var /= static_cast<double>(n);
+  return band_mean(fft2(std::move(a), width), width, 1.0 / 8, static_cast<double>(n) * var);
 }
 
 double adjacent_fraction(const std::vector<std::uint8_t>& on, int width, int height) {

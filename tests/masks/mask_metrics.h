@@ -16,6 +16,11 @@ std::vector<std::uint8_t> threshold_pattern(const std::vector<std::uint32_t>& ra
 // for g <= 1/2 and sqrt(1 - g) above. White noise: 1.
 double lf_half(const std::vector<std::uint8_t>& on, int width);
 
+// The grey-value low band of a width x width rank mask (width a power of two): the periodogram
+// of the ranks with the mean removed, over N times their variance (white noise: 1), averaged
+// over 0 < |k| / width < 1/8.
+double grey_low_band(const std::vector<std::uint32_t>& rank, int width);
+
 // The share of minority pixels (the on pixels when g <= 1/2, else the off ones) that have
 // another minority pixel among their 8 neighbours (within sqrt(2)), on the torus.
 double adjacent_fraction(const std::vector<std::uint8_t>& on, int width, int height);

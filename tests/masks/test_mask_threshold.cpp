@@ -8,6 +8,7 @@
 #include "mask_metrics.h"
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
+#include "pdsgen/mask_kernel.h"
 
 using pdsgen::ThresholdParams;
 
@@ -110,8 +111,8 @@ TEST_CASE("threshold masks are deterministic and differ between seeds") {
 }
 
 TEST_CASE("threshold masks give the same ranks on every machine (known hashes)") {
-  // FNV-1a of the ranks, recorded on the development machine when the sparse levels' shells
-  // were ordered by void-and-cluster. Nothing that decides a rank may call libm, whose results
+  // FNV-1a of the ranks, recorded on the development machine when the final swap pass (and the
+  // 3D schedule) came in. Nothing that decides a rank may call libm, whose results
   // differ between CPUs: a machine where this fails makes other masks than the one that
   // recorded them. A deliberate change of the algorithm records new values here.
   auto fnv = [](const std::vector<std::uint32_t>& rank) {
@@ -121,9 +122,9 @@ TEST_CASE("threshold masks give the same ranks on every machine (known hashes)")
     }
     return h;
   };
-  CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0xba1b66ed67ee648dull);
-  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0xfd63442e3f326c6dull);
-  CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0x937cc36de2a9ed99ull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0x4f55b6fc04be9f99ull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0xecc6d69644ea03c1ull);
+  CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0x5bcf4ddaa99b2511ull);
 }
 
 TEST_CASE("threshold parameters are validated with the field named") {
@@ -147,7 +148,8 @@ TEST_CASE("threshold parameters are validated with the field named") {
 
 // Quality at 256^2, seeds 1 and 2, levels 0.1 0.25 0.5 0.75 0.9 (the targets: mean
 // LF_half <= 0.12, no touching minority pixels at 0.1 and 0.9, seam equal to inside).
-// Measured with this file's metrics over seeds 1-8 (see mask_threshold.cpp for the schedule):
+// Measured with this file's metrics over seeds 1-8 (see mask_threshold.cpp for the schedule),
+// before the swap pass, which moves them by at most 0.002:
 // per-level LF_half 0.055 0.074 0.127 0.084 0.078, mean 0.0835 with a seed-to-seed standard
 // deviation of about 0.0006 for the mean and at most 0.0015 for one level. The bounds sit about
 // five standard deviations above the means, so they hold for these fixed seeds but catch a
@@ -180,6 +182,55 @@ TEST_CASE("threshold masks meet the quality figures at 256^2 (regression bounds)
     INFO("seed " << seed << " mean LF_half " << mean);
     CHECK(mean < 0.0875);
     CHECK(mean <= 0.12);
+  }
+}
+
+// The mask's values as one random number a pixel: the final swap pass takes the grey-value low
+// band from about 0.00063 (the masks without it, seeds 1-4) to about 0.0002; seeds 1 and 2
+// measure 0.00020-0.00023 here. 0.0003 is the goal it was made for.
+TEST_CASE("threshold masks are blue as grey values (the low band of the ranks)") {
+  for (std::uint64_t seed : {1, 2}) {
+    const pdsgen::ThresholdMask mask = pdsgen::threshold_mask(params(2, 256, 256, 1, 0, seed));
+    const double band = pdsgen::test::grey_low_band(mask.rank, 256);
+    INFO("seed " << seed << " grey band " << band);
+    CHECK(band < 0.0003);
+  }
+  // The same metric on a random permutation is about 1 (so a low figure is not the metric's).
+  std::vector<std::uint32_t> rank(128 * 128);
+  std::uint64_t state = 99;
+  for (std::size_t i = 0; i < rank.size(); ++i) rank[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = rank.size(); i > 1; --i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(rank[i - 1], rank[(state >> 33) % i]);
+  }
+  const double white = pdsgen::test::grey_low_band(rank, 128);
+  CHECK(white > 0.7);
+  CHECK(white < 1.3);
+}
+
+// The swap pass moves only ranks in [swap_low, swap_high) * N (and above the radius level):
+// the sparsest and densest levels, the Poisson-disk ones among them, are the masks' without it.
+TEST_CASE("the swap pass leaves the sparsest and densest levels as they were") {
+  for (int dimension : {2, 3}) {
+    ThresholdParams p = dimension == 2 ? params(2, 96, 80, 1, 0, 5) : params(3, 20, 18, 16, 0, 5);
+    pdsgen::detail::MaskKernel kernel = pdsgen::detail::default_mask_kernel(dimension);
+    const std::vector<std::uint32_t> swapped = pdsgen::detail::threshold_mask(p, kernel).rank;
+    kernel.swap_passes = 0;
+    const std::vector<std::uint32_t> plain = pdsgen::detail::threshold_mask(p, kernel).rank;
+    const double n = static_cast<double>(plain.size());
+    std::size_t moved = 0, kept_outside = 0, outside = 0;
+    for (std::size_t i = 0; i < plain.size(); ++i) {
+      const bool inside =
+          plain[i] >= std::ceil(kernel.swap_low * n) && plain[i] < std::floor(kernel.swap_high * n);
+      if (!inside) {
+        ++outside;
+        kept_outside += swapped[i] == plain[i];
+      }
+      moved += swapped[i] != plain[i];
+    }
+    INFO("dimension " << dimension << ": " << moved << " pixels moved");
+    CHECK(kept_outside == outside);
+    CHECK(moved > plain.size() / 100);  // the pass does something
   }
 }
 

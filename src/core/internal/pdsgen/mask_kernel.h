@@ -19,13 +19,20 @@ struct MaskStage {
 };
 struct MaskKernel {
   std::vector<MaskStage> stages;
-  // Void-and-cluster ranks up to this fraction; the pixels left are ordered by the sparse
-  // side's construction (nested lattice Poisson-disk sets, shells) among themselves and get
-  // the highest ranks, the sparsest last. 1: void-and-cluster to the end.
-  double dense_levels = 0.85;
+  // The final swap pass (mask_threshold.cpp, swap_pass(); 0 passes: none): pixels within
+  // `swap_reach` (on each axis) whose ranks lie in [swap_low, swap_high) * N and differ by at
+  // most swap_gap * N swap ranks where that lowers the rank field's Gaussian energy (width
+  // swap_sigma) and that plus swap_levels times the change of the levels' Gaussian energies
+  // (width swap_level_sigma).
+  int swap_passes = 0;
+  double swap_sigma = 2.0;
+  int swap_reach = 1;
+  double swap_low = 0.15, swap_high = 0.85, swap_gap = 0.05;
+  double swap_levels = 0.3, swap_level_sigma = 1.5;
 };
-// The schedule threshold_mask() uses (see mask_threshold.cpp for the measurements).
-MaskKernel default_mask_kernel();
+// The schedule threshold_mask() uses for masks of `dimension` (see mask_threshold.cpp for the
+// measurements).
+MaskKernel default_mask_kernel(int dimension);
 ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& kernel,
                              const ProgressCallback& progress = {});
 // estimated_peak_bytes(params) for another schedule.
