@@ -1,6 +1,6 @@
 // Full-rank threshold (dither) masks on a periodic pixel lattice, 2D and 3D.
 //
-// The ranks come in three stages, sparsest first:
+// The ranks come in three stages, sparsest first, and a final pass:
 // 1. Lattice Poisson-disk passes: random sequential adsorption on the pixel centres (visit the
 //    pixels in a random order, keep one unless a kept pixel lies within < r) run to saturation,
 //    first at the top radius R (--radius, or kDefaultMaskRadius) with nothing kept, then at
@@ -21,9 +21,15 @@
 //    Energies are updated incrementally (k kernel pixels per step) and the minimum is kept by
 //    per-block minima under a tournament tree, so a step costs O(k + block + log N) instead of
 //    the O(N) scan and O(N) energy update of the textbook method.
+// 4. A swap pass (swap_pass()): nearby pixels whose ranks lie between the sparsest and the
+//    densest levels swap ranks where that lowers the low-frequency power of the rank field
+//    (the mask as one random number a pixel) together with the levels' Gaussian energies.
+//    Void-and-cluster picks each pixel for one level at a time, and the narrow kernel near half
+//    density leaves slow variations of the grey value that no single level shows.
 // With threads, each stage's starting energies (and each shell's) are summed by slabs of rows,
 // and in 2D the void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap
-// commute); the lattice passes, the subsets and the shells' picks run on the calling thread.
+// commute); the lattice passes, the subsets, the shells' picks and the swap pass run on the
+// calling thread.
 // The mask is the one-thread mask, bit for bit.
 // No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
 // plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
@@ -354,6 +360,7 @@ class Builder {
     const auto value = [&](std::size_t p) {
       return static_cast<float>((mask_.rank[p] + 0.5) / n - 0.5);
     };
+    std::vector<std::size_t> near(candidates.size());
     // S: the field's Gaussian over each axis in turn (x, y, z), then without the pixel itself.
     std::vector<float> sum(lat_.n), line;
     for (std::size_t p = 0; p < lat_.n; ++p) sum[p] = value(p);
@@ -410,23 +417,28 @@ class Builder {
             const std::size_t p = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w + x;
             tick();
             if (mask_.rank[p] < low || mask_.rank[p] >= high) continue;
-            around(p, candidates, [&](std::size_t q, const Offset& c) {
+            // The candidates' pixels first (a loop the compiler keeps tight), then the few
+            // within the rank gap.
+            std::size_t count = 0;
+            around(p, candidates, [&](std::size_t q, const Offset&) { near[count++] = q; });
+            for (std::size_t k = 0; k < count; ++k) {
+              const std::size_t q = near[k];
               const std::uint32_t rp = mask_.rank[p], rq = mask_.rank[q];
-              if (rq < low || rq >= high || (rp > rq ? rp - rq : rq - rp) > gap) return;
+              if (rq < low || rq >= high || (rp > rq ? rp - rq : rq - rp) > gap) continue;
               const float d = value(q) - value(p);
               // The rank field's term first (O(1)): only a swap that lowers it is worth the
               // levels'.
-              float change = d * (sum[p] - sum[q] - c.weight * d);
-              if (!(change < 0)) return;
+              float change = d * (sum[p] - sum[q] - candidates[k].weight * d);
+              if (!(change < 0)) continue;
               if (level_weight > 0) {
                 change += level_weight * (rp < rq ? level_change(p, q) : level_change(q, p));
-                if (!(change < 0)) return;
+                if (!(change < 0)) continue;
               }
               std::swap(mask_.rank[p], mask_.rank[q]);
               // p's value grew by d, q's fell by d.
               around(p, field, [&](std::size_t j, const Offset& o) { sum[j] += o.weight * d; });
               around(q, field, [&](std::size_t j, const Offset& o) { sum[j] -= o.weight * d; });
-            });
+            }
           }
   }
 
@@ -1154,8 +1166,8 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallba
 //   threads, the block row of each image row; with slabs (2D), the blocked flags (1n), each
 //   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads;
 // - the swap pass (energies freed): ranks and the field's sums (4n each), one line of an axis,
-//   the two kernels and the candidates (32 bytes an offset), the wrap tables and the tile
-//   order.
+//   the two kernels and the candidates (32 bytes an offset), the candidates' pixels, the wrap
+//   tables and the tile order.
 // P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius)
 // apart, so balls of half that radius around them are disjoint on the torus and fill at most
 // the densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
@@ -1226,7 +1238,7 @@ double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& ker
     const double side = std::max({lat.w, lat.h, lat.d});
     const double offsets = 2 * box(kernel.swap_sigma) + box(kernel.swap_level_sigma);
     const double reach = std::floor(3 * std::max(kernel.swap_sigma, kernel.swap_level_sigma));
-    peak = std::max(peak, 8 * n + 4 * side + 32 * offsets +
+    peak = std::max(peak, 8 * n + 4 * side + 32 * offsets + 8 * box(kernel.swap_sigma) +
                               4.0 * (lat.w + lat.h + lat.d + 6 * reach) + 256 + per_thread);
   }
   return peak + small;
