@@ -96,6 +96,21 @@ TEST_CASE("a threshold mask tall enough for slabs ranks as one thread does", "[t
   CHECK(pdsgen::detail::threshold_mask(params, kernel).rank == custom);
 }
 
+TEST_CASE("a 3D threshold mask's swap pass shares its bands of slices as one thread does",
+          "[threads]") {
+  // 64 slices: four bands of 16 for the swap pass (each at least 15 slices), two per parity.
+  pdsgen::ThresholdParams params;
+  params.dimension = 3;
+  params.size = {16, 12, 64};
+  params.seed = 4;
+  const std::vector<std::uint32_t> rank = pdsgen::threshold_mask(params).rank;
+  for (const int threads : {2, 3, 4}) {
+    INFO(threads << " threads");
+    params.threads = threads;
+    CHECK(pdsgen::threshold_mask(params).rank == rank);
+  }
+}
+
 TEST_CASE("rasterizing a cluster (the shared k-d tree) gives the same image on every count",
           "[threads]") {
   // Every point in one corner: the bucket grid gives up and the tree, built once by whichever

@@ -360,7 +360,6 @@ class Builder {
     const auto value = [&](std::size_t p) {
       return static_cast<float>((mask_.rank[p] + 0.5) / n - 0.5);
     };
-    std::vector<std::size_t> near(candidates.size());
     // S: the field's Gaussian over each axis in turn (x, y, z), then without the pixel itself.
     std::vector<float> sum(lat_.n), line;
     for (std::size_t p = 0; p < lat_.n; ++p) sum[p] = value(p);
@@ -402,44 +401,77 @@ class Builder {
       return e / static_cast<float>(n);
     };
     const auto level_weight = static_cast<float>(kernel_.swap_levels);
-    // Every pixel once: the tiles of 8 x 8 (4 x 4 x 4) pixels in turn, each in one random
-    // order, so that the neighbourhoods stay in cache and no direction is favoured.
+    // Pixel p's swaps, in the candidates' order; near: room for the candidates' pixels.
+    const auto visit = [&](std::size_t p, std::vector<std::size_t>& near) {
+      if (mask_.rank[p] < low || mask_.rank[p] >= high) return;
+      // The candidates' pixels first (a loop the compiler keeps tight), then the few within
+      // the rank gap.
+      std::size_t count = 0;
+      around(p, candidates, [&](std::size_t q, const Offset&) { near[count++] = q; });
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t q = near[k];
+        const std::uint32_t rp = mask_.rank[p], rq = mask_.rank[q];
+        if (rq < low || rq >= high || (rp > rq ? rp - rq : rq - rp) > gap) continue;
+        const float d = value(q) - value(p);
+        // The rank field's term first (O(1)): only a swap that lowers it is worth the levels'.
+        float change = d * (sum[p] - sum[q] - candidates[k].weight * d);
+        if (!(change < 0)) continue;
+        if (level_weight > 0) {
+          change += level_weight * (rp < rq ? level_change(p, q) : level_change(q, p));
+          if (!(change < 0)) continue;
+        }
+        std::swap(mask_.rank[p], mask_.rank[q]);
+        // p's value grew by d, q's fell by d.
+        around(p, field, [&](std::size_t j, const Offset& o) { sum[j] += o.weight * d; });
+        around(q, field, [&](std::size_t j, const Offset& o) { sum[j] -= o.weight * d; });
+      }
+    };
+    // Every pixel once, by bands of rows (2D) or slices (3D): the even bands, then the odd ones.
+    // A pixel's swaps read and write only within `margin` rows of it, and a band is at least
+    // 2 * margin + 1 high, so the bands of one parity never touch each other's pixels or sums:
+    // the threads share them out, and every count gives the one-thread mask. Inside a band,
+    // tiles of 8 x 8 (4 x 4 x 4) pixels in turn, each in one random order, so that the
+    // neighbourhoods stay in cache and no direction is favoured.
     const int tile = lat_.dim == 3 ? 4 : 8, tile_z = lat_.dim == 3 ? 4 : 1;
     std::vector<int> in_tile(static_cast<std::size_t>(tile * tile * tile_z));
     for (std::size_t i = 0; i < in_tile.size(); ++i) in_tile[i] = static_cast<int>(i);
     shuffle(in_tile, rng_);
-    for (int tz = 0; tz < lat_.d; tz += tile_z)
-      for (int ty = 0; ty < lat_.h; ty += tile)
-        for (int tx = 0; tx < lat_.w; tx += tile)
-          for (int i : in_tile) {
-            const int x = tx + i % tile, y = ty + (i / tile) % tile, z = tz + i / (tile * tile);
-            if (x >= lat_.w || y >= lat_.h || z >= lat_.d) continue;
-            const std::size_t p = (static_cast<std::size_t>(z) * lat_.h + y) * lat_.w + x;
-            tick();
-            if (mask_.rank[p] < low || mask_.rank[p] >= high) continue;
-            // The candidates' pixels first (a loop the compiler keeps tight), then the few
-            // within the rank gap.
-            std::size_t count = 0;
-            around(p, candidates, [&](std::size_t q, const Offset&) { near[count++] = q; });
-            for (std::size_t k = 0; k < count; ++k) {
-              const std::size_t q = near[k];
-              const std::uint32_t rp = mask_.rank[p], rq = mask_.rank[q];
-              if (rq < low || rq >= high || (rp > rq ? rp - rq : rq - rp) > gap) continue;
-              const float d = value(q) - value(p);
-              // The rank field's term first (O(1)): only a swap that lowers it is worth the
-              // levels'.
-              float change = d * (sum[p] - sum[q] - candidates[k].weight * d);
-              if (!(change < 0)) continue;
-              if (level_weight > 0) {
-                change += level_weight * (rp < rq ? level_change(p, q) : level_change(q, p));
-                if (!(change < 0)) continue;
-              }
-              std::swap(mask_.rank[p], mask_.rank[q]);
-              // p's value grew by d, q's fell by d.
-              around(p, field, [&](std::size_t j, const Offset& o) { sum[j] += o.weight * d; });
-              around(q, field, [&](std::size_t j, const Offset& o) { sum[j] -= o.weight * d; });
+    const int side = lat_.dim == 3 ? lat_.d : lat_.h;
+    int candidate_reach = 0;
+    for (const Offset& o : candidates) {
+      candidate_reach = std::max({candidate_reach, std::abs(o.dx), std::abs(o.dy), std::abs(o.dz)});
+    }
+    const int margin = candidate_reach + reach;
+    const int band_count = std::max(1, side / (2 * margin + 1) / 2 * 2);
+    const auto band_of = [&](int i) {
+      return std::make_pair(
+          static_cast<int>(static_cast<std::int64_t>(side) * i / band_count),
+          static_cast<int>(static_cast<std::int64_t>(side) * (i + 1) / band_count));
+    };
+    const auto sweep = [&](int band, std::vector<std::size_t>& near) {
+      const auto [lo, hi] = band_of(band);
+      const int y0 = lat_.dim == 3 ? 0 : lo, y1 = lat_.dim == 3 ? lat_.h : hi;
+      const int z0 = lat_.dim == 3 ? lo : 0, z1 = lat_.dim == 3 ? hi : 1;
+      for (int tz = z0; tz < z1; tz += tile_z)
+        for (int ty = y0; ty < y1; ty += tile)
+          for (int tx = 0; tx < lat_.w; tx += tile)
+            for (int i : in_tile) {
+              const int x = tx + i % tile, y = ty + (i / tile) % tile, z = tz + i / (tile * tile);
+              if (x >= lat_.w || y >= y1 || z >= z1) continue;
+              visit((static_cast<std::size_t>(z) * lat_.h + y) * lat_.w + x, near);
             }
-          }
+    };
+    const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    for (int parity = 0; parity < std::min(band_count, 2); ++parity) {
+      const auto bands = static_cast<std::size_t>((band_count - parity + 1) / 2);
+      detail::parallel_for(params_.threads, bands, report, kCancelled,
+                           [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+                             std::vector<std::size_t> near(candidates.size());
+                             for (std::size_t i = begin; i < end && step(); ++i) {
+                               sweep(static_cast<int>(2 * i) + parity, near);
+                             }
+                           });
+    }
   }
 
   // Random sequential adsorption on the lattice at radius r, constrained by the pixels of the
@@ -1166,8 +1198,8 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallba
 //   threads, the block row of each image row; with slabs (2D), the blocked flags (1n), each
 //   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads;
 // - the swap pass (energies freed): ranks and the field's sums (4n each), one line of an axis,
-//   the two kernels and the candidates (32 bytes an offset), the candidates' pixels, the wrap
-//   tables and the tile order.
+//   the two kernels and the candidates (32 bytes an offset), the wrap tables, the tile order
+//   and, per thread, the candidates' pixels.
 // P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius)
 // apart, so balls of half that radius around them are disjoint on the torus and fill at most
 // the densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
@@ -1238,8 +1270,11 @@ double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& ker
     const double side = std::max({lat.w, lat.h, lat.d});
     const double offsets = 2 * box(kernel.swap_sigma) + box(kernel.swap_level_sigma);
     const double reach = std::floor(3 * std::max(kernel.swap_sigma, kernel.swap_level_sigma));
-    peak = std::max(peak, 8 * n + 4 * side + 32 * offsets + 8 * box(kernel.swap_sigma) +
-                              4.0 * (lat.w + lat.h + lat.d + 6 * reach) + 256 + per_thread);
+    // Each part of the bands: its thread and the candidates' pixels.
+    const double candidates = std::pow(2.0 * kernel.swap_reach + 1, lat.dim);
+    peak =
+        std::max(peak, 8 * n + 4 * side + 32 * offsets + 4.0 * (lat.w + lat.h + lat.d + 6 * reach) +
+                           256 + (per_thread + 8 * candidates) * threads);
   }
   return peak + small;
 }

@@ -123,7 +123,7 @@ TEST_CASE("threshold masks give the same ranks on every machine (known hashes)")
     return h;
   };
   CHECK(fnv(pdsgen::threshold_mask(params(2, 96, 64, 1, 0, 7)).rank) == 0x4f55b6fc04be9f99ull);
-  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0xecc6d69644ea03c1ull);
+  CHECK(fnv(pdsgen::threshold_mask(params(2, 50, 70, 1, 6.5, 3)).rank) == 0x67a9419f2e9b7d61ull);
   CHECK(fnv(pdsgen::threshold_mask(params(3, 16, 12, 10, 0, 7)).rank) == 0x5bcf4ddaa99b2511ull);
 }
 
