@@ -28,8 +28,8 @@
 //    density leaves slow variations of the grey value that no single level shows.
 // With threads, each stage's starting energies (and each shell's) are summed by slabs of rows,
 // and in 2D the void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap
-// commute); the lattice passes, the subsets, the shells' picks and the swap pass run on the
-// calling thread.
+// commute), and the swap pass's bands; the lattice passes, the subsets and the shells' picks
+// run on the calling thread.
 // The mask is the one-thread mask, bit for bit.
 // No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
 // plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
