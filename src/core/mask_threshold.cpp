@@ -321,7 +321,9 @@ class Builder {
           }
       return std::make_pair(std::move(offsets), std::move(axis));
     };
-    const auto [field, field_axis] = gaussian(kernel_.swap_sigma, true);
+    const auto field_kernel = gaussian(kernel_.swap_sigma, true);
+    const std::vector<Offset>& field = field_kernel.first;  // (lambdas cannot capture bindings)
+    const std::vector<double>& field_axis = field_kernel.second;
     const std::vector<Offset> level = gaussian(kernel_.swap_level_sigma, false).first;
     std::vector<Offset> candidates;
     candidates.reserve(field.size());
