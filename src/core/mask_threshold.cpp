@@ -286,9 +286,9 @@ class Builder {
   //       + swap_levels * (the sum over levels of the set pixels' Gaussian energies),
   // v the rank over N. The first term is the rank field's power weighted by the Gaussian's
   // spectrum, which is large only at low frequencies (the grey-value band); the second keeps
-  // each level blue. With S_i the sum over j != i of G(i - j) (v_i - 1/2), swapping p and q
+  // each level blue. With S_i the sum over j != i of G(i - j) (v_j - 1/2), swapping p and q
   // (d = v_q - v_p) changes the first term by 2 d (S_p - S_q - G(p - q) d). Only ranks in
-  // [swap_low, swap_high] above the sparse side's Poisson-disk levels move, and by at most
+  // [swap_low, swap_high) above the sparse side's Poisson-disk levels move, and by at most
   // swap_gap, so the sparsest and densest levels stay as they are.
   void swap_pass() {
     const double n = static_cast<double>(lat_.n);
@@ -374,15 +374,18 @@ class Builder {
       const int r = std::min(axis_reach, (side - 1) / 2);
       const std::vector<int> wrap = wrap_table(side, r);
       line.resize(static_cast<std::size_t>(side));
-      for (std::size_t start = 0; start < lat_.n; ++start) {
-        if ((start / strides[a]) % side != 0) continue;  // the first pixel of a line along a
-        for (int i = 0; i < side; ++i) line[i] = sum[start + i * strides[a]];
-        for (int i = 0; i < side; ++i) {
-          float t = 0;
-          for (int o = -r; o <= r; ++o) {
-            t += static_cast<float>(field_axis[std::abs(o)]) * line[wrap[i + o + r]];
+      // The lines along axis a: one from each pixel with coordinate 0 on it.
+      const std::size_t block = strides[a] * static_cast<std::size_t>(side);
+      for (std::size_t outer = 0; outer < lat_.n; outer += block) {
+        for (std::size_t start = outer; start < outer + strides[a]; ++start) {
+          for (int i = 0; i < side; ++i) line[i] = sum[start + i * strides[a]];
+          for (int i = 0; i < side; ++i) {
+            float t = 0;
+            for (int o = -r; o <= r; ++o) {
+              t += static_cast<float>(field_axis[std::abs(o)]) * line[wrap[i + o + r]];
+            }
+            sum[start + i * strides[a]] = t;
           }
-          sum[start + i * strides[a]] = t;
         }
       }
     }
