@@ -187,7 +187,7 @@ TEST_CASE("threshold masks meet the quality figures at 256^2 (regression bounds)
 
 // The mask's values as one random number a pixel: the final swap pass takes the grey-value low
 // band from about 0.00063 (the masks without it, seeds 1-4) to about 0.0002; seeds 1 and 2
-// measure 0.00020-0.00023 here. 0.0003 is the goal it was made for.
+// measure 0.00019-0.00021 here. 0.0003 is the goal it was made for.
 TEST_CASE("threshold masks are blue as grey values (the low band of the ranks)") {
   for (std::uint64_t seed : {1, 2}) {
     const pdsgen::ThresholdMask mask = pdsgen::threshold_mask(params(2, 256, 256, 1, 0, seed));
