@@ -10,12 +10,14 @@
 // several thread counts (wall clock and CPU time).
 // --write DIR writes each 2D mask of seed 1 as a 16-bit PGM (flat levels, pdsanalyze --mask
 // reads it through OpenImageIO). --frontier prints the quality of 256^2 masks over the kernel
-// width of the schedule's half-density stage (the one knob that trades LF_half at 0.5 against
-// the grey-value band and the checkerboard fraction).
+// width of the schedule's half-density stage (the knob that trades LF_half at 0.5 against the
+// checkerboard fraction) and over the final swap pass's settings. --3d prints 64^3 masks' 3D
+// figures and their z slices' 2D ones. --no-swaps makes every mask without the swap pass.
 //
 //   cmake --build build-masks --target pdsgen_bench_masks
 //   build-masks/tools/pdsgen_bench_masks [--quick] [--timing-only | --quality-only] [--seeds N]
-//                                        [--reference-512] [--write DIR] [--frontier]
+//                                        [--reference-512] [--write DIR] [--frontier] [--3d]
+//                                        [--no-swaps]
 //   build-masks/tools/pdsgen_bench_masks --threads-table [--side 4096] [--threads 1,2]
 //                                        [--repeat 3] [--jobs threshold,distance,dots]
 #include <time.h>
