@@ -87,11 +87,28 @@ TEST_CASE("a threshold mask tall enough for slabs ranks as one thread does", "[t
     CHECK(pdsgen::threshold_mask(params).rank == rank);
   }
   // A custom schedule whose stages end at odd fractions.
-  pdsgen::detail::MaskKernel kernel{{{0.31, 1.4, 4.2}, {0.77, 1.1, 3.3}, {1.0, 1.6, 5.0}}};
+  pdsgen::detail::MaskKernel kernel;
+  kernel.stages = {{0.31, 1.4, 4.2}, {0.77, 1.1, 3.3}, {1.0, 1.6, 5.0}};
+  kernel.swap_passes = 1;
   params.threads = 1;
   const std::vector<std::uint32_t> custom = pdsgen::detail::threshold_mask(params, kernel).rank;
   params.threads = 3;
   CHECK(pdsgen::detail::threshold_mask(params, kernel).rank == custom);
+}
+
+TEST_CASE("a 3D threshold mask's swap pass shares its bands of slices as one thread does",
+          "[threads]") {
+  // 64 slices: four bands of 16 for the swap pass (each at least 15 slices), two per parity.
+  pdsgen::ThresholdParams params;
+  params.dimension = 3;
+  params.size = {16, 12, 64};
+  params.seed = 4;
+  const std::vector<std::uint32_t> rank = pdsgen::threshold_mask(params).rank;
+  for (const int threads : {2, 3, 4}) {
+    INFO(threads << " threads");
+    params.threads = threads;
+    CHECK(pdsgen::threshold_mask(params).rank == rank);
+  }
 }
 
 TEST_CASE("rasterizing a cluster (the shared k-d tree) gives the same image on every count",

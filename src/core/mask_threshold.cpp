@@ -1,6 +1,6 @@
 // Full-rank threshold (dither) masks on a periodic pixel lattice, 2D and 3D.
 //
-// The ranks come in three stages, sparsest first:
+// The ranks come in three stages, sparsest first, and a final pass:
 // 1. Lattice Poisson-disk passes: random sequential adsorption on the pixel centres (visit the
 //    pixels in a random order, keep one unless a kept pixel lies within < r) run to saturation,
 //    first at the top radius R (--radius, or kDefaultMaskRadius) with nothing kept, then at
@@ -21,9 +21,15 @@
 //    Energies are updated incrementally (k kernel pixels per step) and the minimum is kept by
 //    per-block minima under a tournament tree, so a step costs O(k + block + log N) instead of
 //    the O(N) scan and O(N) energy update of the textbook method.
+// 4. A swap pass (swap_pass()): nearby pixels whose ranks lie between the sparsest and the
+//    densest levels swap ranks where that lowers the low-frequency power of the rank field
+//    (the mask as one random number a pixel) together with the levels' Gaussian energies.
+//    Void-and-cluster picks each pixel for one level at a time, and the narrow kernel near half
+//    density leaves slow variations of the grey value that no single level shows.
 // With threads, each stage's starting energies (and each shell's) are summed by slabs of rows,
 // and in 2D the void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap
-// commute); the lattice passes, the subsets and the shells' picks run on the calling thread.
+// commute), and the swap pass's bands; the lattice passes, the subsets and the shells' picks
+// run on the calling thread.
 // The mask is the one-thread mask, bit for bit.
 // No libm function decides a rank, so every CPU gives the same mask: the kernel's exponential is
 // plain_exp(), and sqrt, floor and ceil are exactly rounded IEEE operations.
@@ -269,10 +275,210 @@ class Builder {
     release(shells);
     release(ranked);
     void_and_cluster(next);
+    release(energy_);
+    for (int pass = 0; pass < kernel_.swap_passes; ++pass) swap_pass();
     return std::move(mask_);
   }
 
  private:
+  // The final swap pass: neighbouring pixels swap ranks where that lowers, over N,
+  //   E = sum over pixel pairs i != j of G(i - j) (v_i - 1/2) (v_j - 1/2)
+  //       + swap_levels * (the sum over levels of the set pixels' Gaussian energies),
+  // v the rank over N. The first term is the rank field's power weighted by the Gaussian's
+  // spectrum, which is large only at low frequencies (the grey-value band); the second keeps
+  // each level blue. With S_i the sum over j != i of G(i - j) (v_j - 1/2), swapping p and q
+  // (d = v_q - v_p) changes the first term by 2 d (S_p - S_q - G(p - q) d). Only ranks in
+  // [swap_low, swap_high) above the sparse side's Poisson-disk levels move, and by at most
+  // swap_gap, so the sparsest and densest levels stay as they are.
+  void swap_pass() {
+    const double n = static_cast<double>(lat_.n);
+    const auto low = static_cast<std::uint32_t>(
+        std::max<double>(static_cast<double>(mask_.radius_level), std::ceil(kernel_.swap_low * n)));
+    const auto high = static_cast<std::uint32_t>(std::floor(kernel_.swap_high * n));
+    const auto gap = static_cast<std::uint32_t>(kernel_.swap_gap * n);
+    // Gaussians cut off at 3 sigma and at half the tile (a kernel must not wrap onto itself);
+    // the field's on a square (it is separable: its starting sums cost 2 or 3 passes of one
+    // axis each), the levels' on a disk.
+    const auto gaussian = [&](double sigma, bool square) {
+      const int r =
+          std::min({static_cast<int>(std::floor(3 * sigma)), (lat_.w - 1) / 2, (lat_.h - 1) / 2});
+      const int rz = lat_.dim == 3 ? std::min(r, (lat_.d - 1) / 2) : 0;
+      std::vector<double> axis(static_cast<std::size_t>(std::max(r, 0)) + 1);
+      for (std::size_t a = 0; a < axis.size(); ++a) {
+        axis[a] = detail::plain_exp(-static_cast<double>(a * a) / (2 * sigma * sigma));
+      }
+      std::vector<Offset> offsets;
+      offsets.reserve(static_cast<std::size_t>(2 * r + 1) * (2 * r + 1) * (2 * rz + 1));
+      for (int dz = -rz; dz <= rz; ++dz)
+        for (int dy = -r; dy <= r; ++dy)
+          for (int dx = -r; dx <= r; ++dx) {
+            const double d2 = static_cast<double>(dx) * dx + dy * dy + dz * dz;
+            if (d2 == 0 || (!square && d2 > 9 * sigma * sigma)) continue;
+            const std::ptrdiff_t linear =
+                (static_cast<std::ptrdiff_t>(dz) * lat_.h + dy) * lat_.w + dx;
+            const double weight = axis[std::abs(dx)] * axis[std::abs(dy)] * axis[std::abs(dz)];
+            offsets.push_back({dx, dy, dz, linear, static_cast<float>(weight)});
+          }
+      return std::make_pair(std::move(offsets), std::move(axis));
+    };
+    const auto field_kernel = gaussian(kernel_.swap_sigma, true);
+    const std::vector<Offset>& field = field_kernel.first;  // (lambdas cannot capture bindings)
+    const std::vector<double>& field_axis = field_kernel.second;
+    const std::vector<Offset> level = gaussian(kernel_.swap_level_sigma, false).first;
+    std::vector<Offset> candidates;
+    candidates.reserve(field.size());
+    for (const Offset& o : field) {
+      if (std::max({std::abs(o.dx), std::abs(o.dy), std::abs(o.dz)}) <= kernel_.swap_reach) {
+        candidates.push_back(o);
+      }
+    }
+    if (field.empty() || candidates.empty() || high <= low) return;
+    int reach = 0;
+    for (const std::vector<Offset>* offsets : {&field, &level}) {
+      for (const Offset& o : *offsets) {
+        reach = std::max({reach, std::abs(o.dx), std::abs(o.dy), std::abs(o.dz)});
+      }
+    }
+    const int reach_z = lat_.dim == 3 ? reach : 0;
+    const std::vector<int> wrap_x = wrap_table(lat_.w, reach), wrap_y = wrap_table(lat_.h, reach),
+                           wrap_z = wrap_table(lat_.d, reach_z);
+    // fn(q, offset) for the pixels q = p + offset (offsets within `reach`).
+    const auto around = [&](std::size_t p, const std::vector<Offset>& offsets, auto&& fn) {
+      const int x = static_cast<int>(p % lat_.w), y = static_cast<int>((p / lat_.w) % lat_.h),
+                z = static_cast<int>(p / (static_cast<std::size_t>(lat_.w) * lat_.h));
+      if (x >= reach && x + reach < lat_.w && y >= reach && y + reach < lat_.h && z >= reach_z &&
+          z + reach_z < lat_.d) {
+        for (const Offset& o : offsets) fn(static_cast<std::size_t>(p + o.linear), o);
+        return;
+      }
+      for (const Offset& o : offsets) {
+        fn((static_cast<std::size_t>(wrap_z[z + o.dz + reach_z]) * lat_.h +
+            wrap_y[y + o.dy + reach]) *
+                   lat_.w +
+               wrap_x[x + o.dx + reach],
+           o);
+      }
+    };
+    const auto value = [&](std::size_t p) {
+      return static_cast<float>((mask_.rank[p] + 0.5) / n - 0.5);
+    };
+    // S: the field's Gaussian over each axis in turn (x, y, z), then without the pixel itself.
+    std::vector<float> sum(lat_.n), line;
+    for (std::size_t p = 0; p < lat_.n; ++p) sum[p] = value(p);
+    const int axis_reach = static_cast<int>(field_axis.size()) - 1;
+    const std::size_t strides[3] = {1, static_cast<std::size_t>(lat_.w),
+                                    static_cast<std::size_t>(lat_.w) * lat_.h};
+    const int sides[3] = {lat_.w, lat_.h, lat_.d};
+    for (int a = 0; a < lat_.dim; ++a) {
+      const int side = sides[a];
+      const int r = std::min(axis_reach, (side - 1) / 2);
+      const std::vector<int> wrap = wrap_table(side, r);
+      line.resize(static_cast<std::size_t>(side));
+      // The lines along axis a: one from each pixel with coordinate 0 on it.
+      const std::size_t block = strides[a] * static_cast<std::size_t>(side);
+      for (std::size_t outer = 0; outer < lat_.n; outer += block) {
+        for (std::size_t start = outer; start < outer + strides[a]; ++start) {
+          for (int i = 0; i < side; ++i) line[i] = sum[start + i * strides[a]];
+          for (int i = 0; i < side; ++i) {
+            float t = 0;
+            for (int o = -r; o <= r; ++o) {
+              t += static_cast<float>(field_axis[std::abs(o)]) * line[wrap[i + o + r]];
+            }
+            sum[start + i * strides[a]] = t;
+          }
+        }
+      }
+    }
+    for (std::size_t p = 0; p < lat_.n; ++p) sum[p] -= value(p);
+    // The levels' energy change of moving the set pixel of levels (a, b] from p (rank a) to q
+    // (rank b), over N: a neighbour of rank r is set in b - max(a, r) of those levels.
+    const auto level_change = [&](std::size_t p, std::size_t q) {
+      const std::uint32_t a = mask_.rank[p], b = mask_.rank[q];
+      const auto count = [&](std::size_t j) {
+        const std::uint32_t r = mask_.rank[j];
+        return r >= b ? 0.0f : static_cast<float>(b - std::max(a, r));
+      };
+      float e = 0;
+      around(q, level, [&](std::size_t j, const Offset& o) {
+        if (j != p) e += o.weight * count(j);
+      });
+      around(p, level, [&](std::size_t j, const Offset& o) { e -= o.weight * count(j); });
+      return e / static_cast<float>(n);
+    };
+    const auto level_weight = static_cast<float>(kernel_.swap_levels);
+    // Pixel p's swaps, in the candidates' order; near: room for the candidates' pixels.
+    const auto visit = [&](std::size_t p, std::vector<std::size_t>& near) {
+      if (mask_.rank[p] < low || mask_.rank[p] >= high) return;
+      // The candidates' pixels first (a loop the compiler keeps tight), then the few within
+      // the rank gap.
+      std::size_t count = 0;
+      around(p, candidates, [&](std::size_t q, const Offset&) { near[count++] = q; });
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t q = near[k];
+        const std::uint32_t rp = mask_.rank[p], rq = mask_.rank[q];
+        if (rq < low || rq >= high || (rp > rq ? rp - rq : rq - rp) > gap) continue;
+        const float d = value(q) - value(p);
+        // The rank field's term first (O(1)): only a swap that lowers it is worth the levels'.
+        float change = d * (sum[p] - sum[q] - candidates[k].weight * d);
+        if (!(change < 0)) continue;
+        if (level_weight > 0) {
+          change += level_weight * (rp < rq ? level_change(p, q) : level_change(q, p));
+          if (!(change < 0)) continue;
+        }
+        std::swap(mask_.rank[p], mask_.rank[q]);
+        // p's value grew by d, q's fell by d.
+        around(p, field, [&](std::size_t j, const Offset& o) { sum[j] += o.weight * d; });
+        around(q, field, [&](std::size_t j, const Offset& o) { sum[j] -= o.weight * d; });
+      }
+    };
+    // Every pixel once, by bands of rows (2D) or slices (3D): the even bands, then the odd ones.
+    // A pixel's swaps read and write only within `margin` rows of it, and a band is at least
+    // 2 * margin + 1 high, so the bands of one parity never touch each other's pixels or sums:
+    // the threads share them out, and every count gives the one-thread mask. Inside a band,
+    // tiles of 8 x 8 (4 x 4 x 4) pixels in turn, each in one random order, so that the
+    // neighbourhoods stay in cache and no direction is favoured.
+    const int tile = lat_.dim == 3 ? 4 : 8, tile_z = lat_.dim == 3 ? 4 : 1;
+    std::vector<int> in_tile(static_cast<std::size_t>(tile * tile * tile_z));
+    for (std::size_t i = 0; i < in_tile.size(); ++i) in_tile[i] = static_cast<int>(i);
+    shuffle(in_tile, rng_);
+    const int side = lat_.dim == 3 ? lat_.d : lat_.h;
+    int candidate_reach = 0;
+    for (const Offset& o : candidates) {
+      candidate_reach = std::max({candidate_reach, std::abs(o.dx), std::abs(o.dy), std::abs(o.dz)});
+    }
+    const int margin = candidate_reach + reach;
+    const int band_count = std::max(1, side / (2 * margin + 1) / 2 * 2);
+    const auto band_of = [&](int i) {
+      return std::make_pair(
+          static_cast<int>(static_cast<std::int64_t>(side) * i / band_count),
+          static_cast<int>(static_cast<std::int64_t>(side) * (i + 1) / band_count));
+    };
+    const auto sweep = [&](int band, std::vector<std::size_t>& near) {
+      const auto [lo, hi] = band_of(band);
+      const int y0 = lat_.dim == 3 ? 0 : lo, y1 = lat_.dim == 3 ? lat_.h : hi;
+      const int z0 = lat_.dim == 3 ? lo : 0, z1 = lat_.dim == 3 ? hi : 1;
+      for (int tz = z0; tz < z1; tz += tile_z)
+        for (int ty = y0; ty < y1; ty += tile)
+          for (int tx = 0; tx < lat_.w; tx += tile)
+            for (int i : in_tile) {
+              const int x = tx + i % tile, y = ty + (i / tile) % tile, z = tz + i / (tile * tile);
+              if (x >= lat_.w || y >= y1 || z >= z1) continue;
+              visit((static_cast<std::size_t>(z) * lat_.h + y) * lat_.w + x, near);
+            }
+    };
+    const ProgressCallback report = [&](double) { return !progress_ || progress_(fraction_); };
+    for (int parity = 0; parity < std::min(band_count, 2); ++parity) {
+      const auto bands = static_cast<std::size_t>((band_count - parity + 1) / 2);
+      detail::parallel_for(params_.threads, bands, report, kCancelled,
+                           [&](std::size_t begin, std::size_t end, const detail::Steps& step) {
+                             std::vector<std::size_t> near(candidates.size());
+                             for (std::size_t i = begin; i < end && step(); ++i) {
+                               sweep(static_cast<int>(2 * i) + parity, near);
+                             }
+                           });
+    }
+  }
+
   // Random sequential adsorption on the lattice at radius r, constrained by the pixels of the
   // earlier passes; returns the pixels it keeps, in order of acceptance.
   std::vector<std::uint32_t> lattice_pass(double r,
@@ -946,8 +1152,29 @@ namespace detail {
 // the kernel narrows towards half density, where the minority spacing is smallest, and widens
 // again beyond: mean 0.084, no touching pixels at 0.1 and 0.9. Cutoffs are >= 3 sigma (the
 // first stage's must also exceed kDefaultMaskRadius, see the top of this file).
-MaskKernel default_mask_kernel() {
-  return {{{0.15, 1.5, 4.5}, {0.3, 1.3, 4.0}, {0.7, 1.05, 3.5}, {0.85, 1.3, 4.0}, {1.0, 1.5, 4.5}}};
+// The swap pass then takes the grey-value band from about 0.0006 to 0.0002 at every size
+// (64^2-512^2), LF_half moving by at most 0.002; a reach of 2 leaves it at 0.0004, and without
+// the levels' term (swap_levels 0) LF_half at 0.25-0.75 nearly doubles.
+// In 3D the minority spacing at f is f^(-1/3), closer than in 2D: at 64^3 the schedule with
+// every sigma times 0.8 gives LF_half (3D periodogram) 0.042 0.050 0.081 0.055 0.054 against
+// 0.037 0.055 0.093 0.065 0.049 and fewer touching pixels (26 neighbours, and 8 in z slices);
+// the 2D swap reach of 3 is 342 candidates there, so 3D swaps reach 1.
+MaskKernel default_mask_kernel(int dimension) {
+  MaskKernel k;
+  if (dimension == 3) {
+    k.stages = {{0.15, 1.2, 3.6},
+                {0.3, 1.04, 3.12},
+                {0.7, 0.84, 3.01},
+                {0.85, 1.04, 3.12},
+                {1.0, 1.2, 3.6}};
+    k.swap_reach = 1;
+  } else {
+    k.stages = {
+        {0.15, 1.5, 4.5}, {0.3, 1.3, 4.0}, {0.7, 1.05, 3.5}, {0.85, 1.3, 4.0}, {1.0, 1.5, 4.5}};
+    k.swap_reach = 3;
+  }
+  k.swap_passes = 1;
+  return k;
 }
 
 ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& kernel,
@@ -958,7 +1185,7 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const MaskKernel& ke
 }  // namespace detail
 
 ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallback& progress) {
-  return detail::threshold_mask(params, detail::default_mask_kernel(), progress);
+  return detail::threshold_mask(params, detail::default_mask_kernel(params.dimension), progress);
 }
 
 // The most bytes Builder holds at once, phase by phase, from what each allocates (n pixels, P
@@ -974,7 +1201,10 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallba
 // - void-and-cluster, per stage (marks, passes and shells freed): ranks and energies (4n each),
 //   the block minima and the tree over them, the kernel (grown by push_back: 3x) and, with
 //   threads, the block row of each image row; with slabs (2D), the blocked flags (1n), each
-//   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads.
+//   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads;
+// - the swap pass (energies freed): ranks and the field's sums (4n each), one line of an axis,
+//   the two kernels and the candidates (32 bytes an offset), the wrap tables, the tile order
+//   and, per thread, the candidates' pixels.
 // P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius)
 // apart, so balls of half that radius around them are disjoint on the torus and fill at most
 // the densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
@@ -1034,12 +1264,29 @@ double estimated_peak_bytes(const ThresholdParams& params, const MaskKernel& ker
     }
     peak = std::max(peak, bytes);
   }
+  if (kernel.swap_passes > 0) {
+    // Each kernel's square (reserved whole), as swap_pass() cuts it.
+    const auto box = [&](double sigma) {
+      const int r =
+          std::min({static_cast<int>(std::floor(3 * sigma)), (lat.w - 1) / 2, (lat.h - 1) / 2});
+      const int rz = lat.dim == 3 ? std::min(r, (lat.d - 1) / 2) : 0;
+      return static_cast<double>(2 * r + 1) * (2 * r + 1) * (2 * rz + 1);
+    };
+    const double side = std::max({lat.w, lat.h, lat.d});
+    const double offsets = 2 * box(kernel.swap_sigma) + box(kernel.swap_level_sigma);
+    const double reach = std::floor(3 * std::max(kernel.swap_sigma, kernel.swap_level_sigma));
+    // Each part of the bands: its thread and the candidates' pixels.
+    const double candidates = std::pow(2.0 * kernel.swap_reach + 1, lat.dim);
+    peak =
+        std::max(peak, 8 * n + 4 * side + 32 * offsets + 4.0 * (lat.w + lat.h + lat.d + 6 * reach) +
+                           256 + (per_thread + 8 * candidates) * threads);
+  }
   return peak + small;
 }
 }  // namespace detail
 
 double estimated_peak_bytes(const ThresholdParams& params) {
-  return detail::estimated_peak_bytes(params, detail::default_mask_kernel());
+  return detail::estimated_peak_bytes(params, detail::default_mask_kernel(params.dimension));
 }
 
 }  // namespace pdsgen
