@@ -35,6 +35,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace pdsgen {
@@ -48,6 +49,37 @@ enum class StopRule {
   saturation,  // run until the set is maximal (the default)
   time,        // stop at dimensionless time tau (darts per unit volume times v, SAMPLER.md)
   count,       // stop right after the count-th acceptance (the first `count` points in time)
+};
+
+// How the values of a SpacingMap give the radius r(x) at each point x of the box.
+enum class SpacingKind {
+  // Relative point density v >= 0: r(x) = radius / v(x)^(1/d), capped at SpacingMap::radius_max,
+  // so v = 1 gives `radius`. Darts where v(x) = 0 are never kept: such a region stays empty.
+  density,
+  // Radii in box units, each > 0: r(x) is the interpolated value, capped at radius_max.
+  radius,
+};
+
+// When two points x and y conflict (a dart is kept iff it conflicts with no kept point).
+enum class ConflictRule {
+  max,  // |x - y| < max(r(x), r(y)): no point lies within its own radius of another
+  sum,  // |x - y| < (r(x) + r(y)) / 2: hard balls of diameter r (polydisperse RSA)
+};
+
+// A field sampled on a regular grid stretched over the box. Texel i of an axis has its centre at
+// (i + 0.5) * extent / size; values in between are interpolated linearly per axis (bilinear in
+// 2D, trilinear in 3D), across the box's faces when it is periodic (so the map tiles) and
+// clamped to the edge texels when it is bounded.
+struct SpacingMap {
+  SpacingKind kind = SpacingKind::density;
+  // Texels per axis, each >= 1; only the first `dimension` entries are used.
+  std::array<std::size_t, 3> size{0, 0, 0};
+  // size[0] * size[1] (* size[2]) finite values, x fastest, then y, then z.
+  std::vector<float> values;
+  // The largest radius anywhere, in box units; 0 means: for a density map,
+  // radius / (smallest positive value)^(1/d); for a radius map, the largest value. When given
+  // it must be >= radius (density) or > 0 (radius).
+  double radius_max = 0.0;
 };
 
 // The most threads a job may be given (SamplerParams::threads, ThresholdParams::threads, the
@@ -83,6 +115,12 @@ struct SamplerParams {
   // Threads that sample at once, 1 to kMaxThreads (hardware_threads() for all of them). The
   // output is the same bytes for every value; a small grid uses fewer than asked for.
   int threads = 1;
+  // Spacing that varies over the box (null: `radius` everywhere). With a map the law is dart
+  // throwing under `conflict` with the radius r(x) of the map; `radius` still sets the unit of
+  // time (tau = t * v, v the volume of a ball of radius `radius` / 2). A periodic box needs
+  // every used extent > 2 * the map's largest radius.
+  std::shared_ptr<const SpacingMap> spacing;
+  ConflictRule conflict = ConflictRule::max;
 
   // Throws pdsgen::Error(ErrorCode::invalid_argument, resource_limit or unsatisfiable) naming
   // the bad field. Only arithmetic on doubles: any values, even 1e308 or a denormal radius,
@@ -102,6 +140,8 @@ struct PointSet {
   std::vector<double> positions;
   // Dimensionless arrival time tau of each point (same scale as SamplerParams::time).
   std::vector<double> times;
+  // With a spacing map: each point's radius r(x), in the order of `times`; empty otherwise.
+  std::vector<double> radii;
 
   std::size_t size() const { return times.size(); }
   const double* point(std::size_t i) const { return positions.data() + i * dimension; }
