@@ -47,6 +47,7 @@ add_library(pdsgen_io STATIC
   io/point_ply.cpp
   io/point_text.cpp
   io/provenance.cpp
+  io/read_image.cpp
   io/read_points.cpp
   io/slice_counter.cpp
   io/staged_files.cpp
@@ -65,19 +66,22 @@ target_link_libraries(pdsgen_io PUBLIC pdsgen::core_internal PRIVATE fmt::fmt nl
 # The image module, pdsgen_image.so: the OpenImageIO writers, loaded with dlopen from
 # LIBDIR/pdsgen, found relative to the executable (the install layout's BINDIR -> LIBDIR/pdsgen,
 # and in the build tree LIBDIR/pdsgen of the build directory, where it is built).
+# It also decodes images (io/image_decoder.cpp: pdsgen's maps, pdsanalyze's masks).
 # It compiles provenance.cpp and staged_image.cpp (OpenImageIO output through a checked
 # descriptor, pdsgen/io/staged_image.h) itself rather than linking pdsgen_io, which depends on
 # the module being built; open_temporary() comes from the loading process (image_module.cpp).
 # pdsanalyze adds its own side (tools/pdsanalyze/CMakeLists.txt), a second entry point.
-add_library(pdsgen_image MODULE io/image_module.cpp io/image_writer.cpp io/provenance.cpp
-            io/staged_image.cpp)
+add_library(pdsgen_image MODULE io/image_decoder.cpp io/image_headers.cpp io/image_module.cpp
+            io/image_writer.cpp io/provenance.cpp io/staged_image.cpp)
 set_target_properties(pdsgen_image PROPERTIES PREFIX "" OUTPUT_NAME pdsgen_image
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/pdsgen
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(pdsgen_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/io/include
                            ${CMAKE_CURRENT_SOURCE_DIR}/io)
+# OpenEXR's core library checks OpenEXR headers before OpenImageIO decodes (io/image_headers.cpp).
+find_package(OpenEXR REQUIRED)
 target_link_libraries(pdsgen_image PRIVATE pdsgen::core_internal fmt::fmt OpenImageIO::OpenImageIO
-                      pdsgen_flags)
+                      OpenEXR::OpenEXRCore pdsgen_flags)
 foreach(library pdsgen_core pdsgen_io)
   set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endforeach()

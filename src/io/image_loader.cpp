@@ -1,4 +1,5 @@
-// pdsgen's side of image_module.h: write_image_file() loads the image module on first use,
+// pdsgen's side of image_module.h: write_image_file() and decode_image_file() load the image
+// module on first use,
 // from the directory the install layout puts it in relative to the running executable, so that
 // an installed tree can be moved and a build tree works as it is.
 #include <dlfcn.h>
@@ -128,6 +129,16 @@ void write_image_file(const ImageFile& file, int width, int height, int channels
   static_cast<const ImageModule*>(loaded().module)
       ->write_image_file(file, width, height, channels, values, provenance, extra, result);
   throw_module_failure(result);
+}
+
+DecodedImage decode_image_file(const std::string& path, std::uint64_t max_pixels) {
+  const LoadedImageModule& image = loaded();
+  if (image.module == nullptr) throw Error(ErrorCode::io, "input", path + ": " + image.error);
+  DecodedImage decoded;
+  ImageModuleResult result;
+  static_cast<const ImageModule*>(image.module)->decode_image(path, max_pixels, decoded, result);
+  throw_module_failure(result);
+  return decoded;
 }
 
 }  // namespace pdsgen::io::detail

@@ -22,7 +22,7 @@ void write_image(const detail::ImageFile& file, int width, int height, int chann
       [&](const char* what) { return "cannot write '" + file.destination + "': " + what; });
 }
 
-const detail::ImageModule module{&write_image};
+const detail::ImageModule module{&write_image, &detail::decode_image};
 
 }  // namespace
 

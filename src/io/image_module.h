@@ -8,6 +8,7 @@
 // not cross the boundary: the module reports failures in an ImageModuleResult.
 #pragma once
 
+#include <cstdint>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -19,9 +20,9 @@
 
 namespace pdsgen::io::detail {
 
-// Bumped whenever anything below, or pdsanalyze's interface (tools/pdsanalyze/image_module.h),
+// Bumped whenever anything below, or pdsanalyze's interface (tools/pdsanalyze/image_codec.h),
 // changes.
-inline constexpr int kImageModuleAbi = 2;
+inline constexpr int kImageModuleAbi = 3;
 inline constexpr const char* kImageModuleEntry = "pdsgen_image_module";
 
 // What the module uses of the process that loads it (one registry of temporaries, so that an
@@ -38,13 +39,32 @@ struct ImageModuleResult {
   std::string message;
 };
 
+// One decoded image: its first channel, integer images as their stored values.
+struct DecodedImage {
+  int width = 0, height = 0;
+  std::uint64_t levels = 0;  // 256 or 65536 for integer images, 0 for float ones
+  std::vector<double> values;
+};
+
 struct ImageModule {
   // write_image_file() of image_writer.h.
   void (*write_image_file)(const ImageFile& file, int width, int height, int channels,
                            const float* values, const Provenance& provenance,
                            const std::vector<std::pair<std::string, std::string>>& extra,
                            ImageModuleResult& result) = nullptr;
+  // Decodes `path` (PNG, TIFF or OpenEXR; its header checked first, image_headers.h) when it
+  // declares at most `max_pixels` pixels and kMaxBytesPerPixel * `max_pixels` bytes decoded.
+  void (*decode_image)(const std::string& path, std::uint64_t max_pixels, DecodedImage& image,
+                       ImageModuleResult& result) = nullptr;
 };
+
+// The module's decoder (image_decoder.cpp), the function behind ImageModule::decode_image.
+void decode_image(const std::string& path, std::uint64_t max_pixels, DecodedImage& image,
+                  ImageModuleResult& result);
+
+// The loading side of decode_image: loads the module on first use and throws pdsgen::Error
+// (io, field "input") naming `path` when it cannot, or what the decoder threw.
+DecodedImage decode_image_file(const std::string& path, std::uint64_t max_pixels);
 
 // The module's entry points (extern "C"): kImageModuleEntry returns an ImageModule, pdsanalyze's
 // its own interface; nullptr when `abi` or `version` (PDSGEN_VERSION_STRING) is not the module's.

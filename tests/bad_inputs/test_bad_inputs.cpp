@@ -325,7 +325,7 @@ std::vector<Case> bad_options() {
       {A, {"@/ok.csv", "--tile", "32", "--max-memory", "8Q"}, 2, "--max-memory: '8Q' is not a"},
       {A, {"@/ok.csv", "--tile", "32", "--max-memory", "0"}, 2, "--max-memory: '0' is out of"},
       // 16 x 16 pixels, over the 16 that 1 KiB allows at 64 bytes a pixel: refused before decoding
-      {A, {"@/m.png", "--mask", "--max-memory", "1K"}, 2, "more than the 16 a mask may hold"},
+      {A, {"@/m.png", "--mask", "--max-memory", "1K"}, 2, "more than the 16 an image may hold"},
       // 16384^2 pixels: over the default budget's 2^27, and data too short for them anyway.
       {A, {"@/declares.png", "--mask"}, 2, "16384x16384 pixels, more than the 134217728"},
       {A,

@@ -247,7 +247,7 @@ TEST_CASE("read_mask checks every size a PNG or OpenEXR header declares against 
   write_bytes(dir / "five.exr", five);
   CHECK_THROWS_WITH(read_mask(dir / "five.exr", 0, 8),
                     Catch::Contains("4x2 pixels of 20 bytes") &&
-                        Catch::Contains("more than the 128 bytes a mask"));
+                        Catch::Contains("more than the 128 bytes an image"));
   CHECK_THROWS_AS(read_mask(dir / "five.exr", 0, 8), Error);
   // The untouched file still reads, at exactly its size.
   CHECK(read_mask(dir / "ok.exr", 0, 8).values == m.values);

@@ -14,26 +14,23 @@ target_include_directories(pdsanalyze_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(pdsanalyze_metrics PUBLIC pdsgen::core_internal PRIVATE pdsgen_flags)
 
 find_package(fmt REQUIRED)
-find_package(OpenEXR REQUIRED)  # its core library checks OpenEXR headers (image_headers.cpp)
 find_package(CLI11 REQUIRED)
 
 add_library(pdsanalyze_io STATIC
-  image_headers.cpp
   images.cpp
   plots.cpp
   report.cpp
 )
 target_include_directories(pdsanalyze_io PRIVATE ${PROJECT_SOURCE_DIR}/src/io)
 target_link_libraries(pdsanalyze_io PUBLIC pdsanalyze_metrics pdsgen::io PRIVATE fmt::fmt
-                      OpenEXR::OpenEXRCore pdsgen_flags)
+                      pdsgen_flags)
 
-# OpenImageIO's side (the decoder of masks, the picture writers) is part of pdsgen's image
-# module (src/CMakeLists.txt), loaded with dlopen only by runs that read or write an image:
+# OpenImageIO's side (the picture writers; masks are decoded by pdsgen's side) is part of
+# pdsgen's image module (src/CMakeLists.txt), loaded with dlopen only by runs that read or write an image:
 # OpenImageIO's dependencies start threads while they load and take a few hundred MB of
 # address space, which a point-list run then does without (ulimit -u, ulimit -v).
-target_sources(pdsgen_image PRIVATE image_codec.cpp image_headers.cpp)
+target_sources(pdsgen_image PRIVATE image_codec.cpp)
 target_include_directories(pdsgen_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(pdsgen_image PRIVATE OpenEXR::OpenEXRCore)
 
 add_library(pdsanalyze_cli STATIC cli.cpp)
 target_link_libraries(pdsanalyze_cli PUBLIC pdsanalyze_io pdsgen_cli_toolkit PRIVATE pdsgen_flags)

@@ -1,123 +1,18 @@
-// The image module's pdsanalyze side (image_codec.h): OpenImageIO's decoding of masks and the
-// writing of pictures. Compiled into pdsgen_image.so, next to pdsgen's writers.
+// The image module's pdsanalyze side (image_codec.h): the writing of masks and pictures through
+// OpenImageIO (masks are decoded by pdsgen's side, image_decoder.cpp). Compiled into
+// pdsgen_image.so, next to pdsgen's writers.
 #include "image_codec.h"
 
 #include <OpenImageIO/imageio.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 #include <pdsgen/error.h>
 
-#include "image_headers.h"
 #include "pdsgen/io/staged_image.h"
 
 namespace pdsgen::analyze::detail {
 namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& message) {
-  throw Error(ErrorCode::io, "input", path + ": " + message);
-}
-
-// libpng prints its errors on stderr ("libpng error: IHDR: CRC error") before OpenImageIO reports
-// them again as its own: while OpenImageIO reads, the C library's stderr is a memory stream, so
-// a bad file gives one line. glibc allows assigning stderr; OpenImageIO's threads, if any print
-// meanwhile, are captured too.
-class CapturedStderr {
- public:
-  CapturedStderr() {
-#ifdef __GLIBC__
-    capture_ = open_memstream(&text_, &size_);
-    if (capture_) {
-      saved_ = stderr;
-      stderr = capture_;
-    }
-#endif
-  }
-  ~CapturedStderr() {
-    if (capture_) {
-      stderr = saved_;
-      std::fclose(capture_);
-    }
-    std::free(text_);
-  }
-  CapturedStderr(const CapturedStderr&) = delete;
-  CapturedStderr& operator=(const CapturedStderr&) = delete;
-
-  // What was printed so far, its first line without libpng's prefix: the cause when
-  // OpenImageIO's own message is empty.
-  std::string first_line() {
-    if (!capture_ || std::fflush(capture_) != 0 || !text_) return "";
-    std::string line(text_, size_);
-    line = line.substr(0, line.find('\n'));
-    const std::string prefix = "libpng error: ";
-    return line.rfind(prefix, 0) == 0 ? line.substr(prefix.size()) : line;
-  }
-
- private:
-  std::FILE* capture_ = nullptr;
-  std::FILE* saved_ = nullptr;
-  char* text_ = nullptr;
-  std::size_t size_ = 0;
-};
-
-// Checks the declared size against `budget` pixels before anything is allocated: a 20-byte PNG
-// header can declare 65535 x 65535 pixels.
-DecodedImage read_one(const std::string& path, std::uint64_t budget) {
-  // Only the documented formats: when the reader its extension names refuses a file,
-  // OpenImageIO would otherwise try every reader it has (LibRaw among them) on the bytes.
-  OIIO::attribute("try_all_readers", 0);
-  // OpenEXR through its core library, the parser check_image_header ran: OpenImageIO 2.4's
-  // default, OpenEXR's C++ library, reads some attributes differently and allocates what a
-  // header declares.
-  OIIO::attribute("openexr:core", 1);
-  // The samples as stored: OpenImageIO would otherwise multiply a PNG's (or an unassociated
-  // TIFF's) other channels by the last one, taking it for alpha.
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  CapturedStderr library_output;
-  // OpenImageIO's first line (OpenEXR reports the cause, then what followed from it) without
-  // the file name it adds; libpng's line when OpenImageIO gives none.
-  const auto fail_with = [&](std::string message) {
-    message = message.substr(0, message.find('\n'));
-    const std::string prefix = "EXR Error (" + path + "): ";
-    if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
-    fail(path, message.empty() ? library_output.first_line() : message);
-  };
-  auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) fail_with(OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.depth > 1) fail(path, "volume images are not supported; use slices or an atlas");
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-    fail(path, "the image declares no pixels");
-  check_pixel_count(path, spec.width, spec.height, budget);
-  check_decoded_size(path, spec.width, spec.height, spec.pixel_bytes(true), budget);
-  DecodedImage img;
-  img.width = spec.width;
-  img.height = spec.height;
-  const std::size_t n =
-      static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height);
-  img.values.resize(n);
-  const OIIO::TypeDesc::BASETYPE base = static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
-  bool ok = false;
-  if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::UINT16) {
-    // Read integers as integers: a 16-bit rank must not pass through a float conversion.
-    std::vector<std::uint16_t> px(n);
-    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, px.data());
-    const bool eight = base == OIIO::TypeDesc::UINT8;
-    img.levels = eight ? 256 : 65536;
-    // OIIO widens 8-bit data to 16 bits by v * 257.
-    for (std::size_t i = 0; i < n; ++i) img.values[i] = eight ? px[i] / 257 : px[i];
-  } else {
-    std::vector<float> px(n);
-    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data());
-    for (std::size_t i = 0; i < n; ++i) img.values[i] = px[i];
-  }
-  if (!ok) fail_with(in->geterror());
-  in->close();
-  return img;
-}
 
 void write_mask(const std::string& path, const Mask& mask) {
   const int w = static_cast<int>(mask.size[0]), h = static_cast<int>(mask.size[1]);
@@ -170,11 +65,6 @@ auto about(const std::string& path) {
 }
 
 const AnalyzeImageModule module{
-    [](const std::string& path, std::uint64_t max_pixels, DecodedImage& image,
-       ImageModuleResult& result) {
-      io::detail::run_in_module(
-          result, "input", [&] { image = read_one(path, max_pixels); }, about(path));
-    },
     [](const std::string& path, const Mask& mask, ImageModuleResult& result) {
       io::detail::run_in_module(
           result, "mask", [&] { write_mask(path, mask); }, about(path));

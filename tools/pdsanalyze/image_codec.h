@@ -1,8 +1,9 @@
 // pdsanalyze's interface to the image module (pdsgen_image.so, src/io/image_module.h): the
-// OpenImageIO decoder of masks and the writers of pictures, which pdsanalyze loads only when a
-// run reads or writes an image, so that a point-list run loads no image library (OpenImageIO's
-// dependencies start threads while they load, and a few hundred libraries cost start-up time
-// and address space). Built into the module from image_codec.cpp; same rules as pdsgen's side.
+// writers of masks and pictures (masks are read through pdsgen/io/read_image.h), which pdsanalyze
+// loads only when a run reads or writes an image, so that a point-list run loads no image library
+// (OpenImageIO's dependencies start threads while they load, and a few hundred libraries cost
+// start-up time and address space). Built into the module from image_codec.cpp; same rules as
+// pdsgen's side.
 #pragma once
 
 #include <cstdint>
@@ -16,20 +17,9 @@ namespace pdsgen::analyze::detail {
 
 inline constexpr const char* kAnalyzeImageModuleEntry = "pdsanalyze_image_module";
 
-// One decoded image: its first channel, integer images as their stored values.
-struct DecodedImage {
-  int width = 0, height = 0;
-  std::uint64_t levels = 0;  // 256 or 65536 for integer images, 0 for float ones
-  std::vector<double> values;
-};
-
 using io::detail::ImageModuleResult;
 
 struct AnalyzeImageModule {
-  // Decodes `path` (its header already checked, check_image_header) when it declares at most
-  // `max_pixels` pixels and kMaxBytesPerPixel * `max_pixels` bytes decoded.
-  void (*decode)(const std::string& path, std::uint64_t max_pixels, DecodedImage& image,
-                 ImageModuleResult& result) = nullptr;
   // write_mask() and write_grey_image() of images.h.
   void (*write_mask)(const std::string& path, const Mask& mask,
                      ImageModuleResult& result) = nullptr;

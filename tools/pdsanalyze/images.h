@@ -1,7 +1,7 @@
 // Image I/O for pdsanalyze through OpenImageIO: reading masks (PNG 8/16-bit, EXR, TIFF; 3D as
-// numbered slices or an atlas) and writing greyscale PNG pictures. OpenImageIO is in the image
-// module (image_codec.h), loaded by the first call here: a failure to load it is an
-// Error(io) naming the file, as any other failure to read or write it.
+// numbered slices or an atlas, by pdsgen/io/read_image.h) and writing greyscale PNG pictures.
+// OpenImageIO is in the image module (image_codec.h), loaded by the first call here: a failure
+// to load it is an Error(io) naming the file, as any other failure to read or write it.
 #pragma once
 
 #include <cstdint>
@@ -9,12 +9,13 @@
 #include <vector>
 
 #include "metrics_mask.h"
+#include "pdsgen/io/read_image.h"
 
 namespace pdsgen::analyze {
 
 // The most pixels read_mask reads (all slices together): 2^28, e.g. 16384 x 16384 or
 // 512 x 512 x 1024. Reading holds about 20 bytes per pixel at the peak (5 GiB at the cap).
-inline constexpr std::uint64_t kMaxMaskPixels = std::uint64_t{1} << 28;
+inline constexpr std::uint64_t kMaxMaskPixels = io::kMaxImagePixels;
 
 // The heap a mask analysis may hold per pixel at its peak: reading, the metrics and the --plot
 // pictures together (a bound above the peak measured on 1024^2 and 2048^2 masks; see the
@@ -27,15 +28,9 @@ inline std::uint64_t mask_pixel_limit(std::uint64_t max_memory) {
                                                               : kMaxMaskPixels;
 }
 
-// Reads the first channel. A file name holding one printf-style counter ("vol_%03d.png": %d,
-// %Nd or %0Nd, N up to 32) reads slices 0, 1, ... until the next is missing; any other '%' in
-// the file name is refused (one in a directory is literal). `atlas_depth` > 0 splits one image
-// into that many slices laid left to right, top to bottom in ceil(sqrt(D)) columns (pdsgen's
-// --layout atlas). Integer images keep their exact values (Mask::levels = 2^bits).
-// Each image's declared size is checked before its pixels are allocated: more than
-// `max_pixels` in all is refused.
-// Throws pdsgen::Error naming the file: io when a file cannot be opened or decoded or is no
-// atlas of `atlas_depth` slices, invalid_argument for a bad pattern or more than `max_pixels`.
+// Reads the first channel of an image, of numbered slices ("vol_%03d.png") or of an atlas of
+// `atlas_depth` slices, as io::read_image_grid() does (its comment has the rules and errors).
+// Integer images keep their exact values (Mask::levels = 2^bits).
 Mask read_mask(const std::string& path, int atlas_depth = 0,
                std::uint64_t max_pixels = kMaxMaskPixels);
 

@@ -1,7 +1,7 @@
 // Header checks of PNG, TIFF and OpenEXR files (image_headers.h); OpenEXR's by its own library.
 // Each rule is one the format itself imposes on a valid file (what is declared must be in the
-// file), so no valid mask is refused; the policy limits are pdsanalyze's: the pixel cap, 16 bytes a
-// pixel decoded.
+// file), so no valid image is refused; the policy limits are the callers': the pixel cap, 16 bytes
+// a pixel decoded.
 #include "image_headers.h"
 
 #include <algorithm>
@@ -17,7 +17,7 @@
 #include <pdsgen/describe_bytes.h>
 #include <pdsgen/error.h>
 
-namespace pdsgen::analyze {
+namespace pdsgen::io {
 namespace {
 
 [[noreturn]] void fail(const std::string& path, const std::string& message) {
@@ -238,8 +238,8 @@ void check_pixel_count(const std::string& path, std::int64_t width, std::int64_t
                 path + ": the image declares " + std::to_string(width) + "x" +
                     std::to_string(height) + " pixels, more than the " +
                     std::to_string(max_pixels) +
-                    " a mask may hold (with its other slices; at most 2^28, " +
-                    "one per 64 bytes of --max-memory)");
+                    " an image may hold (with its other slices; at most 2^28, and what " +
+                    "--max-memory allows)");
 }
 
 void check_decoded_size(const std::string& path, std::int64_t width, std::int64_t height,
@@ -254,7 +254,7 @@ void check_decoded_size(const std::string& path, std::int64_t width, std::int64_
                 path + ": the image declares " + std::to_string(width) + "x" +
                     std::to_string(height) + " pixels of " + std::to_string(bytes_per_pixel) +
                     " bytes (all channels), more than the " + describe_bytes(limit) +
-                    " a mask may take");
+                    " an image may take");
 }
 
 void check_image_header(const std::string& path, std::uint64_t max_pixels) {
@@ -272,4 +272,4 @@ void check_image_header(const std::string& path, std::uint64_t max_pixels) {
     check_tiff(in, path, file_size, head[0] == 'I');
 }
 
-}  // namespace pdsgen::analyze
+}  // namespace pdsgen::io

@@ -1,4 +1,5 @@
-// Checks of what an image file's header declares, made before a decoder trusts it (images.cpp).
+// Checks of what an image file's header declares, made before the decoder trusts it
+// (image_decoder.cpp).
 // libpng and OpenEXR allocate what a header declares while a file is opened, long before the
 // image size is known to the caller: a 1 KB file can make them allocate gigabytes.
 #pragma once
@@ -6,11 +7,11 @@
 #include <cstdint>
 #include <string>
 
-namespace pdsgen::analyze {
+namespace pdsgen::io {
 
-// The most bytes a pixel of a mask may take decoded, all channels together: four 32-bit
-// floats (RGBA). A mask of `max_pixels` pixels (read_mask) may decode to this many bytes each;
-// a smaller one may have more channels. Decoders buffer whole chunks of every channel, so an
+// The most bytes a pixel of an image may take decoded, all channels together: four 32-bit
+// floats (RGBA). An image of `max_pixels` pixels (read_image_grid) may decode to this many bytes
+// each; a smaller one may have more channels. Decoders buffer whole chunks of every channel, so an
 // image declaring thousands of channels is refused before they allocate.
 inline constexpr std::uint64_t kMaxBytesPerPixel = 16;
 
@@ -38,4 +39,4 @@ void check_decoded_size(const std::string& path, std::int64_t width, std::int64_
 // directory and its strip tables; for OpenEXR, the headers and offset tables).
 void check_image_header(const std::string& path, std::uint64_t max_pixels);
 
-}  // namespace pdsgen::analyze
+}  // namespace pdsgen::io
