@@ -120,6 +120,7 @@ add_library(pdsgen_cli_lib STATIC
   cli/options.cpp
   cli/progress.cpp
   cli/run.cpp
+  cli/spacing_map.cpp
   cli/summary.cpp
 )
 target_include_directories(pdsgen_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli)

@@ -22,6 +22,10 @@ const FieldOptions kFieldOptions{
     {"layout", "--layout"},
     {"mask", "--mask"},
     {"input", "--input"},
+    {"density", "--density"},        // the CLI's name for a density SpacingMap (spacing_map.h)
+    {"radius_map", "--radius-map"},  // and for a radius map
+    {"radius_max", "--radius-max"},
+    {"conflict", "--conflict"},
 };
 
 }  // namespace

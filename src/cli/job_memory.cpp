@@ -8,7 +8,8 @@
 //   kMinBytesPerPoint bytes of file, each (d + 1) doubles in vectors that may have doubled
 //   their capacity while growing;
 // - writing: every channel's points or ranks plus the largest output's buffers
-//   (io::output_peak_bytes).
+//   (io::output_peak_bytes);
+// - a map (--density, --radius-map): its float texels, in every phase.
 #include "job_memory.h"
 
 #include <sys/stat.h>
@@ -73,6 +74,9 @@ JobMemory job_memory_reading(const Options& options, double input_bytes) {
     consider(channels * per_channel + io::output_peak_bytes(plan, params, options.channels, points),
              "writing '" + plan.path + "'");
   }
+  // A map (--density) stays for the whole job.
+  if (params.spacing)
+    peak.bytes += sizeof(float) * static_cast<double>(params.spacing->values.size());
   return peak;
 }
 

@@ -3,6 +3,7 @@
 // so that every usage error is reported before any sampling.
 #include "options.h"
 
+#include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include "arguments.h"
 #include "command_line.h"
 #include "diagnostics.h"
+#include "pdsgen/io/slice_counter.h"
 #include "pdsgen/rng.h"
 #include "pdsgen/version.h"
 
@@ -39,6 +41,11 @@ struct Arguments {
   std::string mask = "dots";
   int channels = 1;
   std::string input;
+  std::string density;
+  std::string radius_map;
+  double radius_max = 0;
+  std::string conflict = "max";
+  int map_depth = 0;
   std::string layout = "slices";
   bool normalize = false;
   bool json = false;
@@ -57,6 +64,7 @@ const Names<io::Format> kStreamFormats{{std::string(io::name(io::Format::csv)), 
                                        {std::string(io::name(io::Format::txt)), io::Format::txt},
                                        {std::string(io::name(io::Format::json)), io::Format::json}};
 const Names<io::VolumeLayout> kLayouts = names_from(io::kLayoutNames);
+const Names<ConflictRule> kConflicts = names_from(io::kConflictNames);
 
 // CLI11 converts "-1" to 2^64-1 for unsigned options; refuse signs instead.
 const CLI::Validator kUnsigned(
@@ -91,6 +99,11 @@ struct App {
   CLI::Option* type = nullptr;
   CLI::Option* format = nullptr;
   CLI::Option* layout = nullptr;
+  CLI::Option* density = nullptr;
+  CLI::Option* radius_map = nullptr;
+  CLI::Option* radius_max = nullptr;
+  CLI::Option* conflict = nullptr;
+  CLI::Option* map_depth = nullptr;
 };
 
 // The arguments recorded in the outputs: all but --threads, which changes how the work is
@@ -213,6 +226,40 @@ std::unique_ptr<App> build_app() {
                  "--tile) instead of sampling [default: sample]")
       ->type_name("FILE")
       ->group(pattern);
+  const std::string spacing = "Variable density (man pdsgen: VARIABLE DENSITY)";
+  cli->density =
+      app.add_option("--density", a.density,
+                     "Relative point density map (PNG/EXR/TIFF, first channel; integer images as "
+                     "value/max), stretched over the tile: radius --radius / v^(1/d), no points "
+                     "where v = 0; 3D: slices named with a counter, or an atlas with --map-depth")
+          ->type_name("FILE")
+          ->group(spacing);
+  cli->radius_map =
+      app.add_option(
+             "--radius-map", a.radius_map,
+             "Radius map in box units instead of a density (values > 0); excludes --density")
+          ->type_name("FILE")
+          ->group(spacing);
+  cli->radius_max = app.add_option("--radius-max", a.radius_max,
+                                   "Largest radius anywhere, a cap where the density is small "
+                                   "[default: from the map's smallest positive value, or its "
+                                   "largest radius]")
+                        ->type_name("R")
+                        ->group(spacing);
+  cli->conflict = app.add_option("--conflict", a.conflict,
+                                 "When two points conflict: max (closer than the larger radius) "
+                                 "or sum (closer than the mean of the radii)")
+                      ->check(one_of(kConflicts))
+                      ->type_name(names_of(kConflicts))
+                      ->capture_default_str()
+                      ->group(spacing);
+  cli->map_depth = app.add_option("--map-depth", a.map_depth,
+                                  "A 3D tile's map is one atlas image of D slices (like "
+                                  "--layout atlas)")
+                       ->check(kInteger)
+                       ->check(CLI::Range(1, 65536))
+                       ->type_name("D")
+                       ->group(spacing);
   app.add_flag("--normalize", a.normalize,
                "Point lists: write coordinates divided by the tile extents (in [0, 1])")
       ->group(output);
@@ -273,6 +320,30 @@ std::uint64_t parse_count(const std::string& text) {
   throw UsageError{"--count: '" + text + "' is not a whole number of points below 2^64"};
 }
 
+// The map options: one map, and its options only with it.
+void check_map_conflicts(const App& cli, io::Mask mask) {
+  const Arguments& a = cli.args;
+  const bool density = cli.density->count() > 0, radius_map = cli.radius_map->count() > 0;
+  if (density && radius_map) {
+    throw UsageError{"--density: cannot be combined with --radius-map (one map per run)"};
+  }
+  const std::string map = density ? "--density" : "--radius-map";
+  if (!density && !radius_map) {
+    for (const CLI::Option* option : {cli.radius_max, cli.conflict, cli.map_depth}) {
+      if (option->count() > 0) {
+        throw UsageError{option->get_name() + ": applies with --density or --radius-map only"};
+      }
+    }
+    return;
+  }
+  if (!a.input.empty()) {
+    throw UsageError{map + ": cannot be combined with --input (the points are read, not sampled)"};
+  }
+  if (mask == io::Mask::threshold) {
+    throw UsageError{map + ": cannot be combined with --mask threshold"};
+  }
+}
+
 // Pairs of options that cannot be combined. Checked here rather than with CLI11's excludes(),
 // whose help text lists the pairs in an order that changes from run to run.
 void check_conflicts(const App& cli) {
@@ -306,6 +377,7 @@ void check_conflicts(const App& cli) {
           "point sets)"};
     }
   }
+  check_map_conflicts(cli, mask);
   if (!a.input.empty()) {
     if (cli.time->count() > 0 || cli.count->count() > 0) {
       throw UsageError{
@@ -383,6 +455,48 @@ std::string resolved_path(const std::string& path) {
   return ((error ? absolute.parent_path() : directory) / absolute.filename()).string();
 }
 
+// --density / --radius-map with --radius-max and --map-depth, checked against the tile (the file
+// itself is read by run()).
+MapFile map_file(const App& cli, const SamplerParams& params) {
+  const Arguments& a = cli.args;
+  MapFile map;
+  if (cli.density->count() == 0 && cli.radius_map->count() == 0) return map;
+  map.kind = cli.density->count() > 0 ? SpacingKind::density : SpacingKind::radius;
+  map.path = map.kind == SpacingKind::density ? a.density : a.radius_map;
+  map.atlas_depth = a.map_depth;
+  const std::string option = map_option(map.kind);
+  if (map.path.empty()) throw UsageError{option + ": needs a file name"};
+  if (cli.radius_max->count() > 0) {
+    if (!(std::isfinite(a.radius_max) && a.radius_max > 0)) {
+      throw UsageError{"--radius-max: must be a finite number above 0"};
+    }
+    if (map.kind == SpacingKind::density && a.radius_max < params.radius) {
+      throw UsageError{
+          fmt::format("--radius-max: {} is below --radius {} (the radius where the "
+                      "density is 1; smaller densities have larger radii)",
+                      a.radius_max, params.radius)};
+    }
+  }
+  std::string error;
+  const bool slices = io::find_slice_counter(map.path, error).has_value();
+  if (!error.empty()) throw UsageError{option + ": '" + map.path + "': " + error};
+  if (params.dimension == 2) {
+    if (slices) {
+      throw UsageError{option + ": '" + map.path +
+                       "' names slices of a 3D map; a 2D tile takes one image"};
+    }
+    if (cli.map_depth->count() > 0) throw UsageError{"--map-depth: applies to 3D tiles only"};
+  } else if (slices && cli.map_depth->count() > 0) {
+    throw UsageError{"--map-depth: '" + map.path +
+                     "' names slices; --map-depth splits one atlas image"};
+  } else if (!slices && cli.map_depth->count() == 0) {
+    throw UsageError{option +
+                     ": a 3D tile needs a 3D map: slices named with a counter "
+                     "(map_%03d.png) or one atlas image with --map-depth D"};
+  }
+  return map;
+}
+
 std::vector<io::OutputPlan> output_plans(const App& cli, const SamplerParams& params) {
   const Arguments& a = cli.args;
   if (cli.layout->count() > 0 && params.dimension == 2) {
@@ -438,6 +552,9 @@ ParseOutcome parse_options(const std::vector<std::string>& args, std::ostream& o
     options.mask = value_of(kMasks, cli->args.mask);
     options.channels = cli->args.channels;
     options.input = cli->args.input;
+    options.map = map_file(*cli, options.sampler);
+    options.map_radius_max = cli->radius_max->count() > 0 ? cli->args.radius_max : 0.0;
+    options.sampler.conflict = value_of(kConflicts, cli->args.conflict);
     if (options.mask == io::Mask::threshold) {
       ThresholdParams& t = options.threshold;
       t.dimension = options.sampler.dimension;

@@ -12,6 +12,7 @@
 #include "pdsgen/io/output.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/sampler.h"
+#include "spacing_map.h"
 
 namespace pdsgen::cli {
 
@@ -32,6 +33,11 @@ struct Options {
   int channels = 1;
   // --input: rasterize this point list instead of sampling.
   std::string input;
+  // --density or --radius-map: read by run() into sampler.spacing (parsing reads no file),
+  // with map_radius_max (--radius-max, 0 when not given) as its radius_max. sampler.conflict
+  // holds --conflict.
+  MapFile map;
+  double map_radius_max = 0;
   // --mask threshold: the mask's parameters (radius 0 when --radius was not given).
   ThresholdParams threshold;
   // Print a JSON summary on stdout instead of the summary line.

@@ -36,16 +36,22 @@ bool has_image(const Options& options) {
 }
 
 // Below R = sqrt(2) two points can fall into one pixel: the image then shows fewer dots than
-// there are points.
-std::string lossy_dots_warning(const Options& options) {
+// there are points. With a map, R is its smallest radius.
+std::string lossy_dots_warning(const Options& options, double smallest_radius) {
   if (options.quiet || !has_image(options) || options.mask != io::Mask::dots ||
-      !options.input.empty() || options.sampler.radius >= std::sqrt(2.0)) {
+      !options.input.empty() || smallest_radius >= std::sqrt(2.0)) {
     return "";
+  }
+  if (!options.map.path.empty()) {
+    return fmt::format(
+        "pdsgen: warning: {}: the smallest radius, {:.3g}, is below sqrt(2): two points can "
+        "share a pixel, so an image can show fewer dots than there are points\n",
+        map_option(options.map.kind), smallest_radius);
   }
   return fmt::format(
       "pdsgen: warning: --radius {} < sqrt(2): two points can share a pixel, so an image can "
       "show fewer dots than there are points\n",
-      options.sampler.radius);
+      smallest_radius);
 }
 
 // A threshold mask stores rank r of N as (r + 0.5) / N. A type with b significant bits keeps
@@ -95,7 +101,11 @@ void warn_if_sub_pixel(const Options& options, const PointSet& points, std::ostr
 // large tile are coarser than the gap between R and the closest pairs.
 void warn_if_float_breaks_radius(const Options& options, const io::Pattern& pattern,
                                  std::ostream& err) {
-  if (options.quiet || !options.input.empty() || pattern.points.empty()) return;
+  // With a map the distance that must hold differs from pair to pair; --type double keeps it.
+  if (options.quiet || !options.input.empty() || !options.map.path.empty() ||
+      pattern.points.empty()) {
+    return;
+  }
   for (const io::OutputPlan& plan : options.outputs) {
     if (plan.format != io::Format::ply || plan.type != io::SampleType::float32) continue;
     const std::size_t close =
@@ -108,19 +118,40 @@ void warn_if_float_breaks_radius(const Options& options, const io::Pattern& patt
   }
 }
 
-}  // namespace
-
-std::string warnings(const Options& options) {
-  return lossy_dots_warning(options) + merged_ranks_warnings(options);
+// Reads the map into options.sampler.spacing and validates the sampler's parameters with it;
+// the map's errors name its option. Returns what the warnings and the provenance need.
+LoadedMap attach_map(Options& options) {
+  LoadedMap loaded = load_spacing_map(options.map, options.sampler, options.map_radius_max);
+  options.sampler.spacing = loaded.map;
+  try {
+    options.sampler.validate();
+  } catch (const Error& e) {
+    if (e.field() != "spacing") throw;
+    std::string message = e.what();
+    if (message.rfind("spacing: ", 0) == 0) message.erase(0, 9);
+    throw Error(e.code(), map_field(options.map.kind), options.map.path + ": " + message);
+  }
+  return loaded;
 }
 
-ExitCode run(const Options& options, Console& console) {
+}  // namespace
+
+std::string warnings(const Options& options, double smallest_radius) {
+  return lossy_dots_warning(options,
+                            smallest_radius > 0 ? smallest_radius : options.sampler.radius) +
+         merged_ranks_warnings(options);
+}
+
+ExitCode run(const Options& given, Console& console) {
+  Options options = given;  // the map, once read, joins the sampler's parameters
   try {
+    LoadedMap map;
+    if (!options.map.path.empty()) map = attach_map(options);
     check_memory_budget(options);
     for (const io::OutputPlan& plan : options.outputs) {
       if (io::is_image(plan.format)) io::load_image_writer(plan.path);
     }
-    console.err << warnings(options);
+    console.err << warnings(options, map.smallest_radius);
     Progress progress(console.err, options.progress.value_or(console.err_is_terminal));
     // One pass per channel; the fraction shown spans all of them.
     std::size_t shown = 0;
@@ -186,7 +217,7 @@ ExitCode run(const Options& options, Console& console) {
     }
 
     const io::Provenance provenance{version_text(), options.command_line, options.sampler,
-                                    options.input};
+                                    options.input,  options.map.path,     map.hash};
     io::StagedFiles staging;
     std::size_t total = 0;
     for (const io::OutputPlan& plan : options.outputs) {
@@ -210,7 +241,8 @@ ExitCode run(const Options& options, Console& console) {
     staging.commit();
     progress.clear();
 
-    RunSummary summary{options.sampler, count, coverage, elapsed, staging.destinations()};
+    RunSummary summary{options.sampler,  count,   coverage, elapsed, staging.destinations(),
+                       options.map.path, map.hash};
     if (options.json) {
       console.out << summary_json(summary, version_text()) << '\n';
     } else if (options.outputs.empty() && !options.quiet) {

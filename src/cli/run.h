@@ -21,8 +21,9 @@ struct Console {
 ExitCode run(const Options& options, Console& console);
 
 // What run() warns about before it starts, one line each (empty under --quiet): dots that can
-// share a pixel (--radius < sqrt(2)), and an image type that cannot keep every rank of a
-// threshold mask distinct (half from 2048 pixels, float from 4096 x 4096).
-std::string warnings(const Options& options);
+// share a pixel (a radius < sqrt(2): `smallest_radius`, that of the map, or --radius when 0),
+// and an image type that cannot keep every rank of a threshold mask distinct (half from 2048
+// pixels, float from 4096 x 4096).
+std::string warnings(const Options& options, double smallest_radius = 0);
 
 }  // namespace pdsgen::cli

@@ -20,8 +20,8 @@ std::string summary_json(const RunSummary& s, const std::string& software) {
   return fmt::format(
       "{{\"software\": {}, \"parameters\": {}, \"points\": {}, \"coverage\": {}, "
       "\"cpu_seconds\": {}, \"files\": [{}]}}",
-      io::json_string(software), io::json_parameters(s.params), s.points, s.coverage, s.cpu_seconds,
-      files);
+      io::json_string(software), io::json_parameters(s.params, {}, s.map_path, s.map_hash),
+      s.points, s.coverage, s.cpu_seconds, files);
 }
 
 }  // namespace pdsgen::cli

@@ -14,6 +14,7 @@ struct RunSummary {
   double coverage = 0;
   double cpu_seconds = 0;  // sampling only, not writing
   std::vector<std::string> files;
+  std::string map_path, map_hash;  // with a map (params.spacing)
 };
 
 // "11411 points, coverage 0.547123, 0.052 CPU seconds"

@@ -3,6 +3,8 @@
 //
 //   {"software": "pdsgen 0.1.0", "command": "...", "parameters": {...}, "normalized": false,
 //    "count": 2, "points": [[x, y], [x, y]]}
+//
+// With a map, "radii": [r, r] follows: each point's radius, in box units.
 #include <fmt/format.h>
 
 #include "file_writer.h"
@@ -17,7 +19,8 @@ void write_json_points(FileWriter& file, const PointSet& points, const Provenanc
   auto out = std::back_inserter(buffer);
   fmt::format_to(out, "{{\n  \"software\": {},\n  \"command\": {},\n  \"parameters\": {},\n",
                  json_string(provenance.software), json_string(provenance.command_line),
-                 json_parameters(provenance.params, provenance.input));
+                 json_parameters(provenance.params, provenance.input, provenance.map_path,
+                                 provenance.map_hash));
   fmt::format_to(out, "  \"normalized\": {},\n  \"count\": {},\n  \"points\": [",
                  normalize ? "true" : "false", points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -28,7 +31,16 @@ void write_json_points(FileWriter& file, const PointSet& points, const Provenanc
     buffer.push_back(']');
     write_if_full(file, buffer);
   }
-  fmt::format_to(out, "{}]\n}}\n", points.size() ? "\n  " : "");
+  fmt::format_to(out, "{}]", points.size() ? "\n  " : "");
+  if (!points.radii.empty()) {
+    fmt::format_to(out, ",\n  \"radii\": [");
+    for (std::size_t i = 0; i < points.radii.size(); ++i) {
+      fmt::format_to(out, "{}{}", i ? ", " : "", points.radii[i]);
+      write_if_full(file, buffer);
+    }
+    buffer.push_back(']');
+  }
+  fmt::format_to(out, "\n}}\n");
   file.write(buffer.data(), buffer.size());
   file.close();
 }

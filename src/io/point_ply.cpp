@@ -35,6 +35,8 @@ void write_ply_points(FileWriter& file, const PointSet& points, const Provenance
   for (int axis = 0; axis < points.dimension; ++axis) {
     header += fmt::format("property {} {}\n", doubles ? "double" : "float", axes[axis]);
   }
+  const bool radii = !points.radii.empty();
+  if (radii) header += fmt::format("property {} radius\n", doubles ? "double" : "float");
   header += "end_header\n";
 
   file.write(header);
@@ -48,6 +50,8 @@ void write_ply_points(FileWriter& file, const PointSet& points, const Provenance
         append_little_endian(block, static_cast<float>(value));
       }
     }
+    if (radii && doubles) append_little_endian(block, points.radii[i]);
+    if (radii && !doubles) append_little_endian(block, static_cast<float>(points.radii[i]));
     write_if_full(file, block);
   }
   file.write(block);

@@ -15,7 +15,8 @@
 
 namespace pdsgen::io::detail {
 
-// .csv (comma-separated, header x,y[,z]) or .txt (space-separated, no header).
+// .csv (comma-separated, header x,y[,z], then ,radius when the points have radii) or .txt
+// (space-separated, no header, never radii).
 void write_text_points(FileWriter& file, const PointSet& points, Format format, bool normalize);
 
 void write_json_points(FileWriter& file, const PointSet& points, const Provenance& provenance,

@@ -53,6 +53,18 @@ std::vector<std::pair<std::string, std::string>> provenance_fields(const Provena
       {"radius", fmt::format("{}", p.radius)},     {"tile", tile_text(p)},
       {"boundary", std::string(name(p.boundary))},
   };
+  if (p.spacing) {
+    const SpacingMap& map = *p.spacing;
+    fields.emplace_back(std::string(name_in(kSpacingKindNames, map.kind)), provenance.map_path);
+    std::string size;
+    for (int axis = 0; axis < p.dimension; ++axis) {
+      size += fmt::format("{}{}", axis ? "x" : "", map.size[axis]);
+    }
+    fields.emplace_back("map_size", size);
+    fields.emplace_back("map_hash", provenance.map_hash);
+    if (map.radius_max > 0) fields.emplace_back("radius_max", fmt::format("{}", map.radius_max));
+    fields.emplace_back("conflict", std::string(name_in(kConflictNames, p.conflict)));
+  }
   if (!provenance.input.empty()) {
     fields.emplace_back("input", provenance.input);
   } else {

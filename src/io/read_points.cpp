@@ -249,13 +249,15 @@ std::size_t saturated(std::size_t a, std::size_t b, std::size_t c) {
   return a * b + c;
 }
 
-// .csv and .txt: one point per line. A .csv may start with the header x,y or x,y,z. Standard
+// .csv and .txt: one point per line. A .csv may start with the header x,y or x,y,z, and
+// ",radius" after it. Standard
 // input has no extension: `comma` is then decided by the first line that is not a comment.
 int read_text(Source& source, std::optional<bool> comma_known, Sink& sink) {
   const std::string& path = source.name();
   Lines lines(source);
   bool comma = comma_known.value_or(false);
   int dimension = 0;
+  std::size_t ignored = 0;  // trailing columns that are no coordinate (a header's "radius")
   bool first_content = true;
   std::vector<double> point;
   while (!lines.done()) {
@@ -273,12 +275,19 @@ int read_text(Source& source, std::optional<bool> comma_known, Sink& sink) {
       if (comma && parse_double(fields[0], probe) == Parsed::not_number) {
         std::vector<std::string> names;
         for (const std::string_view field : fields) names.push_back(lowercase(trim(field)));
+        // A last column "radius" (pdsgen's points sampled with a map) is read and ignored.
+        if (names.size() > 2 && names.back() == "radius") {
+          names.pop_back();
+          ignored = 1;
+        }
         if (names == std::vector<std::string>{"x", "y"}) {
           dimension = 2;
         } else if (names == std::vector<std::string>{"x", "y", "z"}) {
           dimension = 3;
         } else {
-          bad(path, where, "expected the header x,y or x,y,z, found " + quoted(content));
+          bad(path, where,
+              "expected the header x,y or x,y,z (and optionally ,radius), found " +
+                  quoted(content));
         }
         sink.begin(dimension, where);
         continue;
@@ -293,8 +302,11 @@ int read_text(Source& source, std::optional<bool> comma_known, Sink& sink) {
       dimension = static_cast<int>(point.size());
       sink.begin(dimension, where);
     }
-    if (point.size() != static_cast<std::size_t>(dimension)) {
-      bad(path, where, fmt::format("expected {} coordinates, found {}", dimension, point.size()));
+    if (point.size() != static_cast<std::size_t>(dimension) + ignored) {
+      bad(path, where,
+          ignored ? fmt::format("expected {} coordinates and a radius, found {} values", dimension,
+                                point.size())
+                  : fmt::format("expected {} coordinates, found {}", dimension, point.size()));
     }
     sink.point(point.data(), where);
   }

@@ -50,6 +50,7 @@ pybind11_add_module(pdsgen_python MODULE
   long_call.cpp
   module.cpp
   pixels.cpp
+  spacing.cpp
 )
 set_target_properties(pdsgen_python PROPERTIES OUTPUT_NAME pdsgen)
 target_link_libraries(pdsgen_python PRIVATE pdsgen::core_internal pdsgen_cli_lib pdsgen_flags)

@@ -23,7 +23,7 @@ whose estimated memory exceeds max_memory raises MemoryError before allocating a
 )";
 
 inline constexpr const char* kSampleDoc =
-    R"(sample(tile=512, radius=4.0, *, dim=None, seed=1, boundary='periodic', time=None, count=None, normalize=False, return_times=False, max_memory=2**33, progress=None, threads=None)
+    R"(sample(tile=512, radius=4.0, *, dim=None, seed=1, boundary='periodic', time=None, count=None, normalize=False, return_times=False, max_memory=2**33, progress=None, threads=None, density=None, radius_map=None, radius_max=None, conflict='max', return_radii=False)
 
 Sample a Poisson-disk point set: random sequential adsorption (naive dart throwing of a
 Poisson process, a dart kept when it is at least `radius` from every kept point), run to
@@ -33,8 +33,9 @@ exact: no approximation of the law.
 Returns an (N, d) float64 C-contiguous array of coordinates in [0, extent) per axis (or
 [0, 1) with normalize=True), in the sampler's order (a sweep of the grid, roughly row by
 row); with return_times=True a tuple (points, times), times an (N,) float64 array of the
-dimensionless arrival times (sort by it for arrival order). The arrays own the sampler's
-buffers: nothing is copied.
+dimensionless arrival times (sort by it for arrival order); with return_radii=True (a map
+only) the (N,) float64 radius of each point comes last: (points, radii) or
+(points, times, radii). The arrays own the sampler's buffers: nothing is copied.
 
 Guarantees:
 - every pair of points is at least `radius` apart (torus metric when periodic);
@@ -65,12 +66,30 @@ threads      None (the machine's hardware threads) or 1 to 1024. Sampling itself
              one thread for now; masks and rasterizing share the work. The result is the
              same for every count.
 
+Variable density (as the CLI's --density, --radius-map, --radius-max and --conflict; man
+pdsgen, VARIABLE DENSITY):
+density      None, or a float32/float64 array of relative point densities >= 0: shape
+             (H, W) for a 2D tile, (D, H, W) for a 3D one (row 0 at y = 0, as mask()
+             returns images), any resolution, stretched over the tile and interpolated
+             linearly (periodically when the boundary is). The radius at x is
+             radius / v(x)**(1/d), capped at radius_max; v = 1 gives `radius`, and no point
+             lies where v = 0. Converted to C-ordered float32; integer arrays are refused
+             (divide an 8-bit image by 255.0).
+radius_map   None, or an array as for density holding radii (> 0, box units) instead.
+radius_max   the largest radius anywhere (default: radius / (smallest positive
+             density)**(1/d), or the radius map's largest value); >= radius for a density.
+conflict     'max': two points conflict when closer than the larger of their radii (no
+             point within its own radius of another); 'sum': closer than the mean of the
+             two (hard balls of diameter r).
+return_radii also return each point's radius (with a map).
+`radius` remains the unit of time (tau = t * volume of a ball of radius radius/2).
+
 Raises TypeError or ValueError naming the argument, MemoryError over max_memory, and
 KeyboardInterrupt on Ctrl-C.
 )";
 
 inline constexpr const char* kMaskDoc =
-    R"(mask(kind='dots', tile=512, radius=None, *, dim=None, seed=1, channels=1, dtype='float32', boundary='periodic', time=None, count=None, max_memory=2**33, progress=None, threads=None)
+    R"(mask(kind='dots', tile=512, radius=None, *, dim=None, seed=1, channels=1, dtype='float32', boundary='periodic', time=None, count=None, max_memory=2**33, progress=None, threads=None, density=None, radius_map=None, radius_max=None, conflict='max')
 
 Make a mask image as a NumPy array, as `pdsgen --mask KIND` writes it, with one pixel per
 unit of the tile. Shape (H, W) in 2D and (D, H, W) in 3D, with a last axis of `channels`
@@ -95,8 +114,9 @@ channels     1 to 4 independent patterns (channel 0 uses `seed`, the others seed
              from it, as the CLI's --channels).
 dtype        'uint8', 'uint16', 'float16', 'float32' (default) or 'float64'; integer types
              hold round(value * max), as the CLI's images do.
-dim, seed, boundary, time, count, max_memory, progress, threads: as for sample() (time,
-             count and 'bounded' do not apply to threshold masks).
+dim, seed, boundary, time, count, max_memory, progress, threads, density, radius_map,
+radius_max, conflict: as for sample() (time, count, 'bounded' and the maps do not apply to
+             threshold masks). mask('dots', tile=(512, 512), density=d) stipples d.
 
 Deterministic: the same arguments give the same array, equal to the pixels of the CLI's image
 of the same pattern. Raises TypeError or ValueError naming the argument, MemoryError over

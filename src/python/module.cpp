@@ -19,6 +19,7 @@
 #include "pdsgen/sampler.h"
 #include "pdsgen/version.h"
 #include "pixels.h"
+#include "spacing.h"
 
 namespace pdsgen::python {
 namespace {
@@ -92,11 +93,18 @@ std::vector<float> rasterize_kind(const PointSet& points, io::Mask kind, std::ui
 py::object sample(py::handle tile, py::handle radius, py::handle dim, py::handle seed,
                   py::handle boundary, py::handle time, py::handle count, py::handle normalize,
                   py::handle return_times, py::handle max_memory, py::handle progress,
-                  py::handle threads) {
+                  py::handle threads, py::handle density, py::handle radius_map,
+                  py::handle radius_max, py::handle conflict, py::handle return_radii) {
   SamplerParams params = pattern_params(tile, dim, radius, seed, boundary, max_memory, threads);
   read_stop(time, count, params);
   const bool divide = read_bool(normalize, "normalize");
   const bool with_times = read_bool(return_times, "return_times");
+  const bool with_radii = read_bool(return_radii, "return_radii");
+  read_spacing(density, radius_map, radius_max, conflict, params);
+  if (with_radii && !params.spacing) {
+    raise_value_error("return_radii: applies with density or radius_map");
+  }
+  if (params.spacing) validate_with_spacing(params);
   LongCall call(progress);
   PointSet points = call.run([&] {
     params.validate();
@@ -110,15 +118,19 @@ py::object sample(py::handle tile, py::handle radius, py::handle dim, py::handle
     }
   }
   py::array positions = hand_over(std::move(points.positions), {n, points.dimension});
-  if (!with_times) return std::move(positions);
-  py::array times = hand_over(std::move(points.times), {n});
-  return py::make_tuple(positions, times);
+  if (!with_times && !with_radii) return std::move(positions);
+  py::tuple result(1 + with_times + with_radii);
+  result[0] = positions;
+  if (with_times) result[1] = hand_over(std::move(points.times), {n});
+  if (with_radii) result[with_times ? 2 : 1] = hand_over(std::move(points.radii), {n});
+  return std::move(result);
 }
 
 py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::handle dim,
                py::handle seed, py::handle channels_arg, py::handle dtype, py::handle boundary,
                py::handle time, py::handle count, py::handle max_memory, py::handle progress,
-               py::handle threads) {
+               py::handle threads, py::handle density, py::handle radius_map, py::handle radius_max,
+               py::handle conflict) {
   const auto kind = static_cast<io::Mask>(read_choice(kind_name, "kind", kKinds));
   const bool threshold = kind == io::Mask::threshold;
   const py::object default_radius = threshold ? py::float_(0.0) : py::float_(4.0);
@@ -136,6 +148,11 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
   if (threshold && params.boundary != Boundary::periodic) {
     raise_value_error("boundary: threshold masks are always periodic");
   }
+  if (threshold && !(density.is_none() && radius_map.is_none())) {
+    raise_value_error(std::string(density.is_none() ? "radius_map" : "density") +
+                      ": does not apply to threshold masks");
+  }
+  if (!threshold) read_spacing(density, radius_map, radius_max, conflict, params);
   LongCall call(progress);
   cli::Options job;  // for the CLI's memory estimate of the same job
   job.mask = kind;
@@ -151,12 +168,13 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
       mask_params.radius = params.radius;
       mask_params.threads = params.threads;
       mask_params.validate();
-    } else {
+    } else if (!params.spacing) {
       params.validate();
     }
   } catch (const Error& error) {
     raise_error(error);
   }
+  if (params.spacing) validate_with_spacing(params);
   job.sampler = params;
   job.threshold = mask_params;
   check_budget(cli::job_memory(job).bytes, params.max_memory_bytes);
@@ -307,13 +325,18 @@ PYBIND11_MODULE(pdsgen, m) {
         py::arg("boundary") = "periodic", py::arg("time") = py::none(),
         py::arg("count") = py::none(), py::arg("normalize") = false,
         py::arg("return_times") = false, py::arg("max_memory") = std::uint64_t{8} << 30,
-        py::arg("progress") = py::none(), py::arg("threads") = py::none());
+        py::arg("progress") = py::none(), py::arg("threads") = py::none(),
+        py::arg("density") = py::none(), py::arg("radius_map") = py::none(),
+        py::arg("radius_max") = py::none(), py::arg("conflict") = "max",
+        py::arg("return_radii") = false);
   m.def("mask", &mask, kMaskDoc, py::arg("kind") = "dots", py::arg("tile") = 512,
         py::arg("radius") = py::none(), py::kw_only(), py::arg("dim") = py::none(),
         py::arg("seed") = 1, py::arg("channels") = 1, py::arg("dtype") = "float32",
         py::arg("boundary") = "periodic", py::arg("time") = py::none(),
         py::arg("count") = py::none(), py::arg("max_memory") = std::uint64_t{8} << 30,
-        py::arg("progress") = py::none(), py::arg("threads") = py::none());
+        py::arg("progress") = py::none(), py::arg("threads") = py::none(),
+        py::arg("density") = py::none(), py::arg("radius_map") = py::none(),
+        py::arg("radius_max") = py::none(), py::arg("conflict") = "max");
   m.def("rasterize", &rasterize, kRasterizeDoc, py::arg("points"), py::arg("tile"),
         py::arg("kind") = "dots", py::kw_only(), py::arg("radius") = 4.0, py::arg("seed") = 1,
         py::arg("channels") = 1, py::arg("dtype") = "float32", py::arg("boundary") = "periodic",

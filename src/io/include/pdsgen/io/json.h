@@ -18,6 +18,9 @@ std::string json_string(std::string_view text);
 // A JSON object with the sampling parameters: dimension, tile (array), radius, seed, boundary,
 // stop, and time or count when they apply.
 // With `input` (points read with --input), "input": FILE takes the place of the stop rule.
-std::string json_parameters(const SamplerParams& params, std::string_view input = {});
+// With a map (params.spacing): "density" or "radius_map": `map_path`, "map_size", "map_hash":
+// `map_hash`, "radius_max" when given and "conflict", after the boundary.
+std::string json_parameters(const SamplerParams& params, std::string_view input = {},
+                            std::string_view map_path = {}, std::string_view map_hash = {});
 
 }  // namespace pdsgen::io

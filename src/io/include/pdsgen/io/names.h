@@ -35,6 +35,10 @@ inline constexpr Named<Boundary> kBoundaryNames[] = {{"periodic", Boundary::peri
                                                      {"bounded", Boundary::bounded}};
 inline constexpr Named<StopRule> kStopRuleNames[] = {
     {"saturation", StopRule::saturation}, {"time", StopRule::time}, {"count", StopRule::count}};
+inline constexpr Named<ConflictRule> kConflictNames[] = {{"max", ConflictRule::max},
+                                                         {"sum", ConflictRule::sum}};
+inline constexpr Named<SpacingKind> kSpacingKindNames[] = {{"density", SpacingKind::density},
+                                                           {"radius_map", SpacingKind::radius}};
 
 // The name of `value` in `table`; "?" for a value the table lacks.
 template <typename Enum, std::size_t N>

@@ -21,11 +21,15 @@ struct Provenance {
   // --input: the file the points were read from; then nothing was sampled and no stop rule
   // applies (the seed still derives cells values, the radius scales integer distances).
   std::string input;
+  // With a map (params.spacing): the file it was read from and a hash of its texels.
+  std::string map_path;
+  std::string map_hash;
 };
 
 // Ordered (key, value) pairs, the same in every format: software, seed, radius, tile, boundary,
-// stop (and time or count) or, for points read with --input, input, then command. Numbers use the
-// shortest text that reads back exactly.
+// with a map its file (density or radius_map), map_size, map_hash, radius_max when given and
+// conflict, then stop (and time or count) or, for points read with --input, input, then command.
+// Numbers use the shortest text that reads back exactly.
 std::vector<std::pair<std::string, std::string>> provenance_fields(const Provenance& provenance);
 
 // "512x512" or "16x16x8".
