@@ -99,19 +99,34 @@ DecodedImage read_one(const std::string& path, std::uint64_t budget) {
       static_cast<std::size_t>(spec.width) * static_cast<std::size_t>(spec.height);
   img.values.resize(n);
   const OIIO::TypeDesc::BASETYPE base = static_cast<OIIO::TypeDesc::BASETYPE>(spec.format.basetype);
-  bool ok = false;
-  if (base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::UINT16) {
-    // Read integers as integers: a 16-bit rank must not pass through a float conversion.
-    std::vector<std::uint16_t> px(n);
-    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, px.data());
-    const bool eight = base == OIIO::TypeDesc::UINT8;
-    img.levels = eight ? 256 : 65536;
-    // OIIO widens 8-bit data to 16 bits by v * 257.
-    for (std::size_t i = 0; i < n; ++i) img.values[i] = eight ? px[i] / 257 : px[i];
-  } else {
-    std::vector<float> px(n);
-    ok = in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data());
-    for (std::size_t i = 0; i < n; ++i) img.values[i] = px[i];
+  // Read integers as integers: a 16-bit rank must not pass through a float conversion.
+  const bool integer = base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::UINT16;
+  const bool eight = base == OIIO::TypeDesc::UINT8;
+  if (integer) img.levels = eight ? 256 : 65536;
+  // Scanline files row by row, every channel: read_image() with a conversion allocates a
+  // buffer of 64 MiB whatever the image's size; a row costs its own bytes only. Tiled files
+  // (OpenEXR) have no rows to read: read_image(), channel 0 as one row of the whole image.
+  const bool tiled = spec.tile_width > 0;
+  const auto width = static_cast<std::size_t>(spec.width);
+  const std::size_t channels = tiled ? 1 : static_cast<std::size_t>(spec.nchannels);
+  const std::size_t row = tiled ? n : width * channels;
+  std::vector<std::uint16_t> ints(integer ? row : 0);
+  std::vector<float> floats(integer ? 0 : row);
+  // Channel 0 of pixel i of the buffer; OIIO widens 8-bit data to 16 bits by v * 257.
+  const auto value = [&](std::size_t i) -> double {
+    return integer ? (eight ? ints[i] / 257 : ints[i]) : floats[i];
+  };
+  bool ok = true;
+  if (tiled) {
+    ok = integer ? in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, ints.data())
+                 : in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, floats.data());
+    for (std::size_t i = 0; i < n && ok; ++i) img.values[i] = value(i);
+  }
+  for (int y = 0; y < spec.height && ok && !tiled; ++y) {
+    ok = integer ? in->read_scanline(spec.y + y, spec.z, OIIO::TypeDesc::UINT16, ints.data())
+                 : in->read_scanline(spec.y + y, spec.z, OIIO::TypeDesc::FLOAT, floats.data());
+    double* const out = img.values.data() + static_cast<std::size_t>(y) * width;
+    for (std::size_t x = 0; x < width && ok; ++x) out[x] = value(x * channels);
   }
   if (!ok) fail_with(in->geterror());
   in->close();

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -19,6 +20,7 @@
 
 #include "cli.h"
 #include "harness.h"
+#include "images.h"
 
 namespace {
 
@@ -447,6 +449,95 @@ std::vector<Case> bad_files() {
   return cases;
 }
 
+// --density and --radius-map: the map options and the map files (written by check_table).
+std::vector<Case> bad_maps() {
+  const std::string ok = "@/map_ok.png";
+  return {
+      {G,
+       {"--density", ok, "--radius-map", ok},
+       2,
+       "--density: cannot be combined with --radius-map"},
+      {G, {"--density", ""}, 2, "--density: needs a file name"},
+      {G, {"--radius-max", "8"}, 2, "--radius-max: applies with --density or --radius-map only"},
+      {G, {"--conflict", "sum"}, 2, "--conflict: applies with --density or --radius-map only"},
+      {G, {"--map-depth", "4"}, 2, "--map-depth: applies with --density or --radius-map only"},
+      {G, {"--density", ok, "--conflict", "min"}, 2, "--conflict: 'min' is not one of max|sum"},
+      {G, {"--density", ok, "--radius-max", "2"}, 2, "--radius-max: 2 is below --radius 4"},
+      {G, {"--density", ok, "--radius-max", "0"}, 2, "--radius-max: must be a finite number"},
+      {G, {"--density", ok, "--radius-max", "-3"}, 2, "--radius-max: must be a finite number"},
+      {G, {"--density", ok, "--radius-max", "nan"}, 2, "--radius-max"},
+      {G, {"--density", ok, "--radius-max", "inf"}, 2, "--radius-max: must be a finite number"},
+      {G, {"--radius-map", ok, "--radius-max", "0"}, 2, "--radius-max: must be a finite number"},
+      {G, {"--density", ok, "--map-depth", "2"}, 2, "--map-depth: applies to 3D tiles only"},
+      {G,
+       {"--tile", "32x32x32", "--density", ok, "--map-depth", "0"},
+       2,
+       "--map-depth: Value 0 not in range"},
+      {G,
+       {"--tile", "32", "--input", "@/ok.csv", "--density", ok, "-o", "@/m.png"},
+       2,
+       "--density: cannot be combined with --input"},
+      {G,
+       {"--mask", "threshold", "--radius-map", ok, "-o", "@/m.png"},
+       2,
+       "--radius-map: cannot be combined with --mask threshold"},
+      // A map of the wrong dimension.
+      {G,
+       {"--density", "@/s_%03d.png"},
+       2,
+       "--density: '@/s_%03d.png' names slices of a 3D map; a 2D tile takes one image"},
+      {G, {"--tile", "32x32x32", "--radius", "3", "--density", ok}, 2, "a 3D tile needs a 3D map"},
+      {G,
+       {"--tile", "32x32x32", "--radius", "3", "--density", "@/s_%03d.png", "--map-depth", "2"},
+       2,
+       "--map-depth: '@/s_%03d.png' names slices"},
+      {G, {"--density", "@/s_%d_%d.png"}, 2, "--density: '@/s_%d_%d.png'"},
+      // Values.
+      {G,
+       {"--density", "@/map_neg.exr"},
+       2,
+       "--density: @/map_neg.exr: texel (2, 1) is -0.5: densities must be >= 0"},
+      {G,
+       {"--density", "@/map_nan.exr"},
+       2,
+       "--density: @/map_nan.exr: texel (3, 0) is nan: a map must be finite"},
+      {G,
+       {"--radius-map", "@/map_inf.exr"},
+       2,
+       "--radius-map: @/map_inf.exr: texel (0, 2) is inf: a map must be finite"},
+      {G,
+       {"--radius-map", "@/map_zero.png"},
+       2,
+       "--radius-map: @/map_zero.png: texel (0, 0) is 0: radii must be > 0"},
+      {G,
+       {"--radius-map", "@/map_neg.exr"},
+       2,
+       "--radius-map: @/map_neg.exr: texel (2, 1) is -0.5: radii must be > 0"},
+      {G,
+       {"--density", "@/map_zero.png"},
+       2,
+       "--density: @/map_zero.png: every texel is 0: no point could be placed"},
+      // Sizes, checked before decoding: 16384^2 texels are over what 1 GiB allows.
+      {G,
+       {"--density", "@/declares.png", "--max-memory", "1G"},
+       2,
+       "--density: @/declares.png: the image declares 16384x16384 pixels, more than the"},
+      // Unreadable files: exit 1, as for --input.
+      {G, {"--density", "@/missing.png"}, 1, "--density: @/missing.png"},
+      {G, {"--density", "@/dir.png"}, 1, "--density: @/dir.png: is a directory"},
+      {G, {"--radius-map", "@/notimage.png"}, 1, "--radius-map: @/notimage.png"},
+      {G, {"--density", "@/declares.png"}, 1, "--density: @/declares.png: PNG: 12 bytes"},
+      {G,
+       {"--tile", "32x32x32", "--radius", "3", "--density", ok, "--map-depth", "5"},
+       1,
+       "--density: @/map_ok.png: a 4x4 image is not an atlas of 5 slices"},
+      {G,
+       {"--tile", "32x32x32", "--radius", "3", "--density", "@/t_%03d.png"},
+       1,
+       "--density: @/t_%03d.png: no slice found"},
+  };
+}
+
 std::string expand(std::string text, const std::string& dir) {
   for (std::size_t at = text.find('@'); at != std::string::npos; at = text.find('@', at)) {
     text.replace(at, 1, dir);
@@ -498,6 +589,22 @@ void check_table(const std::vector<Case>& cases) {
               .exit == pdsgen::cli::ExitCode::success);
   pdsgen::test::write_file(dir / "cut.tif",
                            pdsgen::test::read_file(dir / "full.tif").substr(0, 60000));
+  // Maps of 4 x 4 texels for the --density and --radius-map rows.
+  const auto map = [&](const std::string& name, std::uint64_t levels, double fill,
+                       std::size_t at = 0, double value = 0) {
+    pdsgen::analyze::Mask m;
+    m.size = {4, 4, 1};
+    m.levels = levels;
+    m.values.assign(16, fill);
+    if (at > 0) m.values[at] = value;
+    pdsgen::analyze::write_mask(dir / name, m);
+  };
+  map("map_ok.png", 256, 255);
+  map("map_zero.png", 256, 0);
+  map("map_neg.exr", 0, 1, 4 * 1 + 2, -0.5);
+  map("map_nan.exr", 0, 1, 3, NAN);
+  map("map_inf.exr", 0, 1, 4 * 2, INFINITY);
+  map("s_000.png", 256, 255);
   const std::vector<std::string> before = dir.list();
 
   for (const Case& c : cases) {
@@ -535,6 +642,12 @@ void check_table(const std::vector<Case>& cases) {
 TEST_CASE("bad option values and combinations: exit 2, one line naming the option") {
   const std::vector<Case> cases = bad_options();
   CHECK(cases.size() >= 100);
+  check_table(cases);
+}
+
+TEST_CASE("bad maps and map options: one line naming the option, exit 2 (1 when unreadable)") {
+  const std::vector<Case> cases = bad_maps();
+  CHECK(cases.size() >= 30);
   check_table(cases);
 }
 
