@@ -7,6 +7,7 @@ pdsgen_drop_missing_includes(OpenImageIO::OpenImageIO)
 add_executable(pdsgen_cli_tests
   catch_main.cpp
   harness.cpp
+  test_cli_density.cpp
   test_cli_help.cpp
   test_cli_options.cpp
   test_cli_run.cpp
