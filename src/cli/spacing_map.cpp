@@ -105,10 +105,11 @@ LoadedMap load_spacing_map(const MapFile& file, const SamplerParams& params, dou
   map->size = grid.size;
   map->radius_max = radius_max;
   map->values.resize(grid.values.size());
-  // Integer images span [0, 1]: 8-bit 255 and 16-bit 65535 are 1.
-  const double scale = grid.levels > 0 ? 1.0 / static_cast<double>(grid.levels - 1) : 1.0;
+  // Integer images span [0, 1]: 8-bit 255 and 16-bit 65535 are 1 (v / 255.0 in NumPy gives
+  // the same floats).
+  const double top = grid.levels > 0 ? static_cast<double>(grid.levels - 1) : 1.0;
   for (std::size_t i = 0; i < grid.values.size(); ++i) {
-    map->values[i] = static_cast<float>(grid.values[i] * scale);
+    map->values[i] = static_cast<float>(grid.values[i] / top);
   }
   LoadedMap loaded;
   static_cast<MapFacts&>(loaded) =

@@ -1,6 +1,6 @@
 # The Python module's tests (pytest), each file in a fresh interpreter that imports the module
 # from the build tree, next to the real pdsgen executable for the comparisons.
-set(python_tests arrays bad_arguments cli_equality interrupts references)
+set(python_tests arrays bad_arguments cli_equality density interrupts references)
 foreach(name IN LISTS python_tests)
   add_test(NAME python.${name}
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider

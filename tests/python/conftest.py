@@ -6,6 +6,10 @@ import subprocess
 import pytest
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "engine: samples with a density or radius map")
+
+
 @pytest.fixture(scope="session")
 def pdsgen_exe():
     path = os.environ.get("PDSGEN_EXECUTABLE")
