@@ -152,6 +152,14 @@ TEST_CASE("without the image module, images fail with one line and point lists w
   const Child points = run(copy, {"--tile", "64", "--radius", "4", "-o", "p.csv"}, dir.path);
   CHECK(exit_status(points) == 0);
   CHECK(fs::file_size(dir.path / "p.csv") > 100);
+  // A map is read through the module too, whatever the outputs.
+  std::ofstream(dir.path / "map.png") << "not read";
+  const Child map = run(copy, {"--tile", "64", "--density", "map.png", "-o", "q.csv"}, dir.path);
+  CHECK(exit_status(map) == 1);
+  CHECK(std::count(map.err.begin(), map.err.end(), '\n') == 1);
+  CHECK(map.err.find("pdsgen: error: --density: map.png: the image module is missing: no ") == 0);
+  CHECK(!fs::exists(dir.path / "q.csv"));
+  fs::remove(dir.path / "map.png");
   // Only temporaries pdsgen made are gone; the directory holds what the runs left.
   std::vector<std::string> names;
   for (const auto& entry : fs::directory_iterator(dir.path)) {
