@@ -147,7 +147,8 @@ std::unique_ptr<App> build_app() {
   cli->radius = app.add_option("--radius", a.radius,
                                "Minimum distance R between points, in box units; with --mask "
                                "threshold, the radius of the mask's Poisson-disk level "
-                               "[threshold default: 3]")
+                               "[threshold default: 3]; with a map, the radius where the "
+                               "density is 1 and the unit of --time")
                     ->type_name("R")
                     ->capture_default_str()
                     ->group(pattern);
@@ -418,8 +419,10 @@ SamplerParams sampler_params(const App& cli) {
   // A threshold mask and --input sample no continuous point set: keep the sampler's checks of
   // the tile without its radius rules (extent > 2R, the grid's size and memory), with a radius
   // that makes the grid a few cells. Their own memory is checked with the job's (job_memory.h).
+  // A map's radii are known once run() has read it, which then validates the parameters.
   const bool sampled = value_of(kMasks, a.mask) != io::Mask::threshold && a.input.empty();
-  if (!sampled) {
+  const bool mapped = cli.density->count() > 0 || cli.radius_map->count() > 0;
+  if (!sampled || mapped) {
     if (!(std::isfinite(a.radius) && a.radius > 0)) {
       throw UsageError{"--radius: must be a finite number above 0"};
     }
@@ -437,7 +440,10 @@ SamplerParams sampler_params(const App& cli) {
     params.stop = StopRule::count;
     params.count = parse_count(a.count);
   }
-  params.validate();
+  SamplerParams checked = params;
+  // Whether a count fits depends on the map's radii: run() checks it with the map.
+  if (mapped && checked.stop == StopRule::count) checked.stop = StopRule::saturation;
+  checked.validate();
   params.radius = a.radius;
   return params;
 }

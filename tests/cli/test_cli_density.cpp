@@ -252,9 +252,8 @@ TEST_CASE("a constant density map of 1 gives the bytes of the uniform run", "[de
   }
 }
 
-TEST_CASE(
-    "csv, json and ply carry a radius per point; txt and npy keep x y [z]; the csv reads back",
-    "[density][engine]") {
+TEST_CASE("csv, json and ply carry a radius per point, txt and npy do not, and the csv reads back",
+          "[density][engine]") {
   TempDir dir;
   write_map(dir / "r.exr", 4, 4, OIIO::TypeDesc::FLOAT, [](int x, int y) { return 2 + x + y; });
   const auto result =
