@@ -86,6 +86,42 @@ CASES = [
 ]
 
 
+ONES = np.ones((4, 8))
+# density=, radius_map=, radius_max=, conflict=, return_radii= (a 64 x 64 tile)
+MAP_CASES = [
+    (S, dict(density=[[1.0, 1.0]]), TypeError, "density"),
+    (S, dict(density=np.ones((4, 4), np.uint8)), TypeError, "density"),
+    (S, dict(density=np.ones((4, 4), np.int64)), TypeError, "density"),
+    (S, dict(density=np.ones((4, 4), np.complex64)), TypeError, "density"),
+    (S, dict(radius_map="map.png"), TypeError, "radius_map"),
+    (S, dict(density=np.ones(4)), ValueError, "density"),
+    (S, dict(density=np.ones((2, 4, 4))), ValueError, "density"),
+    (S, dict(tile=(32, 32, 32), radius=3, density=np.ones((4, 4))), ValueError, "density"),
+    (S, dict(density=np.ones((0, 4))), ValueError, "density"),
+    (S, dict(density=-ONES), ValueError, "density"),
+    (S, dict(density=np.full((4, 8), np.nan)), ValueError, "density"),
+    (S, dict(density=np.full((4, 8), np.inf)), ValueError, "density"),
+    (S, dict(density=np.zeros((4, 8))), ValueError, "density"),
+    (S, dict(radius_map=np.zeros((4, 8))), ValueError, "radius_map"),
+    (S, dict(radius_map=-ONES), ValueError, "radius_map"),
+    (S, dict(density=ONES, radius_map=ONES), ValueError, "density"),
+    (S, dict(radius_max=8), ValueError, "radius_max"),
+    (S, dict(conflict="sum"), ValueError, "conflict"),
+    (S, dict(density=ONES, conflict="min"), ValueError, "conflict"),
+    (S, dict(density=ONES, conflict=1), TypeError, "conflict"),
+    (S, dict(density=ONES, radius_max=2), ValueError, "radius_max"),
+    (S, dict(density=ONES, radius_max=0), ValueError, "radius_max"),
+    (S, dict(density=ONES, radius_max=float("nan")), ValueError, "radius_max"),
+    (S, dict(density=ONES, radius_max="8"), TypeError, "radius_max"),
+    (S, dict(return_radii=True), ValueError, "return_radii"),
+    (S, dict(density=ONES, return_radii=1), TypeError, "return_radii"),
+    (S, dict(density=ONES, max_memory=100), MemoryError, "max_memory"),
+    (M, dict(kind="threshold", density=ONES), ValueError, "density"),
+    (M, dict(density=-ONES), ValueError, "density"),
+]
+CASES += [(f, {"tile": 64, **kwargs}, error, name) for f, kwargs, error, name in MAP_CASES]
+
+
 @pytest.mark.parametrize("function,kwargs,error,name", CASES)
 def test_bad_argument(function, kwargs, error, name):
     start = time.perf_counter()

@@ -1,59 +1,12 @@
 # Variable density from Python: density= / radius_map= arrays, radius_max=, conflict= and
-# return_radii=. Bad arguments raise TypeError or ValueError naming the argument; the points
-# equal the CLI's for the same map (8-bit slices written with the `png` module, read by the CLI
-# as value / 255), keep the rule, and follow the map. Tests marked `engine` sample with a map.
-import time
-
+# return_radii=. Bad arguments raise TypeError or ValueError naming the argument (the table is
+# in test_bad_arguments.py; here the texel a message names); the points equal the CLI's for the
+# same map (8-bit slices written with the `png` module, read by the CLI as value / 255), keep
+# the rule, and follow the map. Tests marked `engine` sample with a map.
 import numpy as np
 import pytest
 
 import pdsgen
-
-S, M = pdsgen.sample, pdsgen.mask
-ONES = np.ones((4, 8))
-
-BAD = [
-    (S, dict(density=[[1.0, 1.0]]), TypeError, "density"),
-    (S, dict(density=np.ones((4, 4), np.uint8)), TypeError, "density"),
-    (S, dict(density=np.ones((4, 4), np.int64)), TypeError, "density"),
-    (S, dict(density=np.ones((4, 4), np.complex64)), TypeError, "density"),
-    (S, dict(radius_map="map.png"), TypeError, "radius_map"),
-    (S, dict(density=np.ones(4)), ValueError, "density"),
-    (S, dict(density=np.ones((2, 4, 4))), ValueError, "density"),
-    (S, dict(tile=(32, 32, 32), radius=3, density=np.ones((4, 4))), ValueError, "density"),
-    (S, dict(density=np.ones((0, 4))), ValueError, "density"),
-    (S, dict(density=-ONES), ValueError, "density"),
-    (S, dict(density=np.full((4, 8), np.nan)), ValueError, "density"),
-    (S, dict(density=np.full((4, 8), np.inf)), ValueError, "density"),
-    (S, dict(density=np.zeros((4, 8))), ValueError, "density"),
-    (S, dict(radius_map=np.zeros((4, 8))), ValueError, "radius_map"),
-    (S, dict(radius_map=-ONES), ValueError, "radius_map"),
-    (S, dict(density=ONES, radius_map=ONES), ValueError, "density"),
-    (S, dict(radius_max=8), ValueError, "radius_max"),
-    (S, dict(conflict="sum"), ValueError, "conflict"),
-    (S, dict(density=ONES, conflict="min"), ValueError, "conflict"),
-    (S, dict(density=ONES, conflict=1), TypeError, "conflict"),
-    (S, dict(density=ONES, radius_max=2), ValueError, "radius_max"),
-    (S, dict(density=ONES, radius_max=0), ValueError, "radius_max"),
-    (S, dict(density=ONES, radius_max=float("nan")), ValueError, "radius_max"),
-    (S, dict(density=ONES, radius_max="8"), TypeError, "radius_max"),
-    (S, dict(return_radii=True), ValueError, "return_radii"),
-    (S, dict(density=ONES, return_radii=1), TypeError, "return_radii"),
-    (S, dict(density=ONES, max_memory=100), MemoryError, "max_memory"),
-    (M, dict(kind="threshold", density=ONES), ValueError, "density"),
-    (M, dict(density=-ONES), ValueError, "density"),
-]
-
-
-@pytest.mark.parametrize("function,kwargs,error,name", BAD)
-def test_bad_map_argument(function, kwargs, error, name):
-    kwargs = {"tile": 64, **kwargs}
-    start = time.perf_counter()
-    with pytest.raises(error) as raised:
-        function(**kwargs)
-    assert str(raised.value).startswith(name + ": "), str(raised.value)
-    assert "\n" not in str(raised.value)
-    assert time.perf_counter() - start < 0.5
 
 
 def test_a_bad_texel_is_named_in_array_order():
