@@ -148,11 +148,11 @@ py::array mask(py::handle kind_name, py::handle tile, py::handle radius, py::han
   if (threshold && params.boundary != Boundary::periodic) {
     raise_value_error("boundary: threshold masks are always periodic");
   }
-  if (threshold && !(density.is_none() && radius_map.is_none())) {
+  read_spacing(density, radius_map, radius_max, conflict, params);
+  if (threshold && params.spacing) {
     raise_value_error(std::string(density.is_none() ? "radius_map" : "density") +
                       ": does not apply to threshold masks");
   }
-  if (!threshold) read_spacing(density, radius_map, radius_max, conflict, params);
   LongCall call(progress);
   cli::Options job;  // for the CLI's memory estimate of the same job
   job.mask = kind;

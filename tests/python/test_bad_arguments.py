@@ -117,6 +117,8 @@ MAP_CASES = [
     (S, dict(density=ONES, return_radii=1), TypeError, "return_radii"),
     (S, dict(density=ONES, max_memory=100), MemoryError, "max_memory"),
     (M, dict(kind="threshold", density=ONES), ValueError, "density"),
+    (M, dict(kind="threshold", radius_max=3), ValueError, "radius_max"),
+    (M, dict(kind="threshold", conflict="sum"), ValueError, "conflict"),
     (M, dict(density=-ONES), ValueError, "density"),
 ]
 CASES += [(f, {"tile": 64, **kwargs}, error, name) for f, kwargs, error, name in MAP_CASES]
