@@ -5,6 +5,7 @@ add_library(pdsgen_core
   core/nearest_points.cpp
   core/parallel.cpp
   core/sampler.cpp
+  core/sampler_spacing.cpp
   core/sampler_params.cpp
 )
 add_library(pdsgen::core ALIAS pdsgen_core)

@@ -17,6 +17,7 @@ add_executable(pdsgen_tests
   test_rng.cpp
   test_sampler.cpp
   test_sampler_statistics.cpp
+  test_sampler_spacing.cpp
   test_cover_geometry.cpp
   test_plain_exp.cpp
 )

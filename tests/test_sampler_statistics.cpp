@@ -22,32 +22,16 @@
 #include <limits>
 #include <vector>
 
+#include "helpers/estimate.h"
 #include "helpers/reference.h"
 
 using pdsgen::Boundary;
 using pdsgen::SamplerParams;
 using pdsgen::StopRule;
+using pdsgen_test::Estimate;
+using pdsgen_test::estimate;
 
 namespace {
-
-struct Estimate {
-  double mean = 0;
-  double sd = 0;  // sample standard deviation of one run
-  double se = 0;  // standard error of the mean
-  std::size_t runs = 0;
-};
-
-Estimate estimate(const std::vector<double>& values) {
-  Estimate e;
-  e.runs = values.size();
-  for (double v : values) e.mean += v;
-  e.mean /= static_cast<double>(e.runs);
-  double ss = 0;
-  for (double v : values) ss += (v - e.mean) * (v - e.mean);
-  e.sd = std::sqrt(ss / static_cast<double>(e.runs - 1));
-  e.se = e.sd / std::sqrt(static_cast<double>(e.runs));
-  return e;
-}
 
 double box_volume(int dimension, const std::array<double, 3>& extent) {
   double v = 1;

@@ -59,8 +59,15 @@ class BoxMask {
   void clear_ball(std::uint64_t* mask, const double* x) const {
     if constexpr (D == 2) {
       mask[0] &= ~table_boxes(x);
-      return;
+    } else {
+      clear_within(mask, x, limit2_);
     }
+  }
+
+  // The same for a ball of any radius: clears the boxes whose farthest corner is nearer than
+  // sqrt(limit2) to x (the caller's margin-reduced square radius). The 2D table holds one radius;
+  // this search takes any.
+  void clear_within(std::uint64_t* mask, const double* x, double limit2) const {
     // A box can lie inside the ball only if its farther face on every axis is within R; that
     // face is at least a box width away when the centre lies outside the cell's slab along the
     // axis, half a width when inside. Many balls gathered from neighbours fail this at once.
@@ -71,7 +78,7 @@ class BoxMask {
       const double nearest_far = gap > 0 ? gap + width : 0.5 * width;
       reach2 += nearest_far * nearest_far;
     }
-    if (reach2 >= limit2_) return;
+    if (reach2 >= limit2) return;
     AxisOrder order[D];
     for (int a = 0; a < D; ++a) order_axis(a, x[a], order[a]);
     // The boxes along x whose distance is among the m smallest, for every m.
@@ -81,10 +88,14 @@ class BoxMask {
       smallest[m + 1] = smallest[m] | std::uint64_t{1} << order[0].box[m];
     }
     const double* along_x = order[0].value;
-    const double limit = limit2_ - along_x[0];
-    for (int k = 0; order[D - 1].value[k] + order[1].value[0] < limit; ++k) {
-      const double plane = limit2_ - order[D - 1].value[k];
-      const int z = order[D - 1].box[k] * kSide;
+    const double limit = limit2 - along_x[0];
+    // 2D: one plane, the whole limit; 3D: the planes along z in order of distance.
+    const int planes = D == 2 ? 1 : kSide;
+    for (int k = 0; k < planes; ++k) {
+      const double z_part = D == 2 ? 0.0 : order[D - 1].value[k];
+      if (!(z_part + order[1].value[0] < limit)) break;
+      const double plane = limit2 - z_part;
+      const int z = D == 2 ? 0 : order[D - 1].box[k] * kSide;
       for (int n = 0; order[1].value[n] < plane - along_x[0]; ++n) {
         const double row_limit = plane - order[1].value[n];
         // How many x distances are below the limit: a branch-free binary search over 8 values.

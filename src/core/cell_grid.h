@@ -1,6 +1,6 @@
 // Internal to the core: the sampler's grid of cells over a periodic or bounded box, and the
-// neighbourhood of a cell (every cell that can hold a point within R of it), with the shifts
-// that bring a neighbour's points next to the cell across the periodic seams.
+// neighbourhood of a cell (every cell that can hold a point within R of it, R the largest radius),
+// with the shifts that bring a neighbour's points next to the cell across the periodic seams.
 #pragma once
 
 #include <pdsgen/sampler.h>
@@ -22,20 +22,23 @@ class CellGrid {
  public:
   using Index = std::array<std::int64_t, D>;
 
+  // Cells sized for the largest radius (with a map, its largest r): every point that can
+  // conflict with a point of a cell lies in its neighbourhood.
   CellGrid(const SamplerParams& params) {
+    const double radius = cell_radius(params);
     std::uint64_t cells = 1;
     for (int a = 0; a < D; ++a) {
-      cells_[a] = static_cast<std::int64_t>(cells_per_axis(params.extent[a], params.radius));
+      cells_[a] = static_cast<std::int64_t>(cells_per_axis(params.extent[a], radius));
       extent_[a] = params.extent[a];
       side_[a] = extent_[a] / static_cast<double>(cells_[a]);
       stride_[a] = static_cast<std::int64_t>(cells);
       cells *= static_cast<std::uint64_t>(cells_[a]);
       cell_volume_ *= side_[a];
-      reach_[a] = static_cast<int>(std::ceil(params.radius / side_[a]));
+      reach_[a] = static_cast<int>(std::ceil(radius / side_[a]));
     }
     count_ = cells;
     periodic_ = params.boundary == Boundary::periodic;
-    build_offsets(params.radius * params.radius);
+    build_offsets(radius * radius);
     build_wrap_tables();
   }
 

@@ -2,14 +2,15 @@
 // drop sub-cells that no single ball contains but a pair does (see split() in sampler.cpp).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 
 namespace pdsgen::detail {
 
-// True only if the box [lo, hi] lies inside the union of the open balls of squared radius
-// `limit2` around `a` and `b` (D coordinates each). Conservative: callers pass a limit a little
-// below R^2, so rounding can only make it answer false.
+// True only if the box [lo, hi] lies inside the union of the open balls of squared radii
+// `limit_a2` around `a` and `limit_b2` around `b` (D coordinates each). Conservative: callers
+// pass limits a little below the radii's squares, so rounding can only make it answer false.
 //
 // Why the candidates below suffice: the box is inside A u B iff the part of the box outside A
 // lies inside B, i.e. iff the largest squared distance to b over box \ A is below the limit. A
@@ -17,19 +18,20 @@ namespace pdsgen::detail {
 // convex hull. A point of box \ A on the sphere of A inside a face of dimension >= 2 (or inside
 // the box) is the midpoint of a short chord along the sphere's tangent, which stays outside A,
 // so it is not extreme; the extreme points are therefore the box's vertices outside A and the
-// points where the box's edges cross A's sphere.
+// points where the box's edges cross A's sphere. Nothing here needs the two radii to be equal.
 template <int D>
 bool box_inside_two_balls(const double* lo, const double* hi, const double* a, const double* b,
-                          double limit2) {
+                          double limit_a2, double limit_b2) {
+  const double limit2 = limit_a2;
   const auto inside_b = [&](const double* x) {
     double d2 = 0;
     for (int k = 0; k < D; ++k) d2 += (x[k] - b[k]) * (x[k] - b[k]);
-    return d2 < limit2;
+    return d2 < limit_b2;
   };
   // Crossings up to this far beyond an edge (rounding) are moved onto it. Checking a point of the
   // box that is not a candidate only makes the answer more cautious, and the shift (far below
-  // the margin in limit2) cannot turn a true candidate's "outside b" into "inside".
-  const double slack = 1e-9 * std::sqrt(limit2);
+  // the margins in the limits) cannot turn a true candidate's "outside b" into "inside".
+  const double slack = 1e-9 * std::sqrt(std::max(limit_a2, limit_b2));
   for (int vertex = 0; vertex < (1 << D); ++vertex) {
     double v[D];
     double to_a2 = 0;
@@ -57,6 +59,13 @@ bool box_inside_two_balls(const double* lo, const double* hi, const double* a, c
     }
   }
   return true;
+}
+
+// The same for two balls of one squared radius.
+template <int D>
+bool box_inside_two_balls(const double* lo, const double* hi, const double* a, const double* b,
+                          double limit2) {
+  return box_inside_two_balls<D>(lo, hi, a, b, limit2, limit2);
 }
 
 }  // namespace pdsgen::detail

@@ -28,6 +28,28 @@ constexpr int kPointBlockBits = 10;
 // Each sampling thread's slab is at least this many cells thick.
 constexpr double kMinSlabCells = 4;
 
+// Scratch levels of a variable-density worker: split() recurses at most kEagerLevels (1) deep,
+// so two levels of scratch are live at once (a uniform worker keeps one per level).
+constexpr int kVariableScratchLevels = 2;
+
+// The radii of a spacing map (p.spacing set, its values valid): the largest r anywhere
+// (SpacingMap::radius_max, or its default), the smallest, and whether r is `radius` everywhere.
+struct SpacingBounds {
+  double r_min = 0;
+  double r_max = 0;
+  bool uniform = false;
+};
+SpacingBounds spacing_bounds(const SamplerParams& p);
+
+// Whether the run samples with a map (not the uniform engine): a map that gives `radius`
+// everywhere samples as the uniform run does.
+bool variable_spacing(const SamplerParams& p);
+
+// The radius the grid is sized for (the largest r) and the smallest distance between two points
+// (the smallest r): both `radius` for a uniform run.
+double cell_radius(const SamplerParams& p);
+double min_spacing(const SamplerParams& p);
+
 // Cells per axis: the most whose side is still at least R, so that every point within R of a
 // cell lies in the 3^d block around it. A cell holds several points.
 double cells_per_axis(double extent, double radius);
@@ -38,8 +60,8 @@ double grid_cells(const SamplerParams& p);
 // Threads a job samples with: SamplerParams::threads, fewer on a grid too small to share.
 unsigned sampler_threads(const SamplerParams& p);
 
-// The most points one grid cell can hold: balls of radius R/2 around them are disjoint and lie
-// in the cell grown by R/2 on every side.
+// The most points one grid cell can hold: balls of radius min_spacing/2 around them are
+// disjoint and lie in the cell grown by that on every side.
 double max_points_per_cell(const SamplerParams& p);
 
 // Heap bytes of one sampling thread's own buffers (scratch per level, free-cover lists aside).

@@ -6,10 +6,12 @@
 
 #include "point_distance.h"
 #include "sampler_model.h"
+#include "spacing_field.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 namespace pdsgen {
@@ -17,6 +19,7 @@ namespace pdsgen {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // Memory (estimated_peak_bytes): the heap peak of sample(), measured with a counting operator
 // new at R = 1 over boxes from 3R to 1000R, both boundaries and every stop rule (the figures
@@ -46,12 +49,56 @@ double saturation_coverage(int dimension) {
   return dimension == 2 ? detail::kSaturation2d : detail::kSaturation3d;
 }
 
+// With a map, the points per unit volume at coverage theta, theta / ball_volume(r(x) / 2),
+// integrated over the box: an upper bound of the integral from the texels. A density map's
+// points go as max(w, floor), floor = (radius / radius_max)^d the cap: the interpolation of the
+// texels' max(w_i, floor) bounds it from above and integrates to their mean (each texel's
+// interpolation weight integrates to one texel's volume, wrapped or clamped). A radius map's
+// r(x) is at least the smallest texel of the 3^d block around x's texel.
+double map_units(const SamplerParams& p, double r_max) {
+  const SpacingMap& m = *p.spacing;
+  const int d = p.dimension;
+  double texels = 1;
+  for (int a = 0; a < d; ++a) texels *= static_cast<double>(m.size[a]);
+  double sum = 0;  // of (radius / r)^d over the texels
+  if (m.kind == SpacingKind::density) {
+    const double floor = std::pow(p.radius / r_max, d);
+    for (const float v : m.values) sum += std::max(static_cast<double>(v), floor);
+  } else {
+    const auto n = [&](int a) { return static_cast<std::int64_t>(a < d ? m.size[a] : 1); };
+    for (std::int64_t z = 0; z < n(2); ++z) {
+      for (std::int64_t y = 0; y < n(1); ++y) {
+        for (std::int64_t x = 0; x < n(0); ++x) {
+          double least = r_max;
+          for (std::int64_t k = 0; k < (d == 2 ? 9 : 27); ++k) {
+            const std::int64_t at[3] = {x + k % 3 - 1, y + k / 3 % 3 - 1, z + k / 9 - 1};
+            std::size_t index = 0, stride = 1;
+            for (int a = 0; a < d; ++a) {
+              index +=
+                  static_cast<std::size_t>(std::clamp(at[a], std::int64_t{0}, n(a) - 1)) * stride;
+              stride *= m.size[a];
+            }
+            least = std::min(least, static_cast<double>(m.values[index]));
+          }
+          sum += std::pow(p.radius / least, d);
+        }
+      }
+    }
+  }
+  return sum / texels;
+}
+
 // Expected number of points at coverage theta, with headroom (a bounded box packs a little
-// denser along its faces; 5 % covers it for any valid box).
+// denser along its faces; 5 % covers it for any valid box). With a map, also for the coverage
+// of a varying radius, which the uniform value need not bound (polydisperse balls pack denser):
+// 30 % more.
 double points_at_coverage(const SamplerParams& p, double theta) {
   double volume = 1.0;
   for (int a = 0; a < p.dimension; ++a) volume *= p.extent[a];
-  const double mean = theta * volume / ball_volume(p.dimension, p.radius / 2);
+  double mean = theta * volume / ball_volume(p.dimension, p.radius / 2);
+  if (detail::variable_spacing(p)) {
+    mean *= 1.3 * map_units(p, detail::cell_radius(p));
+  }
   return p.boundary == Boundary::bounded ? 1.05 * mean + 64 : 1.01 * mean + 64;
 }
 
@@ -59,9 +106,84 @@ double points_at_coverage(const SamplerParams& p, double theta) {
   throw Error(ErrorCode::invalid_argument, field, field + ": " + why);
 }
 
+// The map's own checks (its size against the box's limits comes with the memory estimate).
+void validate_spacing(const SamplerParams& p) {
+  const SpacingMap& m = *p.spacing;
+  double texels = 1;
+  for (int a = 0; a < p.dimension; ++a) {
+    if (m.size[a] == 0) invalid("spacing", "every size of the map must be at least 1");
+    texels *= static_cast<double>(m.size[a]);
+  }
+  if (!(texels == static_cast<double>(m.values.size()))) {
+    invalid("spacing", "the map holds " + std::to_string(m.values.size()) +
+                           " values, its size asks for " + format_count(texels));
+  }
+  const bool density = m.kind == SpacingKind::density;
+  if (!density && m.kind != SpacingKind::radius) invalid("spacing", "unknown kind");
+  for (const float v : m.values) {
+    if (!std::isfinite(v)) invalid("spacing", "the map holds a value that is not finite");
+    if (density && v < 0) invalid("spacing", "a density map holds a negative value");
+    if (!density && !(v > 0)) invalid("spacing", "a radius map holds a value <= 0");
+  }
+  if (!std::isfinite(m.radius_max) || m.radius_max < 0) {
+    invalid("radius_max", "must be a finite number >= 0 (0: the map's default)");
+  }
+  if (density && m.radius_max > 0 && m.radius_max < p.radius) {
+    invalid("radius_max", "must be >= radius for a density map");
+  }
+  const double r_max = detail::spacing_bounds(p).r_max;
+  if (!(r_max < 1e300)) invalid("radius_max", "the largest radius of the map is not finite");
+  for (int a = 0; a < p.dimension; ++a) {
+    if (p.boundary == Boundary::periodic && !(p.extent[a] > 2 * r_max)) {
+      char text[64];
+      std::snprintf(text, sizeof text, "%.6g", r_max);
+      invalid("radius_max", std::string("a periodic box needs every extent > 2 * the largest "
+                                        "radius of the map, ") +
+                                text + " (a ball would overlap its own image)");
+    }
+  }
+}
+
 }  // namespace
 
 namespace detail {
+
+SpacingBounds spacing_bounds(const SamplerParams& p) {
+  const SpacingMap& m = *p.spacing;
+  const int d = p.dimension;
+  float least = std::numeric_limits<float>::infinity(), most = 0, least_positive = least;
+  for (const float v : m.values) {
+    least = std::min(least, v);
+    most = std::max(most, v);
+    if (v > 0) least_positive = std::min(least_positive, v);
+  }
+  SpacingBounds b;
+  if (m.kind == SpacingKind::density) {
+    // No positive texel: no point anywhere, and any cap does.
+    b.r_max = m.radius_max > 0 ? m.radius_max
+              : most > 0       ? density_radius(d, p.radius, kInfinity, least_positive)
+                               : p.radius;
+    b.r_min = most > 0 ? density_radius(d, p.radius, b.r_max, most) : b.r_max;
+    b.uniform = least == 1 && most == 1 && b.r_max >= p.radius;
+  } else {
+    b.r_max = m.radius_max > 0 ? m.radius_max : static_cast<double>(most);
+    b.r_min = std::min(static_cast<double>(least), b.r_max);
+    b.uniform = least == most && static_cast<double>(least) == p.radius && b.r_max >= p.radius;
+  }
+  return b;
+}
+
+bool variable_spacing(const SamplerParams& p) {
+  return p.spacing && !spacing_bounds(p).uniform;
+}
+
+double cell_radius(const SamplerParams& p) {
+  return variable_spacing(p) ? spacing_bounds(p).r_max : p.radius;
+}
+
+double min_spacing(const SamplerParams& p) {
+  return variable_spacing(p) ? spacing_bounds(p).r_min : p.radius;
+}
 
 double cells_per_axis(double extent, double radius) {
   return std::max(1.0, std::floor(extent / radius));
@@ -69,7 +191,8 @@ double cells_per_axis(double extent, double radius) {
 
 double grid_cells(const SamplerParams& p) {
   double cells = 1;
-  for (int a = 0; a < p.dimension; ++a) cells *= cells_per_axis(p.extent[a], p.radius);
+  const double r = cell_radius(p);
+  for (int a = 0; a < p.dimension; ++a) cells *= cells_per_axis(p.extent[a], r);
   return cells;
 }
 
@@ -77,30 +200,38 @@ unsigned sampler_threads(const SamplerParams& p) {
   const auto threads = static_cast<unsigned>(std::clamp(p.threads, 1, kMaxThreads));
   // A worker's slab should be several cells thick, and a periodic axis of fewer than three cells
   // makes a cell its own neighbour.
-  double slowest = cells_per_axis(p.extent[p.dimension - 1], p.radius);
+  const double r = cell_radius(p);
+  double slowest = cells_per_axis(p.extent[p.dimension - 1], r);
   for (int a = 0; a < p.dimension; ++a) {
-    if (p.boundary == Boundary::periodic && cells_per_axis(p.extent[a], p.radius) < 3) return 1;
+    if (p.boundary == Boundary::periodic && cells_per_axis(p.extent[a], r) < 3) return 1;
   }
   const double thick = std::floor(slowest / kMinSlabCells);
   return static_cast<unsigned>(std::max(1.0, std::min(static_cast<double>(threads), thick)));
 }
 
 double max_points_per_cell(const SamplerParams& p) {
+  const double r = cell_radius(p);
+  // The map's smallest r, less a margin for the rounding of r(x) (its cube root is within a few
+  // ulp, not monotone to the last bit).
+  const double spacing = min_spacing(p) * (variable_spacing(p) ? 1 - 1e-9 : 1.0);
   double grown = 1;
   for (int a = 0; a < p.dimension; ++a) {
-    grown *= p.extent[a] / cells_per_axis(p.extent[a], p.radius) + p.radius;
+    grown *= p.extent[a] / cells_per_axis(p.extent[a], r) + spacing;
   }
-  return std::floor(grown / ball_volume(p.dimension, p.radius / 2)) + 1;
+  return std::floor(grown / ball_volume(p.dimension, spacing / 2)) + 1;
 }
 
 double worker_bytes(const SamplerParams& p) {
   // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
   // with at most max_points_per_cell points), once per split level and twice more, with a
   // lattice mask per image and level; and one block of the point store.
+  // With a map an image also holds its radius, and two levels of scratch are live.
+  const bool variable = variable_spacing(p);
   const double images = (p.dimension == 2 ? 9 : 27) * max_points_per_cell(p);
-  const double image_bytes = 8.0 * p.dimension + 8;
-  const double levels = kMaxLevel + 2;
-  const double block_bytes = (8.0 * (p.dimension + 1) + 4) * (1 << kPointBlockBits);
+  const double image_bytes = 8.0 * p.dimension + (variable ? 16 : 8);
+  const double levels = variable ? kVariableScratchLevels : kMaxLevel + 2;
+  const double block_bytes =
+      (8.0 * (p.dimension + (variable ? 2 : 1)) + 4) * (1 << kPointBlockBits);
   return images * (levels * (image_bytes + 4) + 2 * image_bytes) + block_bytes;
 }
 
@@ -121,19 +252,24 @@ double estimated_peak_bytes(const SamplerParams& p) {
   // The cover peak follows the saturated set even when a time or count stops the run early.
   const double saturated = points_at_coverage(p, saturation_coverage(p.dimension));
   // A count stops at a time first (sampler.cpp, first_limit), and leaves covers as a time does.
-  const double per_point = p.dimension == 3                 ? kPeakBytesPerPoint3d
-                           : p.stop == StopRule::saturation ? kPeakBytesPerPoint2d
-                                                            : kPeakBytesPerPoint2dTimed;
-  // The fixed pools hold one thread's buffers; every further thread has its own.
+  double per_point = p.dimension == 3                 ? kPeakBytesPerPoint3d
+                     : p.stop == StopRule::saturation ? kPeakBytesPerPoint2d
+                                                      : kPeakBytesPerPoint2dTimed;
+  // The fixed pools hold one thread's buffers; every further thread has its own. With a map
+  // the buffers grow with (largest / smallest r)^d and are counted for every thread; a point
+  // holds its radius twice more (store and output) and a sub-cell its bound of r.
+  const bool variable = detail::variable_spacing(p);
+  if (variable) per_point = 1.5 * per_point + 16;
   const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) +
-                       (detail::sampler_threads(p) - 1) * detail::worker_bytes(p);
+                       (detail::sampler_threads(p) - (variable ? 0 : 1)) * detail::worker_bytes(p);
   return fixed + grid_cells(p) * static_cast<double>(kBytesPerCell) + saturated * per_point;
 }
 
 double estimated_result_bytes(const SamplerParams& p) {
   double points = expected_points(p);
   if (p.stop == StopRule::count) points = std::min(points, static_cast<double>(p.count));
-  return points * static_cast<double>(sizeof(double)) * (p.dimension + 1);
+  const int radius = p.spacing ? 1 : 0;  // PointSet::radii
+  return points * static_cast<double>(sizeof(double)) * (p.dimension + 1 + radius);
 }
 
 std::string describe_bytes(double bytes) {
@@ -189,6 +325,10 @@ void SamplerParams::validate() const {
   }
   if (stop == StopRule::count && count == 0) invalid("count", "must be at least 1");
   validate_threads(threads);
+  if (conflict != ConflictRule::max && conflict != ConflictRule::sum) {
+    invalid("conflict", "must be max or sum");
+  }
+  if (spacing) validate_spacing(*this);
 
   // Size checks in floating point, before any integer arithmetic can overflow: first the
   // budget (whose message gives the figures), then the grid's 32-bit indices.
@@ -206,13 +346,15 @@ void SamplerParams::validate() const {
                     " grid cells, at most " + std::to_string(kMaxCells) + " are supported");
   }
   // No packing of balls of radius R/2 fills more than pi/sqrt(12) (2D) or pi/sqrt(18) (3D) of
-  // space; in a bounded box they may reach R/2 beyond each face.
+  // space; in a bounded box they may reach R/2 beyond each face. With a map, R is its
+  // smallest radius (a bound, not the map's own limit).
+  const double spacing = detail::min_spacing(*this);
   double room = 1;
   for (int a = 0; a < dimension; ++a) {
-    room *= extent[a] + (boundary == Boundary::bounded ? radius : 0.0);
+    room *= extent[a] + (boundary == Boundary::bounded ? spacing : 0.0);
   }
   const double densest = dimension == 2 ? 0.9069 : 0.7405;
-  const double most = densest * room / ball_volume(dimension, radius / 2);
+  const double most = densest * room / ball_volume(dimension, spacing / 2);
   if (stop == StopRule::count && static_cast<double>(count) > most) {
     throw Error(ErrorCode::unsatisfiable, "count",
                 "count: " + std::to_string(count) +

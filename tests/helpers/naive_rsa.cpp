@@ -38,15 +38,26 @@ double uniform01(std::mt19937_64& engine) {
 
 NaiveRun naive_rsa(int dimension, const std::array<double, 3>& extent, double radius, bool periodic,
                    double tau_limit, std::uint64_t count_limit, std::uint64_t seed) {
+  NaiveRun run = naive_rsa_spacing(
+      dimension, extent, radius, radius, [&](const double*) { return radius; }, false, periodic,
+      tau_limit, count_limit, seed);
+  run.radii.clear();
+  return run;
+}
+
+NaiveRun naive_rsa_spacing(int dimension, const std::array<double, 3>& extent, double radius,
+                           double r_max, const std::function<double(const double*)>& radius_at,
+                           bool sum_rule, bool periodic, double tau_limit,
+                           std::uint64_t count_limit, std::uint64_t seed) {
   std::mt19937_64 engine(seed);
-  // Grid of cells with side >= R: every kept dart within R of a point lies in the 3^d block of
-  // cells around it (with a wrapped block in a small periodic box a cell may appear twice,
-  // which only repeats a test).
+  // Grid of cells with side >= r_max: every kept dart that conflicts with a point lies in the
+  // 3^d block of cells around it (with a wrapped block in a small periodic box a cell may
+  // appear twice, which only repeats a test).
   std::array<long, 3> cells{1, 1, 1};
   std::array<double, 3> side{1, 1, 1};
   double volume = 1;
   for (int a = 0; a < dimension; ++a) {
-    cells[a] = std::max(1L, static_cast<long>(std::floor(extent[a] / radius)));
+    cells[a] = std::max(1L, static_cast<long>(std::floor(extent[a] / r_max)));
     side[a] = extent[a] / static_cast<double>(cells[a]);
     volume *= extent[a];
   }
@@ -54,7 +65,6 @@ NaiveRun naive_rsa(int dimension, const std::array<double, 3>& extent, double ra
       static_cast<std::size_t>(cells[0] * cells[1] * cells[2]));
   // Mean gap between darts in dimensionless time: rate V per unit t, tau = t * v.
   const double gap = reference_half_ball_volume(dimension, radius) / volume;
-  const long double r2 = static_cast<long double>(radius) * radius;
 
   NaiveRun run;
   double tau = 0;
@@ -68,7 +78,8 @@ NaiveRun naive_rsa(int dimension, const std::array<double, 3>& extent, double ra
       x[a] = std::min(uniform01(engine) * extent[a], std::nextafter(extent[a], 0.0));
       cell[a] = std::min(cells[a] - 1, static_cast<long>(x[a] / side[a]));
     }
-    bool free = true;
+    const double rx = radius_at(x.data());
+    bool free = rx > 0;
     std::array<long, 3> k{};
     const long reach2 = dimension == 3 ? 1 : 0;
     for (k[2] = -reach2; k[2] <= reach2 && free; ++k[2]) {
@@ -89,7 +100,9 @@ NaiveRun naive_rsa(int dimension, const std::array<double, 3>& extent, double ra
           if (!inside) continue;
           for (std::uint32_t p : grid[flat]) {
             const double* q = &run.positions[static_cast<std::size_t>(p) * dimension];
-            if (reference_distance2(dimension, extent, periodic, x.data(), q) < r2) {
+            const long double ry = run.radii[p];
+            const long double reach = sum_rule ? (rx + ry) / 2 : std::max<long double>(rx, ry);
+            if (reference_distance2(dimension, extent, periodic, x.data(), q) < reach * reach) {
               free = false;
               break;
             }
@@ -107,6 +120,7 @@ NaiveRun naive_rsa(int dimension, const std::array<double, 3>& extent, double ra
     grid[flat].push_back(static_cast<std::uint32_t>(run.times.size()));
     for (int a = 0; a < dimension; ++a) run.positions.push_back(x[a]);
     run.times.push_back(tau);
+    run.radii.push_back(rx);
   }
   return run;
 }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace pdsgen_test {
@@ -24,6 +25,7 @@ double reference_half_ball_volume(int dimension, double radius);
 struct NaiveRun {
   std::vector<double> positions;  // kept darts, interleaved, in arrival order
   std::vector<double> times;      // their dimensionless arrival times tau
+  std::vector<double> radii;      // naive_rsa_spacing: their radii r(x)
   std::uint64_t darts = 0;        // darts thrown, kept or not
 };
 
@@ -35,5 +37,14 @@ struct NaiveRun {
 // reference gives the same numbers with every standard library.
 NaiveRun naive_rsa(int dimension, const std::array<double, 3>& extent, double radius, bool periodic,
                    double tau_limit, std::uint64_t count_limit, std::uint64_t seed);
+
+// The same process with a radius per point: radius_at(x) gives r(x), or 0 where no dart may be
+// kept (zero density); a dart x is kept iff |x - y| >= max(r(x), r(y)) (sum_rule false) or
+// >= (r(x) + r(y)) / 2 (sum_rule true) for every kept y. r_max bounds every r (the grid's
+// cells); `radius` only sets the unit of time, as in naive_rsa.
+NaiveRun naive_rsa_spacing(int dimension, const std::array<double, 3>& extent, double radius,
+                           double r_max, const std::function<double(const double*)>& radius_at,
+                           bool sum_rule, bool periodic, double tau_limit,
+                           std::uint64_t count_limit, std::uint64_t seed);
 
 }  // namespace pdsgen_test

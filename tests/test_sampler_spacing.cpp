@@ -1,0 +1,597 @@
+// Sampling with a spacing map (SamplerParams::spacing, src/core/SAMPLER.md "Variable density"):
+// the constant map against the uniform run, the conflict rule on every pair, maximality under the
+// rule on a probe grid, empty zero-density regions, determinism, thread counts, time prefixes and
+// counts, bad parameters; and, tagged [statistical], the law against naive dart throwing with the
+// same map (helpers/naive_rsa.cpp) and the saturation coverage on a piecewise-constant map.
+//
+// The map is evaluated here independently of the sampler (long double, std::pow), so a radius the
+// sampler returns is checked against the definition, not against its own code.
+#include <pdsgen/error.h>
+#include <pdsgen/sampler.h>
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "helpers/error_matcher.h"
+#include "helpers/estimate.h"
+#include "helpers/reference.h"
+#include "spacing_field.h"
+
+using pdsgen::Boundary;
+using pdsgen::ConflictRule;
+using pdsgen::SamplerParams;
+using pdsgen::SpacingKind;
+using pdsgen::SpacingMap;
+using pdsgen::StopRule;
+
+namespace {
+
+const double kPi = 3.141592653589793238462643383279502884;
+
+// The map's definition (sampler.h): texel centres at (i + 0.5) * extent / size, linear per axis,
+// wrapped when periodic, clamped to the edge texels when bounded; density: r = radius / w^(1/d)
+// capped at radius_max, none where w = 0; radius map: r = the value, capped.
+struct Reference {
+  SamplerParams p;
+  double r_max = 0;
+
+  long double value_at(const double* x) const {
+    const SpacingMap& m = *p.spacing;
+    long double sum = 0;
+    const int d = p.dimension;
+    long i0[3] = {0, 0, 0}, i1[3] = {0, 0, 0};
+    long double f[3] = {0, 0, 0};
+    for (int a = 0; a < d; ++a) {
+      const long n = static_cast<long>(m.size[a]);
+      const long double u = static_cast<long double>(x[a]) * n / p.extent[a] - 0.5L;
+      long lo = static_cast<long>(std::floor(u));
+      long double t = u - lo;
+      long hi = lo + 1;
+      if (p.boundary == Boundary::periodic) {
+        lo = (lo + n) % n;
+        hi = hi % n;
+      } else {
+        if (lo < 0) t = 0;
+        if (hi > n - 1) t = 0;
+        lo = std::clamp(lo, 0L, n - 1);
+        hi = std::clamp(hi, 0L, n - 1);
+      }
+      i0[a] = lo;
+      i1[a] = hi;
+      f[a] = t;
+    }
+    for (int corner = 0; corner < (1 << d); ++corner) {
+      long double weight = 1;
+      std::size_t index = 0, stride = 1;
+      for (int a = 0; a < d; ++a) {
+        const bool up = (corner >> a) & 1;
+        weight *= up ? f[a] : 1 - f[a];
+        index += static_cast<std::size_t>(up ? i1[a] : i0[a]) * stride;
+        stride *= m.size[a];
+      }
+      sum += weight * m.values[index];
+    }
+    return sum;
+  }
+
+  // r(x), or 0 where no point may be.
+  double radius_at(const double* x) const {
+    const long double v = value_at(x);
+    if (p.spacing->kind == SpacingKind::radius)
+      return static_cast<double>(std::min<long double>(v, r_max));
+    if (!(v > 1e-30L)) return 0;
+    const long double r = p.radius * std::pow(v, -1.0L / p.dimension);
+    return static_cast<double>(std::min<long double>(r, r_max));
+  }
+
+  long double reach(long double a, long double b) const {
+    return p.conflict == ConflictRule::sum ? (a + b) / 2 : std::max(a, b);
+  }
+};
+
+// A map of n texels per axis from f(u) on [0, 1)^d (u the texel centre over the box).
+template <typename F>
+std::shared_ptr<SpacingMap> make_map(int d, std::size_t n, SpacingKind kind, F f,
+                                     double radius_max = 0) {
+  auto m = std::make_shared<SpacingMap>();
+  m->kind = kind;
+  m->size = {n, n, d == 3 ? n : 0};
+  m->radius_max = radius_max;
+  const std::size_t nz = d == 3 ? n : 1;
+  for (std::size_t z = 0; z < nz; ++z) {
+    for (std::size_t y = 0; y < n; ++y) {
+      for (std::size_t x = 0; x < n; ++x) {
+        const double u[3] = {(x + 0.5) / n, (y + 0.5) / n, (z + 0.5) / n};
+        m->values.push_back(static_cast<float>(f(u)));
+      }
+    }
+  }
+  return m;
+}
+
+// A smooth periodic density between 1 and ratio^d (radius from `radius` down to radius / ratio).
+std::shared_ptr<SpacingMap> wave_map(int d, double ratio, std::size_t n = 16) {
+  const double top = std::pow(ratio, d);
+  return make_map(d, n, SpacingKind::density, [=](const double* u) {
+    double s = 1;
+    for (int a = 0; a < d; ++a) s *= 0.5 + 0.5 * std::cos(2 * kPi * u[a]);
+    return 1 + (top - 1) * s;
+  });
+}
+
+// Density 1 with a block of 0 (no points) and a block of 4 (half or 0.63 the radius).
+std::shared_ptr<SpacingMap> blocks_map(int d) {
+  return make_map(d, 8, SpacingKind::density, [](const double* u) {
+    if (u[0] < 0.25 && u[1] < 0.5) return 0.0;
+    if (u[0] > 0.5 && u[1] > 0.5) return 4.0;
+    return 1.0;
+  });
+}
+
+SamplerParams base(int d, Boundary boundary, double side, std::shared_ptr<SpacingMap> map,
+                   ConflictRule rule, std::uint64_t seed = 7) {
+  SamplerParams p;
+  p.dimension = d;
+  p.extent = {side, side * 0.875, d == 3 ? side * 0.75 : 0.0};
+  p.radius = 1;
+  p.boundary = boundary;
+  p.seed = seed;
+  p.spacing = std::move(map);
+  p.conflict = rule;
+  return p;
+}
+
+Reference reference_of(const SamplerParams& p) {
+  Reference ref{p, p.spacing->radius_max};
+  if (ref.r_max == 0) {
+    float least = 1e30f, most = 0;
+    for (float v : p.spacing->values) {
+      if (v > 0) least = std::min(least, v);
+      most = std::max(most, v);
+    }
+    ref.r_max = p.spacing->kind == SpacingKind::density
+                    ? p.radius * std::pow(static_cast<double>(least), -1.0 / p.dimension)
+                    : most;
+  }
+  return ref;
+}
+
+// Every pair of points satisfies the rule with the radii returned, the radii are the map's at
+// the points (within rounding), and no point lies where the density is 0.
+void check_rule(const pdsgen::PointSet& s, const Reference& ref) {
+  const int d = ref.p.dimension;
+  REQUIRE(s.radii.size() == s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double r = ref.radius_at(s.point(i));
+    REQUIRE(r > 0);
+    REQUIRE(std::fabs(s.radii[i] - r) <= 1e-12 * r);
+  }
+  std::size_t violations = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    for (std::size_t j = i + 1; j < s.size(); ++j) {
+      const long double reach = ref.reach(s.radii[i], s.radii[j]);
+      const long double d2 = pdsgen_test::reference_distance2(
+          d, ref.p.extent, ref.p.boundary == Boundary::periodic, s.point(i), s.point(j));
+      if (d2 < reach * reach) ++violations;
+    }
+  }
+  CHECK(violations == 0);
+}
+
+// Maximality under the rule on a probe grid of spacing `step`: every probe where the density is
+// positive conflicts with some point (within a relative 1e-9 of the radii, the rounding between
+// this evaluation of the map and the sampler's). What it can miss: a free region that holds no
+// probe, i.e. one narrower than `step` on some axis; the run's own saturation is what guarantees
+// there is none.
+std::size_t uncovered_probes(const pdsgen::PointSet& s, const Reference& ref, double step) {
+  const int d = ref.p.dimension;
+  const bool periodic = ref.p.boundary == Boundary::periodic;
+  // The points in buckets of side >= r_max: every point a probe can conflict with lies in the
+  // 3^d buckets around the probe's.
+  std::array<long, 3> cells{1, 1, 1};
+  for (int a = 0; a < d; ++a) {
+    cells[a] = std::max(1L, static_cast<long>(ref.p.extent[a] / ref.r_max));
+  }
+  const auto bucket = [&](const double* x, int a) {
+    return std::min(cells[a] - 1, static_cast<long>(x[a] / ref.p.extent[a] * cells[a]));
+  };
+  std::vector<std::vector<std::size_t>> buckets(cells[0] * cells[1] * cells[2]);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    long flat = 0;
+    for (int a = d - 1; a >= 0; --a) flat = flat * cells[a] + bucket(s.point(i), a);
+    buckets[flat].push_back(i);
+  }
+  std::array<long, 3> n{1, 1, 1};
+  for (int a = 0; a < d; ++a) n[a] = static_cast<long>(ref.p.extent[a] / step);
+  std::size_t missed = 0;
+  for (long z = 0; z < n[2]; ++z) {
+    for (long y = 0; y < n[1]; ++y) {
+      for (long x = 0; x < n[0]; ++x) {
+        const long k[3] = {x, y, z};
+        double q[3] = {0, 0, 0};
+        for (int a = 0; a < d; ++a) q[a] = (k[a] + 0.5) * ref.p.extent[a] / n[a];
+        const double rq = ref.radius_at(q);
+        if (rq == 0) continue;
+        bool covered = false;
+        for (int near = 0; near < (d == 2 ? 9 : 27) && !covered; ++near) {
+          const long offset[3] = {near % 3 - 1, near / 3 % 3 - 1, near / 9 - 1};
+          long flat = 0;
+          bool inside = true;
+          for (int a = d - 1; a >= 0; --a) {
+            long c = bucket(q, a) + offset[a];
+            if (c < 0 || c >= cells[a]) {
+              inside = inside && periodic;
+              c = (c + cells[a]) % cells[a];
+            }
+            flat = flat * cells[a] + c;
+          }
+          if (!inside) continue;
+          for (std::size_t i : buckets[flat]) {
+            const long double reach = ref.reach(rq, s.radii[i]) * (1 + 1e-9L);
+            if (pdsgen_test::reference_distance2(d, ref.p.extent, periodic, q, s.point(i)) <
+                reach * reach) {
+              covered = true;
+              break;
+            }
+          }
+        }
+        if (!covered) ++missed;
+      }
+    }
+  }
+  return missed;
+}
+
+std::vector<ConflictRule> rules() {
+  return {ConflictRule::max, ConflictRule::sum};
+}
+
+}  // namespace
+
+TEST_CASE("plain_cbrt agrees with the C library", "[spacing]") {
+  for (double x : {1e-310, 1e-300, 1e-20, 0.001, 0.5, 1.0, 2.0, 7.999, 8.0, 27.0, 1000.0, 1e20,
+                   1e300, 1.7e308}) {
+    const double want = std::cbrt(x);
+    CHECK(std::fabs(pdsgen::detail::plain_cbrt(x) - want) <= 4e-16 * want);
+  }
+  // Monotone enough for the bounds: a sweep of one decade.
+  double previous = 0;
+  for (int i = 1; i <= 10000; ++i) {
+    const double y = pdsgen::detail::plain_cbrt(1 + i * 9e-4);
+    CHECK(y >= previous);
+    previous = y;
+  }
+}
+
+TEST_CASE("a constant density map of 1 gives the uniform run's bytes", "[spacing]") {
+  for (int d : {2, 3}) {
+    for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+      for (std::size_t texels : {std::size_t{1}, std::size_t{5}}) {
+        for (StopRule stop : {StopRule::saturation, StopRule::time, StopRule::count}) {
+          SamplerParams uniform = base(d, boundary, d == 2 ? 30 : 9, nullptr, ConflictRule::max);
+          uniform.stop = stop;
+          uniform.time = 0.7;
+          uniform.count = 40;
+          SamplerParams mapped = uniform;
+          mapped.spacing =
+              make_map(d, texels, SpacingKind::density, [](const double*) { return 1.0; });
+          mapped.conflict = ConflictRule::sum;  // equal radii: the rules agree
+          const pdsgen::PointSet a = pdsgen::sample(uniform);
+          const pdsgen::PointSet b = pdsgen::sample(mapped);
+          CHECK(a.positions == b.positions);
+          CHECK(a.times == b.times);
+          CHECK(a.radii.empty());
+          CHECK(b.radii == std::vector<double>(b.size(), 1.0));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("every pair satisfies the conflict rule, radii follow the map, zero density is empty",
+          "[spacing]") {
+  for (ConflictRule rule : rules()) {
+    for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+      const Reference wave2 = reference_of(base(2, boundary, 30, wave_map(2, 4), rule));
+      check_rule(pdsgen::sample(wave2.p), wave2);
+      const Reference blocks2 = reference_of(base(2, boundary, 30, blocks_map(2), rule));
+      check_rule(pdsgen::sample(blocks2.p), blocks2);
+      const Reference wave3 = reference_of(base(3, boundary, 10, wave_map(3, 2.5), rule));
+      check_rule(pdsgen::sample(wave3.p), wave3);
+      const Reference blocks3 = reference_of(base(3, boundary, 10, blocks_map(3), rule));
+      check_rule(pdsgen::sample(blocks3.p), blocks3);
+    }
+  }
+}
+
+TEST_CASE("a radius map: radii in box units, capped at radius_max", "[spacing]") {
+  for (ConflictRule rule : rules()) {
+    auto map = make_map(
+        2, 6, SpacingKind::radius, [](const double* u) { return 0.5 + 2.5 * u[0] * u[1]; }, 2.0);
+    const Reference ref = reference_of(base(2, Boundary::bounded, 30, map, rule));
+    const pdsgen::PointSet s = pdsgen::sample(ref.p);
+    check_rule(s, ref);
+    CHECK(*std::max_element(s.radii.begin(), s.radii.end()) <= 2.0);
+    CHECK(*std::min_element(s.radii.begin(), s.radii.end()) >= 0.5);
+    CHECK(uncovered_probes(s, ref, 0.1) == 0);
+  }
+}
+
+TEST_CASE("saturation is maximal under the rule (probe grid)", "[spacing]") {
+  for (ConflictRule rule : rules()) {
+    for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+      for (std::uint64_t seed : {1, 2}) {
+        const Reference wave2 = reference_of(base(2, boundary, 20, wave_map(2, 4), rule, seed));
+        CHECK(uncovered_probes(pdsgen::sample(wave2.p), wave2, 0.05) == 0);
+        const Reference blocks2 = reference_of(base(2, boundary, 20, blocks_map(2), rule, seed));
+        CHECK(uncovered_probes(pdsgen::sample(blocks2.p), blocks2, 0.05) == 0);
+      }
+      const Reference wave3 = reference_of(base(3, boundary, 8, wave_map(3, 2), rule));
+      CHECK(uncovered_probes(pdsgen::sample(wave3.p), wave3, 0.16) == 0);
+      const Reference blocks3 = reference_of(base(3, boundary, 8, blocks_map(3), rule));
+      CHECK(uncovered_probes(pdsgen::sample(blocks3.p), blocks3, 0.16) == 0);
+    }
+  }
+}
+
+TEST_CASE("with a map: deterministic, the same bytes for 1, 2 and 3 threads", "[spacing]") {
+  for (int d : {2, 3}) {
+    for (ConflictRule rule : rules()) {
+      for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+        for (StopRule stop : {StopRule::saturation, StopRule::time, StopRule::count}) {
+          SamplerParams p = base(d, boundary, d == 2 ? 80 : 16, wave_map(d, 2), rule);
+          p.stop = stop;
+          p.time = 0.8;
+          p.count = 500;
+          p.threads = 1;
+          const pdsgen::PointSet one = pdsgen::sample(p);
+          CHECK(pdsgen::sample(p).positions == one.positions);
+          for (int threads : {2, 3}) {
+            p.threads = threads;
+            const pdsgen::PointSet many = pdsgen::sample(p);
+            CHECK(many.positions == one.positions);
+            CHECK(many.times == one.times);
+            CHECK(many.radii == one.radii);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("with a map: a time stop is a prefix of saturation, a count its earliest points",
+          "[spacing]") {
+  for (int d : {2, 3}) {
+    for (ConflictRule rule : rules()) {
+      SamplerParams p = base(d, Boundary::periodic, d == 2 ? 40 : 10, wave_map(d, 3), rule, 3);
+      const pdsgen::PointSet full = pdsgen::sample(p);
+      REQUIRE(full.size() > 100);
+      std::vector<double> sorted = full.times;
+      std::sort(sorted.begin(), sorted.end());
+      for (double tau : {sorted[full.size() / 3], 0.5 * sorted.back()}) {
+        p.stop = StopRule::time;
+        p.time = tau;
+        const pdsgen::PointSet part = pdsgen::sample(p);
+        std::vector<double> want_x, want_t, want_r;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+          if (full.times[i] > tau) continue;
+          want_x.insert(want_x.end(), full.point(i), full.point(i) + d);
+          want_t.push_back(full.times[i]);
+          want_r.push_back(full.radii[i]);
+        }
+        CHECK(part.positions == want_x);
+        CHECK(part.times == want_t);
+        CHECK(part.radii == want_r);
+      }
+      p.stop = StopRule::count;
+      p.count = full.size() / 2;
+      const pdsgen::PointSet first = pdsgen::sample(p);
+      REQUIRE(first.size() == p.count);
+      const double last = sorted[p.count - 1];
+      std::vector<double> want_t;
+      for (double t : full.times) {
+        if (t <= last) want_t.push_back(t);
+      }
+      CHECK(first.times == want_t);
+      p.count = full.size() + 1;
+      CHECK_THROWS_MATCHES(pdsgen::sample(p), pdsgen::Error,
+                           pdsgen_test::ErrorIs(pdsgen::ErrorCode::unsatisfiable, {"count"}));
+    }
+  }
+}
+
+TEST_CASE("bad spacing parameters name their field", "[spacing]") {
+  const auto fails = [](const SamplerParams& p, pdsgen::ErrorCode code, const std::string& field) {
+    CHECK_THROWS_MATCHES(p.validate(), pdsgen::Error, pdsgen_test::ErrorIs(code, {field}));
+    CHECK_THROWS_MATCHES(pdsgen::sample(p), pdsgen::Error, pdsgen_test::ErrorIs(code, {field}));
+  };
+  const auto invalid = pdsgen::ErrorCode::invalid_argument;
+  const auto with = [](auto change) {
+    SamplerParams p = base(2, Boundary::periodic, 40, wave_map(2, 2), ConflictRule::max);
+    auto map = std::make_shared<SpacingMap>(*p.spacing);
+    change(p, *map);
+    p.spacing = map;
+    return p;
+  };
+  fails(with([](SamplerParams&, SpacingMap& m) { m.values[3] = NAN; }), invalid, "spacing");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.values[3] = INFINITY; }), invalid, "spacing");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.values[3] = -0.5f; }), invalid, "spacing");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.values.pop_back(); }), invalid, "spacing");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.size[1] = 0; }), invalid, "spacing");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.kind = SpacingKind::radius, m.values[0] = 0; }),
+        invalid, "spacing");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.radius_max = 0.5; }), invalid, "radius_max");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.radius_max = NAN; }), invalid, "radius_max");
+  fails(with([](SamplerParams&, SpacingMap& m) { m.radius_max = -1; }), invalid, "radius_max");
+  // A periodic box needs every extent > 2 * the largest radius.
+  fails(with([](SamplerParams&, SpacingMap& m) { m.radius_max = 20; }), invalid, "radius_max");
+  fails(with([](SamplerParams& p, SpacingMap&) { p.conflict = static_cast<ConflictRule>(7); }),
+        invalid, "conflict");
+  // A ratio of radii whose buffers the budget cannot hold: refused before allocating.
+  fails(with([](SamplerParams& p, SpacingMap& m) {
+          p.dimension = 3;
+          p.extent = {400, 400, 400};
+          m.size = {2, 2, 2};
+          m.values = {1, 1, 1, 1, 1, 1, 1, 1e9f};
+          p.max_memory_bytes = std::uint64_t{1} << 30;
+        }),
+        pdsgen::ErrorCode::resource_limit, "max_memory_bytes");
+  // The estimate counts the map's points: a dense map needs more than a sparse one.
+  SamplerParams dense = with([](SamplerParams&, SpacingMap& m) {
+    for (float& v : m.values) v = 16;
+  });
+  SamplerParams sparse = with([](SamplerParams&, SpacingMap& m) {
+    for (float& v : m.values) v = 0.25;
+  });
+  CHECK(pdsgen::estimated_result_bytes(dense) > 30 * pdsgen::estimated_result_bytes(sparse));
+  CHECK(pdsgen::estimated_peak_bytes(dense) > pdsgen::estimated_peak_bytes(sparse));
+}
+
+TEST_CASE("with a map the memory estimate bounds what the run returns", "[spacing]") {
+  for (int d : {2, 3}) {
+    for (ConflictRule rule : rules()) {
+      const SamplerParams p = base(d, Boundary::bounded, d == 2 ? 60 : 16, blocks_map(d), rule);
+      const pdsgen::PointSet s = pdsgen::sample(p);
+      const double bytes = static_cast<double>(s.size()) * sizeof(double) * (d + 2);
+      CHECK(bytes <= pdsgen::estimated_result_bytes(p));
+      CHECK(pdsgen::estimated_result_bytes(p) < 3 * bytes);
+    }
+  }
+}
+
+// The law with a map, against naive dart throwing with the same map and rule
+// (helpers/naive_rsa.cpp), stopped at a time: the points in each of four strips of the box
+// (which the map makes differently dense) and the kinetics N(tau) at three times. Each estimate
+// is a mean over M = 60 runs with fixed seeds; its standard error is s / sqrt(M) with s the
+// sample standard deviation of the per-run counts (measured, so it includes the correlations
+// that make Var(N) differ from Poisson), and two independent estimates are compared within
+// 3 sqrt(se_1^2 + se_2^2): a 0.3 % event per comparison for a correct sampler (a little more
+// with estimated variances), reproducible with the fixed seeds.
+TEST_CASE("with a map the law is naive dart throwing's: counts by region and kinetics",
+          "[spacing][statistical]") {
+  struct Case {
+    int dimension;
+    Boundary boundary;
+    double side;
+  };
+  const int runs = 60;
+  const double stop = 2.0;
+  const std::array<double, 3> kinetics{0.2, 0.7, stop};
+  for (const Case c : {Case{2, Boundary::periodic, 24}, Case{2, Boundary::bounded, 24},
+                       Case{3, Boundary::periodic, 9}, Case{3, Boundary::bounded, 9}}) {
+    for (ConflictRule rule : rules()) {
+      // Density 1 to 16 along x (radius 1 down to 1/4 in 2D, 0.4 in 3D), a little along y.
+      auto map = make_map(c.dimension, 12, SpacingKind::density, [](const double* u) {
+        return 1 + 15 * (0.5 + 0.5 * std::cos(2 * kPi * u[0])) * (0.75 + 0.25 * u[1]);
+      });
+      const SamplerParams base_p = base(c.dimension, c.boundary, c.side, map, rule);
+      const Reference ref = reference_of(base_p);
+      const auto strip = [&](const double* x) {
+        return std::min(3, static_cast<int>(x[0] / base_p.extent[0] * 4));
+      };
+      std::vector<std::vector<double>> sampled(7), naive(7);
+      for (int run = 0; run < runs; ++run) {
+        SamplerParams p = base_p;
+        p.seed = 100 + run;
+        p.stop = StopRule::time;
+        p.time = stop;
+        const pdsgen::PointSet s = pdsgen::sample(p);
+        const pdsgen_test::NaiveRun n = pdsgen_test::naive_rsa_spacing(
+            c.dimension, p.extent, p.radius, ref.r_max,
+            [&](const double* x) { return ref.radius_at(x); }, rule == ConflictRule::sum,
+            c.boundary == Boundary::periodic, stop, ~std::uint64_t{0}, 5000 + run);
+        std::array<double, 7> a{}, b{};
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          a[strip(s.point(i))] += 1;
+          for (int k = 0; k < 3; ++k) a[4 + k] += s.times[i] <= kinetics[k] ? 1 : 0;
+        }
+        for (std::size_t i = 0; i < n.times.size(); ++i) {
+          b[strip(&n.positions[i * c.dimension])] += 1;
+          for (int k = 0; k < 3; ++k) b[4 + k] += n.times[i] <= kinetics[k] ? 1 : 0;
+        }
+        for (int k = 0; k < 7; ++k) {
+          sampled[k].push_back(a[k]);
+          naive[k].push_back(b[k]);
+        }
+      }
+      for (int k = 0; k < 7; ++k) {
+        const pdsgen_test::Estimate e = pdsgen_test::estimate(sampled[k]);
+        const pdsgen_test::Estimate f = pdsgen_test::estimate(naive[k]);
+        INFO("dimension " << c.dimension
+                          << (c.boundary == Boundary::periodic ? " periodic" : " bounded")
+                          << (rule == ConflictRule::sum ? " sum" : " max") << ", "
+                          << (k < 4 ? "strip " : "N(tau) at ") << (k < 4 ? k : kinetics[k - 4])
+                          << ": sampler " << e.mean << " +- " << e.se << ", naive " << f.mean
+                          << " +- " << f.se);
+        CHECK(e.mean > 20);
+        CHECK(std::fabs(e.mean - f.mean) <= 3 * std::hypot(e.se, f.se));
+      }
+    }
+  }
+}
+
+// Saturation on a map that is constant on large regions: far from the regions' borders the
+// process is uniform RSA at that region's radius, so the coverage there (points times the
+// volume of a ball of radius r / 2, over the volume) is the uniform saturation value, 0.547070
+// in 2D and 0.38413 in 3D (src/core/SAMPLER.md, "Reference values"), for both rules. Regions:
+// density 1 and 16 (2D) or 8 (3D) on the two halves along x, counted more than 5 (2D) or 3 (3D)
+// of the largest radius from where the interpolation between them starts (pair correlations of
+// RSA fade within a few radii). Compared within 3 combined errors as
+// above (the reference's own error included).
+TEST_CASE("with a piecewise-constant map the coverage far from borders is the uniform one",
+          "[spacing][statistical]") {
+  struct Case {
+    int dimension;
+    double side;
+    double dense;
+    double reference, reference_error;
+    int runs;
+    double margin;  // in units of the largest radius, 1
+  };
+  for (const Case c :
+       {Case{2, 64, 16, 0.547070, 5e-6, 30, 5}, Case{3, 28, 8, 0.38413, 4e-5, 20, 3}}) {
+    for (ConflictRule rule : rules()) {
+      const std::size_t texels = 16;
+      auto map = make_map(c.dimension, texels, SpacingKind::density,
+                          [&](const double* u) { return u[0] < 0.5 ? 1.0 : c.dense; });
+      SamplerParams p = base(c.dimension, Boundary::periodic, c.side, map, rule);
+      p.extent = {c.side, c.side, c.side};
+      // The value is constant between the centres of texels 0 and 7 (and 8 and 15).
+      const double texel = c.side / texels;
+      const double margin = c.margin;
+      const std::array<std::array<double, 2>, 2> regions{
+          {{0.5 * texel + margin, 7.5 * texel - margin},
+           {8.5 * texel + margin, 15.5 * texel - margin}}};
+      const std::array<double, 2> radius{1.0, std::pow(c.dense, -1.0 / c.dimension)};
+      std::array<std::vector<double>, 2> theta;
+      for (int run = 0; run < c.runs; ++run) {
+        p.seed = 300 + run;
+        const pdsgen::PointSet s = pdsgen::sample(p);
+        for (int k = 0; k < 2; ++k) {
+          std::size_t n = 0;
+          for (std::size_t i = 0; i < s.size(); ++i) {
+            n += s.point(i)[0] >= regions[k][0] && s.point(i)[0] < regions[k][1];
+          }
+          double volume = regions[k][1] - regions[k][0];
+          for (int a = 1; a < c.dimension; ++a) volume *= p.extent[a];
+          theta[k].push_back(n * pdsgen_test::reference_half_ball_volume(c.dimension, radius[k]) /
+                             volume);
+        }
+      }
+      for (int k = 0; k < 2; ++k) {
+        const pdsgen_test::Estimate e = pdsgen_test::estimate(theta[k]);
+        INFO("dimension " << c.dimension << (rule == ConflictRule::sum ? " sum" : " max")
+                          << ", radius " << radius[k] << ": theta " << e.mean << " +- " << e.se
+                          << " (uniform " << c.reference << ")");
+        CHECK(std::fabs(e.mean - c.reference) <= 3 * std::hypot(e.se, c.reference_error));
+      }
+    }
+  }
+}
