@@ -73,9 +73,11 @@ def test_a_constant_map_is_the_uniform_run_and_mask_takes_a_map():
                          density=np.ones((3, 5))).tobytes() == uniform.tobytes()
     dots = pdsgen.mask("dots", tile=(96, 64), radius=3, seed=2, density=np.ones((3, 5)))
     assert np.array_equal(dots, pdsgen.mask("dots", tile=(96, 64), radius=3, seed=2))
+    # Texels 0.05 to 0.49 on the left half, 0.56 to 1 on the right: points per area follow the
+    # density (about 2.9 times as many on the right; less where the periodic map wraps).
     ramp = np.linspace(0.05, 1, 16)[None, :].repeat(4, 0)
     stipple = pdsgen.mask("dots", tile=(128, 64), radius=2, density=ramp)
-    assert stipple[:, 64:].sum() > 3 * stipple[:, :64].sum()
+    assert stipple[:, 64:].sum() > 2 * stipple[:, :64].sum()
 
 
 @pytest.mark.engine
