@@ -291,11 +291,20 @@ TEST_CASE("csv, json and ply carry a radius per point, txt and npy do not, and t
   };
   const std::vector<float> sampled = pixels(dir / "m.png");
   CHECK(sampled == pixels(dir / "n.png"));
+  // Distance and cells images of a map run are those of its points.
+  for (const std::string mask : {"distance", "cells"}) {
+    REQUIRE(run_cli({"--tile", "40", "--radius-map", dir / "r.exr", "--mask", mask, "-o",
+                     dir / "a.exr"})
+                .exit == pdsgen::cli::ExitCode::success);
+    REQUIRE(run_cli({"--tile", "40", "--input", dir / "q.csv", "--mask", mask, "-o", dir / "b.exr"})
+                .exit == pdsgen::cli::ExitCode::success);
+    CHECK(pixels(dir / "a.exr") == pixels(dir / "b.exr"));
+  }
   CHECK(std::count(sampled.begin(), sampled.end(), 1.0f) ==
         static_cast<std::ptrdiff_t>(csv.rows.size()));
 }
 
-TEST_CASE("a 3D map from slices: every pair keeps its radius in a periodic volume",
+TEST_CASE("a 3D map from slices or an atlas: every pair keeps its radius in a periodic volume",
           "[density][engine]") {
   TempDir dir;
   // Density 1 in slice 0, 0.3 in slice 1: the z axis interpolates between them (wrapping).
@@ -323,4 +332,14 @@ TEST_CASE("a 3D map from slices: every pair keeps its radius in a periodic volum
       CHECK(torus_distance(p, q, extent) >= std::max(p[3], q[3]) * (1 - 1e-12));
     }
   }
+  // The same map as one atlas of 2 slices (2 columns, 1 row) gives the same points.
+  write_map(dir / "atlas.png", 4, 2, OIIO::TypeDesc::UINT8,
+            [](int x, int) { return x < 2 ? 1.0 : 0.3; });
+  const std::vector<std::string> base{"--tile", "20x20x24", "--radius", "2.5", "-o"};
+  auto slices = base, atlas = base;
+  slices.insert(slices.end(), {dir / "s.npy", "--density", dir / "d_%d.png"});
+  atlas.insert(atlas.end(), {dir / "a.npy", "--density", dir / "atlas.png", "--map-depth", "2"});
+  REQUIRE(run_cli(slices).exit == pdsgen::cli::ExitCode::success);
+  REQUIRE(run_cli(atlas).exit == pdsgen::cli::ExitCode::success);
+  CHECK(read_file(dir / "s.npy") == read_file(dir / "a.npy"));
 }
