@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 
 #include "image_headers.h"
 #include "image_module.h"
@@ -103,28 +104,29 @@ DecodedImage read_one(const std::string& path, std::uint64_t budget) {
   const bool integer = base == OIIO::TypeDesc::UINT8 || base == OIIO::TypeDesc::UINT16;
   const bool eight = base == OIIO::TypeDesc::UINT8;
   if (integer) img.levels = eight ? 256 : 65536;
-  // Scanline files row by row, every channel: read_image() with a conversion allocates a
-  // buffer of 64 MiB whatever the image's size; a row costs its own bytes only. Tiled files
-  // (OpenEXR) have no rows to read: read_image(), channel 0 as one row of the whole image.
-  const bool tiled = spec.tile_width > 0;
+  // PNG and TIFF row by row, every channel: read_image() allocates a buffer of 64 MiB whatever
+  // the image's size. OpenEXR and tiled files whole: OpenImageIO's OpenEXR reader mismatches
+  // new[] and delete when it reads one scanline at a time (AddressSanitizer), and tiles have
+  // no rows.
+  const bool rows = spec.tile_width == 0 && std::string(in->format_name()) != "openexr";
   const auto width = static_cast<std::size_t>(spec.width);
-  const std::size_t channels = tiled ? 1 : static_cast<std::size_t>(spec.nchannels);
-  const std::size_t row = tiled ? n : width * channels;
-  std::vector<std::uint16_t> ints(integer ? row : 0);
-  std::vector<float> floats(integer ? 0 : row);
+  const std::size_t channels = rows ? static_cast<std::size_t>(spec.nchannels) : 1;
+  const std::size_t buffer = rows ? width * channels : n;
+  std::vector<std::uint16_t> ints(integer ? buffer : 0);
+  std::vector<float> floats(integer ? 0 : buffer);
   // Channel 0 of pixel i of the buffer; OIIO widens 8-bit data to 16 bits by v * 257.
   const auto value = [&](std::size_t i) -> double {
     return integer ? (eight ? ints[i] / 257 : ints[i]) : floats[i];
   };
+  const OIIO::TypeDesc type = integer ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT;
+  void* const data = integer ? static_cast<void*>(ints.data()) : floats.data();
   bool ok = true;
-  if (tiled) {
-    ok = integer ? in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT16, ints.data())
-                 : in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, floats.data());
+  if (!rows) {
+    ok = in->read_image(0, 0, 0, 1, type, data);
     for (std::size_t i = 0; i < n && ok; ++i) img.values[i] = value(i);
   }
-  for (int y = 0; y < spec.height && ok && !tiled; ++y) {
-    ok = integer ? in->read_scanline(spec.y + y, spec.z, OIIO::TypeDesc::UINT16, ints.data())
-                 : in->read_scanline(spec.y + y, spec.z, OIIO::TypeDesc::FLOAT, floats.data());
+  for (int y = 0; y < spec.height && ok && rows; ++y) {
+    ok = in->read_scanline(spec.y + y, spec.z, type, data);
     double* const out = img.values.data() + static_cast<std::size_t>(y) * width;
     for (std::size_t x = 0; x < width && ok; ++x) out[x] = value(x * channels);
   }

@@ -494,25 +494,25 @@ std::vector<Case> bad_maps() {
       {G, {"--density", "@/s_%d_%d.png"}, 2, "--density: '@/s_%d_%d.png'"},
       // Values.
       {G,
-       {"--density", "@/map_neg.exr"},
+       {"--density", "@/map_neg.tif"},
        2,
-       "--density: @/map_neg.exr: texel (2, 1) is -0.5: densities must be >= 0"},
+       "--density: @/map_neg.tif: texel (2, 1) is -0.5: densities must be >= 0"},
       {G,
-       {"--density", "@/map_nan.exr"},
+       {"--density", "@/map_nan.tif"},
        2,
-       "--density: @/map_nan.exr: texel (3, 0) is nan: a map must be finite"},
+       "--density: @/map_nan.tif: texel (3, 0) is nan: a map must be finite"},
       {G,
-       {"--radius-map", "@/map_inf.exr"},
+       {"--radius-map", "@/map_inf.tif"},
        2,
-       "--radius-map: @/map_inf.exr: texel (0, 2) is inf: a map must be finite"},
+       "--radius-map: @/map_inf.tif: texel (0, 2) is inf: a map must be finite"},
       {G,
        {"--radius-map", "@/map_zero.png"},
        2,
        "--radius-map: @/map_zero.png: texel (0, 0) is 0: radii must be > 0"},
       {G,
-       {"--radius-map", "@/map_neg.exr"},
+       {"--radius-map", "@/map_neg.tif"},
        2,
-       "--radius-map: @/map_neg.exr: texel (2, 1) is -0.5: radii must be > 0"},
+       "--radius-map: @/map_neg.tif: texel (2, 1) is -0.5: radii must be > 0"},
       {G,
        {"--density", "@/map_zero.png"},
        2,
@@ -589,7 +589,8 @@ void check_table(const std::vector<Case>& cases) {
               .exit == pdsgen::cli::ExitCode::success);
   pdsgen::test::write_file(dir / "cut.tif",
                            pdsgen::test::read_file(dir / "full.tif").substr(0, 60000));
-  // Maps of 4 x 4 texels for the --density and --radius-map rows.
+  // Maps of 4 x 4 texels for the --density and --radius-map rows (float ones as TIFF: reading an
+  // OpenEXR file allocates 64 MiB in OpenImageIO, image_decoder.cpp).
   const auto map = [&](const std::string& name, std::uint64_t levels, double fill,
                        std::size_t at = 0, double value = 0) {
     pdsgen::analyze::Mask m;
@@ -601,9 +602,9 @@ void check_table(const std::vector<Case>& cases) {
   };
   map("map_ok.png", 256, 255);
   map("map_zero.png", 256, 0);
-  map("map_neg.exr", 0, 1, 4 * 1 + 2, -0.5);
-  map("map_nan.exr", 0, 1, 3, NAN);
-  map("map_inf.exr", 0, 1, 4 * 2, INFINITY);
+  map("map_neg.tif", 0, 1, 4 * 1 + 2, -0.5);
+  map("map_nan.tif", 0, 1, 3, NAN);
+  map("map_inf.tif", 0, 1, 4 * 2, INFINITY);
   map("s_000.png", 256, 255);
   const std::vector<std::string> before = dir.list();
 
