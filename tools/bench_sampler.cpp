@@ -22,7 +22,15 @@
 //                thread, per visit (SampleStats::clashes / visits): the cost of sharing;
 //   deferred/cell  pdsgen: cells whose walk was put off to spare another thread's private
 //                cells, finished later with claims (SampleStats::deferred / cells);
-//   N/N_sat      coverage theta / theta_J: 1 for an exact saturated set, about 0.9 for Bridson.
+//   N/N_sat      coverage theta / theta_J: 1 for an exact saturated set, about 0.9 for Bridson
+//                (with --ratio: against the map's mean density, so only about 1).
+//
+// Variable density (--ratio Q, pdsgen only): a smooth periodic density map, 64 (2D) or 32 (3D)
+// texels per axis, w = Q^(d s) with s = 1/2 + 1/2 prod_a cos(2 pi x_a / L), so the radius runs
+// from R / Q to R (SpacingMap; the grid is sized for R), and the box is grown by the map's mean
+// density so that the set again has about N points: compare a row per point with the uniform
+// row of the same N. Q = 1 is the uniform run (a constant map samples with the uniform engine).
+//   build-bench/tools/pdsgen_bench --case 2d:1e5 --only pdsgen --ratio 4
 //
 // Recipes (build dir build-bench, from the repository root):
 //   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release && cmake --build build-bench
@@ -69,6 +77,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <new>
 #include <string>
 #include <vector>
@@ -92,6 +101,8 @@ double wall_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+constexpr double kPi = 3.14159265358979323846;
+
 double cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -113,6 +124,7 @@ struct Options {
   bool check = false;
   std::uint64_t seed = 1;
   std::vector<unsigned> threads{1};  // pdsgen's thread counts, one row each
+  double ratio = 1;                  // --ratio: largest / smallest radius of the map
 };
 
 struct Row {
@@ -127,15 +139,38 @@ struct Row {
   double clashes = -1.0;   // pdsgen: visits put off / visits, < 0: not applicable
   double deferred = -1.0;  // pdsgen: cells deferred / cells, < 0: not applicable
   double splits = -1.0;    // < 0: not applicable
+  double density = 1.0;    // mean density of the map (1 without one)
 };
 
 double saturation(int dimension) {
   return dimension == 2 ? kSaturation2d : kSaturation3d;
 }
 
-double box_side(const Case& c) {
+// The --ratio map (see the header) and its mean density.
+std::shared_ptr<pdsgen::SpacingMap> ratio_map(int dimension, double ratio, double* mean) {
+  auto map = std::make_shared<pdsgen::SpacingMap>();
+  const std::size_t n = dimension == 2 ? 64 : 32;
+  map->size = {n, n, dimension == 3 ? n : 0};
+  double sum = 0;
+  for (std::size_t z = 0; z < (dimension == 3 ? n : 1); ++z) {
+    for (std::size_t y = 0; y < n; ++y) {
+      for (std::size_t x = 0; x < n; ++x) {
+        const std::size_t k[3] = {x, y, z};
+        double s = 1;
+        for (int a = 0; a < dimension; ++a) s *= std::cos(2 * kPi * (k[a] + 0.5) / n);
+        const auto w = static_cast<float>(std::pow(ratio, dimension * (0.5 + 0.5 * s)));
+        map->values.push_back(w);
+        sum += w;
+      }
+    }
+  }
+  *mean = sum / static_cast<double>(map->values.size());
+  return map;
+}
+
+double box_side(const Case& c, double density = 1.0) {
   const double v = pdsgen::ball_volume(c.dimension, kRadius / 2.0);
-  return std::pow(c.nominal * v / saturation(c.dimension), 1.0 / c.dimension);
+  return std::pow(c.nominal * v / saturation(c.dimension) / density, 1.0 / c.dimension);
 }
 
 void print_header() {
@@ -149,7 +184,7 @@ void print_header() {
 void print_row(const Row& r) {
   const double n = static_cast<double>(r.points);
   const double v = pdsgen::ball_volume(r.dimension, kRadius / 2.0);
-  const double theta = n * v / std::pow(r.side, r.dimension);
+  const double theta = n * v / std::pow(r.side, r.dimension) / r.density;
   char darts[32] = "-", splits[32] = "-", clashes[32] = "-", deferred[32] = "-";
   if (r.clashes >= 0.0) std::snprintf(clashes, sizeof clashes, "%.2g", r.clashes);
   if (r.deferred >= 0.0) std::snprintf(deferred, sizeof deferred, "%.2g", r.deferred);
@@ -227,13 +262,21 @@ enum class Method { pdsgen, baseline, tph };
 
 // Runs one method on one case; false if it failed (reported on stderr).
 bool run_one(const Options& opt, const Case& c, Method method, unsigned threads = 1) {
-  const double side = box_side(c);
   Row row;
+  std::shared_ptr<pdsgen::SpacingMap> map;
+  if (method == Method::pdsgen && opt.ratio != 1)
+    map = ratio_map(c.dimension, opt.ratio, &row.density);
+  const double side = box_side(c, row.density);
   row.method = method == Method::pdsgen     ? "pdsgen"
                : method == Method::baseline ? "bridson k=30"
                                             : "tph_poisson 0.4";
   if (method == Method::pdsgen && opt.threads != std::vector<unsigned>{1}) {
     row.method += ", " + std::to_string(threads) + " thr";
+  }
+  if (map) {
+    char ratio[32];
+    std::snprintf(ratio, sizeof ratio, ", ratio %g", opt.ratio);
+    row.method += ratio;
   }
   row.dimension = c.dimension;
   row.side = side;
@@ -249,6 +292,7 @@ bool run_one(const Options& opt, const Case& c, Method method, unsigned threads 
       params.radius = kRadius;
       params.seed = opt.seed;
       params.threads = threads;
+      params.spacing = map;
       pdsgen::SampleStats stats;
       const double t0 = cpu_seconds();
       pdsgen::PointSet set = pdsgen::sample(params, {&stats});
@@ -297,7 +341,7 @@ bool run_one(const Options& opt, const Case& c, Method method, unsigned threads 
   print_row(row);
   const pdsgen::Boundary boundary =
       method == Method::tph ? pdsgen::Boundary::bounded : pdsgen::Boundary::periodic;
-  if (opt.check && !min_distance_holds(c.dimension, side, positions, boundary)) {
+  if (opt.check && !map && !min_distance_holds(c.dimension, side, positions, boundary)) {
     std::fprintf(stderr, "pdsgen_bench: %s, %dD, %g points: two points closer than R\n",
                  row.method.c_str(), c.dimension, c.nominal);
     return false;
@@ -308,7 +352,7 @@ bool run_one(const Options& opt, const Case& c, Method method, unsigned threads 
 const char* kUsage =
     "usage: pdsgen_bench [--quick] [--max-2d N] [--max-3d N] [--case 2d:1e6 ...]\n"
     "                    [--only pdsgen|baseline|tph] [--peers] [--seed S] [--check]\n"
-    "                    [--threads 1,2,...]\n"
+    "                    [--threads 1,2,...] [--ratio Q]\n"
     "  --quick         only the 1e4 and 1e5 cases (a smoke test, a few seconds)\n"
     "  --max-2d N      skip 2D cases above N points (default 1e7)\n"
     "  --max-3d N      skip 3D cases above N points (default 1e6)\n"
@@ -318,7 +362,9 @@ const char* kUsage =
     "  --seed S        seed of both methods (default 1)\n"
     "  --check         verify the minimum distance of every output (untimed)\n"
     "  --threads LIST  pdsgen's thread counts, a row each (default 1); CPU s is all threads'\n"
-    "                  time, wall s the elapsed time\n";
+    "                  time, wall s the elapsed time\n"
+    "  --ratio Q       pdsgen with a smooth density map whose radius runs from R / Q to R\n"
+    "                  (about N points again; --check then skips its distance test)\n";
 
 bool parse_count(const char* text, double* out) {
   char* end = nullptr;
@@ -375,6 +421,13 @@ int parse(int argc, char** argv, Options* opt) {
       if (*end != '\0') return bad("needs an unsigned integer");
     } else if (arg == "--check") {
       opt->check = true;
+    } else if (arg == "--ratio") {
+      const char* v = value();
+      char* end = nullptr;
+      opt->ratio = v ? std::strtod(v, &end) : 0;
+      if (!v || *end != '\0' || !(opt->ratio >= 1 && opt->ratio <= 64)) {
+        return bad("needs a ratio from 1 to 64");
+      }
     } else if (arg == "--threads") {
       const char* v = value();
       opt->threads.clear();

@@ -171,13 +171,15 @@ class Sampler {
     state_.reset(new std::uint32_t[cell_count_]);
     head_.reset(new std::uint32_t[cell_count_]);
     if (concurrent_) claim_.reset(new std::atomic<std::uint8_t>[cell_count_]);
+    if constexpr (V) cell_r_.reset(new std::pair<double, double>[cell_count_]);
     run_workers([&](Worker& w, unsigned slab) {
       const auto [begin, end] = slab_range(slab);
       for (std::int64_t c = begin; c < end; ++c) {
         if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
         if constexpr (V) {
           // A cell where the density is 0 everywhere has no free space: it never proposes.
-          if (cell_bounds(grid_.unflatten(c)).first == kInfinity) {
+          cell_r_[c] = cell_bounds(grid_.unflatten(c));
+          if (cell_r_[c].first == kInfinity) {
             time_[c].store(kInfinity, std::memory_order_relaxed);
             state_[c] = kDone;
             head_[c] = kNoPoint;
@@ -321,6 +323,7 @@ class Sampler {
     std::vector<Step> path;
     std::vector<std::uint32_t> free_covers;
     std::array<double, D> origin{};  // with a map: the visited cell's corner in box coordinates
+    double r_hi = 0;                 // and the largest r over it
     std::uint32_t next_point = 0;    // the next id of the worker's block
     std::uint32_t block_end = 0;     // one past the block's last id
     std::uint64_t kept = 0;
@@ -530,6 +533,7 @@ class Sampler {
     time_.reset();
     state_.reset();
     claim_.reset();
+    cell_r_.reset();
     covers_.clear();
     const std::uint64_t total = kept_points();
     for (Worker& w : workers_) w = Worker(0);
@@ -734,20 +738,48 @@ class Sampler {
     Image* const images = w.images.data();
     Image* const fresh_images = w.fresh_images.data();
     PointBlock<D, V>* const* const blocks = points_.chunks();
-    const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
-      for (std::uint32_t point = head_[j]; point != kNoPoint;) {
-        const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
-        const std::size_t k = offset(point);
-        Image& image = images[count++];
-        for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
-        if constexpr (V) image.r = b.r[k];
-        image.point = point;
-        if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
-        point = b.next[k];
-      }
-    };
-    add(m, std::array<double, D>{});
-    grid_.for_each_neighbour(m, im, add);
+    if constexpr (V) {
+      // Only points that some point of the cell can conflict with: nearer to the cell than
+      // reach(r_hi, r(y)), r_hi the largest r over the cell, with a relative margin of 1e-9 for
+      // the rounding of the returned coordinates and of r. The others can neither exclude a dart
+      // of the cell nor cover any of it, and with a map they are most of the neighbourhood.
+      const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
+        for (std::uint32_t point = head_[j]; point != kNoPoint;) {
+          const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+          const std::size_t k = offset(point);
+          Image& image = images[count];
+          double gap2 = 0;
+          for (int a = 0; a < D; ++a) {
+            image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
+            const double gap = std::max(std::max(-image.x[a], image.x[a] - side_[a]), 0.0);
+            gap2 += gap * gap;
+          }
+          image.r = b.r[k];
+          image.point = point;
+          point = b.next[k];
+          const double r = reach(w.r_hi, image.r);
+          if (gap2 >= r * r * (1 + 1e-9)) continue;
+          ++count;
+          if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+        }
+      };
+      add(m, std::array<double, D>{});
+      grid_.for_each_neighbour(m, im, add);
+    } else {
+      const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
+        for (std::uint32_t point = head_[j]; point != kNoPoint;) {
+          const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+          const std::size_t k = offset(point);
+          Image& image = images[count++];
+          for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
+          image.point = point;
+          if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+          point = b.next[k];
+        }
+      };
+      add(m, std::array<double, D>{});
+      grid_.for_each_neighbour(m, im, add);
+    }
     return count;
   }
   // Whether a dart at x (cell frame; with a map, of radius rx) conflicts with a gathered point.
@@ -813,6 +845,46 @@ class Sampler {
     }
   }
 
+  // With a map: the bounds of r over the parent and the lower bound of each child (r_lo). Where
+  // the map is multilinear on the parent (no texel centre inside), its extremes over the parent
+  // and over each child lie at their corners, the 3^D lattice, evaluated once; elsewhere each box
+  // takes SpacingField::bounds().
+  void split_bounds(const Worker& w, const SubCell& parent, std::array<SubCell, (1 << D)>& children,
+                    std::pair<double, double>& parent_bounds) const {
+    double lo[D], hi[D];
+    const double size = kLevelSize[parent.level];
+    for (int a = 0; a < D; ++a) {
+      lo[a] = w.origin[a] + parent.corner(a) * side_[a];
+      hi[a] = w.origin[a] + (parent.corner(a) + size) * side_[a];
+    }
+    if (!field_->multilinear_on(lo, hi)) {
+      parent_bounds = field_->bounds(lo, hi);
+      for (SubCell& s : children) s.r_lo = subcell_bounds(w, s).first;
+      return;
+    }
+    double value[kLatticePoints];
+    double least = kInfinity, most = -kInfinity;
+    for (int k = 0; k < kLatticePoints; ++k) {
+      double x[D];
+      for (int a = 0; a < D; ++a) {
+        x[a] = w.origin[a] + (parent.corner(a) + kLatticeDigit[k][a] * 0.5 * size) * side_[a];
+      }
+      value[k] = field_->value_at(x);
+      least = std::min(least, value[k]);
+      most = std::max(most, value[k]);
+    }
+    parent_bounds = field_->radius_range(least, most);
+    for (int child = 0; child < (1 << D); ++child) {
+      double child_least = kInfinity, child_most = -kInfinity;
+      for (int k = 0; k < kLatticePoints; ++k) {
+        if (((kChildCorners[child] >> k) & 1) == 0) continue;
+        child_least = std::min(child_least, value[k]);
+        child_most = std::max(child_most, value[k]);
+      }
+      children[child].r_lo = field_->radius_range(child_least, child_most).first;
+    }
+  }
+
   // With a map: bounds of r over cell i, and over a sub-cell of the visited cell (w.origin).
   std::pair<double, double> cell_bounds(const Index& i) const {
     double lo[D], hi[D];
@@ -847,6 +919,7 @@ class Sampler {
     if (++w.visits % kVisitsPerProgress == 0) check_progress(w);
     if constexpr (V) {
       for (int a = 0; a < D; ++a) w.origin[a] = static_cast<double>(im[a]) * side_[a];
+      w.r_hi = cell_r_[m].second;
     }
     // Only points kept since the cover was last pruned can drop more of it. m is locally
     // earliest, so every point kept before its pending proposal is among the images.
@@ -1002,7 +1075,7 @@ class Sampler {
     state_[m] = slot;
     Cover& cover = covers_[slot];
     for (std::uint64_t& word : cover.mask) word = Mask::kFullWord;
-    if constexpr (V) cover.r_lo = cell_bounds(grid_.unflatten(m)).first;
+    if constexpr (V) cover.r_lo = cell_r_[m].first;
     for (std::size_t n = 0; n < count; ++n) clear_ball(cover, w.images[n]);
     // m is locally earliest: every point kept before its proposal is among the images.
     cover.seen = time_of(m);
@@ -1053,13 +1126,12 @@ class Sampler {
     [[maybe_unused]] std::pair<double, double> parent_bounds;
     [[maybe_unused]] std::array<SubCell, (1 << D)> children;
     if constexpr (V) {
-      parent_bounds = subcell_bounds(w, parent);
       for (int child = 0; child < (1 << D); ++child) {
         SubCell& s = children[child];
         s.level = static_cast<std::uint32_t>(level);
         for (int a = 0; a < D; ++a) s.lo[a] = parent.lo[a] + ((child >> a) & 1) * child_step(level);
-        s.r_lo = subcell_bounds(w, s).first;
       }
+      split_bounds(w, parent, children, parent_bounds);
     }
     std::size_t near_count = 0;
     for (std::size_t n = 0; n < count; ++n) {
@@ -1361,10 +1433,11 @@ class Sampler {
   double progress_span_ = 1;
 
   // Per cell (cell_count_ entries).
-  std::unique_ptr<std::atomic<double>[]> time_;         // next proposal time, +inf when done
-  std::unique_ptr<std::uint32_t[]> state_;              // kFresh, kDone or the cover slot
-  std::unique_ptr<std::uint32_t[]> head_;               // the cell's newest point, or kNoPoint
-  std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;  // with several workers: being visited
+  std::unique_ptr<std::atomic<double>[]> time_;          // next proposal time, +inf when done
+  std::unique_ptr<std::uint32_t[]> state_;               // kFresh, kDone or the cover slot
+  std::unique_ptr<std::uint32_t[]> head_;                // the cell's newest point, or kNoPoint
+  std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
+  std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
   detail::ChunkedStore<Cover> covers_;
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;

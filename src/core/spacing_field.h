@@ -116,61 +116,43 @@ class SpacingField {
     } else {
       for_each_texel(lo, hi, take);
     }
+    return radius_range(least, most);
+  }
+
+  // The bounds of r from the least and the most map value over a box.
+  std::pair<double, double> radius_range(double least, double most) const {
     if (density_) return {to_radius(most), least > 0 ? to_radius(least) : radius_max_};
     return {to_radius(least), to_radius(most)};
   }
 
-  double lower_bound(const double* lo, const double* hi) const { return bounds(lo, hi).first; }
+  // Whether no texel centre lies inside the box on any axis: the map is multilinear on it, and
+  // its extremes over the box lie at the box's corners.
+  bool multilinear_on(const double* lo, const double* hi) const {
+    for (int a = 0; a < D; ++a) {
+      const double u_lo = lo[a] / texel_[a] - 0.5, u_hi = hi[a] / texel_[a] - 0.5;
+      // floor(u_lo) == floor(u_hi): no integer in (u_lo, u_hi], by truncations of shifted values.
+      if (static_cast<std::int64_t>(u_lo + 2.0) != static_cast<std::int64_t>(u_hi + 2.0)) {
+        return false;
+      }
+    }
+    return true;
+  }
 
- private:
-  // Points a box's bounds evaluate the map at, at most, before they take the texels instead.
-  static constexpr std::int64_t kMostCandidates = D == 2 ? 16 : 27;
+  double lower_bound(const double* lo, const double* hi) const { return bounds(lo, hi).first; }
 
   // The interpolated map value at x (box coordinates), clamped into the range of the texels it
   // interpolates, so that it never leaves the range that bounds() takes.
-  double value_at(const double* x) const {
-    std::int64_t lo[D], hi[D];
-    double f[D];
-    for (int a = 0; a < D; ++a) {
-      const double u = x[a] / texel_[a] - 0.5;
-      // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
-      std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
-      double t = u - static_cast<double>(i);
-      std::int64_t j = i + 1;
-      if (periodic_) {
-        if (i < 0) i += n_[a];
-        if (j >= n_[a]) j -= n_[a];
-      } else if (i < 0 || j >= n_[a]) {
-        // Beyond the outermost texel centres: that texel's value.
-        i = j = i < 0 ? 0 : n_[a] - 1;
-        t = 0;
-      }
-      lo[a] = std::min(std::max(i, std::int64_t{0}), n_[a] - 1);
-      hi[a] = std::min(std::max(j, std::int64_t{0}), n_[a] - 1);
-      f[a] = std::min(std::max(t, 0.0), 1.0);
-    }
-    double value = 0, smallest = kNoPoint, largest = -kNoPoint;
-    for (int corner = 0; corner < (1 << D); ++corner) {
-      double weight = 1;
-      std::size_t index = 0;
-      for (int a = 0; a < D; ++a) {
-        const bool up = (corner >> a) & 1;
-        weight *= up ? f[a] : 1.0 - f[a];
-        index += static_cast<std::size_t>(up ? hi[a] : lo[a]) * stride_[a];
-      }
-      const double v = map_.values[index];
-      value += weight * v;
-      smallest = std::min(smallest, v);
-      largest = std::max(largest, v);
-    }
-    return std::min(std::max(value, smallest), largest);
-  }
+  double value_at(const double* x) const;
 
   // r from a map value (the density's largest value gives the smallest r).
   double to_radius(double value) const {
     if (density_) return value > 0 ? density_radius(D, radius_, radius_max_, value) : kNoPoint;
     return std::min(value, radius_max_);
   }
+
+ private:
+  // Points a box's bounds evaluate the map at, at most, before they take the texels instead.
+  static constexpr std::int64_t kMostCandidates = D == 2 ? 16 : 27;
 
   // Calls visit(value) for every texel whose support (the open interval within one texel
   // width of its centre, wrapped or clamped to the edge texels) can meet [lo, hi], and a few
@@ -216,5 +198,44 @@ class SpacingField {
   double texel_[D] = {};
   std::size_t stride_[D] = {};
 };
+
+template <int D>
+double SpacingField<D>::value_at(const double* x) const {
+  std::int64_t lo[D], hi[D];
+  double f[D];
+  for (int a = 0; a < D; ++a) {
+    const double u = x[a] / texel_[a] - 0.5;
+    // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
+    std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
+    double t = u - static_cast<double>(i);
+    std::int64_t j = i + 1;
+    if (periodic_) {
+      if (i < 0) i += n_[a];
+      if (j >= n_[a]) j -= n_[a];
+    } else if (i < 0 || j >= n_[a]) {
+      // Beyond the outermost texel centres: that texel's value.
+      i = j = i < 0 ? 0 : n_[a] - 1;
+      t = 0;
+    }
+    lo[a] = std::min(std::max(i, std::int64_t{0}), n_[a] - 1);
+    hi[a] = std::min(std::max(j, std::int64_t{0}), n_[a] - 1);
+    f[a] = std::min(std::max(t, 0.0), 1.0);
+  }
+  double value = 0, smallest = kNoPoint, largest = -kNoPoint;
+  for (int corner = 0; corner < (1 << D); ++corner) {
+    double weight = 1;
+    std::size_t index = 0;
+    for (int a = 0; a < D; ++a) {
+      const bool up = (corner >> a) & 1;
+      weight *= up ? f[a] : 1.0 - f[a];
+      index += static_cast<std::size_t>(up ? hi[a] : lo[a]) * stride_[a];
+    }
+    const double v = map_.values[index];
+    value += weight * v;
+    smallest = std::min(smallest, v);
+    largest = std::max(largest, v);
+  }
+  return std::min(std::max(value, smallest), largest);
+}
 
 }  // namespace pdsgen::detail
