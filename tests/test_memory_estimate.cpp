@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -230,4 +231,31 @@ TEST_CASE("describe_bytes") {
   CHECK(pdsgen::describe_bytes(std::numeric_limits<double>::infinity()) == "more than 1e300 bytes");
   CHECK(pdsgen::describe_bytes(std::numeric_limits<double>::quiet_NaN()) ==
         "more than 1e300 bytes");
+}
+
+TEST_CASE("the memory estimate bounds the sampler's heap peak with a spacing map") {
+  // Smooth periodic density maps from 1 to ratio^d (radius down to 1 / ratio), both rules; the
+  // estimate counts the map's points and the buffers that grow with the ratio.
+  for (const int dimension : {2, 3}) {
+    for (const double ratio : {2.0, 4.0}) {
+      for (const auto rule : {pdsgen::ConflictRule::max, pdsgen::ConflictRule::sum}) {
+        auto map = std::make_shared<pdsgen::SpacingMap>();
+        const std::size_t n = 8;
+        map->size = {n, n, dimension == 3 ? n : 0};
+        for (std::size_t k = 0; k < (dimension == 3 ? n * n * n : n * n); ++k) {
+          const double u = (k % n + 0.5) / n, v = (k / n % n + 0.5) / n;
+          const double s = (0.5 + 0.5 * std::cos(6.283185307179586 * u)) * (0.5 + 0.5 * v);
+          map->values.push_back(static_cast<float>(1 + (std::pow(ratio, dimension) - 1) * s));
+        }
+        SamplerParams p = box(dimension, dimension == 2 ? 160 : 16, 1, Boundary::periodic);
+        p.spacing = map;
+        p.conflict = rule;
+        check(p, dimension == 2);
+        p.boundary = Boundary::bounded;
+        p.stop = StopRule::time;
+        p.time = 1;
+        check(p, false);
+      }
+    }
+  }
 }

@@ -541,10 +541,10 @@ TEST_CASE("with a map the law is naive dart throwing's: counts by region and kin
 // process is uniform RSA at that region's radius, so the coverage there (points times the
 // volume of a ball of radius r / 2, over the volume) is the uniform saturation value, 0.547070
 // in 2D and 0.38413 in 3D (src/core/SAMPLER.md, "Reference values"), for both rules. Regions:
-// density 1 and 16 (2D) or 8 (3D) on the two halves along x, counted more than 5 (2D) or 3 (3D)
-// of the largest radius from where the interpolation between them starts (pair correlations of
-// RSA fade within a few radii). Compared within 3 combined errors as
-// above (the reference's own error included).
+// density 1 and 16 (2D) or 3.375 (3D: radius 1 and 2/3) on the two halves along x, counted more
+// than 5 (2D) or 3 (3D) of the largest radius from where the interpolation between them starts
+// (pair correlations of RSA fade within a few radii). Compared within 3 combined errors as above
+// (the reference's own error included).
 TEST_CASE("with a piecewise-constant map the coverage far from borders is the uniform one",
           "[spacing][statistical]") {
   struct Case {
@@ -556,7 +556,7 @@ TEST_CASE("with a piecewise-constant map the coverage far from borders is the un
     double margin;  // in units of the largest radius, 1
   };
   for (const Case c :
-       {Case{2, 64, 16, 0.547070, 5e-6, 30, 5}, Case{3, 28, 8, 0.38413, 4e-5, 20, 3}}) {
+       {Case{2, 64, 16, 0.547070, 5e-6, 30, 5}, Case{3, 24, 3.375, 0.38413, 4e-5, 20, 3}}) {
     for (ConflictRule rule : rules()) {
       const std::size_t texels = 16;
       auto map = make_map(c.dimension, texels, SpacingKind::density,

@@ -118,8 +118,7 @@ class Sampler {
         points_(0, point_blocks(params, threads_)) {
     for (int a = 0; a < D; ++a) extent_[a] = params.extent[a];
     if constexpr (V) {
-      r_max_ = detail::spacing_bounds(params).r_max;
-      field_.emplace(params, r_max_);
+      field_.emplace(params, detail::spacing_bounds(params).r_max);
       sum_rule_ = params.conflict == ConflictRule::sum;
     }
     cell_volume_ = grid_.cell_volume();
@@ -1418,9 +1417,8 @@ class Sampler {
   const unsigned threads_;     // workers
   const unsigned slab_count_;  // slabs of the grid, shared out among the workers
   const bool concurrent_;      // more than one: visits claim their cells
-  // With a map: the field, its largest radius, and the conflict rule.
+  // With a map: the field and the conflict rule.
   std::optional<detail::SpacingField<D>> field_;
-  double r_max_ = 0;
   bool sum_rule_ = false;
   std::array<double, D> extent_{};
   std::uint64_t cell_count_ = 0;

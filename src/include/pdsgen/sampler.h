@@ -23,6 +23,10 @@
 //   count-N run its N earliest points.
 // - Threads: SamplerParams::threads workers sample at once and the output is the same bytes for
 //   every thread count (src/core/SAMPLER.md, "Threads").
+// - With a spacing map (SamplerParams::spacing) all of the above hold with the conflict rule in
+//   place of the distance `radius`: no pair of output points conflicts, the law is dart throwing
+//   under the rule, and at saturation every point where the density is positive conflicts with
+//   an output point (src/core/SAMPLER.md, "Variable density").
 // - Complexity: O(N) time and memory: 16 bytes per grid cell (about 1.4 cells per point at
 //   saturation), the output itself (d + 1 doubles per point) and a 4-byte link per point, and
 //   the covers of partly resolved cells (in 2D a thin front behind the sweep, in 3D much of the
@@ -124,7 +128,7 @@ struct SamplerParams {
 
   // Throws pdsgen::Error(ErrorCode::invalid_argument, resource_limit or unsatisfiable) naming
   // the bad field. Only arithmetic on doubles: any values, even 1e308 or a denormal radius,
-  // are refused in microseconds.
+  // are refused in microseconds (with a map, after a few passes over its values).
   void validate() const;
 };
 
