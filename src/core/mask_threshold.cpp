@@ -277,10 +277,61 @@ class Builder {
     void_and_cluster(next);
     release(energy_);
     for (int pass = 0; pass < kernel_.swap_passes; ++pass) swap_pass();
+    separate_dense_minority();
     return std::move(mask_);
   }
 
  private:
+  // The final repair (2D): no two pixels of the minority at f = 0.9 touch (8 neighbours), so
+  // that no level from 0.9 up has touching minority pixels (their minorities are subsets of
+  // it). Void-and-cluster and the swap pass leave a few such pairs on the dense side, where
+  // nothing forbids them (the sparse side's levels are Poisson-disk sets). In rank order, the
+  // lower pixel of each pair swaps ranks with the pixel of the nearest rank below the
+  // boundary that touches no minority pixel: only ranks near and above the boundary move, by
+  // few pixels, and the permutation stays. Serial, after the threaded stages, so every thread
+  // count gives the same mask. In 3D, 26-neighbour touching at 0.9 is common by design (the
+  // minority spacing is f^(-1/3)): no repair there.
+  void separate_dense_minority() {
+    if (lat_.dim != 2 || lat_.w < 3 || lat_.h < 3) return;
+    const auto n = static_cast<std::uint32_t>(lat_.n);
+    // The minority's first rank, the lowest of the 8- and 16-bit masks' (rank_level() of at
+    // least the first level v with (v + 1/2) / levels >= 0.9) and the float mask's.
+    auto first = static_cast<std::uint32_t>(std::ceil(0.9 * n - 0.5));
+    for (const std::uint64_t levels : {256u, 65536u}) {
+      const auto v = static_cast<std::uint64_t>(std::ceil(0.9 * static_cast<double>(levels) - 0.5));
+      first = std::min(first, static_cast<std::uint32_t>((v * n + levels - 1) / levels));
+    }
+    if (first == 0 || first >= n) return;
+    // The pixel of each rank from `low`: the minority and as many ranks below it.
+    const std::uint32_t low = first - std::min(first, n - first);
+    std::vector<std::uint32_t> at(n - low);
+    for (std::uint32_t p = 0; p < n; ++p) {
+      if (mask_.rank[p] >= low) at[mask_.rank[p] - low] = p;
+    }
+    // Whether a pixel other than `except` among p's 8 neighbours is in the minority.
+    const auto touches = [&](std::uint32_t p, std::uint32_t except) {
+      const int x = static_cast<int>(p % lat_.w), y = static_cast<int>(p / lat_.w);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto q = static_cast<std::uint32_t>(lat_.wrap(y + dy, lat_.h) * lat_.w +
+                                                    lat_.wrap(x + dx, lat_.w));
+          if (q != p && q != except && mask_.rank[q] >= first) return true;
+        }
+      return false;
+    };
+    for (std::uint32_t r = first; r < n; ++r) {
+      const std::uint32_t p = at[r - low];
+      if (!touches(p, kNone)) continue;
+      for (std::uint32_t c = first; c-- > low;) {
+        const std::uint32_t q = at[c - low];
+        if (touches(q, p)) continue;
+        std::swap(mask_.rank[p], mask_.rank[q]);
+        std::swap(at[r - low], at[c - low]);
+        break;
+      }
+    }
+  }
+
   // The final swap pass: neighbouring pixels swap ranks where that lowers, over N,
   //   E = sum over pixel pairs i != j of G(i - j) (v_i - 1/2) (v_j - 1/2)
   //       + swap_levels * (the sum over levels of the set pixels' Gaussian energies),

@@ -185,6 +185,40 @@ TEST_CASE("threshold masks meet the quality figures at 256^2 (regression bounds)
   }
 }
 
+// The dense side's minority at 0.9 touches nowhere, as the sparse side's at 0.1 (a Poisson-disk
+// set), in every type a mask is written as: the pattern pdsanalyze --mask thresholds from 8- and
+// 16-bit values ((v + 1/2) / 2^bits < f) and from float ones. Without the final repair some
+// seeds leave a pair or two at 0.9. The levels above 0.9 hold subsets of its minority.
+TEST_CASE(
+    "no two minority pixels touch at 0.1 and 0.9 and above in 8- and 16-bit and float masks") {
+  struct Case {
+    int w, h;
+    std::uint64_t seeds;
+  };
+  for (const Case c : {Case{64, 64, 12}, Case{128, 128, 8}, Case{256, 256, 4}, Case{96, 160, 8},
+                       Case{61, 47, 8}}) {
+    for (std::uint64_t seed = 1; seed <= c.seeds; ++seed) {
+      const std::vector<std::uint32_t> rank =
+          pdsgen::threshold_mask(params(2, c.w, c.h, 1, 0, seed)).rank;
+      const std::size_t n = rank.size();
+      // levels 0: the float value.
+      for (const std::uint32_t levels : {256u, 65536u, 0u}) {
+        for (const double f : {0.1, 0.9, 0.95, 0.99}) {
+          std::vector<std::uint8_t> on(n);
+          for (std::size_t i = 0; i < n; ++i) {
+            const double value = levels == 0
+                                     ? static_cast<float>(pdsgen::rank_value(rank[i], n))
+                                     : (pdsgen::rank_level(rank[i], n, levels) + 0.5) / levels;
+            on[i] = value < f;
+          }
+          INFO(c.w << "x" << c.h << " seed " << seed << " levels " << levels << " f " << f);
+          CHECK(pdsgen::test::adjacent_fraction(on, c.w, c.h) == 0.0);
+        }
+      }
+    }
+  }
+}
+
 // The mask's values as one random number a pixel: the final swap pass takes the grey-value low
 // band from about 0.00063 (the masks without it, seeds 1-4) to about 0.0002; seeds 1 and 2
 // measure 0.00019-0.00021 here. 0.0003 is the goal it was made for.
