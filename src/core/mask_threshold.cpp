@@ -1,6 +1,6 @@
 // Full-rank threshold (dither) masks on a periodic pixel lattice, 2D and 3D.
 //
-// The ranks come in three stages, sparsest first, and a final pass:
+// The ranks come in three stages, sparsest first, and two final passes:
 // 1. Lattice Poisson-disk passes: random sequential adsorption on the pixel centres (visit the
 //    pixels in a random order, keep one unless a kept pixel lies within < r) run to saturation,
 //    first at the top radius R (--radius, or kDefaultMaskRadius) with nothing kept, then at
@@ -26,6 +26,8 @@
 //    (the mask as one random number a pixel) together with the levels' Gaussian energies.
 //    Void-and-cluster picks each pixel for one level at a time, and the narrow kernel near half
 //    density leaves slow variations of the grey value that no single level shows.
+// 5. In 2D, a serial repair (separate_dense_minority()) of the few touching minority pixels
+//    that the dense side's levels at 0.9 and above would otherwise keep.
 // With threads, each stage's starting energies (and each shell's) are summed by slabs of rows,
 // and in 2D the void-and-cluster picks too (fill_slabs(): picks whose kernels cannot overlap
 // commute), and the swap pass's bands; the lattice passes, the subsets and the shells' picks
@@ -284,13 +286,12 @@ class Builder {
  private:
   // The final repair (2D): no two pixels of the minority at f = 0.9 touch (8 neighbours), so
   // that no level from 0.9 up has touching minority pixels (their minorities are subsets of
-  // it). Void-and-cluster and the swap pass leave a few such pairs on the dense side, where
-  // nothing forbids them (the sparse side's levels are Poisson-disk sets). In rank order, the
-  // lower pixel of each pair swaps ranks with the pixel of the nearest rank below the
-  // boundary that touches no minority pixel: only ranks near and above the boundary move, by
-  // few pixels, and the permutation stays. Serial, after the threaded stages, so every thread
-  // count gives the same mask. In 3D, 26-neighbour touching at 0.9 is common by design (the
-  // minority spacing is f^(-1/3)): no repair there.
+  // it). Void-and-cluster's kernel keeps them apart nearly always, but nothing forbids a
+  // pair. In rank order, the lower pixel of each pair swaps ranks with the pixel of the
+  // nearest rank below the boundary that touches no minority pixel: only ranks near and above the
+  // boundary move, by few pixels, and the permutation stays. Serial, after the threaded stages, so
+  // every thread count gives the same mask. In 3D, 26-neighbour touching at 0.9 is common by design
+  // (the minority spacing is f^(-1/3)): no repair there.
   void separate_dense_minority() {
     if (lat_.dim != 2 || lat_.w < 3 || lat_.h < 3) return;
     const auto n = static_cast<std::uint32_t>(lat_.n);
@@ -1255,7 +1256,9 @@ ThresholdMask threshold_mask(const ThresholdParams& params, const ProgressCallba
 //   slab's tree, its picks and deferrals (kSlabRoundCap each) and the merge's cursors and heads;
 // - the swap pass (energies freed): ranks and the field's sums (4n each), one line of an axis,
 //   the two kernels and the candidates (32 bytes an offset), the wrap tables, the tile order
-//   and, per thread, the candidates' pixels.
+//   and, per thread, the candidates' pixels;
+// - the final repair (2D): ranks (4n) and the pixel of each rank from about 0.8 N (under 1n),
+//   below every phase before it, so it adds nothing to the peak.
 // P is bounded by packing: the pixels of all passes lie at least min(R, kDefaultMaskRadius)
 // apart, so balls of half that radius around them are disjoint on the torus and fill at most
 // the densest packing's share of it (pi / sqrt(12) in 2D, pi / sqrt(18) in 3D).
