@@ -5,6 +5,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 #include "cover_geometry.h"
 
 namespace {
@@ -67,7 +70,79 @@ void check_random_cases() {
   CHECK(said_covered > 400);
 }
 
+// The test written plainly, as it was before the vertices went first: every vertex, then the
+// crossings of every edge leaving it upwards. The sampler's version must give the same answer
+// (a different one would change the sampler's output, and a "yes" more would be unproven).
+template <int D>
+bool reference_two_balls(const double* lo, const double* hi, const double* a, const double* b,
+                         double limit_a2, double limit_b2) {
+  const auto inside_b = [&](const double* x) {
+    double d2 = 0;
+    for (int k = 0; k < D; ++k) d2 += (x[k] - b[k]) * (x[k] - b[k]);
+    return d2 < limit_b2;
+  };
+  const double slack = 1e-9 * std::sqrt(std::max(limit_a2, limit_b2));
+  for (int vertex = 0; vertex < (1 << D); ++vertex) {
+    double v[D];
+    double to_a2 = 0;
+    for (int k = 0; k < D; ++k) {
+      v[k] = (vertex >> k) & 1 ? hi[k] : lo[k];
+      to_a2 += (v[k] - a[k]) * (v[k] - a[k]);
+    }
+    if (to_a2 >= limit_a2 && !inside_b(v)) return false;
+    for (int axis = 0; axis < D; ++axis) {
+      if ((vertex >> axis) & 1) continue;
+      const double length = hi[axis] - lo[axis];
+      const double along = v[axis] - a[axis];
+      const double discriminant = along * along - (to_a2 - limit_a2);
+      if (discriminant < 0) continue;
+      const double root = std::sqrt(discriminant);
+      for (const double s : {-along - root, -along + root}) {
+        if (s < -slack || s > length + slack) continue;
+        double x[D];
+        for (int k = 0; k < D; ++k) x[k] = v[k];
+        x[axis] = v[axis] + std::fmin(std::fmax(s, 0.0), length);
+        if (!inside_b(x)) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// Boxes of every size from a 64th of R to R near two balls of radii 1 and 0.8 to 1.2, as in the
+// sampler's pair tests: both answers are common, and the two versions agree on every one.
+template <int D>
+void check_against_reference() {
+  pdsgen::Xoshiro256pp rng(101 + D);
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    double lo[D], hi[D], a[D], b[D];
+    const double size = std::ldexp(1.0, -static_cast<int>(rng.uniform() * 7));
+    for (int k = 0; k < D; ++k) {
+      lo[k] = rng.uniform();
+      hi[k] = lo[k] + size;
+      a[k] = lo[k] + size / 2 + (rng.uniform() - 0.5) * 1.8;
+      b[k] = lo[k] + size / 2 + (rng.uniform() - 0.5) * 1.8;
+    }
+    const double limit_a2 = 1.0 - 1e-12;
+    const double r_b = trial % 2 ? 1.0 : 0.8 + 0.4 * rng.uniform();
+    const double limit_b2 = r_b * r_b * (1.0 - 1e-12);
+    const bool got = pdsgen::detail::box_inside_two_balls<D>(lo, hi, a, b, limit_a2, limit_b2);
+    const bool want = reference_two_balls<D>(lo, hi, a, b, limit_a2, limit_b2);
+    INFO("trial " << trial);
+    REQUIRE(got == want);
+    ++(got ? yes : no);
+  }
+  CHECK(yes > 1000);
+  CHECK(no > 1000);
+}
+
 }  // namespace
+
+TEST_CASE("two-ball cover test agrees with the plain enumeration", "[cover]") {
+  check_against_reference<2>();
+  check_against_reference<3>();
+}
 
 TEST_CASE("two-ball cover test never calls a box with a free point covered", "[cover]") {
   check_random_cases<2>();

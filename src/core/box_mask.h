@@ -79,6 +79,11 @@ class BoxMask {
       reach2 += nearest_far * nearest_far;
     }
     if (reach2 >= limit2) return;
+    // Late in a cover's life its mask is often empty (its boxes went to the tail or were
+    // dropped): then there is nothing to order.
+    std::uint64_t any = 0;
+    for (int w = 0; w < kWords; ++w) any |= mask[w];
+    if (any == 0) return;
     AxisOrder order[D];
     for (int a = 0; a < D; ++a) order_axis(a, x[a], order[a]);
     // The boxes along x whose distance is among the m smallest, for every m.
@@ -91,11 +96,15 @@ class BoxMask {
     const double limit = limit2 - along_x[0];
     // 2D: one plane, the whole limit; 3D: the planes along z in order of distance.
     const int planes = D == 2 ? 1 : kSide;
+    // A plane of kSide rows is one word; one already empty has nothing left to clear.
+    static_assert(kSide * kSide == 64, "a plane of boxes is one word");
     for (int k = 0; k < planes; ++k) {
       const double z_part = D == 2 ? 0.0 : order[D - 1].value[k];
       if (!(z_part + order[1].value[0] < limit)) break;
+      const int z = D == 2 ? 0 : order[D - 1].box[k];
+      std::uint64_t word = mask[z];
+      if (word == 0) continue;
       const double plane = limit2 - z_part;
-      const int z = D == 2 ? 0 : order[D - 1].box[k] * kSide;
       for (int n = 0; order[1].value[n] < plane - along_x[0]; ++n) {
         const double row_limit = plane - order[1].value[n];
         // How many x distances are below the limit: a branch-free binary search over 8 values.
@@ -103,9 +112,9 @@ class BoxMask {
         m += along_x[m + 1] < row_limit ? 2 : 0;
         m += along_x[m] < row_limit ? 1 : 0;
         m += along_x[m] < row_limit ? 1 : 0;
-        const int first = (z + order[1].box[n]) * kSide;
-        mask[first / 64] &= ~(smallest[m] << (first % 64));
+        word &= ~(smallest[m] << (order[1].box[n] * kSide));
       }
+      mask[z] = word;
     }
   }
 

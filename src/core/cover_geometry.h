@@ -23,38 +23,57 @@ template <int D>
 bool box_inside_two_balls(const double* lo, const double* hi, const double* a, const double* b,
                           double limit_a2, double limit_b2) {
   const double limit2 = limit_a2;
-  const auto inside_b = [&](const double* x) {
-    double d2 = 0;
-    for (int k = 0; k < D; ++k) d2 += (x[k] - b[k]) * (x[k] - b[k]);
-    return d2 < limit_b2;
-  };
+  // Per axis, the squared distances of the box's two faces from each centre; a vertex's squared
+  // distance is their sum over the axes, in axis order (as a point's own sum would be).
+  double face[2][D], to_a[D][2], to_b[D][2];
+  for (int k = 0; k < D; ++k) {
+    face[0][k] = lo[k];
+    face[1][k] = hi[k];
+    for (int side = 0; side < 2; ++side) {
+      const double x = side ? hi[k] : lo[k];
+      to_a[k][side] = (x - a[k]) * (x - a[k]);
+      to_b[k][side] = (x - b[k]) * (x - b[k]);
+    }
+  }
+  constexpr int kVertices = 1 << D;
+  double vertex_a2[kVertices];
+  // The vertices first: most boxes that fail have a vertex outside both balls, and the answer
+  // is the same whichever candidate is checked first.
+  for (int vertex = 0; vertex < kVertices; ++vertex) {
+    double to_a2 = 0, to_b2 = 0;
+    for (int k = 0; k < D; ++k) {
+      to_a2 += to_a[k][(vertex >> k) & 1];
+      to_b2 += to_b[k][(vertex >> k) & 1];
+    }
+    vertex_a2[vertex] = to_a2;
+    if (to_a2 >= limit2 && !(to_b2 < limit_b2)) return false;
+  }
   // Crossings up to this far beyond an edge (rounding) are moved onto it. Checking a point of the
   // box that is not a candidate only makes the answer more cautious, and the shift (far below
   // the margins in the limits) cannot turn a true candidate's "outside b" into "inside".
   const double slack = 1e-9 * std::sqrt(std::max(limit_a2, limit_b2));
-  for (int vertex = 0; vertex < (1 << D); ++vertex) {
-    double v[D];
-    double to_a2 = 0;
-    for (int k = 0; k < D; ++k) {
-      v[k] = (vertex >> k) & 1 ? hi[k] : lo[k];
-      to_a2 += (v[k] - a[k]) * (v[k] - a[k]);
-    }
-    if (to_a2 >= limit2 && !inside_b(v)) return false;
+  for (int vertex = 0; vertex < kVertices; ++vertex) {
+    const double to_a2 = vertex_a2[vertex];
     // The edges leaving this vertex upwards: v + s e_axis, s in [0, hi - lo].
     for (int axis = 0; axis < D; ++axis) {
       if ((vertex >> axis) & 1) continue;
+      // Both ends inside the (convex) ball: the edge never meets its sphere.
+      if (to_a2 < limit2 && vertex_a2[vertex | 1 << axis] < limit2) continue;
       const double length = hi[axis] - lo[axis];
-      const double along = v[axis] - a[axis];
+      const double along = lo[axis] - a[axis];
       // |v + s e - a|^2 = limit2  <=>  s^2 + 2 s along + (to_a2 - limit2) = 0.
       const double discriminant = along * along - (to_a2 - limit2);
       if (discriminant < 0) continue;
       const double root = std::sqrt(discriminant);
       for (const double s : {-along - root, -along + root}) {
         if (s < -slack || s > length + slack) continue;
-        double x[D];
-        for (int k = 0; k < D; ++k) x[k] = v[k];
-        x[axis] = v[axis] + std::fmin(std::fmax(s, 0.0), length);
-        if (!inside_b(x)) return false;
+        const double at = lo[axis] + std::min(std::max(s, 0.0), length);
+        double d2 = 0;
+        for (int k = 0; k < D; ++k) {
+          const double x = k == axis ? at : face[(vertex >> k) & 1][k];
+          d2 += (x - b[k]) * (x - b[k]);
+        }
+        if (!(d2 < limit_b2)) return false;
       }
     }
   }

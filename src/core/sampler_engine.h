@@ -1132,13 +1132,17 @@ class Sampler {
       }
       split_bounds(w, parent, children, parent_bounds);
     }
+    double parent_lo[D], parent_hi[D];
+    for (int a = 0; a < D; ++a) {
+      parent_lo[a] = parent.corner(a) * side_[a];
+      parent_hi[a] = (parent.corner(a) + 2 * half) * side_[a];
+    }
     std::size_t near_count = 0;
     for (std::size_t n = 0; n < count; ++n) {
       double near2 = 0;
       for (int a = 0; a < D; ++a) {
-        const double lo = parent.corner(a) * side_[a];
-        const double hi = (parent.corner(a) + 2 * half) * side_[a];
-        const double d = std::max(std::max(lo - images[n].x[a], images[n].x[a] - hi), 0.0);
+        const double d =
+            std::max(std::max(parent_lo[a] - images[n].x[a], images[n].x[a] - parent_hi[a]), 0.0);
         near2 += d * d;
       }
       // Only a ball that some point of the parent can conflict in matters to its children.
@@ -1178,19 +1182,32 @@ class Sampler {
           d2[a][digit] = d * d;
         }
       }
-      for (int k = 0; k < kLatticePoints; ++k) {
-        double sum = 0;
-        for (int a = 0; a < D; ++a) sum += d2[a][kLatticeDigit[k][a]];
-        mine |= static_cast<std::uint32_t>(sum < lattice2) << k;
+      // Lattice point k = i + 3 j (+ 9 l) at squared distance (d2x[i] + d2y[j]) (+ d2z[l]): the
+      // nine x-y sums once, then a flat loop over the planes (the same sums, so the same bits,
+      // as adding the axes per point).
+      double xy[9];
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) xy[3 * j + i] = d2[0][i] + d2[1][j];
+      }
+      if constexpr (D == 2) {
+        for (int k = 0; k < 9; ++k) mine |= static_cast<std::uint32_t>(xy[k] < lattice2) << k;
+      } else {
+        for (int l = 0; l < 3; ++l) {
+          for (int k = 0; k < 9; ++k) {
+            mine |= static_cast<std::uint32_t>(xy[k] + d2[D - 1][l] < lattice2) << (9 * l + k);
+          }
+        }
       }
       covered |= mine;
       ball_covers[n] = mine;
+      // A child's farthest corner: per axis the larger of its two faces' squared distances.
+      double far[D][2];
+      for (int a = 0; a < D; ++a) {
+        for (int bit = 0; bit < 2; ++bit) far[a][bit] = std::max(d2[a][bit], d2[a][bit + 1]);
+      }
       for (int child = 0; child < (1 << D); ++child) {
         double far2 = 0;
-        for (int a = 0; a < D; ++a) {
-          const int bit = (child >> a) & 1;
-          far2 += std::max(d2[a][bit], d2[a][bit + 1]);
-        }
+        for (int a = 0; a < D; ++a) far2 += far[a][(child >> a) & 1];
         double limit2 = cover_limit2_;
         if constexpr (V) limit2 = cover_limit(children[child], near[n]);
         inside |= static_cast<std::uint32_t>(far2 < limit2) << child;
