@@ -41,6 +41,9 @@
 #include <thread>
 #include <type_traits>
 #include <utility>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace pdsgen {
 
@@ -1185,26 +1188,53 @@ class Sampler {
       // Lattice point k = i + 3 j (+ 9 l) at squared distance (d2x[i] + d2y[j]) (+ d2z[l]): the
       // nine x-y sums once, then a flat loop over the planes (the same sums, so the same bits,
       // as adding the axes per point).
-      double xy[9];
+      // With SSE2 two points at a time: the same additions and comparisons, lane by lane; the
+      // tenth lane (+inf) covers nothing.
+      alignas(16) double xy[10];
       for (int j = 0; j < 3; ++j) {
         for (int i = 0; i < 3; ++i) xy[3 * j + i] = d2[0][i] + d2[1][j];
       }
-      if constexpr (D == 2) {
-        for (int k = 0; k < 9; ++k) mine |= static_cast<std::uint32_t>(xy[k] < lattice2) << k;
-      } else {
-        for (int l = 0; l < 3; ++l) {
-          for (int k = 0; k < 9; ++k) {
-            mine |= static_cast<std::uint32_t>(xy[k] + d2[D - 1][l] < lattice2) << (9 * l + k);
-          }
+      xy[9] = kInfinity;
+      constexpr int kPlanes = D == 2 ? 1 : 3;
+#if defined(__SSE2__)
+      const __m128d limit = _mm_set1_pd(lattice2);
+      for (int l = 0; l < kPlanes; ++l) {
+        const __m128d z = _mm_set1_pd(D == 2 ? 0.0 : d2[D - 1][l]);
+        for (int k = 0; k < 10; k += 2) {
+          const __m128d sum = D == 2 ? _mm_load_pd(xy + k) : _mm_add_pd(_mm_load_pd(xy + k), z);
+          const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
+          mine |= bits << (9 * l + k);
         }
       }
+#else
+      for (int l = 0; l < kPlanes; ++l) {
+        for (int k = 0; k < 9; ++k) {
+          const double sum = D == 2 ? xy[k] : xy[k] + d2[D - 1][l];
+          mine |= static_cast<std::uint32_t>(sum < lattice2) << (9 * l + k);
+        }
+      }
+#endif
       covered |= mine;
       ball_covers[n] = mine;
       // A child's farthest corner: per axis the larger of its two faces' squared distances.
-      double far[D][2];
+      alignas(16) double far[D][2];
       for (int a = 0; a < D; ++a) {
         for (int bit = 0; bit < 2; ++bit) far[a][bit] = std::max(d2[a][bit], d2[a][bit + 1]);
       }
+#if defined(__SSE2__)
+      if constexpr (!V) {
+        // Children 2 r and 2 r + 1 (x bit 0 and 1) side by side, one limit for all.
+        const __m128d along_x = _mm_load_pd(far[0]);
+        const __m128d limit = _mm_set1_pd(cover_limit2_);
+        for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
+          __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
+          if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
+          const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
+          inside |= bits << (2 * rest);
+        }
+        continue;
+      }
+#endif
       for (int child = 0; child < (1 << D); ++child) {
         double far2 = 0;
         for (int a = 0; a < D; ++a) far2 += far[a][(child >> a) & 1];
