@@ -10,6 +10,11 @@
 #include <cstdint>
 #include <limits>
 #include <vector>
+// SSE2 (every x86-64) takes two comparisons at a time; elsewhere, or with PDSGEN_NO_SIMD (to
+// test that path on x86), plain code makes the same decisions.
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+#include <emmintrin.h>
+#endif
 
 namespace pdsgen::detail {
 
@@ -84,16 +89,50 @@ class BoxMask {
     std::uint64_t any = 0;
     for (int w = 0; w < kWords; ++w) any |= mask[w];
     if (any == 0) return;
+    // y and z in ascending order of distance (rows and planes are visited nearest first); x in
+    // box order, as the row test compares the limit with every box at once.
     AxisOrder order[D];
-    for (int a = 0; a < D; ++a) order_axis(a, x[a], order[a]);
-    // The boxes along x whose distance is among the m smallest, for every m.
-    std::uint64_t smallest[kSide + 1];
-    smallest[0] = 0;
-    for (int m = 0; m < kSide; ++m) {
-      smallest[m + 1] = smallest[m] | std::uint64_t{1} << order[0].box[m];
+    for (int a = 1; a < D; ++a) order_axis(a, x[a], order[a]);
+    alignas(16) double along_x[kSide];
+    double nearest_x = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < kSide; ++i) {
+      along_x[i] = far_face2(0, i, x[0]);
+      nearest_x = std::min(nearest_x, along_x[i]);
     }
-    const double* along_x = order[0].value;
-    const double limit = limit2 - along_x[0];
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    const __m128d x01 = _mm_load_pd(along_x), x23 = _mm_load_pd(along_x + 2);
+    const __m128d x45 = _mm_load_pd(along_x + 4), x67 = _mm_load_pd(along_x + 6);
+    // The boxes of a row whose distance is below the limit, two comparisons at a time.
+    const auto row_boxes = [&](double row_limit) {
+      const __m128d t = _mm_set1_pd(row_limit);
+      const int bits = _mm_movemask_pd(_mm_cmplt_pd(x01, t)) |
+                       _mm_movemask_pd(_mm_cmplt_pd(x23, t)) << 2 |
+                       _mm_movemask_pd(_mm_cmplt_pd(x45, t)) << 4 |
+                       _mm_movemask_pd(_mm_cmplt_pd(x67, t)) << 6;
+      return static_cast<std::uint64_t>(bits);
+    };
+#else
+    std::uint64_t row_bits[kSide + 1];  // the m nearest boxes along x, for every m
+    double sorted_x[kSide + 1];
+    {
+      AxisOrder order_x;
+      order_axis(0, x[0], order_x);
+      row_bits[0] = 0;
+      for (int m = 0; m < kSide; ++m) {
+        row_bits[m + 1] = row_bits[m] | std::uint64_t{1} << order_x.box[m];
+      }
+      for (int m = 0; m <= kSide; ++m) sorted_x[m] = order_x.value[m];
+    }
+    const auto row_boxes = [&](double row_limit) {
+      // How many x distances are below the limit: a branch-free binary search over 8 values.
+      int m = sorted_x[3] < row_limit ? 4 : 0;
+      m += sorted_x[m + 1] < row_limit ? 2 : 0;
+      m += sorted_x[m] < row_limit ? 1 : 0;
+      m += sorted_x[m] < row_limit ? 1 : 0;
+      return row_bits[m];
+    };
+#endif
+    const double limit = limit2 - nearest_x;
     // 2D: one plane, the whole limit; 3D: the planes along z in order of distance.
     const int planes = D == 2 ? 1 : kSide;
     // A plane of kSide rows is one word; one already empty has nothing left to clear.
@@ -105,14 +144,8 @@ class BoxMask {
       std::uint64_t word = mask[z];
       if (word == 0) continue;
       const double plane = limit2 - z_part;
-      for (int n = 0; order[1].value[n] < plane - along_x[0]; ++n) {
-        const double row_limit = plane - order[1].value[n];
-        // How many x distances are below the limit: a branch-free binary search over 8 values.
-        int m = along_x[3] < row_limit ? 4 : 0;
-        m += along_x[m + 1] < row_limit ? 2 : 0;
-        m += along_x[m] < row_limit ? 1 : 0;
-        m += along_x[m] < row_limit ? 1 : 0;
-        word &= ~(smallest[m] << (order[1].box[n] * kSide));
+      for (int n = 0; order[1].value[n] < plane - nearest_x; ++n) {
+        word &= ~(row_boxes(plane - order[1].value[n]) << (order[1].box[n] * kSide));
       }
       mask[z] = word;
     }
@@ -219,6 +252,13 @@ class BoxMask {
     return ((x >> 4) & 0x0f0f0f0f0f0f0f0fULL) | ((x & 0x0f0f0f0f0f0f0f0fULL) << 4);
   }
 
+  // The squared distance from x to the farther face of box i along axis a.
+  double far_face2(int a, int i, double x) const {
+    const double lo = edge_[a][i] - x;
+    const double hi = edge_[a][i + 1] - x;
+    return std::max(lo * lo, hi * hi);
+  }
+
   // Per axis, for one ball: each box's squared distance from the ball's centre to its farther
   // face, in ascending order (value), which box that is (box), and a sentinel +inf at the end.
   struct AxisOrder {
@@ -232,9 +272,7 @@ class BoxMask {
     double far[kSide];
     int nearest = 0;
     for (int i = 0; i < kSide; ++i) {
-      const double lo = edge_[a][i] - x;
-      const double hi = edge_[a][i + 1] - x;
-      far[i] = std::max(lo * lo, hi * hi);
+      far[i] = far_face2(a, i, x);
       nearest = far[i] < far[nearest] ? i : nearest;
     }
     int left = nearest - 1, right = nearest + 1;

@@ -41,7 +41,9 @@
 #include <thread>
 #include <type_traits>
 #include <utility>
-#if defined(__SSE2__)
+// SSE2 (every x86-64) takes two comparisons at a time; elsewhere, or with PDSGEN_NO_SIMD (to
+// test that path on x86), plain code makes the same decisions.
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
 #include <emmintrin.h>
 #endif
 
@@ -1196,7 +1198,7 @@ class Sampler {
       }
       xy[9] = kInfinity;
       constexpr int kPlanes = D == 2 ? 1 : 3;
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
       const __m128d limit = _mm_set1_pd(lattice2);
       for (int l = 0; l < kPlanes; ++l) {
         const __m128d z = _mm_set1_pd(D == 2 ? 0.0 : d2[D - 1][l]);
@@ -1221,7 +1223,7 @@ class Sampler {
       for (int a = 0; a < D; ++a) {
         for (int bit = 0; bit < 2; ++bit) far[a][bit] = std::max(d2[a][bit], d2[a][bit + 1]);
       }
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
       if constexpr (!V) {
         // Children 2 r and 2 r + 1 (x bit 0 and 1) side by side, one limit for all.
         const __m128d along_x = _mm_load_pd(far[0]);
