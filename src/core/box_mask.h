@@ -59,8 +59,9 @@ class BoxMask {
 
   // Clears from `mask` the boxes that the ball of radius R around x (cell frame) contains: a box
   // is inside when its farther faces' squared distances, summed over the axes, are below the
-  // margin-reduced R^2 (its farthest corner is inside). Only rows that hold such a box are
-  // visited, and a row's boxes are found by counting sorted distances, without a scan.
+  // margin-reduced R^2 (its farthest corner is inside). Only rows that can hold such a box are
+  // visited, and a row's boxes come from comparing its limit with the eight x distances at once
+  // (without SSE2: by counting the sorted distances below it).
   void clear_ball(std::uint64_t* mask, const double* x) const {
     if constexpr (D == 2) {
       mask[0] &= ~table_boxes(x);
@@ -89,16 +90,18 @@ class BoxMask {
     std::uint64_t any = 0;
     for (int w = 0; w < kWords; ++w) any |= mask[w];
     if (any == 0) return;
-    // y and z in ascending order of distance (rows and planes are visited nearest first); x in
-    // box order, as the row test compares the limit with every box at once.
-    AxisOrder order[D];
-    for (int a = 1; a < D; ++a) order_axis(a, x[a], order[a]);
-    alignas(16) double along_x[kSide];
-    double nearest_x = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < kSide; ++i) {
-      along_x[i] = far_face2(0, i, x[0]);
-      nearest_x = std::min(nearest_x, along_x[i]);
+    // Per axis, each box's squared farther-face distance and the least of them.
+    alignas(16) double along[D][kSide];
+    double nearest[D];
+    for (int a = 0; a < D; ++a) {
+      nearest[a] = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < kSide; ++i) {
+        along[a][i] = far_face2(a, i, x[a]);
+        nearest[a] = std::min(nearest[a], along[a][i]);
+      }
     }
+    const double* along_x = along[0];
+    const double nearest_x = nearest[0];
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
     const __m128d x01 = _mm_load_pd(along_x), x23 = _mm_load_pd(along_x + 2);
     const __m128d x45 = _mm_load_pd(along_x + 4), x67 = _mm_load_pd(along_x + 6);
@@ -133,19 +136,20 @@ class BoxMask {
     };
 #endif
     const double limit = limit2 - nearest_x;
-    // 2D: one plane, the whole limit; 3D: the planes along z in order of distance.
+    // 2D: one plane, the whole limit; 3D: kSide planes along z. A plane or row is visited when
+    // its nearest box can lie inside (a box's test is x < (limit2 - z) - y).
     const int planes = D == 2 ? 1 : kSide;
     // A plane of kSide rows is one word; one already empty has nothing left to clear.
     static_assert(kSide * kSide == 64, "a plane of boxes is one word");
-    for (int k = 0; k < planes; ++k) {
-      const double z_part = D == 2 ? 0.0 : order[D - 1].value[k];
-      if (!(z_part + order[1].value[0] < limit)) break;
-      const int z = D == 2 ? 0 : order[D - 1].box[k];
+    for (int z = 0; z < planes; ++z) {
+      const double z_part = D == 2 ? 0.0 : along[D - 1][z];
+      if (!(z_part + nearest[1] < limit)) continue;
       std::uint64_t word = mask[z];
       if (word == 0) continue;
       const double plane = limit2 - z_part;
-      for (int n = 0; order[1].value[n] < plane - nearest_x; ++n) {
-        word &= ~(row_boxes(plane - order[1].value[n]) << (order[1].box[n] * kSide));
+      for (int y = 0; y < kSide; ++y) {
+        if (!(along[1][y] < plane - nearest_x)) continue;
+        word &= ~(row_boxes(plane - along[1][y]) << (y * kSide));
       }
       mask[z] = word;
     }
@@ -259,8 +263,8 @@ class BoxMask {
     return std::max(lo * lo, hi * hi);
   }
 
-  // Per axis, for one ball: each box's squared distance from the ball's centre to its farther
-  // face, in ascending order (value), which box that is (box), and a sentinel +inf at the end.
+  // Without SSE2, along x for one ball: each box's squared distance from the ball's centre to
+  // its farther face, in ascending order (value), which box that is (box), and a sentinel +inf.
   struct AxisOrder {
     double value[kSide + 1];
     int box[kSide];
