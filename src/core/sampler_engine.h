@@ -1143,9 +1143,22 @@ class Sampler {
       parent_hi[a] = (parent.corner(a) + 2 * half) * side_[a];
     }
     std::size_t near_count = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // x and y side by side: the same gaps and squares, summed in the same order.
+    const __m128d lo_xy = _mm_loadu_pd(parent_lo), hi_xy = _mm_loadu_pd(parent_hi);
+#endif
     for (std::size_t n = 0; n < count; ++n) {
       double near2 = 0;
-      for (int a = 0; a < D; ++a) {
+      int a = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      const __m128d x = _mm_loadu_pd(images[n].x.data());
+      __m128d d = _mm_max_pd(_mm_sub_pd(lo_xy, x), _mm_sub_pd(x, hi_xy));
+      d = _mm_max_pd(d, _mm_setzero_pd());
+      d = _mm_mul_pd(d, d);
+      near2 = _mm_cvtsd_f64(d) + _mm_cvtsd_f64(_mm_unpackhi_pd(d, d));
+      a = 2;
+#endif
+      for (; a < D; ++a) {
         const double d =
             std::max(std::max(parent_lo[a] - images[n].x[a], images[n].x[a] - parent_hi[a]), 0.0);
         near2 += d * d;
