@@ -41,6 +41,7 @@ class BoxMask {
       // The same arithmetic as a dyadic sub-cell's corner times the side, so that a box and
       // its children agree on their faces.
       for (int i = 0; i <= kSide; ++i) edge_[a][i] = (i * (1.0 / kSide)) * side_[a];
+      edge_[a][kSide + 1] = side_[a];  // padding for far_faces(): its square is never used
     }
     if constexpr (D == 2) build_table(radius);
   }
@@ -93,13 +94,7 @@ class BoxMask {
     // Per axis, each box's squared farther-face distance and the least of them.
     alignas(16) double along[D][kSide];
     double nearest[D];
-    for (int a = 0; a < D; ++a) {
-      nearest[a] = std::numeric_limits<double>::infinity();
-      for (int i = 0; i < kSide; ++i) {
-        along[a][i] = far_face2(a, i, x[a]);
-        nearest[a] = std::min(nearest[a], along[a][i]);
-      }
-    }
+    for (int a = 0; a < D; ++a) nearest[a] = far_faces(a, x[a], along[a]);
     const double* along_x = along[0];
     const double nearest_x = nearest[0];
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
@@ -263,6 +258,33 @@ class BoxMask {
     return std::max(lo * lo, hi * hi);
   }
 
+  // far_face2() of every box along axis a (into far, 16-byte aligned); returns the least.
+  double far_faces(int a, double x, double* far) const {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // Each face's square once, then the larger of each box's two, two boxes at a time.
+    alignas(16) double square[kSide + 2];
+    const __m128d centre = _mm_set1_pd(x);
+    for (int i = 0; i < kSide + 2; i += 2) {
+      const __m128d d = _mm_sub_pd(_mm_load_pd(&edge_[a][i]), centre);
+      _mm_store_pd(square + i, _mm_mul_pd(d, d));
+    }
+    __m128d least = _mm_set1_pd(std::numeric_limits<double>::infinity());
+    for (int i = 0; i < kSide; i += 2) {
+      const __m128d f = _mm_max_pd(_mm_load_pd(square + i), _mm_loadu_pd(square + i + 1));
+      _mm_store_pd(far + i, f);
+      least = _mm_min_pd(least, f);
+    }
+    return std::min(_mm_cvtsd_f64(least), _mm_cvtsd_f64(_mm_unpackhi_pd(least, least)));
+#else
+    double least = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < kSide; ++i) {
+      far[i] = far_face2(a, i, x);
+      least = std::min(least, far[i]);
+    }
+    return least;
+#endif
+  }
+
   // Without SSE2, along x for one ball: each box's squared distance from the ball's centre to
   // its farther face, in ascending order (value), which box that is (box), and a sentinel +inf.
   struct AxisOrder {
@@ -293,7 +315,7 @@ class BoxMask {
 
   std::array<double, D> side_;
   double limit2_;
-  std::array<std::array<double, kSide + 1>, D> edge_{};
+  alignas(16) double edge_[D][kSide + 2] = {};  // the boxes' faces per axis (and a padding)
   // The 2D table (build_table): bin width, the cell's centre, bins per axis, entries by row.
   double bin_width_ = 0;
   double centre_[D] = {};
