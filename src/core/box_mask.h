@@ -86,8 +86,7 @@ class BoxMask {
       reach2 += nearest_far * nearest_far;
     }
     if (reach2 >= limit2) return;
-    // Late in a cover's life its mask is often empty (its boxes went to the tail or were
-    // dropped): then there is nothing to order.
+    // An empty mask (its boxes went to the tail or were dropped) has nothing left to clear.
     std::uint64_t any = 0;
     for (int w = 0; w < kWords; ++w) any |= mask[w];
     if (any == 0) return;

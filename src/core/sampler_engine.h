@@ -1202,9 +1202,8 @@ class Sampler {
       }
       // Lattice point k = i + 3 j (+ 9 l) at squared distance (d2x[i] + d2y[j]) (+ d2z[l]): the
       // nine x-y sums once, then a flat loop over the planes (the same sums, so the same bits,
-      // as adding the axes per point).
-      // With SSE2 two points at a time: the same additions and comparisons, lane by lane; the
-      // tenth lane (+inf) covers nothing.
+      // as adding the axes per point). With SSE2 two points at a time: the same additions and
+      // comparisons, lane by lane; the tenth lane (+inf) covers nothing.
       alignas(16) double xy[10];
       for (int j = 0; j < 3; ++j) {
         for (int i = 0; i < 3; ++i) xy[3 * j + i] = d2[0][i] + d2[1][j];
