@@ -59,10 +59,8 @@ constexpr double kCoverMargin = 1e-12;
 // 6 % more but 20 % fewer visits (the part that misses the cache on large grids); 2 or more
 // cost more of both.
 constexpr int kEagerLevels = 1;
-static_assert(kEagerLevels < detail::kVariableScratchLevels,
-              "a variable-density worker keeps scratch for kEagerLevels + 1 levels");
-// Released cover slots keep buffers up to this many sub-cells.
-constexpr std::size_t kKeptCoverCapacity = 16;
+static_assert(kEagerLevels < detail::kScratchLevels,
+              "a worker keeps scratch for kEagerLevels + 1 levels");
 // How often sample() calls its progress callback: every so many cells swept or initialised,
 // and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
 // of work without a new cell swept). A few thousand of either take about a millisecond.
@@ -73,8 +71,8 @@ constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole ce
 constexpr std::uint32_t kDone = 0xfffffffeu;     // no free space left (or past the time limit)
 constexpr std::uint32_t kNoPoint = 0xffffffffu;  // end of a cell's list of points
 
-// Points per block of the point store, and log2 of the covers per chunk of the cover store. A
-// worker holds one partly used block and up to two chunks of free cover slots.
+// Points per block of the point store, and log2 of the cover slots per chunk of the cover store.
+// A worker holds one partly used block and up to two chunks of free cover slots.
 using detail::kPointBlockBits;
 constexpr std::uint32_t kPointsPerBlock = std::uint32_t{1} << kPointBlockBits;
 constexpr int kCoverChunkBits = 6;
@@ -297,15 +295,32 @@ class Sampler {
     std::array<double, D> x;
     std::uint32_t point;
   };
-  // The cover S_c of an active cell: the boxes of its mask and the sub-cells of its tail (with a
-  // map, the cell's bound of r, which the mask's boxes are tested with).
+  // The cover S_c of an active cell as a visit works on it (Worker::cover): the boxes of its mask
+  // and the sub-cells of its tail (with a map, the cell's bound of r, which the mask's boxes are
+  // tested with). Between visits it is packed into its slot (StoredCover).
   struct Cover : BoundBase {
-    std::uint64_t mask[kMaskWords];
+    std::uint64_t mask[kMaskWords] = {};
     std::vector<SubCell> tail;  // dyadic sub-cells finer than the boxes
     double measure = 0;         // |S_c| in cell volumes
     double seen = 0;            // every point kept at or before this time has been applied
     std::uint32_t boxes = 0;    // boxes set in the mask
   };
+  // A cover slot: the cover of an active cell between its visits, packed into one heap block of
+  // words. Word 0 holds `seen` rounded down to a float (a lower bound is all a prune needs,
+  // SAMPLER.md) and the tail's length; then the mask (2D its word; 3D a word of which rows of
+  // kSide boxes are not empty, then those rows' bytes); then the tail's sub-cells, in order. The
+  // measure and the box count are recomputed when it is unpacked, by the same sums. In 3D most
+  // cells hold a cover at once and a few tenths of their boxes are left, so this holds a cover in
+  // about half the bytes of the working form.
+  struct StoredCover {
+    std::uint64_t* blob = nullptr;  // owned
+    StoredCover() = default;
+    StoredCover(const StoredCover&) = delete;
+    StoredCover& operator=(const StoredCover&) = delete;
+    ~StoredCover() { delete[] blob; }
+  };
+  static constexpr int kRowBytes = Mask::kSide / 8;
+  static_assert(Mask::kSide == 8, "a stored 3D mask packs one byte per row of boxes");
   // What one thread needs of its own: scratch buffers, free cover slots, the block its points
   // go to, and its counters. Aligned to a cache line, so that one worker's counters never share
   // a line with another's buffers (that false sharing cost a quarter of the speed-up).
@@ -321,6 +336,7 @@ class Sampler {
     std::vector<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
     std::vector<Step> path;
     std::vector<std::uint32_t> free_covers;
+    Cover cover;                     // the visited cell's cover, unpacked from its slot
     std::array<double, D> origin{};  // with a map: the visited cell's corner in box coordinates
     double r_hi = 0;                 // and the largest r over it
     std::uint32_t next_point = 0;    // the next id of the worker's block
@@ -337,11 +353,11 @@ class Sampler {
     std::uint64_t peak_subcells = 0;
   };
 
-  // Scratch per split level: one for each, or with a map two that the levels take in turn
-  // (split() recurses at most kEagerLevels deep; the model in detail::worker_bytes()).
-  static constexpr std::size_t kScratchLevels = V ? detail::kVariableScratchLevels : kMaxLevel + 2;
+  // Scratch for the split levels, which take them in turn: split() recurses at most kEagerLevels
+  // deep, so only that many levels and one more are live at once (detail::worker_bytes()).
+  static constexpr std::size_t kScratchLevels = detail::kScratchLevels;
   static std::size_t scratch_slot(int level) {
-    return V ? static_cast<std::size_t>(level) % kScratchLevels : static_cast<std::size_t>(level);
+    return static_cast<std::size_t>(level) % kScratchLevels;
   }
 
   static std::array<double, D> sides(const detail::CellGrid<D>& grid) {
@@ -925,9 +941,10 @@ class Sampler {
     const bool fresh_cell = state_[m] == kFresh;
     std::size_t fresh = 0;
     std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
-                                   : gather<true>(w, m, im, covers_[state_[m]].seen, fresh);
+                                   : gather<true>(w, m, im, stored_seen(state_[m]), fresh);
     SplitMix64 rng = streams_.at(m, time_of(m));
     if (!fresh_cell) {
+      load_cover(state_[m], m, w.cover);
       const double pending = time_of(m);
       if (!prune(w, m, fresh, rng)) return;
       if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
@@ -936,6 +953,8 @@ class Sampler {
       if (!propose(w, m, im, count, rng)) return;
       rng = streams_.at(m, time_of(m));
     }
+    // Still active, with a cover (a fresh cell that made no proposal has none).
+    if (state_[m] != kFresh) store_cover(state_[m], w.cover);
   }
 
   // Moves cell m's next proposal on by Exp(rate).
@@ -950,7 +969,7 @@ class Sampler {
   // thinning). Returns whether the cell is still active.
   bool prune(Worker& w, std::int64_t m, std::size_t fresh, SplitMix64& rng) {
     const std::uint32_t slot = state_[m];
-    Cover& cover = covers_[slot];
+    Cover& cover = w.cover;
     cover.seen = time_of(m);
     if (fresh == 0) return true;
     for (std::size_t n = 0; n < fresh; ++n) clear_ball(cover, w.fresh_images[n]);
@@ -989,7 +1008,7 @@ class Sampler {
     SubCell hit{};
     std::size_t tail_hit = kNoTail;
     if (tag != kFresh) {
-      const Cover& cover = covers_[tag];
+      const Cover& cover = w.cover;
       const std::vector<SubCell>& tail = cover.tail;
       const std::uint64_t boxes = cover.boxes;
       const double mask_measure = static_cast<double>(boxes) * kLevelMeasure[kMaskLevel];
@@ -1037,7 +1056,7 @@ class Sampler {
       const std::uint32_t index = mask_.box_of(local.data());
       hit = box(index);
     }
-    Cover& cover = covers_[slot];
+    Cover& cover = w.cover;
     std::vector<SubCell>& tail = cover.tail;
     std::uint64_t* mask = cover.mask;
     bool refine = true;
@@ -1072,8 +1091,9 @@ class Sampler {
   std::uint32_t activate(Worker& w, std::int64_t m, std::size_t count) {
     const std::uint32_t slot = acquire_cover(w);
     state_[m] = slot;
-    Cover& cover = covers_[slot];
+    Cover& cover = w.cover;
     for (std::uint64_t& word : cover.mask) word = Mask::kFullWord;
+    cover.tail.clear();
     if constexpr (V) cover.r_lo = cell_r_[m].first;
     for (std::size_t n = 0; n < count; ++n) clear_ball(cover, w.images[n]);
     // m is locally earliest: every point kept before its proposal is among the images.
@@ -1327,8 +1347,8 @@ class Sampler {
     if (slot == kFresh) {
       slot = activate(w, m, count);
     } else {
-      clear_ball(covers_[slot], image);
-      std::vector<SubCell>& tail = covers_[slot].tail;
+      clear_ball(w.cover, image);
+      std::vector<SubCell>& tail = w.cover.tail;
       std::size_t kept = 0;
       for (const SubCell& s : tail) {
         if (!covers_subcell(s, &image, 1)) tail[kept++] = s;
@@ -1337,8 +1357,8 @@ class Sampler {
     }
     // Every point kept up to this one was tested against this cover: at a visit's start
     // (prune) or when it was kept here.
-    covers_[slot].seen = time_of(m);
-    const double measure = update_measure(covers_[slot]);
+    w.cover.seen = time_of(m);
+    const double measure = update_measure(w.cover);
     if (measure == 0) {
       finish(w, m, slot);
       return false;
@@ -1354,13 +1374,100 @@ class Sampler {
     set_time(m, kInfinity);
   }
 
-  // Cuts a tail down to its first `kept` sub-cells. Splits grow tails by doubling and prunes
-  // shrink them, so a tail far below its capacity gives the rest back (in 3D most of the grid
-  // holds a cover at once, and the slack would otherwise be most of the memory).
+  // Cuts a tail down to its first `kept` sub-cells (the working cover's: its buffer stays for the
+  // next visit, and the slot stores only what is left).
   static void shrink_tail(Worker& w, std::vector<SubCell>& tail, std::size_t kept) {
     w.live_subcells -= tail.size() - kept;
     tail.resize(kept);
-    if (tail.capacity() > 2 * kept + 4) tail.shrink_to_fit();
+  }
+
+  // --- Cover slots: the packed form of StoredCover -------------------------------------------
+
+  // `seen` as stored: rounded down to a float (times are positive; past the float range, its
+  // largest value), so that it stays a lower bound.
+  static std::uint32_t seen_bits(double seen) {
+    constexpr float kLargest = std::numeric_limits<float>::max();
+    float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
+    if (static_cast<double>(f) > seen) f = std::nextafter(f, 0.0f);
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    return bits;
+  }
+  double stored_seen(std::uint32_t slot) const {
+    const auto bits = static_cast<std::uint32_t>(covers_[slot].blob[0]);
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    return static_cast<double>(f);
+  }
+  // Words of a packed cover with this many non-empty rows (3D) and tail sub-cells.
+  static std::size_t stored_words(std::size_t rows, std::size_t tail) {
+    const std::size_t bytes = 2 * sizeof(std::uint64_t) + rows + tail * sizeof(SubCell);
+    return (bytes + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
+  }
+  static std::size_t stored_words(const std::uint64_t* blob) {
+    const std::size_t rows = D == 2 ? 0 : static_cast<std::size_t>(Mask::popcount(blob[1]));
+    return stored_words(rows, static_cast<std::size_t>(blob[0] >> 32));
+  }
+
+  // Packs the working cover into its slot, in place when the size is unchanged.
+  void store_cover(std::uint32_t slot, const Cover& cover) {
+    static_assert(std::is_trivially_copyable_v<SubCell>);
+    std::uint64_t head = 0;  // 2D: the mask; 3D: bit r, row r of the mask is not empty
+    std::uint8_t rows[Mask::kRows];
+    std::size_t row_count = 0;
+    if constexpr (D == 2) {
+      head = cover.mask[0];
+    } else {
+      for (int k = 0; k < kMaskWords; ++k) {
+        const std::uint64_t word = cover.mask[k];
+        if (word == 0) continue;
+        for (int b = 0; b < 8; ++b) {
+          const auto row = static_cast<std::uint8_t>(word >> (8 * b));
+          if (row == 0) continue;
+          head |= std::uint64_t{1} << (8 * k + b);
+          rows[row_count++] = row;
+        }
+      }
+    }
+    const std::size_t tail = cover.tail.size();
+    assert(tail <= 0xffffffffu);
+    const std::size_t words = stored_words(row_count, tail);
+    std::uint64_t*& blob = covers_[slot].blob;
+    if (!blob || stored_words(blob) != words) {
+      delete[] blob;
+      blob = nullptr;  // no dangling block if new throws
+      blob = new std::uint64_t[words];
+    }
+    blob[words - 1] = 0;  // the padding, so that no byte of the block is left undefined
+    blob[0] = seen_bits(cover.seen) | (static_cast<std::uint64_t>(tail) << 32);
+    blob[1] = head;
+    auto* bytes = reinterpret_cast<unsigned char*>(blob + 2);
+    std::memcpy(bytes, rows, row_count);
+    if (tail > 0) std::memcpy(bytes + row_count, cover.tail.data(), tail * sizeof(SubCell));
+  }
+
+  // Unpacks cell m's cover from its slot into the working cover.
+  void load_cover(std::uint32_t slot, [[maybe_unused]] std::int64_t m, Cover& cover) const {
+    const std::uint64_t* blob = covers_[slot].blob;
+    const auto bits = static_cast<std::uint32_t>(blob[0]);
+    float seen;
+    std::memcpy(&seen, &bits, sizeof seen);
+    cover.seen = static_cast<double>(seen);
+    const auto tail = static_cast<std::size_t>(blob[0] >> 32);
+    const auto* bytes = reinterpret_cast<const unsigned char*>(blob + 2);
+    if constexpr (D == 2) {
+      cover.mask[0] = blob[1];
+    } else {
+      for (std::uint64_t& word : cover.mask) word = 0;
+      for (std::uint64_t head = blob[1]; head != 0; head &= head - 1) {
+        const int r = __builtin_ctzll(head);
+        cover.mask[r / 8] |= static_cast<std::uint64_t>(*bytes++) << (8 * (r % 8));
+      }
+    }
+    cover.tail.resize(tail);
+    if (tail > 0) std::memcpy(cover.tail.data(), bytes, tail * sizeof(SubCell));
+    if constexpr (V) cover.r_lo = cell_r_[m].first;
+    update_measure(cover);
   }
 
   // Cover slots: each worker keeps a list of free ones; beyond two chunks' worth it hands a
@@ -1389,15 +1496,10 @@ class Sampler {
   }
 
   void release_cover(Worker& w, std::uint32_t slot) {
-    std::vector<SubCell>& tail = covers_[slot].tail;
-    w.live_subcells -= tail.size();
-    // A released slot keeps a small buffer for reuse; large ones go back to the heap, or the
-    // slots of a 3D run would hold several times the live sub-cells.
-    if (tail.capacity() > kKeptCoverCapacity) {
-      std::vector<SubCell>().swap(tail);
-    } else {
-      tail.clear();
-    }
+    w.live_subcells -= w.cover.tail.size();
+    w.cover.tail.clear();
+    delete[] covers_[slot].blob;
+    covers_[slot].blob = nullptr;
     w.free_covers.push_back(slot);
     if (w.free_covers.size() > 2 * kCoversPerChunk) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
@@ -1436,7 +1538,7 @@ class Sampler {
   std::unique_ptr<std::uint32_t[]> head_;                // the cell's newest point, or kNoPoint
   std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
   std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
-  detail::ChunkedStore<Cover> covers_;
+  detail::ChunkedStore<StoredCover> covers_;
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;
   std::vector<std::uint32_t> pooled_covers_;

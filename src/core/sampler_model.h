@@ -20,7 +20,7 @@ constexpr std::uint64_t kMaxCells = std::uint64_t{1} << 31;
 // threads a claim byte.
 constexpr std::uint64_t kBytesPerCell = sizeof(double) + 2 * sizeof(std::uint32_t) + 1;
 // Sub-cells stop splitting at this level (side 2^-kMaxLevel of the cell): the bounded departure
-// of src/core/SAMPLER.md. Each thread keeps scratch buffers for every level.
+// of src/core/SAMPLER.md.
 constexpr int kMaxLevel = 32;
 // log2 of the points per block of the sampler's point store: each thread fills one block at a
 // time.
@@ -28,9 +28,9 @@ constexpr int kPointBlockBits = 10;
 // Each sampling thread's slab is at least this many cells thick.
 constexpr double kMinSlabCells = 4;
 
-// Scratch levels of a variable-density worker: split() recurses at most kEagerLevels (1) deep,
-// so two levels of scratch are live at once (a uniform worker keeps one per level).
-constexpr int kVariableScratchLevels = 2;
+// Scratch levels of a worker: split() recurses at most kEagerLevels (1) deep, so two levels of
+// scratch are live at once, and the levels take them in turn.
+constexpr int kScratchLevels = 2;
 
 // The radii of a spacing map (p.spacing set, its values valid): the largest r anywhere
 // (SpacingMap::radius_max, or its default), the smallest, and whether r is `radius` everywhere.

@@ -223,13 +223,13 @@ double max_points_per_cell(const SamplerParams& p) {
 
 double worker_bytes(const SamplerParams& p) {
   // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
-  // with at most max_points_per_cell points), once per split level and twice more, with a
-  // lattice mask per image and level; and one block of the point store.
-  // With a map an image also holds its radius, and two levels of scratch are live.
+  // with at most max_points_per_cell points), once per live split level and twice more, with a
+  // lattice mask per image and level; and one block of the point store. With a map an image
+  // also holds its radius.
   const bool variable = variable_spacing(p);
   const double images = (p.dimension == 2 ? 9 : 27) * max_points_per_cell(p);
   const double image_bytes = 8.0 * p.dimension + (variable ? 16 : 8);
-  const double levels = variable ? kVariableScratchLevels : kMaxLevel + 2;
+  const double levels = kScratchLevels;
   const double block_bytes =
       (8.0 * (p.dimension + (variable ? 2 : 1)) + 4) * (1 << kPointBlockBits);
   return images * (levels * (image_bytes + 4) + 2 * image_bytes) + block_bytes;
