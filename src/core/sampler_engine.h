@@ -66,6 +66,8 @@ static_assert(kEagerLevels < detail::kScratchLevels,
 // of work without a new cell swept). A few thousand of either take about a millisecond.
 constexpr std::int64_t kCellsPerProgress = 4096;
 constexpr std::uint64_t kVisitsPerProgress = 1024;
+// Released 2D cover slots keep buffers up to this many sub-cells.
+constexpr std::size_t kKeptCoverCapacity = 16;
 // Cover state of a cell; other values index the cell's cover slot.
 constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole cell
 constexpr std::uint32_t kDone = 0xfffffffeu;     // no free space left (or past the time limit)
@@ -297,7 +299,7 @@ class Sampler {
   };
   // The cover S_c of an active cell as a visit works on it (Worker::cover): the boxes of its mask
   // and the sub-cells of its tail (with a map, the cell's bound of r, which the mask's boxes are
-  // tested with). Between visits it is packed into its slot (StoredCover).
+  // tested with). A 2D slot holds one as it is; a 3D slot packs it between visits (StoredCover).
   struct Cover : BoundBase {
     std::uint64_t mask[kMaskWords] = {};
     std::vector<SubCell> tail;  // dyadic sub-cells finer than the boxes
@@ -305,13 +307,13 @@ class Sampler {
     double seen = 0;            // every point kept at or before this time has been applied
     std::uint32_t boxes = 0;    // boxes set in the mask
   };
-  // A cover slot: the cover of an active cell between its visits, packed into one heap block of
-  // words. Word 0 holds `seen` rounded down to a float (a lower bound is all a prune needs,
-  // SAMPLER.md) and the tail's length; then the mask (2D its word; 3D a word of which rows of
-  // kSide boxes are not empty, then those rows' bytes); then the tail's sub-cells, in order. The
-  // measure and the box count are recomputed when it is unpacked, by the same sums. In 3D most
-  // cells hold a cover at once and a few tenths of their boxes are left, so this holds a cover in
-  // about half the bytes of the working form.
+  // A 3D cover slot: the cover of an active cell between its visits, packed into one heap block
+  // of words (store_cover): word 0 holds `seen` rounded down to a float (a lower bound is all a
+  // prune needs, SAMPLER.md), the box count and the tail's length; word 1 flags the rows of
+  // kSide boxes that are not empty; then those rows' bytes and the tail's sub-cells, in order.
+  // The measure is recomputed when it is unpacked, by the same sums. In 3D most cells hold a cover
+  // at once with a tenth of their boxes left: packed, a cover takes about 45 % of the working
+  // form. 2D covers are a thin front behind the sweep, and its slots hold them as they are.
   struct StoredCover {
     std::uint64_t* blob = nullptr;  // owned
     StoredCover() = default;
@@ -319,7 +321,7 @@ class Sampler {
     StoredCover& operator=(const StoredCover&) = delete;
     ~StoredCover() { delete[] blob; }
   };
-  static constexpr int kRowBytes = Mask::kSide / 8;
+  using Slot = std::conditional_t<D == 2, Cover, StoredCover>;
   static_assert(Mask::kSide == 8, "a stored 3D mask packs one byte per row of boxes");
   // What one thread needs of its own: scratch buffers, free cover slots, the block its points
   // go to, and its counters. Aligned to a cache line, so that one worker's counters never share
@@ -336,7 +338,8 @@ class Sampler {
     std::vector<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
     std::vector<Step> path;
     std::vector<std::uint32_t> free_covers;
-    Cover cover;                     // the visited cell's cover, unpacked from its slot
+    Cover* cover = nullptr;          // the visited cell's cover: 2D its slot, 3D `unpacked`
+    Cover unpacked;                  // 3D: the visited cell's cover, unpacked from its slot
     std::array<double, D> origin{};  // with a map: the visited cell's corner in box coordinates
     double r_hi = 0;                 // and the largest r over it
     std::uint32_t next_point = 0;    // the next id of the worker's block
@@ -740,8 +743,9 @@ class Sampler {
     return tm < rival_time || (tm == rival_time && m < rival);
   }
 
-  // Collects the kept points of cell m and its neighbours as images in m's frame; those kept
-  // after time `seen` also go to w.fresh_images, `fresh` of them.
+  // Collects the kept points of cell m and its neighbours as images in m's frame; the
+  // neighbours' kept after time `seen` also go to w.fresh_images, `fresh` of them (m's own were
+  // applied to its cover when it kept them).
   template <bool kFilter>
   std::size_t gather(Worker& w, std::int64_t m, const Index& im, double seen,
                      std::size_t& fresh) const {
@@ -775,7 +779,7 @@ class Sampler {
           const double r = reach(w.r_hi, image.r);
           if (gap2 >= r * r * (1 + 1e-9)) continue;
           ++count;
-          if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+          if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
         }
       };
       add(m, std::array<double, D>{});
@@ -788,7 +792,7 @@ class Sampler {
           Image& image = images[count++];
           for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
           image.point = point;
-          if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+          if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
           point = b.next[k];
         }
       };
@@ -944,7 +948,7 @@ class Sampler {
                                    : gather<true>(w, m, im, stored_seen(state_[m]), fresh);
     SplitMix64 rng = streams_.at(m, time_of(m));
     if (!fresh_cell) {
-      load_cover(state_[m], m, w.cover);
+      load_cover(w, state_[m], m);
       const double pending = time_of(m);
       if (!prune(w, m, fresh, rng)) return;
       if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
@@ -954,7 +958,7 @@ class Sampler {
       rng = streams_.at(m, time_of(m));
     }
     // Still active, with a cover (a fresh cell that made no proposal has none).
-    if (state_[m] != kFresh) store_cover(state_[m], w.cover);
+    if (state_[m] != kFresh) store_cover(w, state_[m]);
   }
 
   // Moves cell m's next proposal on by Exp(rate).
@@ -969,7 +973,7 @@ class Sampler {
   // thinning). Returns whether the cell is still active.
   bool prune(Worker& w, std::int64_t m, std::size_t fresh, SplitMix64& rng) {
     const std::uint32_t slot = state_[m];
-    Cover& cover = w.cover;
+    Cover& cover = *w.cover;
     cover.seen = time_of(m);
     if (fresh == 0) return true;
     for (std::size_t n = 0; n < fresh; ++n) clear_ball(cover, w.fresh_images[n]);
@@ -1008,7 +1012,7 @@ class Sampler {
     SubCell hit{};
     std::size_t tail_hit = kNoTail;
     if (tag != kFresh) {
-      const Cover& cover = w.cover;
+      const Cover& cover = *w.cover;
       const std::vector<SubCell>& tail = cover.tail;
       const std::uint64_t boxes = cover.boxes;
       const double mask_measure = static_cast<double>(boxes) * kLevelMeasure[kMaskLevel];
@@ -1056,7 +1060,7 @@ class Sampler {
       const std::uint32_t index = mask_.box_of(local.data());
       hit = box(index);
     }
-    Cover& cover = w.cover;
+    Cover& cover = *w.cover;
     std::vector<SubCell>& tail = cover.tail;
     std::uint64_t* mask = cover.mask;
     bool refine = true;
@@ -1091,7 +1095,12 @@ class Sampler {
   std::uint32_t activate(Worker& w, std::int64_t m, std::size_t count) {
     const std::uint32_t slot = acquire_cover(w);
     state_[m] = slot;
-    Cover& cover = w.cover;
+    if constexpr (D == 2) {
+      w.cover = &covers_[slot];
+    } else {
+      w.cover = &w.unpacked;
+    }
+    Cover& cover = *w.cover;
     for (std::uint64_t& word : cover.mask) word = Mask::kFullWord;
     cover.tail.clear();
     if constexpr (V) cover.r_lo = cell_r_[m].first;
@@ -1122,8 +1131,11 @@ class Sampler {
     int boxes = 0;
     for (const std::uint64_t word : cover.mask) boxes += Mask::popcount(word);
     assert(boxes <= Mask::kBoxes);
-    cover.boxes = static_cast<std::uint32_t>(boxes);
-    double measure = boxes * kLevelMeasure[kMaskLevel];
+    return set_measure(cover, static_cast<std::uint32_t>(boxes));
+  }
+  static double set_measure(Cover& cover, std::uint32_t boxes) {
+    cover.boxes = boxes;
+    double measure = static_cast<int>(boxes) * kLevelMeasure[kMaskLevel];
     for (const SubCell& s : cover.tail) measure += kLevelMeasure[s.level];
     cover.measure = measure;
     return measure;
@@ -1347,8 +1359,8 @@ class Sampler {
     if (slot == kFresh) {
       slot = activate(w, m, count);
     } else {
-      clear_ball(w.cover, image);
-      std::vector<SubCell>& tail = w.cover.tail;
+      clear_ball(*w.cover, image);
+      std::vector<SubCell>& tail = w.cover->tail;
       std::size_t kept = 0;
       for (const SubCell& s : tail) {
         if (!covers_subcell(s, &image, 1)) tail[kept++] = s;
@@ -1357,8 +1369,8 @@ class Sampler {
     }
     // Every point kept up to this one was tested against this cover: at a visit's start
     // (prune) or when it was kept here.
-    w.cover.seen = time_of(m);
-    const double measure = update_measure(w.cover);
+    w.cover->seen = time_of(m);
+    const double measure = update_measure(*w.cover);
     if (measure == 0) {
       finish(w, m, slot);
       return false;
@@ -1374,17 +1386,66 @@ class Sampler {
     set_time(m, kInfinity);
   }
 
-  // Cuts a tail down to its first `kept` sub-cells (the working cover's: its buffer stays for the
-  // next visit, and the slot stores only what is left).
+  // Cuts a tail down to its first `kept` sub-cells. Splits grow tails by doubling and prunes
+  // shrink them, so a 2D slot's tail far below its capacity gives the rest back. A 3D tail is the
+  // unpacked cover's, whose buffer serves every visit, and its slot stores only what is left.
   static void shrink_tail(Worker& w, std::vector<SubCell>& tail, std::size_t kept) {
     w.live_subcells -= tail.size() - kept;
     tail.resize(kept);
+    if (D == 2 && tail.capacity() > 2 * kept + 4) tail.shrink_to_fit();
   }
 
-  // --- Cover slots: the packed form of StoredCover -------------------------------------------
+  // --- Cover slots: 2D as they are, 3D packed (StoredCover) -------------------------------
 
-  // `seen` as stored: rounded down to a float (times are positive; past the float range, its
-  // largest value), so that it stays a lower bound.
+  // Makes slot's cover, of cell m, the working one (w.cover).
+  void load_cover(Worker& w, std::uint32_t slot, [[maybe_unused]] std::int64_t m) {
+    if constexpr (D == 2) {
+      w.cover = &covers_[slot];
+    } else {
+      unpack(covers_[slot].blob, m, w.unpacked);
+      w.cover = &w.unpacked;
+    }
+  }
+  // Keeps the working cover in its slot when the visit ends (3D: packs it).
+  void store_cover(Worker& w, std::uint32_t slot) {
+    if constexpr (D == 3) pack(*w.cover, covers_[slot]);
+  }
+  // The slot's `seen` (3D: rounded down).
+  double stored_seen(std::uint32_t slot) const {
+    if constexpr (D == 2) {
+      return covers_[slot].seen;
+    } else {
+      const auto bits = static_cast<std::uint32_t>(covers_[slot].blob[0]);
+      float seen;
+      std::memcpy(&seen, &bits, sizeof seen);
+      return static_cast<double>(seen);
+    }
+  }
+
+  // The packed form. Word 0: bits 0-31 `seen` as a float, 32-41 the box count, 42-63 the tail's
+  // length (all ones: the length is a 32-bit word after the rows).
+  static constexpr std::uint64_t kLongTail = (std::uint64_t{1} << 22) - 1;
+  // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
+  static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
+  static std::size_t packed_words(std::size_t rows, std::size_t tail) {
+    const std::size_t bytes =
+        16 + rows + (tail < kLongTail ? 0 : sizeof(std::uint32_t)) + tail * kPackedSubCell;
+    return (bytes + 7) / 8;
+  }
+  static std::size_t packed_tail(const std::uint64_t* blob, std::size_t rows) {
+    const std::uint64_t length = blob[0] >> 42;
+    if (length < kLongTail) return static_cast<std::size_t>(length);
+    std::uint32_t long_length;
+    std::memcpy(&long_length, reinterpret_cast<const unsigned char*>(blob + 2) + rows,
+                sizeof long_length);
+    return long_length;
+  }
+  static std::size_t packed_words(const std::uint64_t* blob) {
+    const auto rows = static_cast<std::size_t>(Mask::popcount(blob[1]));
+    return packed_words(rows, packed_tail(blob, rows));
+  }
+  // `seen` rounded down to a float (past the float range, its largest value): still a lower
+  // bound. Times are positive.
   static std::uint32_t seen_bits(double seen) {
     constexpr float kLargest = std::numeric_limits<float>::max();
     float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
@@ -1393,81 +1454,87 @@ class Sampler {
     std::memcpy(&bits, &f, sizeof bits);
     return bits;
   }
-  double stored_seen(std::uint32_t slot) const {
-    const auto bits = static_cast<std::uint32_t>(covers_[slot].blob[0]);
-    float f;
-    std::memcpy(&f, &bits, sizeof f);
-    return static_cast<double>(f);
-  }
-  // Words of a packed cover with this many non-empty rows (3D) and tail sub-cells.
-  static std::size_t stored_words(std::size_t rows, std::size_t tail) {
-    const std::size_t bytes = 2 * sizeof(std::uint64_t) + rows + tail * sizeof(SubCell);
-    return (bytes + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
-  }
-  static std::size_t stored_words(const std::uint64_t* blob) {
-    const std::size_t rows = D == 2 ? 0 : static_cast<std::size_t>(Mask::popcount(blob[1]));
-    return stored_words(rows, static_cast<std::size_t>(blob[0] >> 32));
-  }
 
-  // Packs the working cover into its slot, in place when the size is unchanged.
-  void store_cover(std::uint32_t slot, const Cover& cover) {
-    static_assert(std::is_trivially_copyable_v<SubCell>);
-    std::uint64_t head = 0;  // 2D: the mask; 3D: bit r, row r of the mask is not empty
-    std::uint8_t rows[Mask::kRows];
-    std::size_t row_count = 0;
-    if constexpr (D == 2) {
-      head = cover.mask[0];
-    } else {
-      for (int k = 0; k < kMaskWords; ++k) {
-        const std::uint64_t word = cover.mask[k];
-        if (word == 0) continue;
-        for (int b = 0; b < 8; ++b) {
-          const auto row = static_cast<std::uint8_t>(word >> (8 * b));
-          if (row == 0) continue;
-          head |= std::uint64_t{1} << (8 * k + b);
-          rows[row_count++] = row;
-        }
-      }
+  // Packs a 3D cover into its slot, in place when its size in words is unchanged.
+  static void pack(const Cover& cover, StoredCover& slot) {
+    std::uint64_t flags = 0;  // bit 8 k + b: byte b of mask word k (a row of boxes) is not empty
+    for (int k = 0; k < kMaskWords; ++k) {
+      std::uint64_t x = cover.mask[k];
+      if (x == 0) continue;
+      x |= x >> 4;
+      x |= x >> 2;
+      x |= x >> 1;
+      x &= 0x0101010101010101ULL;  // bit 8 b: byte b is not empty
+      // Bit 8 b to bit 56 + b: the product's terms are distinct powers of two, so no carries.
+      flags |= ((x * 0x0102040810204080ULL) >> 56) << (8 * k);
     }
+    const auto rows = static_cast<std::size_t>(Mask::popcount(flags));
     const std::size_t tail = cover.tail.size();
-    assert(tail <= 0xffffffffu);
-    const std::size_t words = stored_words(row_count, tail);
-    std::uint64_t*& blob = covers_[slot].blob;
-    if (!blob || stored_words(blob) != words) {
+    assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
+    const std::size_t words = packed_words(rows, tail);
+    std::uint64_t*& blob = slot.blob;
+    if (!blob || packed_words(blob) != words) {
       delete[] blob;
-      blob = nullptr;  // no dangling block if new throws
+      blob = nullptr;  // nothing dangles if new throws
       blob = new std::uint64_t[words];
     }
-    blob[words - 1] = 0;  // the padding, so that no byte of the block is left undefined
-    blob[0] = seen_bits(cover.seen) | (static_cast<std::uint64_t>(tail) << 32);
-    blob[1] = head;
+    blob[words - 1] = 0;  // the padding: no byte of the block is left undefined
+    blob[0] = seen_bits(cover.seen) | static_cast<std::uint64_t>(cover.boxes) << 32 |
+              std::min<std::uint64_t>(tail, kLongTail) << 42;
+    blob[1] = flags;
     auto* bytes = reinterpret_cast<unsigned char*>(blob + 2);
-    std::memcpy(bytes, rows, row_count);
-    if (tail > 0) std::memcpy(bytes + row_count, cover.tail.data(), tail * sizeof(SubCell));
+    for (int k = 0; k < kMaskWords; ++k) {
+      const std::uint64_t word = cover.mask[k];
+      for (std::uint64_t f = (flags >> (8 * k)) & 0xff; f != 0; f &= f - 1) {
+        *bytes++ = static_cast<unsigned char>(word >> (8 * __builtin_ctzll(f)));
+      }
+    }
+    if (tail >= kLongTail) {
+      const auto length = static_cast<std::uint32_t>(tail);
+      std::memcpy(bytes, &length, sizeof length);
+      bytes += sizeof length;
+    }
+    for (const SubCell& s : cover.tail) {
+      std::memcpy(bytes, s.lo.data(), 3 * sizeof(std::uint32_t));
+      bytes[12] = static_cast<unsigned char>(s.level);
+      if constexpr (V) std::memcpy(bytes + 13, &s.r_lo, sizeof s.r_lo);
+      bytes += kPackedSubCell;
+    }
   }
 
-  // Unpacks cell m's cover from its slot into the working cover.
-  void load_cover(std::uint32_t slot, [[maybe_unused]] std::int64_t m, Cover& cover) const {
-    const std::uint64_t* blob = covers_[slot].blob;
+  // Unpacks cell m's packed cover, its measure by the sums update_measure() takes.
+  void unpack(const std::uint64_t* blob, [[maybe_unused]] std::int64_t m, Cover& cover) const {
     const auto bits = static_cast<std::uint32_t>(blob[0]);
     float seen;
     std::memcpy(&seen, &bits, sizeof seen);
     cover.seen = static_cast<double>(seen);
-    const auto tail = static_cast<std::size_t>(blob[0] >> 32);
+    const std::uint64_t flags = blob[1];
     const auto* bytes = reinterpret_cast<const unsigned char*>(blob + 2);
-    if constexpr (D == 2) {
-      cover.mask[0] = blob[1];
-    } else {
-      for (std::uint64_t& word : cover.mask) word = 0;
-      for (std::uint64_t head = blob[1]; head != 0; head &= head - 1) {
-        const int r = __builtin_ctzll(head);
-        cover.mask[r / 8] |= static_cast<std::uint64_t>(*bytes++) << (8 * (r % 8));
+    for (int k = 0; k < kMaskWords; ++k) {
+      std::uint64_t word = 0;
+      for (std::uint64_t f = (flags >> (8 * k)) & 0xff; f != 0; f &= f - 1) {
+        word |= static_cast<std::uint64_t>(*bytes++) << (8 * __builtin_ctzll(f));
       }
+      cover.mask[k] = word;
     }
+    const auto rows = static_cast<std::size_t>(bytes - reinterpret_cast<const unsigned char*>(blob + 2));
+    const std::size_t tail = packed_tail(blob, rows);
+    if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
     cover.tail.resize(tail);
-    if (tail > 0) std::memcpy(cover.tail.data(), bytes, tail * sizeof(SubCell));
+    for (SubCell& s : cover.tail) {
+      std::memcpy(s.lo.data(), bytes, 3 * sizeof(std::uint32_t));
+      s.level = bytes[12];
+      if constexpr (V) std::memcpy(&s.r_lo, bytes + 13, sizeof s.r_lo);
+      bytes += kPackedSubCell;
+    }
     if constexpr (V) cover.r_lo = cell_r_[m].first;
-    update_measure(cover);
+    const auto boxes = static_cast<std::uint32_t>((blob[0] >> 32) & 0x3ff);
+    set_measure(cover, boxes);
+    assert([&] {
+      int set = 0;
+      for (const std::uint64_t word : cover.mask) set += Mask::popcount(word);
+      return static_cast<std::uint32_t>(set) == boxes;
+    }());
   }
 
   // Cover slots: each worker keeps a list of free ones; beyond two chunks' worth it hands a
@@ -1496,10 +1563,20 @@ class Sampler {
   }
 
   void release_cover(Worker& w, std::uint32_t slot) {
-    w.live_subcells -= w.cover.tail.size();
-    w.cover.tail.clear();
-    delete[] covers_[slot].blob;
-    covers_[slot].blob = nullptr;
+    std::vector<SubCell>& tail = w.cover->tail;
+    w.live_subcells -= tail.size();
+    if constexpr (D == 2) {
+      // A released slot keeps a small buffer for reuse; large ones go back to the heap.
+      if (tail.capacity() > kKeptCoverCapacity) {
+        std::vector<SubCell>().swap(tail);
+      } else {
+        tail.clear();
+      }
+    } else {
+      tail.clear();
+      delete[] covers_[slot].blob;
+      covers_[slot].blob = nullptr;
+    }
     w.free_covers.push_back(slot);
     if (w.free_covers.size() > 2 * kCoversPerChunk) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
@@ -1538,7 +1615,7 @@ class Sampler {
   std::unique_ptr<std::uint32_t[]> head_;                // the cell's newest point, or kNoPoint
   std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
   std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
-  detail::ChunkedStore<StoredCover> covers_;
+  detail::ChunkedStore<Slot> covers_;
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;
   std::vector<std::uint32_t> pooled_covers_;
