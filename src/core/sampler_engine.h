@@ -308,9 +308,9 @@ class Sampler {
     std::uint32_t boxes = 0;    // boxes set in the mask
   };
   // A 3D cover slot: the cover of an active cell between its visits, packed into one heap block
-  // of words (store_cover): word 0 holds `seen` rounded down to a float (a lower bound is all a
-  // prune needs, SAMPLER.md), the box count and the tail's length; word 1 flags the rows of
-  // kSide boxes that are not empty; then those rows' bytes and the tail's sub-cells, in order.
+  // of words (pack()): `seen` rounded down to a float (a lower bound is all a prune needs,
+  // SAMPLER.md), the box count, the parts of the mask that are not empty with flags for which,
+  // and the tail's sub-cells, in order.
   // The measure is recomputed when it is unpacked, by the same sums. In 3D most cells hold a cover
   // at once with a tenth of their boxes left: packed, a cover takes about 45 % of the working
   // form. 2D covers are a thin front behind the sweep, and its slots hold them as they are.
@@ -322,7 +322,6 @@ class Sampler {
     ~StoredCover() { delete[] blob; }
   };
   using Slot = std::conditional_t<D == 2, Cover, StoredCover>;
-  static_assert(Mask::kSide == 8, "a stored 3D mask packs one byte per row of boxes");
   // What one thread needs of its own: scratch buffers, free cover slots, the block its points
   // go to, and its counters. Aligned to a cache line, so that one worker's counters never share
   // a line with another's buffers (that false sharing cost a quarter of the speed-up).
@@ -1422,27 +1421,37 @@ class Sampler {
     }
   }
 
-  // The packed form. Word 0: bits 0-31 `seen` as a float, 32-41 the box count, 42-63 the tail's
-  // length (all ones: the length is a 32-bit word after the rows).
-  static constexpr std::uint64_t kLongTail = (std::uint64_t{1} << 22) - 1;
+  // The packed form. Word 0: bits 0-31 `seen` as a float, bit 32 + 4 k + q set when quarter q
+  // of mask word k (two rows of kSide boxes) is not empty. Bytes 8-11: the box count (10 bits)
+  // and the tail's length (22 bits; all ones: the length is a 32-bit word after the quarters).
+  // Then the quarters that are not empty, 2 bytes each, and the tail.
+  static constexpr std::uint32_t kLongTail = (std::uint32_t{1} << 22) - 1;
+  static constexpr std::size_t kHeadBytes = 12;
   // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
   static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
-  static std::size_t packed_words(std::size_t rows, std::size_t tail) {
-    const std::size_t bytes =
-        16 + rows + (tail < kLongTail ? 0 : sizeof(std::uint32_t)) + tail * kPackedSubCell;
+  static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
+    const std::size_t bytes = kHeadBytes + 2 * quarters +
+                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) +
+                              tail * kPackedSubCell;
     return (bytes + 7) / 8;
   }
-  static std::size_t packed_tail(const std::uint64_t* blob, std::size_t rows) {
-    const std::uint64_t length = blob[0] >> 42;
-    if (length < kLongTail) return static_cast<std::size_t>(length);
+  static std::uint32_t packed_counts(const std::uint64_t* blob) {
+    std::uint32_t counts;
+    std::memcpy(&counts, reinterpret_cast<const unsigned char*>(blob) + 8, sizeof counts);
+    return counts;
+  }
+  static std::size_t packed_tail(const std::uint64_t* blob, std::size_t quarters) {
+    const std::uint32_t length = packed_counts(blob) >> 10;
+    if (length < kLongTail) return length;
     std::uint32_t long_length;
-    std::memcpy(&long_length, reinterpret_cast<const unsigned char*>(blob + 2) + rows,
+    std::memcpy(&long_length,
+                reinterpret_cast<const unsigned char*>(blob) + kHeadBytes + 2 * quarters,
                 sizeof long_length);
     return long_length;
   }
   static std::size_t packed_words(const std::uint64_t* blob) {
-    const auto rows = static_cast<std::size_t>(Mask::popcount(blob[1]));
-    return packed_words(rows, packed_tail(blob, rows));
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(blob[0] >> 32));
+    return packed_words(quarters, packed_tail(blob, quarters));
   }
   // `seen` rounded down to a float (past the float range, its largest value): still a lower
   // bound. Times are positive.
@@ -1457,21 +1466,23 @@ class Sampler {
 
   // Packs a 3D cover into its slot, in place when its size in words is unchanged.
   static void pack(const Cover& cover, StoredCover& slot) {
-    std::uint64_t flags = 0;  // bit 8 k + b: byte b of mask word k (a row of boxes) is not empty
+    static_assert(kMaskWords * 4 == 32, "a quarter flag per 16 bits of the mask");
+    std::uint64_t flags = 0;
+    std::uint16_t quarter[kMaskWords * 4];
+    std::size_t quarters = 0;
     for (int k = 0; k < kMaskWords; ++k) {
-      std::uint64_t x = cover.mask[k];
-      if (x == 0) continue;
-      x |= x >> 4;
-      x |= x >> 2;
-      x |= x >> 1;
-      x &= 0x0101010101010101ULL;  // bit 8 b: byte b is not empty
-      // Bit 8 b to bit 56 + b: the product's terms are distinct powers of two, so no carries.
-      flags |= ((x * 0x0102040810204080ULL) >> 56) << (8 * k);
+      const std::uint64_t word = cover.mask[k];
+      if (word == 0) continue;
+      for (int q = 0; q < 4; ++q) {
+        const auto part = static_cast<std::uint16_t>(word >> (16 * q));
+        if (part == 0) continue;
+        flags |= std::uint64_t{1} << (4 * k + q);
+        quarter[quarters++] = part;
+      }
     }
-    const auto rows = static_cast<std::size_t>(Mask::popcount(flags));
     const std::size_t tail = cover.tail.size();
     assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
-    const std::size_t words = packed_words(rows, tail);
+    const std::size_t words = packed_words(quarters, tail);
     std::uint64_t*& blob = slot.blob;
     if (!blob || packed_words(blob) != words) {
       delete[] blob;
@@ -1479,16 +1490,14 @@ class Sampler {
       blob = new std::uint64_t[words];
     }
     blob[words - 1] = 0;  // the padding: no byte of the block is left undefined
-    blob[0] = seen_bits(cover.seen) | static_cast<std::uint64_t>(cover.boxes) << 32 |
-              std::min<std::uint64_t>(tail, kLongTail) << 42;
-    blob[1] = flags;
-    auto* bytes = reinterpret_cast<unsigned char*>(blob + 2);
-    for (int k = 0; k < kMaskWords; ++k) {
-      const std::uint64_t word = cover.mask[k];
-      for (std::uint64_t f = (flags >> (8 * k)) & 0xff; f != 0; f &= f - 1) {
-        *bytes++ = static_cast<unsigned char>(word >> (8 * __builtin_ctzll(f)));
-      }
-    }
+    blob[0] = seen_bits(cover.seen) | flags << 32;
+    auto* bytes = reinterpret_cast<unsigned char*>(blob) + 8;
+    const std::uint32_t counts =
+        cover.boxes | std::min<std::uint32_t>(static_cast<std::uint32_t>(tail), kLongTail) << 10;
+    std::memcpy(bytes, &counts, sizeof counts);
+    bytes += sizeof counts;
+    std::memcpy(bytes, quarter, 2 * quarters);
+    bytes += 2 * quarters;
     if (tail >= kLongTail) {
       const auto length = static_cast<std::uint32_t>(tail);
       std::memcpy(bytes, &length, sizeof length);
@@ -1508,17 +1517,20 @@ class Sampler {
     float seen;
     std::memcpy(&seen, &bits, sizeof seen);
     cover.seen = static_cast<double>(seen);
-    const std::uint64_t flags = blob[1];
-    const auto* bytes = reinterpret_cast<const unsigned char*>(blob + 2);
+    const std::uint32_t flags = static_cast<std::uint32_t>(blob[0] >> 32);
+    const auto* bytes = reinterpret_cast<const unsigned char*>(blob) + kHeadBytes;
     for (int k = 0; k < kMaskWords; ++k) {
       std::uint64_t word = 0;
-      for (std::uint64_t f = (flags >> (8 * k)) & 0xff; f != 0; f &= f - 1) {
-        word |= static_cast<std::uint64_t>(*bytes++) << (8 * __builtin_ctzll(f));
+      for (std::uint32_t f = (flags >> (4 * k)) & 0xf; f != 0; f &= f - 1) {
+        std::uint16_t part;
+        std::memcpy(&part, bytes, sizeof part);
+        bytes += sizeof part;
+        word |= static_cast<std::uint64_t>(part) << (16 * __builtin_ctz(f));
       }
       cover.mask[k] = word;
     }
-    const auto rows = static_cast<std::size_t>(bytes - reinterpret_cast<const unsigned char*>(blob + 2));
-    const std::size_t tail = packed_tail(blob, rows);
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
+    const std::size_t tail = packed_tail(blob, quarters);
     if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
     cover.tail.resize(tail);
     for (SubCell& s : cover.tail) {
@@ -1528,7 +1540,7 @@ class Sampler {
       bytes += kPackedSubCell;
     }
     if constexpr (V) cover.r_lo = cell_r_[m].first;
-    const auto boxes = static_cast<std::uint32_t>((blob[0] >> 32) & 0x3ff);
+    const std::uint32_t boxes = packed_counts(blob) & 0x3ff;
     set_measure(cover, boxes);
     assert([&] {
       int set = 0;
