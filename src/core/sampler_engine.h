@@ -1519,15 +1519,13 @@ class Sampler {
     cover.seen = static_cast<double>(seen);
     const std::uint32_t flags = static_cast<std::uint32_t>(blob[0] >> 32);
     const auto* bytes = reinterpret_cast<const unsigned char*>(blob) + kHeadBytes;
-    for (int k = 0; k < kMaskWords; ++k) {
-      std::uint64_t word = 0;
-      for (std::uint32_t f = (flags >> (4 * k)) & 0xf; f != 0; f &= f - 1) {
-        std::uint16_t part;
-        std::memcpy(&part, bytes, sizeof part);
-        bytes += sizeof part;
-        word |= static_cast<std::uint64_t>(part) << (16 * __builtin_ctz(f));
-      }
-      cover.mask[k] = word;
+    for (std::uint64_t& word : cover.mask) word = 0;
+    for (std::uint32_t f = flags; f != 0; f &= f - 1) {
+      const int bit = __builtin_ctz(f);
+      std::uint16_t part;
+      std::memcpy(&part, bytes, sizeof part);
+      bytes += sizeof part;
+      cover.mask[bit / 4] |= static_cast<std::uint64_t>(part) << (16 * (bit % 4));
     }
     const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
     const std::size_t tail = packed_tail(blob, quarters);
