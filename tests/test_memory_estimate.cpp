@@ -21,7 +21,6 @@
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/sampler.h"
-#include "sampler_model.h"
 
 namespace {
 
@@ -61,15 +60,6 @@ void check(SamplerParams p, bool large) {
                       << ": peak " << peak << " bytes, estimate " << estimate);
     CHECK(peak <= estimate);
     if (large) CHECK(estimate <= 2 * peak);
-    {
-      SamplerParams q = p; q.stop = StopRule::saturation;
-      const double sat = pdsgen::estimated_peak_bytes(q);
-      (void)sat;
-      const double cells = pdsgen::detail::grid_cells(p);
-      const double sat_pts = (p.dimension == 3 ? pdsgen::detail::kSaturation3d : pdsgen::detail::kSaturation2d) * p.extent[0] * p.extent[1] * (p.dimension == 3 ? p.extent[2] : 1.0) / pdsgen::ball_volume(p.dimension, p.radius / 2);
-      WARN("PERPT " << (peak - cells * 17) / sat_pts << " cells " << cells << " sat " << sat_pts << " total/pt " << peak / sat_pts);
-      WARN("MEASURE dim " << p.dimension << " ext " << p.extent[0] << " r " << p.radius << " b " << static_cast<int>(p.boundary) << " stop " << static_cast<int>(p.stop) << " thr " << threads << " peak " << peak << " est " << estimate << " ratio " << peak / estimate);
-    }
   }
 }
 

@@ -1130,11 +1130,8 @@ class Sampler {
     int boxes = 0;
     for (const std::uint64_t word : cover.mask) boxes += Mask::popcount(word);
     assert(boxes <= Mask::kBoxes);
-    return set_measure(cover, static_cast<std::uint32_t>(boxes));
-  }
-  static double set_measure(Cover& cover, std::uint32_t boxes) {
-    cover.boxes = boxes;
-    double measure = static_cast<int>(boxes) * kLevelMeasure[kMaskLevel];
+    cover.boxes = static_cast<std::uint32_t>(boxes);
+    double measure = boxes * kLevelMeasure[kMaskLevel];
     for (const SubCell& s : cover.tail) measure += kLevelMeasure[s.level];
     cover.measure = measure;
     return measure;
@@ -1457,11 +1454,11 @@ class Sampler {
   // bound. Times are positive.
   static std::uint32_t seen_bits(double seen) {
     constexpr float kLargest = std::numeric_limits<float>::max();
-    float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
-    if (static_cast<double>(f) > seen) f = std::nextafter(f, 0.0f);
+    const float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
     std::uint32_t bits;
     std::memcpy(&bits, &f, sizeof bits);
-    return bits;
+    // Rounded up: the next float towards zero (f is positive, so its bits less one).
+    return static_cast<double>(f) > seen ? bits - 1 : bits;
   }
 
   // Packs a 3D cover into its slot, in place when its size in words is unchanged.
@@ -1530,16 +1527,20 @@ class Sampler {
     const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
     const std::size_t tail = packed_tail(blob, quarters);
     if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
+    // The measure as update_measure() sums it, in the same pass.
+    const std::uint32_t boxes = packed_counts(blob) & 0x3ff;
+    double measure = static_cast<int>(boxes) * kLevelMeasure[kMaskLevel];
     cover.tail.resize(tail);
     for (SubCell& s : cover.tail) {
       std::memcpy(s.lo.data(), bytes, 3 * sizeof(std::uint32_t));
       s.level = bytes[12];
       if constexpr (V) std::memcpy(&s.r_lo, bytes + 13, sizeof s.r_lo);
       bytes += kPackedSubCell;
+      measure += kLevelMeasure[s.level];
     }
     if constexpr (V) cover.r_lo = cell_r_[m].first;
-    const std::uint32_t boxes = packed_counts(blob) & 0x3ff;
-    set_measure(cover, boxes);
+    cover.boxes = boxes;
+    cover.measure = measure;
     assert([&] {
       int set = 0;
       for (const std::uint64_t word : cover.mask) set += Mask::popcount(word);

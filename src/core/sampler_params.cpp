@@ -26,16 +26,16 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // are scale-free: everything is sized in units of R). Per point of the saturated set, outputs
 // and the grid included: 2D about 54 bytes at saturation (the covers are a thin front behind
 // the sweep), up to 95 when stopped at a time or a count (cells the time limit left partly
-// resolved keep their covers until the end); 3D up to 270 (the first cells' resolution leaves
-// covers on most of the grid, see README.md, Performance); plus fixed pools of at most 0.1 MiB (2D)
-// and 1.1 MiB (3D). The constants below leave about 25 % above those peaks;
-// tests/test_memory_estimate.cpp checks the bound and that it stays within 2x of the peak on
-// large boxes.
+// resolved keep their covers until the end); 3D up to 125 (the first cells' resolution leaves
+// covers on most of the grid, packed between visits, see README.md, Performance), of which
+// about 103 besides the grid; plus fixed pools of at most 0.1 MiB (2D) and 0.12 MiB (3D). The
+// constants below leave about 25 % above those peaks; tests/test_memory_estimate.cpp checks the
+// bound and that it stays within 2x of the peak on large boxes.
 constexpr double kPeakBytesPerPoint2d = 40;        // besides the grid's kBytesPerCell per cell
 constexpr double kPeakBytesPerPoint2dTimed = 128;  // StopRule::time and count
-constexpr double kPeakBytesPerPoint3d = 320;
+constexpr double kPeakBytesPerPoint3d = 128;
 constexpr double kFixedPeakBytes2d = 256 << 10;
-constexpr double kFixedPeakBytes3d = 2 << 20;
+constexpr double kFixedPeakBytes3d = 256 << 10;
 
 // A count that may be far beyond 64 bits, without the decimals of std::to_string(double).
 std::string format_count(double count) {
