@@ -30,9 +30,9 @@
 // - Complexity: O(N) time and memory: 16 bytes per grid cell (about 1.4 cells per point at
 //   saturation), the output itself (d + 1 doubles per point) and a 4-byte link per point, and
 //   the covers of partly resolved cells (in 2D a thin front behind the sweep, in 3D much of the
-//   grid: about 250 bytes per point in all; see README.md, Performance). A job whose
-//   estimated_peak_bytes() exceeds SamplerParams::max_memory_bytes is refused before anything
-//   is allocated.
+//   grid, packed between visits: about 120 bytes per point in all; see README.md, Performance).
+//   A job whose estimated_peak_bytes() exceeds SamplerParams::max_memory_bytes is refused
+//   before anything is allocated.
 #pragma once
 
 #include <array>
