@@ -310,10 +310,10 @@ class Sampler {
   // A 3D cover slot: the cover of an active cell between its visits, packed into one heap block
   // of words (pack()): `seen` rounded down to a float (a lower bound is all a prune needs,
   // SAMPLER.md), the box count, the parts of the mask that are not empty with flags for which,
-  // and the tail's sub-cells, in order.
-  // The measure is recomputed when it is unpacked, by the same sums. In 3D most cells hold a cover
-  // at once with a tenth of their boxes left: packed, a cover takes about 45 % of the working
-  // form. 2D covers are a thin front behind the sweep, and its slots hold them as they are.
+  // and the tail's sub-cells, in order. The measure is recomputed when it is unpacked, by the
+  // same sums. In 3D most cells hold a cover at once with few of their boxes left, so packed
+  // covers take well under half the memory (SAMPLER.md, "Memory"). 2D covers are a thin front
+  // behind the sweep, and its slots hold them as they are.
   struct StoredCover {
     std::uint64_t* blob = nullptr;  // owned
     StoredCover() = default;
