@@ -64,22 +64,22 @@ constexpr double kCoverMargin = 1e-12;
 // 6 % more but 20 % fewer visits (the part that misses the cache on large grids); 2 or more
 // cost more of both.
 constexpr int kEagerLevels = 1;
-static_assert(kEagerLevels < detail::kVariableScratchLevels,
-              "a variable-density worker keeps scratch for kEagerLevels + 1 levels");
-// Released cover slots keep buffers up to this many sub-cells.
-constexpr std::size_t kKeptCoverCapacity = 16;
+static_assert(kEagerLevels < detail::kScratchLevels,
+              "a worker keeps scratch for kEagerLevels + 1 levels");
 // How often sample() calls its progress callback: every so many cells swept or initialised,
 // and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
 // of work without a new cell swept). A few thousand of either take about a millisecond.
 constexpr std::int64_t kCellsPerProgress = 4096;
 constexpr std::uint64_t kVisitsPerProgress = 1024;
+// Released 2D cover slots keep buffers up to this many sub-cells.
+constexpr std::size_t kKeptCoverCapacity = 16;
 // Cover state of a cell; other values index the cell's cover slot.
 constexpr std::uint32_t kFresh = 0xffffffffu;    // active, cover = the whole cell
 constexpr std::uint32_t kDone = 0xfffffffeu;     // no free space left (or past the time limit)
 constexpr std::uint32_t kNoPoint = 0xffffffffu;  // end of a cell's list of points
 
-// Points per block of the point store, and log2 of the covers per chunk of the cover store. A
-// worker holds one partly used block and up to two chunks of free cover slots.
+// Points per block of the point store, and log2 of the cover slots per chunk of the cover store.
+// A worker holds one partly used block and up to two chunks of free cover slots.
 using detail::kPointBlockBits;
 constexpr std::uint32_t kPointsPerBlock = std::uint32_t{1} << kPointBlockBits;
 constexpr int kCoverChunkBits = 6;
@@ -302,15 +302,31 @@ class Sampler {
     std::array<double, D> x;
     std::uint32_t point;
   };
-  // The cover S_c of an active cell: the boxes of its mask and the sub-cells of its tail (with a
-  // map, the cell's bound of r, which the mask's boxes are tested with).
+  // The cover S_c of an active cell as a visit works on it (Worker::cover): the boxes of its mask
+  // and the sub-cells of its tail (with a map, the cell's bound of r, which the mask's boxes are
+  // tested with). A 2D slot holds one as it is; a 3D slot packs it between visits (StoredCover).
   struct Cover : BoundBase {
-    std::uint64_t mask[kMaskWords];
+    std::uint64_t mask[kMaskWords] = {};
     std::vector<SubCell> tail;  // dyadic sub-cells finer than the boxes
     double measure = 0;         // |S_c| in cell volumes
     double seen = 0;            // every point kept at or before this time has been applied
     std::uint32_t boxes = 0;    // boxes set in the mask
   };
+  // A 3D cover slot: the cover of an active cell between its visits, packed into one heap block
+  // of words (pack()): `seen` rounded down to a float (a lower bound is all a prune needs,
+  // SAMPLER.md), the box count, the parts of the mask that are not empty with flags for which,
+  // and the tail's sub-cells, in order. The measure is recomputed when it is unpacked, by the
+  // same sums. In 3D most cells hold a cover at once with few of their boxes left, so packed
+  // covers take well under half the memory (SAMPLER.md, "Memory"). 2D covers are a thin front
+  // behind the sweep, and its slots hold them as they are.
+  struct StoredCover {
+    std::uint64_t* blob = nullptr;  // owned
+    StoredCover() = default;
+    StoredCover(const StoredCover&) = delete;
+    StoredCover& operator=(const StoredCover&) = delete;
+    ~StoredCover() { delete[] blob; }
+  };
+  using Slot = std::conditional_t<D == 2, Cover, StoredCover>;
   // What one thread needs of its own: scratch buffers, free cover slots, the block its points
   // go to, and its counters. Aligned to a cache line, so that one worker's counters never share
   // a line with another's buffers (that false sharing cost a quarter of the speed-up).
@@ -326,6 +342,8 @@ class Sampler {
     std::vector<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
     std::vector<Step> path;
     std::vector<std::uint32_t> free_covers;
+    Cover* cover = nullptr;          // the visited cell's cover: 2D its slot, 3D `unpacked`
+    Cover unpacked;                  // 3D: the visited cell's cover, unpacked from its slot
     std::array<double, D> origin{};  // with a map: the visited cell's corner in box coordinates
     double r_hi = 0;                 // and the largest r over it
     std::uint32_t next_point = 0;    // the next id of the worker's block
@@ -342,11 +360,11 @@ class Sampler {
     std::uint64_t peak_subcells = 0;
   };
 
-  // Scratch per split level: one for each, or with a map two that the levels take in turn
-  // (split() recurses at most kEagerLevels deep; the model in detail::worker_bytes()).
-  static constexpr std::size_t kScratchLevels = V ? detail::kVariableScratchLevels : kMaxLevel + 2;
+  // Scratch for the split levels, which take them in turn: split() recurses at most kEagerLevels
+  // deep, so only that many levels and one more are live at once (detail::worker_bytes()).
+  static constexpr std::size_t kScratchLevels = detail::kScratchLevels;
   static std::size_t scratch_slot(int level) {
-    return V ? static_cast<std::size_t>(level) % kScratchLevels : static_cast<std::size_t>(level);
+    return static_cast<std::size_t>(level) % kScratchLevels;
   }
 
   static std::array<double, D> sides(const detail::CellGrid<D>& grid) {
@@ -729,8 +747,9 @@ class Sampler {
     return tm < rival_time || (tm == rival_time && m < rival);
   }
 
-  // Collects the kept points of cell m and its neighbours as images in m's frame; those kept
-  // after time `seen` also go to w.fresh_images, `fresh` of them.
+  // Collects the kept points of cell m and its neighbours as images in m's frame; the
+  // neighbours' kept after time `seen` also go to w.fresh_images, `fresh` of them (m's own were
+  // applied to its cover when it kept them).
   template <bool kFilter>
   std::size_t gather(Worker& w, std::int64_t m, const Index& im, double seen,
                      std::size_t& fresh) const {
@@ -764,7 +783,7 @@ class Sampler {
           const double r = reach(w.r_hi, image.r);
           if (gap2 >= r * r * (1 + 1e-9)) continue;
           ++count;
-          if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+          if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
         }
       };
       add(m, std::array<double, D>{});
@@ -777,7 +796,7 @@ class Sampler {
           Image& image = images[count++];
           for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
           image.point = point;
-          if (kFilter && b.time[k] > seen) fresh_images[fresh++] = image;
+          if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
           point = b.next[k];
         }
       };
@@ -930,9 +949,10 @@ class Sampler {
     const bool fresh_cell = state_[m] == kFresh;
     std::size_t fresh = 0;
     std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
-                                   : gather<true>(w, m, im, covers_[state_[m]].seen, fresh);
+                                   : gather<true>(w, m, im, stored_seen(state_[m]), fresh);
     SplitMix64 rng = streams_.at(m, time_of(m));
     if (!fresh_cell) {
+      load_cover(w, state_[m], m);
       const double pending = time_of(m);
       if (!prune(w, m, fresh, rng)) return;
       if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
@@ -941,6 +961,8 @@ class Sampler {
       if (!propose(w, m, im, count, rng)) return;
       rng = streams_.at(m, time_of(m));
     }
+    // Still active, with a cover (a fresh cell that made no proposal has none).
+    if (state_[m] != kFresh) store_cover(w, state_[m]);
   }
 
   // Moves cell m's next proposal on by Exp(rate).
@@ -955,7 +977,7 @@ class Sampler {
   // thinning). Returns whether the cell is still active.
   bool prune(Worker& w, std::int64_t m, std::size_t fresh, SplitMix64& rng) {
     const std::uint32_t slot = state_[m];
-    Cover& cover = covers_[slot];
+    Cover& cover = *w.cover;
     cover.seen = time_of(m);
     if (fresh == 0) return true;
     for (std::size_t n = 0; n < fresh; ++n) clear_ball(cover, w.fresh_images[n]);
@@ -994,7 +1016,7 @@ class Sampler {
     SubCell hit{};
     std::size_t tail_hit = kNoTail;
     if (tag != kFresh) {
-      const Cover& cover = covers_[tag];
+      const Cover& cover = *w.cover;
       const std::vector<SubCell>& tail = cover.tail;
       const std::uint64_t boxes = cover.boxes;
       const double mask_measure = static_cast<double>(boxes) * kLevelMeasure[kMaskLevel];
@@ -1042,7 +1064,7 @@ class Sampler {
       const std::uint32_t index = mask_.box_of(local.data());
       hit = box(index);
     }
-    Cover& cover = covers_[slot];
+    Cover& cover = *w.cover;
     std::vector<SubCell>& tail = cover.tail;
     std::uint64_t* mask = cover.mask;
     bool refine = true;
@@ -1077,8 +1099,14 @@ class Sampler {
   std::uint32_t activate(Worker& w, std::int64_t m, std::size_t count) {
     const std::uint32_t slot = acquire_cover(w);
     state_[m] = slot;
-    Cover& cover = covers_[slot];
+    if constexpr (D == 2) {
+      w.cover = &covers_[slot];
+    } else {
+      w.cover = &w.unpacked;
+    }
+    Cover& cover = *w.cover;
     for (std::uint64_t& word : cover.mask) word = Mask::kFullWord;
+    cover.tail.clear();
     if constexpr (V) cover.r_lo = cell_r_[m].first;
     for (std::size_t n = 0; n < count; ++n) clear_ball(cover, w.images[n]);
     // m is locally earliest: every point kept before its proposal is among the images.
@@ -1388,8 +1416,8 @@ class Sampler {
     if (slot == kFresh) {
       slot = activate(w, m, count);
     } else {
-      clear_ball(covers_[slot], image);
-      std::vector<SubCell>& tail = covers_[slot].tail;
+      clear_ball(*w.cover, image);
+      std::vector<SubCell>& tail = w.cover->tail;
       std::size_t kept = 0;
       for (const SubCell& s : tail) {
         if (!covers_subcell(s, &image, 1)) tail[kept++] = s;
@@ -1398,8 +1426,8 @@ class Sampler {
     }
     // Every point kept up to this one was tested against this cover: at a visit's start
     // (prune) or when it was kept here.
-    covers_[slot].seen = time_of(m);
-    const double measure = update_measure(covers_[slot]);
+    w.cover->seen = time_of(m);
+    const double measure = update_measure(*w.cover);
     if (measure == 0) {
       finish(w, m, slot);
       return false;
@@ -1416,12 +1444,169 @@ class Sampler {
   }
 
   // Cuts a tail down to its first `kept` sub-cells. Splits grow tails by doubling and prunes
-  // shrink them, so a tail far below its capacity gives the rest back (in 3D most of the grid
-  // holds a cover at once, and the slack would otherwise be most of the memory).
+  // shrink them, so a 2D slot's tail far below its capacity gives the rest back. A 3D tail is the
+  // unpacked cover's, whose buffer serves every visit, and its slot stores only what is left.
   static void shrink_tail(Worker& w, std::vector<SubCell>& tail, std::size_t kept) {
     w.live_subcells -= tail.size() - kept;
     tail.resize(kept);
-    if (tail.capacity() > 2 * kept + 4) tail.shrink_to_fit();
+    if (D == 2 && tail.capacity() > 2 * kept + 4) tail.shrink_to_fit();
+  }
+
+  // --- Cover slots: 2D as they are, 3D packed (StoredCover) -------------------------------
+
+  // Makes slot's cover, of cell m, the working one (w.cover).
+  void load_cover(Worker& w, std::uint32_t slot, [[maybe_unused]] std::int64_t m) {
+    if constexpr (D == 2) {
+      w.cover = &covers_[slot];
+    } else {
+      unpack(covers_[slot].blob, m, w.unpacked);
+      w.cover = &w.unpacked;
+    }
+  }
+  // Keeps the working cover in its slot when the visit ends (3D: packs it).
+  void store_cover(Worker& w, std::uint32_t slot) {
+    if constexpr (D == 3) pack(*w.cover, covers_[slot]);
+  }
+  // The slot's `seen` (3D: rounded down).
+  double stored_seen(std::uint32_t slot) const {
+    if constexpr (D == 2) {
+      return covers_[slot].seen;
+    } else {
+      const auto bits = static_cast<std::uint32_t>(covers_[slot].blob[0]);
+      float seen;
+      std::memcpy(&seen, &bits, sizeof seen);
+      return static_cast<double>(seen);
+    }
+  }
+
+  // The packed form. Word 0: bits 0-31 `seen` as a float, bit 32 + 4 k + q set when quarter q
+  // of mask word k (two rows of kSide boxes) is not empty. Bytes 8-11: the box count (10 bits)
+  // and the tail's length (22 bits; all ones: the length is a 32-bit word after the quarters).
+  // Then the quarters that are not empty, 2 bytes each, and the tail.
+  static constexpr std::uint32_t kLongTail = (std::uint32_t{1} << 22) - 1;
+  static constexpr std::size_t kHeadBytes = 12;
+  // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
+  static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
+  static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
+    const std::size_t bytes = kHeadBytes + 2 * quarters +
+                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) +
+                              tail * kPackedSubCell;
+    return (bytes + 7) / 8;
+  }
+  static std::uint32_t packed_counts(const std::uint64_t* blob) {
+    std::uint32_t counts;
+    std::memcpy(&counts, reinterpret_cast<const unsigned char*>(blob) + 8, sizeof counts);
+    return counts;
+  }
+  static std::size_t packed_tail(const std::uint64_t* blob, std::size_t quarters) {
+    const std::uint32_t length = packed_counts(blob) >> 10;
+    if (length < kLongTail) return length;
+    std::uint32_t long_length;
+    std::memcpy(&long_length,
+                reinterpret_cast<const unsigned char*>(blob) + kHeadBytes + 2 * quarters,
+                sizeof long_length);
+    return long_length;
+  }
+  static std::size_t packed_words(const std::uint64_t* blob) {
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(blob[0] >> 32));
+    return packed_words(quarters, packed_tail(blob, quarters));
+  }
+  // `seen` rounded down to a float (past the float range, its largest value): still a lower
+  // bound. Times are positive.
+  static std::uint32_t seen_bits(double seen) {
+    constexpr float kLargest = std::numeric_limits<float>::max();
+    const float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    // Rounded up: the next float towards zero (f is positive, so its bits less one).
+    return static_cast<double>(f) > seen ? bits - 1 : bits;
+  }
+
+  // Packs a 3D cover into its slot, in place when its size in words is unchanged.
+  static void pack(const Cover& cover, StoredCover& slot) {
+    static_assert(kMaskWords * 4 == 32, "a quarter flag per 16 bits of the mask");
+    std::uint64_t flags = 0;
+    std::uint16_t quarter[kMaskWords * 4];
+    std::size_t quarters = 0;
+    for (int k = 0; k < kMaskWords; ++k) {
+      const std::uint64_t word = cover.mask[k];
+      if (word == 0) continue;
+      for (int q = 0; q < 4; ++q) {
+        const auto part = static_cast<std::uint16_t>(word >> (16 * q));
+        if (part == 0) continue;
+        flags |= std::uint64_t{1} << (4 * k + q);
+        quarter[quarters++] = part;
+      }
+    }
+    const std::size_t tail = cover.tail.size();
+    assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
+    const std::size_t words = packed_words(quarters, tail);
+    std::uint64_t*& blob = slot.blob;
+    if (!blob || packed_words(blob) != words) {
+      delete[] blob;
+      blob = nullptr;  // nothing dangles if new throws
+      blob = new std::uint64_t[words];
+    }
+    blob[words - 1] = 0;  // the padding: no byte of the block is left undefined
+    blob[0] = seen_bits(cover.seen) | flags << 32;
+    auto* bytes = reinterpret_cast<unsigned char*>(blob) + 8;
+    const std::uint32_t counts =
+        cover.boxes | std::min<std::uint32_t>(static_cast<std::uint32_t>(tail), kLongTail) << 10;
+    std::memcpy(bytes, &counts, sizeof counts);
+    bytes += sizeof counts;
+    std::memcpy(bytes, quarter, 2 * quarters);
+    bytes += 2 * quarters;
+    if (tail >= kLongTail) {
+      const auto length = static_cast<std::uint32_t>(tail);
+      std::memcpy(bytes, &length, sizeof length);
+      bytes += sizeof length;
+    }
+    for (const SubCell& s : cover.tail) {
+      std::memcpy(bytes, s.lo.data(), 3 * sizeof(std::uint32_t));
+      bytes[12] = static_cast<unsigned char>(s.level);
+      if constexpr (V) std::memcpy(bytes + 13, &s.r_lo, sizeof s.r_lo);
+      bytes += kPackedSubCell;
+    }
+  }
+
+  // Unpacks cell m's packed cover, its measure by the sums update_measure() takes.
+  void unpack(const std::uint64_t* blob, [[maybe_unused]] std::int64_t m, Cover& cover) const {
+    const auto bits = static_cast<std::uint32_t>(blob[0]);
+    float seen;
+    std::memcpy(&seen, &bits, sizeof seen);
+    cover.seen = static_cast<double>(seen);
+    const std::uint32_t flags = static_cast<std::uint32_t>(blob[0] >> 32);
+    const auto* bytes = reinterpret_cast<const unsigned char*>(blob) + kHeadBytes;
+    for (std::uint64_t& word : cover.mask) word = 0;
+    for (std::uint32_t f = flags; f != 0; f &= f - 1) {
+      const int bit = __builtin_ctz(f);
+      std::uint16_t part;
+      std::memcpy(&part, bytes, sizeof part);
+      bytes += sizeof part;
+      cover.mask[bit / 4] |= static_cast<std::uint64_t>(part) << (16 * (bit % 4));
+    }
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
+    const std::size_t tail = packed_tail(blob, quarters);
+    if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
+    // The measure as update_measure() sums it, in the same pass.
+    const std::uint32_t boxes = packed_counts(blob) & 0x3ff;
+    double measure = static_cast<int>(boxes) * kLevelMeasure[kMaskLevel];
+    cover.tail.resize(tail);
+    for (SubCell& s : cover.tail) {
+      std::memcpy(s.lo.data(), bytes, 3 * sizeof(std::uint32_t));
+      s.level = bytes[12];
+      if constexpr (V) std::memcpy(&s.r_lo, bytes + 13, sizeof s.r_lo);
+      bytes += kPackedSubCell;
+      measure += kLevelMeasure[s.level];
+    }
+    if constexpr (V) cover.r_lo = cell_r_[m].first;
+    cover.boxes = boxes;
+    cover.measure = measure;
+    assert([&] {
+      int set = 0;
+      for (const std::uint64_t word : cover.mask) set += Mask::popcount(word);
+      return static_cast<std::uint32_t>(set) == boxes;
+    }());
   }
 
   // Cover slots: each worker keeps a list of free ones; beyond two chunks' worth it hands a
@@ -1450,14 +1635,19 @@ class Sampler {
   }
 
   void release_cover(Worker& w, std::uint32_t slot) {
-    std::vector<SubCell>& tail = covers_[slot].tail;
+    std::vector<SubCell>& tail = w.cover->tail;
     w.live_subcells -= tail.size();
-    // A released slot keeps a small buffer for reuse; large ones go back to the heap, or the
-    // slots of a 3D run would hold several times the live sub-cells.
-    if (tail.capacity() > kKeptCoverCapacity) {
-      std::vector<SubCell>().swap(tail);
+    if constexpr (D == 2) {
+      // A released slot keeps a small buffer for reuse; large ones go back to the heap.
+      if (tail.capacity() > kKeptCoverCapacity) {
+        std::vector<SubCell>().swap(tail);
+      } else {
+        tail.clear();
+      }
     } else {
       tail.clear();
+      delete[] covers_[slot].blob;
+      covers_[slot].blob = nullptr;
     }
     w.free_covers.push_back(slot);
     if (w.free_covers.size() > 2 * kCoversPerChunk) {
@@ -1497,7 +1687,7 @@ class Sampler {
   std::unique_ptr<std::uint32_t[]> head_;                // the cell's newest point, or kNoPoint
   std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
   std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
-  detail::ChunkedStore<Cover> covers_;
+  detail::ChunkedStore<Slot> covers_;
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;
   std::vector<std::uint32_t> pooled_covers_;
