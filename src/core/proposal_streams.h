@@ -17,14 +17,20 @@ class ProposalStreams {
  public:
   explicit ProposalStreams(std::uint64_t seed) : seed_key_(mix64(seed ^ 0x5851f42d4c957f2dULL)) {}
 
-  // The stream of cell c's first proposal time.
-  SplitMix64 first(std::int64_t c) const { return SplitMix64(cell_key(c, kInitialKey)); }
+  // The key of cell c, from which the streams of its proposals derive: a visit takes it once
+  // for all the proposals it resolves.
+  std::uint64_t cell_key(std::int64_t c) const {
+    return mix64(seed_key_ ^ mix64(static_cast<std::uint64_t>(c) + 0x632be59bd9b4e019ULL));
+  }
 
-  // The stream of cell c's proposal at `time`.
-  SplitMix64 at(std::int64_t c, double time) const {
+  // The stream of cell c's first proposal time.
+  SplitMix64 first(std::int64_t c) const { return SplitMix64(cell_key(c) + kInitialKey); }
+
+  // The stream of the proposal at `time` of the cell with this key.
+  static SplitMix64 at(std::uint64_t key, double time) {
     std::uint64_t bits;
     std::memcpy(&bits, &time, sizeof bits);
-    return SplitMix64(mix64(cell_key(c, bits)));
+    return SplitMix64(mix64(key + bits));
   }
 
   // The time of the next proposal after `time` at `rate`: time + Exp(rate), and strictly later,
@@ -38,10 +44,6 @@ class ProposalStreams {
  private:
   // The key word of a cell's first proposal: the bits of a NaN, which no proposal time has.
   static constexpr std::uint64_t kInitialKey = 0x7ff8dead5eed0001ULL;
-
-  std::uint64_t cell_key(std::int64_t c, std::uint64_t word) const {
-    return mix64(seed_key_ ^ mix64(static_cast<std::uint64_t>(c) + 0x632be59bd9b4e019ULL)) + word;
-  }
 
   std::uint64_t seed_key_;
 };

@@ -650,7 +650,8 @@ class Sampler {
       }
       std::int64_t rival;
       double rival_time;
-      find_rival(m, im, tm, rival, rival_time);
+      Index rival_index;
+      find_rival(m, im, tm, rival, rival_time, rival_index);
       ++w.scans;
       if (!earlier(m, tm, rival, rival_time)) {
         // m's time is finite, so a later rival exists (ties go to the lower index).
@@ -660,7 +661,7 @@ class Sampler {
           own->deferred->push_back(c);
           return;
         }
-        push_step(w.path, length, {rival, grid_.unflatten(rival)});
+        push_step(w.path, length, {rival, rival_index});
         continue;
       }
       // Only the worker sweeping its slab reads or writes a private cell.
@@ -672,7 +673,7 @@ class Sampler {
         }
         // Under the claim nobody else changes m or its neighbours: read them again.
         const double held = time_of(m);
-        find_rival(m, im, held, rival, rival_time);
+        find_rival(m, im, held, rival, rival_time, rival_index);
         const bool ready = within_limit(held) && earlier(m, held, rival, rival_time);
         if (ready) visit(w, m, im, rival, rival_time);
         release(m);
@@ -684,11 +685,31 @@ class Sampler {
     }
   }
 
-  // The earliest neighbour of m (not m itself), ties broken by cell index. Interior cells take a
-  // branchless scan of times alone; only an exact tie with m needs the index order.
-  void find_rival(std::int64_t m, const Index& im, double tm, std::int64_t& rival,
-                  double& rival_time) const {
-    if (grid_.interior(im)) {
+  // The earliest neighbour of m (not m itself), ties broken by cell index, and its multi-index.
+  // Interior cells take a branchless scan of times alone (the offsets ascend, so the first of
+  // equal times is the lowest index); only an exact tie with m needs the index order.
+  [[gnu::always_inline]] void find_rival(std::int64_t m, const Index& im, double tm,
+                                         std::int64_t& rival, double& rival_time,
+                                         Index& rival_index) const {
+    if (grid_.unit_reach() && grid_.interior(im)) {
+      const std::atomic<double>* time = time_.get() + m;
+      const auto& offsets = grid_.unit_offsets();
+      double best = kInfinity;
+      int best_k = 0;
+#pragma GCC unroll 32
+      for (int k = 0; k < grid_.kUnitNeighbours; ++k) {
+        const double t = time[offsets[k]].load(std::memory_order_relaxed);
+        const bool less = t < best;
+        best = less ? t : best;
+        best_k = less ? k : best_k;
+      }
+      if (best != tm) {
+        rival = m + offsets[best_k];
+        rival_time = best;
+        for (int a = 0; a < D; ++a) rival_index[a] = im[a] + grid_.kUnitSteps[best_k][a];
+        return;
+      }
+    } else if (grid_.interior(im)) {
       const std::atomic<double>* time = time_.get() + m;
       double best = kInfinity;
       std::int64_t best_delta = 0;
@@ -701,6 +722,7 @@ class Sampler {
       if (best != tm) {
         rival = m + best_delta;
         rival_time = best;
+        rival_index = grid_.unflatten(rival);
         return;
       }
     }
@@ -713,6 +735,7 @@ class Sampler {
         rival_time = t;
       }
     });
+    if (rival >= 0) rival_index = grid_.unflatten(rival);
   }
 
   // Whether a proposal at time t comes before the stop time. Compared as tau = t * v, the very
@@ -926,15 +949,17 @@ class Sampler {
     std::size_t fresh = 0;
     std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
                                    : gather<true>(w, m, im, covers_[state_[m]].seen, fresh);
-    SplitMix64 rng = streams_.at(m, time_of(m));
-    if (!fresh_cell) {
-      const double pending = time_of(m);
-      if (!prune(w, m, fresh, rng)) return;
-      if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
-    }
+    // The stream of the pending proposal; a proposal that prune() leaves in place continues it.
+    const std::uint64_t key = streams_.cell_key(m);
+    double drawn = time_of(m);
+    SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
+    if (!fresh_cell && !prune(w, m, fresh, rng)) return;
     while (within_limit(time_of(m)) && earlier(m, time_of(m), rival, rival_time)) {
+      if (time_of(m) != drawn) {
+        drawn = time_of(m);
+        rng = detail::ProposalStreams::at(key, drawn);
+      }
       if (!propose(w, m, im, count, rng)) return;
-      rng = streams_.at(m, time_of(m));
     }
   }
 
