@@ -37,6 +37,9 @@ class CellGrid {
       reach_[a] = static_cast<int>(std::ceil(radius / side_[a]));
     }
     count_ = cells;
+    for (int a = 0; a < D; ++a) {
+      inner_[a] = static_cast<std::uint64_t>(std::max<std::int64_t>(cells_[a] - 2 * reach_[a], 0));
+    }
     periodic_ = params.boundary == Boundary::periodic;
     build_offsets(radius * radius);
     build_wrap_tables();
@@ -59,6 +62,8 @@ class CellGrid {
     return steps;
   }();
   bool unit_reach() const { return unit_reach_; }
+  // Cells between neighbours along axis a in the flat order.
+  std::int64_t stride(int a) const { return stride_[a]; }
   const std::array<std::int64_t, kUnitNeighbours>& unit_offsets() const { return unit_offsets_; }
 
   std::uint64_t count() const { return count_; }
@@ -86,10 +91,12 @@ class CellGrid {
 
   // A cell whose neighbourhood needs no wrapping: its neighbours are c + flat_offsets().
   bool interior(const Index& i) const {
+    // reach <= i < cells - reach as one unsigned comparison per axis.
+    bool inside = true;
     for (int a = 0; a < D; ++a) {
-      if (i[a] < reach_[a] || i[a] >= cells_[a] - reach_[a]) return false;
+      inside = inside && static_cast<std::uint64_t>(i[a] - reach_[a]) < inner_[a];
     }
-    return true;
+    return inside;
   }
   const std::vector<std::int64_t>& flat_offsets() const { return flat_offsets_; }
 
@@ -169,6 +176,7 @@ class CellGrid {
   std::array<double, D> side_{};
   std::array<double, D> extent_{};
   std::array<int, D> reach_{};
+  std::array<std::uint64_t, D> inner_{};  // interior cells per axis: cells - 2 reach, or 0
   std::uint64_t count_ = 0;
   double cell_volume_ = 1.0;
   bool periodic_ = true;

@@ -21,6 +21,7 @@
 #include "chunked_store.h"
 #include "cover_geometry.h"
 #include "parallel.h"
+#include "point_distance.h"
 #include "proposal_streams.h"
 #include "sampler_model.h"
 #include "spacing_field.h"
@@ -187,7 +188,8 @@ class Sampler {
           }
         }
         SplitMix64 first = streams_.first(c);
-        time_[c].store(first.exponential() / cell_volume_, std::memory_order_relaxed);
+        time_[c].store(detail::ProposalStreams::exponential(first) / cell_volume_,
+                      std::memory_order_relaxed);
         state_[c] = kFresh;
         head_[c] = kNoPoint;
         if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
@@ -692,19 +694,28 @@ class Sampler {
                                          std::int64_t& rival, double& rival_time,
                                          Index& rival_index) const {
     if (grid_.unit_reach() && grid_.interior(im)) {
+      // Rows of three along x (3 in 2D, 9 in 3D), in the order of unit_offsets(); loops of
+      // fixed length that unroll into loads at constant displacements.
       const std::atomic<double>* time = time_.get() + m;
-      const auto& offsets = grid_.unit_offsets();
+      const std::int64_t y_step = grid_.stride(1), z_step = D == 3 ? grid_.stride(D - 1) : 0;
+      constexpr int kRows = D == 3 ? 9 : 3;
       double best = kInfinity;
       int best_k = 0;
-#pragma GCC unroll 32
-      for (int k = 0; k < grid_.kUnitNeighbours; ++k) {
-        const double t = time[offsets[k]].load(std::memory_order_relaxed);
-        const bool less = t < best;
-        best = less ? t : best;
-        best_k = less ? k : best_k;
+#pragma GCC unroll 9
+      for (int row = 0; row < kRows; ++row) {
+        const std::atomic<double>* t_row = time + (row % 3 - 1) * y_step + (row / 3 - 1) * z_step;
+#pragma GCC unroll 3
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int k = 3 * row + dx + 1;  // the neighbour's digits, centre included
+          if (k == kRows * 3 / 2) continue;
+          const double t = t_row[dx].load(std::memory_order_relaxed);
+          const bool less = t < best;
+          best = less ? t : best;
+          best_k = less ? (k < kRows * 3 / 2 ? k : k - 1) : best_k;
+        }
       }
       if (best != tm) {
-        rival = m + offsets[best_k];
+        rival = m + grid_.unit_offsets()[best_k];
         rival_time = best;
         for (int a = 0; a < D; ++a) rival_index[a] = im[a] + grid_.kUnitSteps[best_k][a];
         return;
@@ -1316,7 +1327,8 @@ class Sampler {
             std::size_t count) {
     for (std::size_t n = 0; n < count; ++n) {
       const double* p = position(w.images[n].point);
-      const double d2 = box_distance2(D, params_.extent, params_.boundary, x.data(), p);
+      // box_distance2()'s kernel, inline with the dimension fixed.
+      const double d2 = detail::point_distance2(D, params_.extent, periodic_, x.data(), p);
       if constexpr (V) {
         const double r = reach(rx, w.images[n].r);
         if (d2 < r * r) return false;
@@ -1442,6 +1454,7 @@ class Sampler {
   const unsigned threads_;     // workers
   const unsigned slab_count_;  // slabs of the grid, shared out among the workers
   const bool concurrent_;      // more than one: visits claim their cells
+  const bool periodic_ = params_.boundary == Boundary::periodic;
   // With a map: the field and the conflict rule.
   std::optional<detail::SpacingField<D>> field_;
   bool sum_rule_ = false;
