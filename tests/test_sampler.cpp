@@ -170,10 +170,7 @@ TEST_CASE("all pairs are at least R apart (torus or plain distance)", "[sampler]
         INFO(box.name << ", seed " << seed << (stop == StopRule::time ? ", tau = 2" : ""));
         const PointSet set = pdsgen::sample(p);
         check_well_formed(set, p);
-        // A saturated set is never empty, but one stopped at tau = 2 may be: the 1.5 x 0.7 box
-        // receives 2 / (pi / 4) * 1.05 = 2.67 darts by then on average, none with probability
-        // e^-2.67 = 7 % per seed (44 % that one of these 8 seeds is).
-        if (stop == StopRule::saturation) REQUIRE(set.size() >= 1);
+        REQUIRE(set.size() >= 1);
         const PairReport r = all_pairs(set, p);
         CHECK(r.min_distance2 >= static_cast<long double>(p.radius) * p.radius);
         seen.wrapped_corner = seen.wrapped_corner || r.wrapped_corner;

@@ -6,8 +6,6 @@
 
 #include <pdsgen/rng.h>
 
-#include "plain_log.h"
-
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -20,10 +18,9 @@ class ProposalStreams {
   explicit ProposalStreams(std::uint64_t seed) : seed_key_(mix64(seed ^ 0x5851f42d4c957f2dULL)) {}
 
   // The key of cell c, from which the streams of its proposals derive: a visit takes it once
-  // for all the proposals it resolves. c times an odd constant is a bijection, so distinct
-  // cells of a run get distinct words before the mix.
+  // for all the proposals it resolves.
   std::uint64_t cell_key(std::int64_t c) const {
-    return mix64(seed_key_ + static_cast<std::uint64_t>(c) * 0xd1b54a32d192ed03ULL);
+    return mix64(seed_key_ ^ mix64(static_cast<std::uint64_t>(c) + 0x632be59bd9b4e019ULL));
   }
 
   // The stream of cell c's first proposal time.
@@ -36,19 +33,11 @@ class ProposalStreams {
     return SplitMix64(mix64(key + bits));
   }
 
-  // Exp(1) from one number of the stream: -log(u), u uniform on (0, 1] (a multiple of 2^-53),
-  // by plain_log(), which gives the same bits everywhere. Exact up to the grid of u and an ulp;
-  // the largest value, 36.7, leaves out a tail of probability 2^-53.
-  static double exponential(SplitMix64& rng) {
-    const double u = static_cast<double>((rng.next() >> 11) + 1) * 0x1.0p-53;
-    return 0.0 - plain_log(u);  // 0 - 0 is +0, never -0
-  }
-
   // The time of the next proposal after `time` at `rate`: time + Exp(rate), and strictly later,
   // so that no two proposals of a cell share a stream (an increment below the time's last bit
   // rounds up to one ulp).
   static double next_time(double time, double rate, SplitMix64& rng) {
-    const double next = time + exponential(rng) / rate;
+    const double next = time + rng.exponential() / rate;
     return next > time ? next : std::nextafter(time, std::numeric_limits<double>::infinity());
   }
 

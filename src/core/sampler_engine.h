@@ -188,8 +188,7 @@ class Sampler {
           }
         }
         SplitMix64 first = streams_.first(c);
-        time_[c].store(detail::ProposalStreams::exponential(first) / cell_volume_,
-                      std::memory_order_relaxed);
+        time_[c].store(first.exponential() / cell_volume_, std::memory_order_relaxed);
         state_[c] = kFresh;
         head_[c] = kNoPoint;
         if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);

@@ -1,8 +1,6 @@
 # pdsanalyze's report of pdsgen point sets is byte for byte the recorded one (golden/points_*):
 # the neighbour searches may change how they find points, never what they report. The golden
-# files were written by the grid-based searches these replaced, and written again by these
-# searches (whose reports on the old points still matched them) when the sampler's proposal
-# times changed from von Neumann's exponential to -log(u), which changed the point sets.
+# files were written by the grid-based searches these replaced.
 cmake_policy(SET CMP0007 NEW)  # keep the empty field of a case without options
 set(cases
     "g2f|--tile 512 --radius 4 --seed 3|ply|--json"
