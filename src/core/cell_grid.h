@@ -43,28 +43,7 @@ class CellGrid {
     periodic_ = params.boundary == Boundary::periodic;
     build_offsets(radius * radius);
     build_wrap_tables();
-    unit_reach_ = flat_offsets_.size() == kUnitNeighbours &&
-                  std::all_of(reach_.begin(), reach_.end(), [](int r) { return r == 1; });
-    if (unit_reach_) std::copy(flat_offsets_.begin(), flat_offsets_.end(), unit_offsets_.begin());
   }
-
-  // The 3^D - 1 adjacent cells, the whole neighbourhood when cells are at least R wide (reach
-  // 1): their offsets in the order of flat_offsets(), ascending, and each one's step per axis.
-  // A loop of this fixed length compiles unrolled, where one over flat_offsets() does not.
-  static constexpr int kUnitNeighbours = D == 2 ? 8 : 26;
-  static constexpr std::array<std::array<int, D>, kUnitNeighbours> kUnitSteps = [] {
-    std::array<std::array<int, D>, kUnitNeighbours> steps{};
-    for (int k = 0, n = 0; k < kUnitNeighbours + 1; ++k) {
-      std::array<int, D> step{};
-      for (int a = 0, rest = k; a < D; ++a, rest /= 3) step[a] = rest % 3 - 1;
-      if (k != kUnitNeighbours / 2) steps[n++] = step;
-    }
-    return steps;
-  }();
-  bool unit_reach() const { return unit_reach_; }
-  // Cells between neighbours along axis a in the flat order.
-  std::int64_t stride(int a) const { return stride_[a]; }
-  const std::array<std::int64_t, kUnitNeighbours>& unit_offsets() const { return unit_offsets_; }
 
   std::uint64_t count() const { return count_; }
   double side(int axis) const { return side_[axis]; }
@@ -182,8 +161,6 @@ class CellGrid {
   bool periodic_ = true;
   std::vector<std::array<int, D>> offsets_;
   std::vector<std::int64_t> flat_offsets_;
-  bool unit_reach_ = false;  // flat_offsets_ are the kUnitNeighbours adjacent cells
-  std::array<std::int64_t, kUnitNeighbours> unit_offsets_{};
   std::array<std::vector<std::int64_t>, D> wrap_cell_;
   std::array<std::vector<double>, D> wrap_shift_;
 };

@@ -651,8 +651,7 @@ class Sampler {
       }
       std::int64_t rival;
       double rival_time;
-      Index rival_index;
-      find_rival(m, im, tm, rival, rival_time, rival_index);
+      find_rival(m, im, tm, rival, rival_time);
       ++w.scans;
       if (!earlier(m, tm, rival, rival_time)) {
         // m's time is finite, so a later rival exists (ties go to the lower index).
@@ -662,7 +661,7 @@ class Sampler {
           own->deferred->push_back(c);
           return;
         }
-        push_step(w.path, length, {rival, rival_index});
+        push_step(w.path, length, {rival, grid_.unflatten(rival)});
         continue;
       }
       // Only the worker sweeping its slab reads or writes a private cell.
@@ -674,7 +673,7 @@ class Sampler {
         }
         // Under the claim nobody else changes m or its neighbours: read them again.
         const double held = time_of(m);
-        find_rival(m, im, held, rival, rival_time, rival_index);
+        find_rival(m, im, held, rival, rival_time);
         const bool ready = within_limit(held) && earlier(m, held, rival, rival_time);
         if (ready) visit(w, m, im, rival, rival_time);
         release(m);
@@ -686,40 +685,13 @@ class Sampler {
     }
   }
 
-  // The earliest neighbour of m (not m itself), ties broken by cell index, and its multi-index.
-  // Interior cells take a branchless scan of times alone (the offsets ascend, so the first of
-  // equal times is the lowest index); only an exact tie with m needs the index order.
+  // The earliest neighbour of m (not m itself), ties broken by cell index. Interior cells take a
+  // branchless scan of times alone; only an exact tie with m needs the index order. Inlined into
+  // resolve(): as a call it cost more than its scan. (Unrolled scans took fewer instructions but
+  // more time: the compiler turned some of their selects into unpredictable branches.)
   [[gnu::always_inline]] void find_rival(std::int64_t m, const Index& im, double tm,
-                                         std::int64_t& rival, double& rival_time,
-                                         Index& rival_index) const {
-    if (grid_.unit_reach() && grid_.interior(im)) {
-      // Rows of three along x (3 in 2D, 9 in 3D), in the order of unit_offsets(); loops of
-      // fixed length that unroll into loads at constant displacements.
-      const std::atomic<double>* time = time_.get() + m;
-      const std::int64_t y_step = grid_.stride(1), z_step = D == 3 ? grid_.stride(D - 1) : 0;
-      constexpr int kRows = D == 3 ? 9 : 3;
-      double best = kInfinity;
-      int best_k = 0;
-#pragma GCC unroll 9
-      for (int row = 0; row < kRows; ++row) {
-        const std::atomic<double>* t_row = time + (row % 3 - 1) * y_step + (row / 3 - 1) * z_step;
-#pragma GCC unroll 3
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int k = 3 * row + dx + 1;  // the neighbour's digits, centre included
-          if (k == kRows * 3 / 2) continue;
-          const double t = t_row[dx].load(std::memory_order_relaxed);
-          const bool less = t < best;
-          best = less ? t : best;
-          best_k = less ? (k < kRows * 3 / 2 ? k : k - 1) : best_k;
-        }
-      }
-      if (best != tm) {
-        rival = m + grid_.unit_offsets()[best_k];
-        rival_time = best;
-        for (int a = 0; a < D; ++a) rival_index[a] = im[a] + grid_.kUnitSteps[best_k][a];
-        return;
-      }
-    } else if (grid_.interior(im)) {
+                                         std::int64_t& rival, double& rival_time) const {
+    if (grid_.interior(im)) {
       const std::atomic<double>* time = time_.get() + m;
       double best = kInfinity;
       std::int64_t best_delta = 0;
@@ -732,7 +704,6 @@ class Sampler {
       if (best != tm) {
         rival = m + best_delta;
         rival_time = best;
-        rival_index = grid_.unflatten(rival);
         return;
       }
     }
@@ -745,7 +716,6 @@ class Sampler {
         rival_time = t;
       }
     });
-    if (rival >= 0) rival_index = grid_.unflatten(rival);
   }
 
   // Whether a proposal at time t comes before the stop time. Compared as tau = t * v, the very
