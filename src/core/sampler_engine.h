@@ -686,11 +686,9 @@ class Sampler {
   }
 
   // The earliest neighbour of m (not m itself), ties broken by cell index. Interior cells take a
-  // branchless scan of times alone; only an exact tie with m needs the index order. Inlined into
-  // resolve(): as a call it cost more than its scan. (Unrolled scans took fewer instructions but
-  // more time: the compiler turned some of their selects into unpredictable branches.)
-  [[gnu::always_inline]] void find_rival(std::int64_t m, const Index& im, double tm,
-                                         std::int64_t& rival, double& rival_time) const {
+  // branchless scan of times alone; only an exact tie with m needs the index order.
+  void find_rival(std::int64_t m, const Index& im, double tm, std::int64_t& rival,
+                  double& rival_time) const {
     if (grid_.interior(im)) {
       const std::atomic<double>* time = time_.get() + m;
       double best = kInfinity;
