@@ -37,6 +37,9 @@ class CellGrid {
       reach_[a] = static_cast<int>(std::ceil(radius / side_[a]));
     }
     count_ = cells;
+    for (int a = 0; a < D; ++a) {
+      inner_[a] = static_cast<std::uint64_t>(std::max<std::int64_t>(cells_[a] - 2 * reach_[a], 0));
+    }
     periodic_ = params.boundary == Boundary::periodic;
     build_offsets(radius * radius);
     build_wrap_tables();
@@ -67,10 +70,12 @@ class CellGrid {
 
   // A cell whose neighbourhood needs no wrapping: its neighbours are c + flat_offsets().
   bool interior(const Index& i) const {
+    // reach <= i < cells - reach as one unsigned comparison per axis.
+    bool inside = true;
     for (int a = 0; a < D; ++a) {
-      if (i[a] < reach_[a] || i[a] >= cells_[a] - reach_[a]) return false;
+      inside = inside && static_cast<std::uint64_t>(i[a] - reach_[a]) < inner_[a];
     }
-    return true;
+    return inside;
   }
   const std::vector<std::int64_t>& flat_offsets() const { return flat_offsets_; }
 
@@ -150,6 +155,7 @@ class CellGrid {
   std::array<double, D> side_{};
   std::array<double, D> extent_{};
   std::array<int, D> reach_{};
+  std::array<std::uint64_t, D> inner_{};  // interior cells per axis: cells - 2 reach, or 0
   std::uint64_t count_ = 0;
   double cell_volume_ = 1.0;
   bool periodic_ = true;

@@ -21,6 +21,7 @@
 #include "chunked_store.h"
 #include "cover_geometry.h"
 #include "parallel.h"
+#include "point_distance.h"
 #include "proposal_streams.h"
 #include "sampler_model.h"
 #include "spacing_field.h"
@@ -950,16 +951,20 @@ class Sampler {
     std::size_t fresh = 0;
     std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
                                    : gather<true>(w, m, im, stored_seen(state_[m]), fresh);
-    SplitMix64 rng = streams_.at(m, time_of(m));
+    // The stream of the pending proposal; a proposal that prune() leaves in place continues it.
+    const std::uint64_t key = streams_.cell_key(m);
+    double drawn = time_of(m);
+    SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
     if (!fresh_cell) {
       load_cover(w, state_[m], m);
-      const double pending = time_of(m);
       if (!prune(w, m, fresh, rng)) return;
-      if (time_of(m) != pending) rng = streams_.at(m, time_of(m));  // thinned away: a new proposal
     }
     while (within_limit(time_of(m)) && earlier(m, time_of(m), rival, rival_time)) {
+      if (time_of(m) != drawn) {
+        drawn = time_of(m);
+        rng = detail::ProposalStreams::at(key, drawn);
+      }
       if (!propose(w, m, im, count, rng)) return;
-      rng = streams_.at(m, time_of(m));
     }
     // Still active, with a cover (a fresh cell that made no proposal has none).
     if (state_[m] != kFresh) store_cover(w, state_[m]);
@@ -1380,7 +1385,8 @@ class Sampler {
             std::size_t count) {
     for (std::size_t n = 0; n < count; ++n) {
       const double* p = position(w.images[n].point);
-      const double d2 = box_distance2(D, params_.extent, params_.boundary, x.data(), p);
+      // box_distance2()'s kernel, inline with the dimension fixed.
+      const double d2 = detail::point_distance2(D, params_.extent, periodic_, x.data(), p);
       if constexpr (V) {
         const double r = reach(rx, w.images[n].r);
         if (d2 < r * r) return false;
@@ -1668,6 +1674,7 @@ class Sampler {
   const unsigned threads_;     // workers
   const unsigned slab_count_;  // slabs of the grid, shared out among the workers
   const bool concurrent_;      // more than one: visits claim their cells
+  const bool periodic_ = params_.boundary == Boundary::periodic;
   // With a map: the field and the conflict rule.
   std::optional<detail::SpacingField<D>> field_;
   bool sum_rule_ = false;
