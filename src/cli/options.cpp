@@ -282,8 +282,8 @@ std::unique_ptr<App> build_app() {
       ->capture_default_str()
       ->group(misc);
   app.add_option("--threads", a.threads,
-                 "Threads for masks and images (the output is the same for every N; sampling "
-                 "itself uses one) [default: the machine's hardware threads]")
+                 "Threads for sampling, masks and images (the output is the same for every N) "
+                 "[default: the machine's hardware threads]")
       ->check(kInteger)
       ->check(CLI::Range(1, kMaxThreads))
       ->type_name("N")

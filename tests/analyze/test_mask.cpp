@@ -7,6 +7,9 @@
 #include <complex>
 #include <filesystem>
 #include <numeric>
+#include <string>
+
+#include <unistd.h>
 
 #include <pdsgen/rng.h>
 
@@ -392,7 +395,8 @@ TEST_CASE("flatness and permutation of non-flat masks", "[mask]") {
 TEST_CASE("masks are read through OpenImageIO (8 and 16 bit PNG - EXR - slices - atlas)",
           "[mask]") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "pdsanalyze_test_images";
+  const fs::path dir =
+      fs::temp_directory_path() / ("pdsanalyze_test_images-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto write = [](const fs::path& path, std::size_t w, std::size_t h, std::uint64_t levels,
                   const std::vector<double>& values) {

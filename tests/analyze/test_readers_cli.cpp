@@ -9,6 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <pdsgen/error.h>
 #include <pdsgen/sampler.h>
@@ -26,8 +29,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// ctest runs each test case as its own process, several at once: a directory per process, so
+// that one case's remove_all() never takes another's files.
 fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / "pdsanalyze_test_readers";
+  const fs::path dir =
+      fs::temp_directory_path() / ("pdsanalyze_test_readers-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   return dir;
 }
