@@ -20,6 +20,7 @@
 #include "cell_grid.h"
 #include "chunked_store.h"
 #include "cover_geometry.h"
+#include "packed_cover.h"
 #include "parallel.h"
 #include "point_distance.h"
 #include "proposal_streams.h"
@@ -313,20 +314,9 @@ class Sampler {
     double seen = 0;            // every point kept at or before this time has been applied
     std::uint32_t boxes = 0;    // boxes set in the mask
   };
-  // A 3D cover slot: the cover of an active cell between its visits, packed into one heap block
-  // of words (pack()): `seen` rounded down to a float (a lower bound is all a prune needs,
-  // SAMPLER.md), the box count, the parts of the mask that are not empty with flags for which,
-  // and the tail's sub-cells, in order. The measure is recomputed when it is unpacked, by the
-  // same sums. In 3D most cells hold a cover at once with few of their boxes left, so packed
-  // covers take well under half the memory (SAMPLER.md, "Memory"). 2D covers are a thin front
-  // behind the sweep, and its slots hold them as they are.
-  struct StoredCover {
-    std::uint64_t* blob = nullptr;  // owned
-    StoredCover() = default;
-    StoredCover(const StoredCover&) = delete;
-    StoredCover& operator=(const StoredCover&) = delete;
-    ~StoredCover() { delete[] blob; }
-  };
+  // A 3D slot packs its cover between visits (packed_cover.h); 2D covers are a thin front behind
+  // the sweep, and their slots hold them as they are.
+  using StoredCover = detail::PackedCover<Cover, SubCell, V>;
   using Slot = std::conditional_t<D == 2, Cover, StoredCover>;
   // What one thread needs of its own: scratch buffers, free cover slots, the block its points
   // go to, and its counters. Aligned to a cache line, so that one worker's counters never share
@@ -1465,154 +1455,22 @@ class Sampler {
     if constexpr (D == 2) {
       w.cover = &covers_[slot];
     } else {
-      unpack(covers_[slot].blob, m, w.unpacked);
+      covers_[slot].unpack(w.unpacked, kLevelMeasure[kMaskLevel], kLevelMeasure.data());
+      if constexpr (V) w.unpacked.r_lo = cell_r_[m].first;
       w.cover = &w.unpacked;
     }
   }
   // Keeps the working cover in its slot when the visit ends (3D: packs it).
   void store_cover(Worker& w, std::uint32_t slot) {
-    if constexpr (D == 3) pack(*w.cover, covers_[slot]);
+    if constexpr (D == 3) covers_[slot].pack(*w.cover);
   }
   // The slot's `seen` (3D: rounded down).
   double stored_seen(std::uint32_t slot) const {
     if constexpr (D == 2) {
       return covers_[slot].seen;
     } else {
-      const auto bits = static_cast<std::uint32_t>(covers_[slot].blob[0]);
-      float seen;
-      std::memcpy(&seen, &bits, sizeof seen);
-      return static_cast<double>(seen);
+      return covers_[slot].seen();
     }
-  }
-
-  // The packed form. Word 0: bits 0-31 `seen` as a float, bit 32 + 4 k + q set when quarter q
-  // of mask word k (two rows of kSide boxes) is not empty. Bytes 8-11: the box count (10 bits)
-  // and the tail's length (22 bits; all ones: the length is a 32-bit word after the quarters).
-  // Then the quarters that are not empty, 2 bytes each, and the tail.
-  static constexpr std::uint32_t kLongTail = (std::uint32_t{1} << 22) - 1;
-  static constexpr std::size_t kHeadBytes = 12;
-  // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
-  static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
-  static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
-    const std::size_t bytes = kHeadBytes + 2 * quarters +
-                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) +
-                              tail * kPackedSubCell;
-    return (bytes + 7) / 8;
-  }
-  static std::uint32_t packed_counts(const std::uint64_t* blob) {
-    std::uint32_t counts;
-    std::memcpy(&counts, reinterpret_cast<const unsigned char*>(blob) + 8, sizeof counts);
-    return counts;
-  }
-  static std::size_t packed_tail(const std::uint64_t* blob, std::size_t quarters) {
-    const std::uint32_t length = packed_counts(blob) >> 10;
-    if (length < kLongTail) return length;
-    std::uint32_t long_length;
-    std::memcpy(&long_length,
-                reinterpret_cast<const unsigned char*>(blob) + kHeadBytes + 2 * quarters,
-                sizeof long_length);
-    return long_length;
-  }
-  static std::size_t packed_words(const std::uint64_t* blob) {
-    const auto quarters = static_cast<std::size_t>(Mask::popcount(blob[0] >> 32));
-    return packed_words(quarters, packed_tail(blob, quarters));
-  }
-  // `seen` rounded down to a float (past the float range, its largest value): still a lower
-  // bound. Times are positive.
-  static std::uint32_t seen_bits(double seen) {
-    constexpr float kLargest = std::numeric_limits<float>::max();
-    const float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
-    std::uint32_t bits;
-    std::memcpy(&bits, &f, sizeof bits);
-    // Rounded up: the next float towards zero (f is positive, so its bits less one).
-    return static_cast<double>(f) > seen ? bits - 1 : bits;
-  }
-
-  // Packs a 3D cover into its slot, in place when its size in words is unchanged.
-  static void pack(const Cover& cover, StoredCover& slot) {
-    static_assert(kMaskWords * 4 == 32, "a quarter flag per 16 bits of the mask");
-    std::uint64_t flags = 0;
-    std::uint16_t quarter[kMaskWords * 4];
-    std::size_t quarters = 0;
-    for (int k = 0; k < kMaskWords; ++k) {
-      const std::uint64_t word = cover.mask[k];
-      if (word == 0) continue;
-      for (int q = 0; q < 4; ++q) {
-        const auto part = static_cast<std::uint16_t>(word >> (16 * q));
-        if (part == 0) continue;
-        flags |= std::uint64_t{1} << (4 * k + q);
-        quarter[quarters++] = part;
-      }
-    }
-    const std::size_t tail = cover.tail.size();
-    assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
-    const std::size_t words = packed_words(quarters, tail);
-    std::uint64_t*& blob = slot.blob;
-    if (!blob || packed_words(blob) != words) {
-      delete[] blob;
-      blob = nullptr;  // nothing dangles if new throws
-      blob = new std::uint64_t[words];
-    }
-    blob[words - 1] = 0;  // the padding: no byte of the block is left undefined
-    blob[0] = seen_bits(cover.seen) | flags << 32;
-    auto* bytes = reinterpret_cast<unsigned char*>(blob) + 8;
-    const std::uint32_t counts =
-        cover.boxes | std::min<std::uint32_t>(static_cast<std::uint32_t>(tail), kLongTail) << 10;
-    std::memcpy(bytes, &counts, sizeof counts);
-    bytes += sizeof counts;
-    std::memcpy(bytes, quarter, 2 * quarters);
-    bytes += 2 * quarters;
-    if (tail >= kLongTail) {
-      const auto length = static_cast<std::uint32_t>(tail);
-      std::memcpy(bytes, &length, sizeof length);
-      bytes += sizeof length;
-    }
-    for (const SubCell& s : cover.tail) {
-      std::memcpy(bytes, s.lo.data(), 3 * sizeof(std::uint32_t));
-      bytes[12] = static_cast<unsigned char>(s.level);
-      if constexpr (V) std::memcpy(bytes + 13, &s.r_lo, sizeof s.r_lo);
-      bytes += kPackedSubCell;
-    }
-  }
-
-  // Unpacks cell m's packed cover, its measure by the sums update_measure() takes.
-  void unpack(const std::uint64_t* blob, [[maybe_unused]] std::int64_t m, Cover& cover) const {
-    const auto bits = static_cast<std::uint32_t>(blob[0]);
-    float seen;
-    std::memcpy(&seen, &bits, sizeof seen);
-    cover.seen = static_cast<double>(seen);
-    const std::uint32_t flags = static_cast<std::uint32_t>(blob[0] >> 32);
-    const auto* bytes = reinterpret_cast<const unsigned char*>(blob) + kHeadBytes;
-    for (std::uint64_t& word : cover.mask) word = 0;
-    for (std::uint32_t f = flags; f != 0; f &= f - 1) {
-      const int bit = __builtin_ctz(f);
-      std::uint16_t part;
-      std::memcpy(&part, bytes, sizeof part);
-      bytes += sizeof part;
-      cover.mask[bit / 4] |= static_cast<std::uint64_t>(part) << (16 * (bit % 4));
-    }
-    const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
-    const std::size_t tail = packed_tail(blob, quarters);
-    if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
-    // The measure as update_measure() sums it, in the same pass.
-    const std::uint32_t boxes = packed_counts(blob) & 0x3ff;
-    double measure = static_cast<int>(boxes) * kLevelMeasure[kMaskLevel];
-    cover.tail.resize(tail);
-    for (SubCell& s : cover.tail) {
-      std::memcpy(s.lo.data(), bytes, 3 * sizeof(std::uint32_t));
-      s.level = bytes[12];
-      if constexpr (V) std::memcpy(&s.r_lo, bytes + 13, sizeof s.r_lo);
-      bytes += kPackedSubCell;
-      measure += kLevelMeasure[s.level];
-    }
-    if constexpr (V) cover.r_lo = cell_r_[m].first;
-    cover.boxes = boxes;
-    cover.measure = measure;
-    assert([&] {
-      int set = 0;
-      for (const std::uint64_t word : cover.mask) set += Mask::popcount(word);
-      return static_cast<std::uint32_t>(set) == boxes;
-    }());
   }
 
   // Cover slots: each worker keeps a list of free ones; beyond two chunks' worth it hands a
@@ -1652,8 +1510,7 @@ class Sampler {
       }
     } else {
       tail.clear();
-      delete[] covers_[slot].blob;
-      covers_[slot].blob = nullptr;
+      covers_[slot].release();
     }
     w.free_covers.push_back(slot);
     if (w.free_covers.size() > 2 * kCoversPerChunk) {

@@ -1,0 +1,176 @@
+// Internal to the core: a 3D cell's cover as it is kept between visits, packed into one heap
+// block. In 3D most cells hold a cover at once, with a tenth or so of their 512 boxes left, so a
+// packed cover takes well under half the memory of the working form (SAMPLER.md, "Memory").
+// A visit unpacks it into its worker's working cover and packs it back at the end.
+#pragma once
+
+#include <algorithm>
+#include <cassert>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#include "box_mask.h"
+
+namespace pdsgen::detail {
+
+// Cover: the engine's working cover (a 512-bit `mask`, a `tail` vector of SubCell, `measure`,
+// `seen`, `boxes`); SubCell: a dyadic sub-cell (`lo[3]`, `level`, and with a map V its `r_lo`).
+template <class Cover, class SubCell, bool V>
+class PackedCover {
+ public:
+  PackedCover() = default;
+  PackedCover(const PackedCover&) = delete;
+  PackedCover& operator=(const PackedCover&) = delete;
+  ~PackedCover() { delete[] blob_; }
+
+  // The cover's `seen`, rounded down to a float: a lower bound is all a prune needs (SAMPLER.md,
+  // "Order independence").
+  double seen() const {
+    const auto bits = static_cast<std::uint32_t>(blob_[0]);
+    float seen;
+    std::memcpy(&seen, &bits, sizeof seen);
+    return static_cast<double>(seen);
+  }
+
+  // Packs `cover`, in place when its size in words is unchanged.
+  void pack(const Cover& cover) {
+    static_assert(kMaskWords * 4 == 32, "a quarter flag per 16 bits of the mask");
+    std::uint64_t flags = 0;
+    std::uint16_t quarter[kMaskWords * 4];
+    std::size_t quarters = 0;
+    for (int k = 0; k < kMaskWords; ++k) {
+      const std::uint64_t word = cover.mask[k];
+      if (word == 0) continue;
+      for (int q = 0; q < 4; ++q) {
+        const auto part = static_cast<std::uint16_t>(word >> (16 * q));
+        if (part == 0) continue;
+        flags |= std::uint64_t{1} << (4 * k + q);
+        quarter[quarters++] = part;
+      }
+    }
+    const std::size_t tail = cover.tail.size();
+    assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
+    const std::size_t words = packed_words(quarters, tail);
+    if (!blob_ || packed_words(blob_) != words) {
+      delete[] blob_;
+      blob_ = nullptr;  // nothing dangles if new throws
+      blob_ = new std::uint64_t[words];
+    }
+    blob_[words - 1] = 0;  // the padding: no byte of the block is left undefined
+    blob_[0] = seen_bits(cover.seen) | flags << 32;
+    auto* bytes = reinterpret_cast<unsigned char*>(blob_) + 8;
+    const std::uint32_t counts =
+        cover.boxes | std::min<std::uint32_t>(static_cast<std::uint32_t>(tail), kLongTail) << 10;
+    std::memcpy(bytes, &counts, sizeof counts);
+    bytes += sizeof counts;
+    std::memcpy(bytes, quarter, 2 * quarters);
+    bytes += 2 * quarters;
+    if (tail >= kLongTail) {
+      const auto length = static_cast<std::uint32_t>(tail);
+      std::memcpy(bytes, &length, sizeof length);
+      bytes += sizeof length;
+    }
+    for (const SubCell& s : cover.tail) {
+      std::memcpy(bytes, s.lo.data(), 3 * sizeof(std::uint32_t));
+      bytes[12] = static_cast<unsigned char>(s.level);
+      if constexpr (V) std::memcpy(bytes + 13, &s.r_lo, sizeof s.r_lo);
+      bytes += kPackedSubCell;
+    }
+  }
+
+  // Gives the block back (the cell is done).
+  void release() {
+    delete[] blob_;
+    blob_ = nullptr;
+  }
+
+  // Unpacks into `cover` (all but a map's bound of r, which is the cell's): the measure by the
+  // sums the engine's update_measure() takes, in the same order, so every draw sees the same
+  // bits: `box_measure` per box, then `level_measure[level]` per sub-cell of the tail.
+  void unpack(Cover& cover, double box_measure, const double* level_measure) const {
+    cover.seen = seen();
+    const std::uint32_t flags = static_cast<std::uint32_t>(blob_[0] >> 32);
+    const auto* bytes = reinterpret_cast<const unsigned char*>(blob_) + kHeadBytes;
+    for (std::uint64_t& word : cover.mask) word = 0;
+    for (std::uint32_t f = flags; f != 0; f &= f - 1) {
+      const int bit = __builtin_ctz(f);
+      std::uint16_t part;
+      std::memcpy(&part, bytes, sizeof part);
+      bytes += sizeof part;
+      cover.mask[bit / 4] |= static_cast<std::uint64_t>(part) << (16 * (bit % 4));
+    }
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
+    const std::size_t tail = packed_tail(blob_, quarters);
+    if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
+    const std::uint32_t boxes = packed_counts(blob_) & 0x3ff;
+    double measure = static_cast<int>(boxes) * box_measure;
+    cover.tail.resize(tail);
+    for (SubCell& s : cover.tail) {
+      std::memcpy(s.lo.data(), bytes, 3 * sizeof(std::uint32_t));
+      s.level = bytes[12];
+      if constexpr (V) std::memcpy(&s.r_lo, bytes + 13, sizeof s.r_lo);
+      bytes += kPackedSubCell;
+      measure += level_measure[s.level];
+    }
+    cover.boxes = boxes;
+    cover.measure = measure;
+    assert([&] {
+      int set = 0;
+      for (const std::uint64_t word : cover.mask) set += Mask::popcount(word);
+      return static_cast<std::uint32_t>(set) == boxes;
+    }());
+  }
+
+ private:
+  using Mask = BoxMask<3>;
+  static constexpr int kMaskWords = Mask::kWords;
+  // The packed form. Word 0: bits 0-31 `seen` as a float, bit 32 + 4 k + q set when quarter q
+  // of mask word k (two rows of 8 boxes) is not empty. Bytes 8-11: the box count (10 bits) and
+  // the tail's length (22 bits; all ones: the length is a 32-bit word after the quarters). Then
+  // the quarters that are not empty, 2 bytes each, and the tail.
+  static constexpr std::uint32_t kLongTail = (std::uint32_t{1} << 22) - 1;
+  static constexpr std::size_t kHeadBytes = 12;
+  // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
+  static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
+
+  static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
+    const std::size_t bytes = kHeadBytes + 2 * quarters +
+                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) +
+                              tail * kPackedSubCell;
+    return (bytes + 7) / 8;
+  }
+  static std::uint32_t packed_counts(const std::uint64_t* blob) {
+    std::uint32_t counts;
+    std::memcpy(&counts, reinterpret_cast<const unsigned char*>(blob) + 8, sizeof counts);
+    return counts;
+  }
+  static std::size_t packed_tail(const std::uint64_t* blob, std::size_t quarters) {
+    const std::uint32_t length = packed_counts(blob) >> 10;
+    if (length < kLongTail) return length;
+    std::uint32_t long_length;
+    std::memcpy(&long_length,
+                reinterpret_cast<const unsigned char*>(blob) + kHeadBytes + 2 * quarters,
+                sizeof long_length);
+    return long_length;
+  }
+  static std::size_t packed_words(const std::uint64_t* blob) {
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(blob[0] >> 32));
+    return packed_words(quarters, packed_tail(blob, quarters));
+  }
+  // `seen` rounded down to a float (past the float range, its largest value): still a lower
+  // bound. Times are positive.
+  static std::uint32_t seen_bits(double seen) {
+    constexpr float kLargest = std::numeric_limits<float>::max();
+    const float f = seen >= static_cast<double>(kLargest) ? kLargest : static_cast<float>(seen);
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, sizeof bits);
+    // Rounded up: the next float towards zero (f is positive, so its bits less one).
+    return static_cast<double>(f) > seen ? bits - 1 : bits;
+  }
+
+  std::uint64_t* blob_ = nullptr;  // owned
+};
+
+}  // namespace pdsgen::detail
