@@ -38,7 +38,10 @@ bool box_inside_two_balls(const double* lo, const double* hi, const double* a, c
   constexpr int kVertices = 1 << D;
   double vertex_a2[kVertices];
   // The vertices first: most boxes that fail have a vertex outside both balls, and the answer
-  // is the same whichever candidate is checked first.
+  // is the same whichever candidate is checked first. All of them, without a branch per
+  // vertex: which one is outside is unpredictable, and mispredicted exits cost more than the
+  // few sums they save.
+  bool vertex_outside = false;
   for (int vertex = 0; vertex < kVertices; ++vertex) {
     double to_a2 = 0, to_b2 = 0;
     for (int k = 0; k < D; ++k) {
@@ -46,8 +49,9 @@ bool box_inside_two_balls(const double* lo, const double* hi, const double* a, c
       to_b2 += to_b[k][(vertex >> k) & 1];
     }
     vertex_a2[vertex] = to_a2;
-    if (to_a2 >= limit2 && !(to_b2 < limit_b2)) return false;
+    vertex_outside |= (to_a2 >= limit2) & !(to_b2 < limit_b2);
   }
+  if (vertex_outside) return false;
   // Crossings up to this far beyond an edge (rounding) are moved onto it. Checking a point of the
   // box that is not a candidate only makes the answer more cautious, and the shift (far below
   // the margins in the limits) cannot turn a true candidate's "outside b" into "inside".

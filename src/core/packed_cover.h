@@ -40,14 +40,16 @@ class PackedCover {
     std::uint64_t flags = 0;
     std::uint16_t quarter[kMaskWords * 4];
     std::size_t quarters = 0;
+    // Without a branch per quarter (which ones are empty is unpredictable): each is written, and
+    // the count moves past it only when it is not empty.
     for (int k = 0; k < kMaskWords; ++k) {
       const std::uint64_t word = cover.mask[k];
-      if (word == 0) continue;
       for (int q = 0; q < 4; ++q) {
         const auto part = static_cast<std::uint16_t>(word >> (16 * q));
-        if (part == 0) continue;
-        flags |= std::uint64_t{1} << (4 * k + q);
-        quarter[quarters++] = part;
+        const bool set = part != 0;
+        flags |= std::uint64_t{set} << (4 * k + q);
+        quarter[quarters] = part;
+        quarters += set;
       }
     }
     const std::size_t tail = cover.tail.size();
