@@ -1,4 +1,4 @@
-// Internal to the core: the sampler's size model, shared by the engine (sampler.cpp) and by
+// Internal to the core: the sampler's size model, shared by the engine (sampler_engine.h) and by
 // parameter validation and the memory estimate (sampler_params.cpp): how the box is cut into
 // cells, how many points to expect, and what a job costs.
 #pragma once
