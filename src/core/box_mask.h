@@ -102,10 +102,9 @@ class BoxMask {
     // The boxes of a row whose distance is below the limit, two comparisons at a time.
     const auto row_boxes = [&](double row_limit) {
       const __m128d t = _mm_set1_pd(row_limit);
-      const int bits = _mm_movemask_pd(_mm_cmplt_pd(x01, t)) |
-                       _mm_movemask_pd(_mm_cmplt_pd(x23, t)) << 2 |
-                       _mm_movemask_pd(_mm_cmplt_pd(x45, t)) << 4 |
-                       _mm_movemask_pd(_mm_cmplt_pd(x67, t)) << 6;
+      const int bits =
+          _mm_movemask_pd(_mm_cmplt_pd(x01, t)) | _mm_movemask_pd(_mm_cmplt_pd(x23, t)) << 2 |
+          _mm_movemask_pd(_mm_cmplt_pd(x45, t)) << 4 | _mm_movemask_pd(_mm_cmplt_pd(x67, t)) << 6;
       return static_cast<std::uint64_t>(bits);
     };
 #else
