@@ -859,61 +859,31 @@ class Sampler {
     }
   }
 
-  // With a map: the bounds of r over the parent and the lower bound of each child (r_lo). Where
-  // the map is multilinear on the parent (no texel centre inside), its extremes over the parent
-  // and over each child lie at their corners, the 3^D lattice, evaluated once; elsewhere each box
-  // takes SpacingField::bounds().
+  // With a map: the bounds of r over the parent and the lower bound of each child (r_lo), from
+  // one evaluation of the map per point of the boxes' shared candidate grid
+  // (SpacingField::split_bounds). The children's faces are the parent's corner plus 0, half or
+  // size in exact dyadic cell units, so each box's faces are the same doubles that bounds() of
+  // that box alone would get.
   void split_bounds(const Worker& w, const SubCell& parent, std::array<SubCell, (1 << D)>& children,
                     std::pair<double, double>& parent_bounds) const {
-    double lo[D], hi[D];
+    double lo[D], mid[D], hi[D];
     const double size = kLevelSize[parent.level];
     for (int a = 0; a < D; ++a) {
       lo[a] = w.origin[a] + parent.corner(a) * side_[a];
+      mid[a] = w.origin[a] + (parent.corner(a) + 0.5 * size) * side_[a];
       hi[a] = w.origin[a] + (parent.corner(a) + size) * side_[a];
     }
-    if (!field_->multilinear_on(lo, hi)) {
-      parent_bounds = field_->bounds(lo, hi);
-      for (SubCell& s : children) s.r_lo = subcell_bounds(w, s).first;
-      return;
-    }
-    double value[kLatticePoints];
-    double least = kInfinity, most = -kInfinity;
-    for (int k = 0; k < kLatticePoints; ++k) {
-      double x[D];
-      for (int a = 0; a < D; ++a) {
-        x[a] = w.origin[a] + (parent.corner(a) + kLatticeDigit[k][a] * 0.5 * size) * side_[a];
-      }
-      value[k] = field_->value_at(x);
-      least = std::min(least, value[k]);
-      most = std::max(most, value[k]);
-    }
-    parent_bounds = field_->radius_range(least, most);
-    for (int child = 0; child < (1 << D); ++child) {
-      double child_least = kInfinity, child_most = -kInfinity;
-      for (int k = 0; k < kLatticePoints; ++k) {
-        if (((kChildCorners[child] >> k) & 1) == 0) continue;
-        child_least = std::min(child_least, value[k]);
-        child_most = std::max(child_most, value[k]);
-      }
-      children[child].r_lo = field_->radius_range(child_least, child_most).first;
-    }
+    double child_lower[1 << D];
+    parent_bounds = field_->split_bounds(lo, mid, hi, child_lower);
+    for (int child = 0; child < (1 << D); ++child) children[child].r_lo = child_lower[child];
   }
 
-  // With a map: bounds of r over cell i, and over a sub-cell of the visited cell (w.origin).
+  // With a map: bounds of r over cell i.
   std::pair<double, double> cell_bounds(const Index& i) const {
     double lo[D], hi[D];
     for (int a = 0; a < D; ++a) {
       lo[a] = static_cast<double>(i[a]) * side_[a];
       hi[a] = lo[a] + side_[a];
-    }
-    return field_->bounds(lo, hi);
-  }
-  std::pair<double, double> subcell_bounds(const Worker& w, const SubCell& s) const {
-    double lo[D], hi[D];
-    const double size = kLevelSize[s.level];
-    for (int a = 0; a < D; ++a) {
-      lo[a] = w.origin[a] + s.corner(a) * side_[a];
-      hi[a] = w.origin[a] + (s.corner(a) + size) * side_[a];
     }
     return field_->bounds(lo, hi);
   }

@@ -89,14 +89,10 @@ class SpacingField {
       least = std::min(least, v);
       most = std::max(most, v);
     };
-    // Per axis: the texel centres strictly inside (lo, hi), as a first index and a count.
     std::int64_t first[D], inside[D];
     std::int64_t points = 1;
     for (int a = 0; a < D; ++a) {
-      const double u_lo = lo[a] / texel_[a] - 0.5, u_hi = hi[a] / texel_[a] - 0.5;
-      first[a] = static_cast<std::int64_t>(u_lo + 2.0) - 1;  // floor(u_lo) + 1
-      inside[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(u_hi + 2.0) - 1 - first[a]);
-      if (static_cast<double>(first[a] + inside[a] - 1) >= u_hi) --inside[a];  // u_hi a centre
+      centres_inside(lo[a] / texel_[a] - 0.5, hi[a] / texel_[a] - 0.5, first[a], inside[a]);
       points *= inside[a] + 2;
     }
     if (points <= kMostCandidates) {
@@ -104,9 +100,7 @@ class SpacingField {
       for (;;) {
         double x[D];
         for (int a = 0; a < D; ++a) {
-          x[a] = k[a] == 0   ? lo[a]
-                 : k[a] == 1 ? hi[a]
-                             : (static_cast<double>(first[a] + k[a] - 2) + 0.5) * texel_[a];
+          x[a] = k[a] == 0 ? lo[a] : k[a] == 1 ? hi[a] : centre(a, first[a] + k[a] - 2);
         }
         take(value_at(x));
         int a = 0;
@@ -118,6 +112,16 @@ class SpacingField {
     }
     return radius_range(least, most);
   }
+
+  // The bounds of r over the box [lo, hi] (the parent) and the lower bound of r over each of its
+  // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
+  // 1), into child_lower[c]. Bit for bit what bounds() gives for each box, except that where the
+  // map is multilinear on the parent the parent takes the 3^D lattice of the children's corners
+  // (the same extremes up to rounding). The boxes' candidate points lie on one grid per axis
+  // (lo, mid, hi and the parent's texel centres), so each grid point is evaluated once and each
+  // box takes its own candidates from it; min and max do not depend on the order.
+  std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
+                                         double* child_lower) const;
 
   // The bounds of r from the least and the most map value over a box.
   std::pair<double, double> radius_range(double least, double most) const {
@@ -142,7 +146,15 @@ class SpacingField {
 
   // The interpolated map value at x (box coordinates), clamped into the range of the texels it
   // interpolates, so that it never leaves the range that bounds() takes.
-  double value_at(const double* x) const;
+  double value_at(const double* x) const {
+    AxisTerm term[D];
+    const AxisTerm* terms[D];
+    for (int a = 0; a < D; ++a) {
+      term[a] = axis_term(a, x[a]);
+      terms[a] = &term[a];
+    }
+    return interpolate(terms);
+  }
 
   // r from a map value (the density's largest value gives the smallest r).
   double to_radius(double value) const {
@@ -153,6 +165,66 @@ class SpacingField {
  private:
   // Points a box's bounds evaluate the map at, at most, before they take the texels instead.
   static constexpr std::int64_t kMostCandidates = D == 2 ? 16 : 27;
+  // Positions per axis of split_bounds' grid: lo, mid, hi and up to 9 (3D) or 13 (2D) texel
+  // centres, enough for every box that takes candidates (a box with more centres on one axis
+  // has more than kMostCandidates points).
+  static constexpr int kGridSide = D == 2 ? 16 : 12;
+
+  // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
+  // between and the weight of the upper one. Points on a grid share it along each axis.
+  struct AxisTerm {
+    std::size_t lo, hi;
+    double f;
+  };
+  AxisTerm axis_term(int a, double x) const {
+    const double u = x / texel_[a] - 0.5;
+    // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
+    std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
+    double t = u - static_cast<double>(i);
+    std::int64_t j = i + 1;
+    if (periodic_) {
+      if (i < 0) i += n_[a];
+      if (j >= n_[a]) j -= n_[a];
+    } else if (i < 0 || j >= n_[a]) {
+      // Beyond the outermost texel centres: that texel's value.
+      i = j = i < 0 ? 0 : n_[a] - 1;
+      t = 0;
+    }
+    return {static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a],
+            static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a],
+            std::min(std::max(t, 0.0), 1.0)};
+  }
+  // The value from each axis' term (terms[a] for axis a): weights multiplied over the axes in
+  // order and summed over the corners in order, the same doubles for the same terms.
+  double interpolate(const AxisTerm* const* terms) const {
+    double value = 0, smallest = kNoPoint, largest = -kNoPoint;
+    for (int corner = 0; corner < (1 << D); ++corner) {
+      double weight = 1;
+      std::size_t index = 0;
+      for (int a = 0; a < D; ++a) {
+        const bool up = (corner >> a) & 1;
+        weight *= up ? terms[a]->f : 1.0 - terms[a]->f;
+        index += up ? terms[a]->hi : terms[a]->lo;
+      }
+      const double v = map_.values[index];
+      value += weight * v;
+      smallest = std::min(smallest, v);
+      largest = std::max(largest, v);
+    }
+    return std::min(std::max(value, smallest), largest);
+  }
+
+  // The texel centres strictly inside (u_lo, u_hi) (texel units less one half), as a
+  // first index and a count (the count is -1 where u_lo == u_hi is a centre: bounds() then
+  // takes lo alone on that axis).
+  static void centres_inside(double u_lo, double u_hi, std::int64_t& first, std::int64_t& inside) {
+    first = static_cast<std::int64_t>(u_lo + 2.0) - 1;  // floor(u_lo) + 1
+    inside = std::max<std::int64_t>(0, static_cast<std::int64_t>(u_hi + 2.0) - 1 - first);
+    if (static_cast<double>(first + inside - 1) >= u_hi) --inside;  // u_hi a centre
+  }
+  double centre(int a, std::int64_t index) const {
+    return (static_cast<double>(index) + 0.5) * texel_[a];
+  }
 
   // Calls visit(value) for every texel whose support (the open interval within one texel
   // width of its centre, wrapped or clamped to the edge texels) can meet [lo, hi], and a few
@@ -200,42 +272,149 @@ class SpacingField {
 };
 
 template <int D>
-double SpacingField<D>::value_at(const double* x) const {
-  std::int64_t lo[D], hi[D];
-  double f[D];
-  for (int a = 0; a < D; ++a) {
-    const double u = x[a] / texel_[a] - 0.5;
-    // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
-    std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
-    double t = u - static_cast<double>(i);
-    std::int64_t j = i + 1;
-    if (periodic_) {
-      if (i < 0) i += n_[a];
-      if (j >= n_[a]) j -= n_[a];
-    } else if (i < 0 || j >= n_[a]) {
-      // Beyond the outermost texel centres: that texel's value.
-      i = j = i < 0 ? 0 : n_[a] - 1;
-      t = 0;
-    }
-    lo[a] = std::min(std::max(i, std::int64_t{0}), n_[a] - 1);
-    hi[a] = std::min(std::max(j, std::int64_t{0}), n_[a] - 1);
-    f[a] = std::min(std::max(t, 0.0), 1.0);
-  }
-  double value = 0, smallest = kNoPoint, largest = -kNoPoint;
-  for (int corner = 0; corner < (1 << D); ++corner) {
-    double weight = 1;
-    std::size_t index = 0;
+std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const double* mid,
+                                                        const double* hi,
+                                                        double* child_lower) const {
+  constexpr int kChildren = 1 << D;
+  // Each box on each axis spans one of three ranges: 0 [lo, mid], 1 [mid, hi], 2 [lo, hi]. Box
+  // b < kChildren is child b, box kChildren the parent.
+  const auto range = [](int b, int a) { return b == kChildren ? 2 : (b >> a) & 1; };
+  const auto box = [&](int b, double* box_lo, double* box_hi) {
     for (int a = 0; a < D; ++a) {
-      const bool up = (corner >> a) & 1;
-      weight *= up ? f[a] : 1.0 - f[a];
-      index += static_cast<std::size_t>(up ? hi[a] : lo[a]) * stride_[a];
+      box_lo[a] = range(b, a) == 1 ? mid[a] : lo[a];
+      box_hi[a] = range(b, a) == 0 ? mid[a] : hi[a];
     }
-    const double v = map_.values[index];
-    value += weight * v;
-    smallest = std::min(smallest, v);
-    largest = std::max(largest, v);
+  };
+  // Where the grid cannot hold the candidates (a parent across many texels; never the case by
+  // the argument at kGridSide): bounds() of each box.
+  const auto each = [&] {
+    for (int b = 0; b < kChildren; ++b) {
+      double box_lo[D], box_hi[D];
+      box(b, box_lo, box_hi);
+      child_lower[b] = bounds(box_lo, box_hi).first;
+    }
+    return bounds(lo, hi);
+  };
+  const bool lattice = multilinear_on(lo, hi);
+  // Per axis and range: bounds()'s candidates in its order, as grid positions (0, 1, 2: lo, mid,
+  // hi; 3 + j: the parent's j-th texel centre inside).
+  int list[D][3][kGridSide];
+  int length[D][3];
+  std::int64_t first_centre[D];
+  for (int a = 0; a < D; ++a) {
+    for (int r = 0; r < 3; ++r) {
+      list[a][r][0] = r == 1 ? 1 : 0;
+      list[a][r][1] = r == 0 ? 1 : 2;
+      length[a][r] = 2;
+    }
+    first_centre[a] = 0;
+    if (lattice) {
+      // The parent takes lo, mid and hi.
+      list[a][2][1] = 1;
+      list[a][2][2] = 2;
+      length[a][2] = 3;
+      continue;
+    }
+    const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
+                         hi[a] / texel_[a] - 0.5};
+    std::int64_t first[3], inside[3];
+    centres_inside(u[0], u[1], first[0], inside[0]);
+    centres_inside(u[1], u[2], first[1], inside[1]);
+    centres_inside(u[0], u[2], first[2], inside[2]);
+    if (inside[2] > kGridSide - 3) return each();
+    first_centre[a] = first[2];
+    for (int r = 0; r < 3; ++r) {
+      length[a][r] = static_cast<int>(inside[r] + 2);
+      for (int k = 2; k < length[a][r]; ++k) {
+        // A half's centres are among the parent's (same u, monotone division).
+        const std::int64_t j = first[r] + (k - 2) - first[2];
+        if (j < 0 || j >= inside[2]) return each();
+        list[a][r][k] = 3 + static_cast<int>(j);
+      }
+    }
   }
-  return std::min(std::max(value, smallest), largest);
+  // Which boxes take candidates (the others take texels, as in bounds()), and the grid positions
+  // they use, packed per axis.
+  bool takes[kChildren + 1];
+  bool used[D][kGridSide] = {};
+  std::int64_t total = 0;
+  for (int b = 0; b <= kChildren; ++b) {
+    std::int64_t points = 1;
+    for (int a = 0; a < D; ++a) points *= length[a][range(b, a)];
+    takes[b] = lattice || points <= kMostCandidates;
+    if (!takes[b]) continue;
+    total += points;
+    for (int a = 0; a < D; ++a) {
+      for (int k = 0; k < length[a][range(b, a)]; ++k) used[a][list[a][range(b, a)][k]] = true;
+    }
+  }
+  AxisTerm term[D][kGridSide];
+  int slot[D][kGridSide];
+  int count[D];
+  std::int64_t grid_points = 1;
+  for (int a = 0; a < D; ++a) {
+    count[a] = 0;
+    for (int p = 0; p < kGridSide; ++p) {
+      if (!used[a][p]) continue;
+      const double x = p == 0 ? lo[a] : p == 1 ? mid[a] : p == 2 ? hi[a]
+                                                           : centre(a, first_centre[a] + (p - 3));
+      slot[a][p] = count[a];
+      term[a][count[a]++] = axis_term(a, x);
+    }
+    grid_points *= count[a];
+  }
+  // The grid of used positions holds every candidate once; where it holds many unused points too
+  // (boxes using different centres on different axes), evaluating it would cost more than the
+  // boxes' own candidates.
+  if (grid_points > total) return each();
+  constexpr int kMostGridPoints = (kChildren + 1) * static_cast<int>(kMostCandidates);
+  double value[kMostGridPoints];
+  {
+    int k[D] = {};
+    for (int g = 0;; ++g) {
+      const AxisTerm* terms[D];
+      for (int a = 0; a < D; ++a) terms[a] = &term[a][k[a]];
+      value[g] = interpolate(terms);
+      int a = 0;
+      while (a < D && ++k[a] == count[a]) k[a++] = 0;
+      if (a == D) break;
+    }
+  }
+  std::pair<double, double> parent_bounds;
+  for (int b = 0; b <= kChildren; ++b) {
+    double least = kNoPoint, most = -kNoPoint;
+    const auto take = [&](double v) {
+      least = std::min(least, v);
+      most = std::max(most, v);
+    };
+    if (takes[b]) {
+      // Offsets into value[] of each axis' candidates.
+      int offset[D][kGridSide];
+      for (int a = 0, stride = 1; a < D; stride *= count[a], ++a) {
+        const int r = range(b, a);
+        for (int k = 0; k < length[a][r]; ++k) offset[a][k] = slot[a][list[a][r][k]] * stride;
+      }
+      int k[D] = {};
+      for (;;) {
+        int g = 0;
+        for (int a = 0; a < D; ++a) g += offset[a][k[a]];
+        take(value[g]);
+        int a = 0;
+        while (a < D && ++k[a] == length[a][range(b, a)]) k[a++] = 0;
+        if (a == D) break;
+      }
+    } else {
+      double box_lo[D], box_hi[D];
+      box(b, box_lo, box_hi);
+      for_each_texel(box_lo, box_hi, take);
+    }
+    if (b == kChildren) {
+      parent_bounds = radius_range(least, most);
+    } else {
+      child_lower[b] = radius_range(least, most).first;
+    }
+  }
+  return parent_bounds;
 }
 
 }  // namespace pdsgen::detail
