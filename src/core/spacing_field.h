@@ -171,10 +171,10 @@ class SpacingField {
   static constexpr int kGridSide = D == 2 ? 16 : 12;
 
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
-  // between and the weight of the upper one. Points on a grid share it along each axis.
+  // between and their weights (1 - t, t). Points on a grid share it along each axis.
   struct AxisTerm {
-    std::size_t lo, hi;
-    double f;
+    std::size_t offset[2];
+    double weight[2];
   };
   AxisTerm axis_term(int a, double x) const {
     const double u = x / texel_[a] - 0.5;
@@ -190,21 +190,25 @@ class SpacingField {
       i = j = i < 0 ? 0 : n_[a] - 1;
       t = 0;
     }
-    return {static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a],
-            static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a],
-            std::min(std::max(t, 0.0), 1.0)};
+    const auto offset = [&](std::int64_t k) {
+      return static_cast<std::size_t>(std::min(std::max(k, std::int64_t{0}), n_[a] - 1)) *
+             stride_[a];
+    };
+    const double f = std::min(std::max(t, 0.0), 1.0);
+    return {{offset(i), offset(j)}, {1.0 - f, f}};
   }
-  // The value from each axis' term (terms[a] for axis a): weights multiplied over the axes in
-  // order and summed over the corners in order, the same doubles for the same terms.
+  // The value from each axis' term (terms[a] for axis a): for each corner in order, the weights
+  // multiplied over the axes in order, and the sum over the corners in order. interpolate_grid
+  // repeats this arithmetic, so that both give the same doubles.
   double interpolate(const AxisTerm* const* terms) const {
     double value = 0, smallest = kNoPoint, largest = -kNoPoint;
     for (int corner = 0; corner < (1 << D); ++corner) {
-      double weight = 1;
-      std::size_t index = 0;
-      for (int a = 0; a < D; ++a) {
-        const bool up = (corner >> a) & 1;
-        weight *= up ? terms[a]->f : 1.0 - terms[a]->f;
-        index += up ? terms[a]->hi : terms[a]->lo;
+      double weight = terms[0]->weight[corner & 1];
+      std::size_t index = terms[0]->offset[corner & 1];
+      for (int a = 1; a < D; ++a) {
+        const int up = (corner >> a) & 1;
+        weight *= terms[a]->weight[up];
+        index += terms[a]->offset[up];
       }
       const double v = map_.values[index];
       value += weight * v;
@@ -212,6 +216,42 @@ class SpacingField {
       largest = std::max(largest, v);
     }
     return std::min(std::max(value, smallest), largest);
+  }
+  // interpolate() at every point of the grid term[0][0..count[0]) x ... (axis 0 fastest in
+  // value[]); in 3D the products of the first two axes' weights are shared along the third.
+  void interpolate_grid(const AxisTerm (*term)[kGridSide], const int* count, double* value) const {
+    if constexpr (D == 2) {
+      for (int i1 = 0; i1 < count[1]; ++i1) {
+        for (int i0 = 0; i0 < count[0]; ++i0) {
+          const AxisTerm* terms[2] = {&term[0][i0], &term[1][i1]};
+          value[i0 + count[0] * i1] = interpolate(terms);
+        }
+      }
+    } else {
+      static_assert(D == 3);
+      for (int i1 = 0; i1 < count[1]; ++i1) {
+        for (int i0 = 0; i0 < count[0]; ++i0) {
+          double w01[4];
+          std::size_t o01[4];
+          for (int c = 0; c < 4; ++c) {
+            w01[c] = term[0][i0].weight[c & 1] * term[1][i1].weight[c >> 1];
+            o01[c] = term[0][i0].offset[c & 1] + term[1][i1].offset[c >> 1];
+          }
+          for (int i2 = 0; i2 < count[2]; ++i2) {
+            const AxisTerm& t2 = term[2][i2];
+            double v_sum = 0, smallest = kNoPoint, largest = -kNoPoint;
+            for (int corner = 0; corner < 8; ++corner) {
+              const double v = map_.values[o01[corner & 3] + t2.offset[corner >> 2]];
+              v_sum += (w01[corner & 3] * t2.weight[corner >> 2]) * v;
+              smallest = std::min(smallest, v);
+              largest = std::max(largest, v);
+            }
+            value[i0 + count[0] * (i1 + count[1] * i2)] =
+                std::min(std::max(v_sum, smallest), largest);
+          }
+        }
+      }
+    }
   }
 
   // The texel centres strictly inside (u_lo, u_hi) (texel units less one half), as a
@@ -276,17 +316,16 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
                                                         const double* hi,
                                                         double* child_lower) const {
   constexpr int kChildren = 1 << D;
-  // Each box on each axis spans one of three ranges: 0 [lo, mid], 1 [mid, hi], 2 [lo, hi]. Box
-  // b < kChildren is child b, box kChildren the parent.
-  const auto range = [](int b, int a) { return b == kChildren ? 2 : (b >> a) & 1; };
+  // On each axis a box spans one of three ranges: 0 [lo, mid], 1 [mid, hi], 2 [lo, hi]. Box
+  // b < kChildren is child b (range (b >> a) & 1 on axis a), box kChildren the parent (range 2).
   const auto box = [&](int b, double* box_lo, double* box_hi) {
     for (int a = 0; a < D; ++a) {
-      box_lo[a] = range(b, a) == 1 ? mid[a] : lo[a];
-      box_hi[a] = range(b, a) == 0 ? mid[a] : hi[a];
+      const int r = b == kChildren ? 2 : (b >> a) & 1;
+      box_lo[a] = r == 1 ? mid[a] : lo[a];
+      box_hi[a] = r == 0 ? mid[a] : hi[a];
     }
   };
-  // Where the grid cannot hold the candidates (a parent across many texels; never the case by
-  // the argument at kGridSide): bounds() of each box.
+  // Where the grid would be too large (a parent across many texels): bounds() of each box.
   const auto each = [&] {
     for (int b = 0; b < kChildren; ++b) {
       double box_lo[D], box_hi[D];
@@ -296,117 +335,116 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     return bounds(lo, hi);
   };
   const bool lattice = multilinear_on(lo, hi);
-  // Per axis and range: bounds()'s candidates in its order, as grid positions (0, 1, 2: lo, mid,
-  // hi; 3 + j: the parent's j-th texel centre inside).
+  // Per axis and range: bounds()'s candidates as grid positions (0, 1, 2: lo, mid, hi; 3 + j:
+  // the parent's j-th texel centre inside).
   int list[D][3][kGridSide];
   int length[D][3];
-  std::int64_t first_centre[D];
+  int count[D];
+  AxisTerm term[D][kGridSide];
+  std::int64_t points[3][D];  // candidates per range and axis
   for (int a = 0; a < D; ++a) {
     for (int r = 0; r < 3; ++r) {
       list[a][r][0] = r == 1 ? 1 : 0;
       list[a][r][1] = r == 0 ? 1 : 2;
       length[a][r] = 2;
     }
-    first_centre[a] = 0;
+    std::int64_t first_centre = 0, centres = 0;
     if (lattice) {
       // The parent takes lo, mid and hi.
       list[a][2][1] = 1;
       list[a][2][2] = 2;
       length[a][2] = 3;
-      continue;
-    }
-    const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
-                         hi[a] / texel_[a] - 0.5};
-    std::int64_t first[3], inside[3];
-    centres_inside(u[0], u[1], first[0], inside[0]);
-    centres_inside(u[1], u[2], first[1], inside[1]);
-    centres_inside(u[0], u[2], first[2], inside[2]);
-    if (inside[2] > kGridSide - 3) return each();
-    first_centre[a] = first[2];
-    for (int r = 0; r < 3; ++r) {
-      length[a][r] = static_cast<int>(inside[r] + 2);
-      for (int k = 2; k < length[a][r]; ++k) {
-        // A half's centres are among the parent's (same u, monotone division).
-        const std::int64_t j = first[r] + (k - 2) - first[2];
-        if (j < 0 || j >= inside[2]) return each();
-        list[a][r][k] = 3 + static_cast<int>(j);
+    } else {
+      const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
+                           hi[a] / texel_[a] - 0.5};
+      std::int64_t first[3], inside[3];
+      centres_inside(u[0], u[1], first[0], inside[0]);
+      centres_inside(u[1], u[2], first[1], inside[1]);
+      centres_inside(u[0], u[2], first[2], inside[2]);
+      if (inside[2] > kGridSide - 3) return each();
+      first_centre = first[2];
+      centres = std::max<std::int64_t>(inside[2], 0);
+      for (int r = 0; r < 3; ++r) {
+        length[a][r] = static_cast<int>(inside[r] + 2);
+        for (int k = 2; k < length[a][r]; ++k) {
+          // A half's centres are among the parent's (the same u, and division is monotone).
+          const std::int64_t j = first[r] + (k - 2) - first[2];
+          if (j < 0 || j >= inside[2]) return each();
+          list[a][r][k] = 3 + static_cast<int>(j);
+        }
       }
     }
+    for (int r = 0; r < 3; ++r) points[r][a] = length[a][r];
+    count[a] = 3 + static_cast<int>(centres);
+    term[a][0] = axis_term(a, lo[a]);
+    term[a][1] = axis_term(a, mid[a]);
+    term[a][2] = axis_term(a, hi[a]);
+    for (int j = 0; j < centres; ++j) term[a][3 + j] = axis_term(a, centre(a, first_centre + j));
   }
-  // Which boxes take candidates (the others take texels, as in bounds()), and the grid positions
-  // they use, packed per axis.
+  // Which boxes take candidates (the others take texels, as in bounds()).
   bool takes[kChildren + 1];
-  bool used[D][kGridSide] = {};
-  std::int64_t total = 0;
+  std::int64_t total = 0, grid_points = 1;
+  for (int a = 0; a < D; ++a) grid_points *= count[a];
   for (int b = 0; b <= kChildren; ++b) {
-    std::int64_t points = 1;
-    for (int a = 0; a < D; ++a) points *= length[a][range(b, a)];
-    takes[b] = lattice || points <= kMostCandidates;
-    if (!takes[b]) continue;
-    total += points;
-    for (int a = 0; a < D; ++a) {
-      for (int k = 0; k < length[a][range(b, a)]; ++k) used[a][list[a][range(b, a)][k]] = true;
-    }
+    std::int64_t n = 1;
+    for (int a = 0; a < D; ++a) n *= points[b == kChildren ? 2 : (b >> a) & 1][a];
+    takes[b] = lattice || n <= kMostCandidates;
+    if (takes[b]) total += n;
   }
-  AxisTerm term[D][kGridSide];
-  int slot[D][kGridSide];
-  int count[D];
-  std::int64_t grid_points = 1;
-  for (int a = 0; a < D; ++a) {
-    count[a] = 0;
-    for (int p = 0; p < kGridSide; ++p) {
-      if (!used[a][p]) continue;
-      const double x = p == 0 ? lo[a] : p == 1 ? mid[a] : p == 2 ? hi[a]
-                                                           : centre(a, first_centre[a] + (p - 3));
-      slot[a][p] = count[a];
-      term[a][count[a]++] = axis_term(a, x);
-    }
-    grid_points *= count[a];
-  }
-  // The grid of used positions holds every candidate once; where it holds many unused points too
-  // (boxes using different centres on different axes), evaluating it would cost more than the
+  // A grid with many points no box takes (boxes taking different centres) costs more than the
   // boxes' own candidates.
   if (grid_points > total) return each();
   constexpr int kMostGridPoints = (kChildren + 1) * static_cast<int>(kMostCandidates);
   double value[kMostGridPoints];
-  {
-    int k[D] = {};
-    for (int g = 0;; ++g) {
-      const AxisTerm* terms[D];
-      for (int a = 0; a < D; ++a) terms[a] = &term[a][k[a]];
-      value[g] = interpolate(terms);
-      int a = 0;
-      while (a < D && ++k[a] == count[a]) k[a++] = 0;
-      if (a == D) break;
+  interpolate_grid(term, count, value);
+
+  // Min and max over each box's candidates, one axis at a time (min and max do not depend on
+  // the order). After axis a, one array per prefix (the ranges of axes 0..a: the children's as
+  // bits, then the parent's), over the grid of the remaining axes.
+  double least_buf[2][kMostGridPoints], most_buf[2][kMostGridPoints];
+  const double* in_least = value;
+  const double* in_most = value;
+  int in_stride = static_cast<int>(grid_points);
+  int rest = static_cast<int>(grid_points);
+  for (int a = 0; a < D; ++a) {
+    const int n = count[a];
+    rest /= n;
+    double* out_least = least_buf[a & 1];
+    double* out_most = most_buf[a & 1];
+    const int prefixes = (2 << a) + 1;
+    for (int q = 0; q < prefixes; ++q) {
+      const bool parent = q == prefixes - 1;
+      const int r = parent ? 2 : (q >> a) & 1;
+      const int source = a == 0 ? 0 : parent ? (1 << a) : q & ((1 << a) - 1);
+      const double* s_least = in_least + source * in_stride;
+      const double* s_most = in_most + source * in_stride;
+      const int* positions = list[a][r];
+      for (int j = 0; j < rest; ++j) {
+        double least = kNoPoint, most = -kNoPoint;
+        for (int k = 0; k < length[a][r]; ++k) {
+          least = std::min(least, s_least[positions[k] + n * j]);
+          most = std::max(most, s_most[positions[k] + n * j]);
+        }
+        out_least[q * rest + j] = least;
+        out_most[q * rest + j] = most;
+      }
     }
+    in_least = out_least;
+    in_most = out_most;
+    in_stride = rest;
   }
   std::pair<double, double> parent_bounds;
   for (int b = 0; b <= kChildren; ++b) {
-    double least = kNoPoint, most = -kNoPoint;
-    const auto take = [&](double v) {
-      least = std::min(least, v);
-      most = std::max(most, v);
-    };
-    if (takes[b]) {
-      // Offsets into value[] of each axis' candidates.
-      int offset[D][kGridSide];
-      for (int a = 0, stride = 1; a < D; stride *= count[a], ++a) {
-        const int r = range(b, a);
-        for (int k = 0; k < length[a][r]; ++k) offset[a][k] = slot[a][list[a][r][k]] * stride;
-      }
-      int k[D] = {};
-      for (;;) {
-        int g = 0;
-        for (int a = 0; a < D; ++a) g += offset[a][k[a]];
-        take(value[g]);
-        int a = 0;
-        while (a < D && ++k[a] == length[a][range(b, a)]) k[a++] = 0;
-        if (a == D) break;
-      }
-    } else {
+    double least = in_least[b], most = in_most[b];
+    if (!takes[b]) {
+      least = kNoPoint;
+      most = -kNoPoint;
       double box_lo[D], box_hi[D];
       box(b, box_lo, box_hi);
-      for_each_texel(box_lo, box_hi, take);
+      for_each_texel(box_lo, box_hi, [&](double v) {
+        least = std::min(least, v);
+        most = std::max(most, v);
+      });
     }
     if (b == kChildren) {
       parent_bounds = radius_range(least, most);
