@@ -218,13 +218,47 @@ class SpacingField {
     return std::min(std::max(value, smallest), largest);
   }
   // interpolate() at every point of the grid term[0][0..count[0]) x ... (axis 0 fastest in
-  // value[]); in 3D the products of the first two axes' weights are shared along the third.
+  // value[]). Points between the same texels (on a small box, all of them) share the texels'
+  // values and their extremes; in 3D the products of the first two axes' weights are shared
+  // along the third.
   void interpolate_grid(const AxisTerm (*term)[kGridSide], const int* count, double* value) const {
+    // Per axis, the first position with the same two texels: points of equal classes on every
+    // axis interpolate the same texels.
+    int same[D][kGridSide];
+    for (int a = 0; a < D; ++a) {
+      for (int i = 0; i < count[a]; ++i) {
+        int j = 0;
+        while (term[a][j].offset[0] != term[a][i].offset[0] ||
+               term[a][j].offset[1] != term[a][i].offset[1]) {
+          ++j;
+        }
+        same[a][i] = j;
+      }
+    }
+    constexpr int kCorners = 1 << D;
+    double v[kCorners];
+    double smallest = kNoPoint, largest = -kNoPoint;
+    int loaded = -1;
+    const auto load = [&](int key, const std::size_t* base, const std::size_t* last) {
+      if (key == loaded) return;
+      loaded = key;
+      smallest = kNoPoint;
+      largest = -kNoPoint;
+      for (int c = 0; c < kCorners; ++c) {
+        v[c] = map_.values[base[c & (kCorners / 2 - 1)] + last[c / (kCorners / 2)]];
+        smallest = std::min(smallest, v[c]);
+        largest = std::max(largest, v[c]);
+      }
+    };
     if constexpr (D == 2) {
-      for (int i1 = 0; i1 < count[1]; ++i1) {
-        for (int i0 = 0; i0 < count[0]; ++i0) {
-          const AxisTerm* terms[2] = {&term[0][i0], &term[1][i1]};
-          value[i0 + count[0] * i1] = interpolate(terms);
+      for (int i0 = 0; i0 < count[0]; ++i0) {
+        const AxisTerm& t0 = term[0][i0];
+        for (int i1 = 0; i1 < count[1]; ++i1) {
+          const AxisTerm& t1 = term[1][i1];
+          load(same[0][i0] + kGridSide * same[1][i1], t0.offset, t1.offset);
+          double sum = 0;
+          for (int c = 0; c < 4; ++c) sum += (t0.weight[c & 1] * t1.weight[c >> 1]) * v[c];
+          value[i0 + count[0] * i1] = std::min(std::max(sum, smallest), largest);
         }
       }
     } else {
@@ -237,17 +271,13 @@ class SpacingField {
             w01[c] = term[0][i0].weight[c & 1] * term[1][i1].weight[c >> 1];
             o01[c] = term[0][i0].offset[c & 1] + term[1][i1].offset[c >> 1];
           }
+          const int key01 = same[0][i0] + kGridSide * same[1][i1];
           for (int i2 = 0; i2 < count[2]; ++i2) {
             const AxisTerm& t2 = term[2][i2];
-            double v_sum = 0, smallest = kNoPoint, largest = -kNoPoint;
-            for (int corner = 0; corner < 8; ++corner) {
-              const double v = map_.values[o01[corner & 3] + t2.offset[corner >> 2]];
-              v_sum += (w01[corner & 3] * t2.weight[corner >> 2]) * v;
-              smallest = std::min(smallest, v);
-              largest = std::max(largest, v);
-            }
-            value[i0 + count[0] * (i1 + count[1] * i2)] =
-                std::min(std::max(v_sum, smallest), largest);
+            load(key01 + kGridSide * kGridSide * same[2][i2], o01, t2.offset);
+            double sum = 0;
+            for (int c = 0; c < 8; ++c) sum += (w01[c & 3] * t2.weight[c >> 2]) * v[c];
+            value[i0 + count[0] * (i1 + count[1] * i2)] = std::min(std::max(sum, smallest), largest);
           }
         }
       }
