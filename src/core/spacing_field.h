@@ -428,35 +428,41 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
   double value[kMostGridPoints];
   interpolate_grid(term, count, value);
 
-  // Min and max over each box's candidates, one axis at a time (min and max do not depend on
-  // the order). After axis a, one array per prefix (the ranges of axes 0..a: the children's as
-  // bits, then the parent's), over the grid of the remaining axes.
+  // Min and max over each box's candidates, one axis at a time, the slowest axis of value[]
+  // first so that each candidate's row is contiguous (min and max do not depend on the order).
+  // After axis a, one array per prefix (the ranges of axes a..D-1: a child's bits b >> a, then
+  // the parent), over the grid of the remaining axes.
   double least_buf[2][kMostGridPoints], most_buf[2][kMostGridPoints];
   const double* in_least = value;
   const double* in_most = value;
   int in_stride = static_cast<int>(grid_points);
   int rest = static_cast<int>(grid_points);
-  for (int a = 0; a < D; ++a) {
-    const int n = count[a];
-    rest /= n;
+  for (int a = D - 1; a >= 0; --a) {
+    rest /= count[a];
     double* out_least = least_buf[a & 1];
     double* out_most = most_buf[a & 1];
-    const int prefixes = (2 << a) + 1;
+    const int done = D - a;
+    const int prefixes = (1 << done) + 1;
     for (int q = 0; q < prefixes; ++q) {
       const bool parent = q == prefixes - 1;
-      const int r = parent ? 2 : (q >> a) & 1;
-      const int source = a == 0 ? 0 : parent ? (1 << a) : q & ((1 << a) - 1);
+      const int r = parent ? 2 : q & 1;
+      const int source = a == D - 1 ? 0 : parent ? 1 << (done - 1) : q >> 1;
       const double* s_least = in_least + source * in_stride;
       const double* s_most = in_most + source * in_stride;
+      double* o_least = out_least + q * rest;
+      double* o_most = out_most + q * rest;
       const int* positions = list[a][r];
       for (int j = 0; j < rest; ++j) {
-        double least = kNoPoint, most = -kNoPoint;
-        for (int k = 0; k < length[a][r]; ++k) {
-          least = std::min(least, s_least[positions[k] + n * j]);
-          most = std::max(most, s_most[positions[k] + n * j]);
+        o_least[j] = s_least[positions[0] * rest + j];
+        o_most[j] = s_most[positions[0] * rest + j];
+      }
+      for (int k = 1; k < length[a][r]; ++k) {
+        const double* p_least = s_least + positions[k] * rest;
+        const double* p_most = s_most + positions[k] * rest;
+        for (int j = 0; j < rest; ++j) {
+          o_least[j] = std::min(o_least[j], p_least[j]);
+          o_most[j] = std::max(o_most[j], p_most[j]);
         }
-        out_least[q * rest + j] = least;
-        out_most[q * rest + j] = most;
       }
     }
     in_least = out_least;
