@@ -169,6 +169,20 @@ class SpacingField {
   // centres, enough for every box that takes candidates (a box with more centres on one axis
   // has more than kMostCandidates points).
   static constexpr int kGridSide = D == 2 ? 16 : 12;
+  // The lattice of a split box's lo, mid and hi (axis 0 fastest), and the lattice points at
+  // the corners of each child.
+  static constexpr int kLatticePoints = D == 2 ? 9 : 27;
+  static constexpr std::array<std::array<int, (1 << D)>, (1 << D)> kLatticeCorner = [] {
+    std::array<std::array<int, (1 << D)>, (1 << D)> index{};
+    for (int child = 0; child < (1 << D); ++child) {
+      for (int corner = 0; corner < (1 << D); ++corner) {
+        for (int a = 0, weight = 1; a < D; ++a, weight *= 3) {
+          index[child][corner] += (((child >> a) & 1) + ((corner >> a) & 1)) * weight;
+        }
+      }
+    }
+    return index;
+  }();
 
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
   // between and their weights (1 - t, t). Points on a grid share it along each axis.
@@ -364,7 +378,34 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return bounds(lo, hi);
   };
-  const bool lattice = multilinear_on(lo, hi);
+  if (multilinear_on(lo, hi)) {
+    // The parent takes the 3^D lattice of lo, mid and hi, each child its 2^D corners.
+    AxisTerm term[D][kGridSide];
+    int count[D];
+    for (int a = 0; a < D; ++a) {
+      term[a][0] = axis_term(a, lo[a]);
+      term[a][1] = axis_term(a, mid[a]);
+      term[a][2] = axis_term(a, hi[a]);
+      count[a] = 3;
+    }
+    double value[kLatticePoints];
+    interpolate_grid(term, count, value);
+    double least = kNoPoint, most = -kNoPoint;
+    for (int k = 0; k < kLatticePoints; ++k) {
+      least = std::min(least, value[k]);
+      most = std::max(most, value[k]);
+    }
+    for (int b = 0; b < kChildren; ++b) {
+      double child_least = kNoPoint, child_most = -kNoPoint;
+      for (int corner = 0; corner < kChildren; ++corner) {
+        const double v = value[kLatticeCorner[b][corner]];
+        child_least = std::min(child_least, v);
+        child_most = std::max(child_most, v);
+      }
+      child_lower[b] = radius_range(child_least, child_most).first;
+    }
+    return radius_range(least, most);
+  }
   // Per axis and range: bounds()'s candidates as grid positions (0, 1, 2: lo, mid, hi; 3 + j:
   // the parent's j-th texel centre inside).
   int list[D][3][kGridSide];
@@ -373,35 +414,24 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
   AxisTerm term[D][kGridSide];
   std::int64_t points[3][D];  // candidates per range and axis
   for (int a = 0; a < D; ++a) {
+    const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
+                         hi[a] / texel_[a] - 0.5};
+    std::int64_t first[3], inside[3];
+    centres_inside(u[0], u[1], first[0], inside[0]);
+    centres_inside(u[1], u[2], first[1], inside[1]);
+    centres_inside(u[0], u[2], first[2], inside[2]);
+    if (inside[2] > kGridSide - 3) return each();
+    const std::int64_t first_centre = first[2];
+    const std::int64_t centres = std::max<std::int64_t>(inside[2], 0);
     for (int r = 0; r < 3; ++r) {
       list[a][r][0] = r == 1 ? 1 : 0;
       list[a][r][1] = r == 0 ? 1 : 2;
-      length[a][r] = 2;
-    }
-    std::int64_t first_centre = 0, centres = 0;
-    if (lattice) {
-      // The parent takes lo, mid and hi.
-      list[a][2][1] = 1;
-      list[a][2][2] = 2;
-      length[a][2] = 3;
-    } else {
-      const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
-                           hi[a] / texel_[a] - 0.5};
-      std::int64_t first[3], inside[3];
-      centres_inside(u[0], u[1], first[0], inside[0]);
-      centres_inside(u[1], u[2], first[1], inside[1]);
-      centres_inside(u[0], u[2], first[2], inside[2]);
-      if (inside[2] > kGridSide - 3) return each();
-      first_centre = first[2];
-      centres = std::max<std::int64_t>(inside[2], 0);
-      for (int r = 0; r < 3; ++r) {
-        length[a][r] = static_cast<int>(inside[r] + 2);
-        for (int k = 2; k < length[a][r]; ++k) {
-          // A half's centres are among the parent's (the same u, and division is monotone).
-          const std::int64_t j = first[r] + (k - 2) - first[2];
-          if (j < 0 || j >= inside[2]) return each();
-          list[a][r][k] = 3 + static_cast<int>(j);
-        }
+      length[a][r] = static_cast<int>(inside[r] + 2);
+      for (int k = 2; k < length[a][r]; ++k) {
+        // A half's centres are among the parent's (the same u, and division is monotone).
+        const std::int64_t j = first[r] + (k - 2) - first[2];
+        if (j < 0 || j >= inside[2]) return each();
+        list[a][r][k] = 3 + static_cast<int>(j);
       }
     }
     for (int r = 0; r < 3; ++r) points[r][a] = length[a][r];
@@ -418,7 +448,7 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
   for (int b = 0; b <= kChildren; ++b) {
     std::int64_t n = 1;
     for (int a = 0; a < D; ++a) n *= points[b == kChildren ? 2 : (b >> a) & 1][a];
-    takes[b] = lattice || n <= kMostCandidates;
+    takes[b] = n <= kMostCandidates;
     if (takes[b]) total += n;
   }
   // A grid with many points no box takes (boxes taking different centres) costs more than the
