@@ -40,8 +40,10 @@ inline double plain_cbrt(double x) {
   // ulp (the error squares at each step).
   double y = 1.0 + (m - 1.0) / 7.0;
   for (int i = 0; i < 6; ++i) y -= (y * y * y - m) / (3.0 * y * y);
-  double power = 1.0;
-  for (int i = 0; i < (k < 0 ? -k : k); ++i) power *= k < 0 ? 0.5 : 2.0;
+  // 2^k from its bits (-340 <= k <= 341, a normal number): what halving or doubling 1 gives.
+  const std::uint64_t power_bits = static_cast<std::uint64_t>(k + 1023) << 52;
+  double power;
+  std::memcpy(&power, &power_bits, sizeof power);
   return y * power * scale;
 }
 
@@ -127,6 +129,10 @@ class SpacingField {
   std::pair<double, double> radius_range(double least, double most) const {
     if (density_) return {to_radius(most), least > 0 ? to_radius(least) : radius_max_};
     return {to_radius(least), to_radius(most)};
+  }
+  // radius_range(least, most).first alone (one root, not two).
+  double lower_radius(double least, double most) const {
+    return to_radius(density_ ? most : least);
   }
 
   // Whether no texel centre lies inside the box on any axis: the map is multilinear on it, and
@@ -402,7 +408,7 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
         child_least = std::min(child_least, v);
         child_most = std::max(child_most, v);
       }
-      child_lower[b] = radius_range(child_least, child_most).first;
+      child_lower[b] = lower_radius(child_least, child_most);
     }
     return radius_range(least, most);
   }
@@ -515,7 +521,7 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     if (b == kChildren) {
       parent_bounds = radius_range(least, most);
     } else {
-      child_lower[b] = radius_range(least, most).first;
+      child_lower[b] = lower_radius(least, most);
     }
   }
   return parent_bounds;
