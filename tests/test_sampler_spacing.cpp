@@ -1,7 +1,8 @@
 // Sampling with a spacing map (SamplerParams::spacing, src/core/SAMPLER.md "Variable density"):
 // the constant map against the uniform run, the conflict rule on every pair, maximality under the
 // rule on a probe grid, empty zero-density regions, determinism, thread counts, time prefixes and
-// counts, bad parameters; and, tagged [statistical], the law against naive dart throwing with the
+// counts, bad parameters, the split's shared-grid bounds against bounds() of each box (bit for
+// bit); and, tagged [statistical], the law against naive dart throwing with the
 // same map (helpers/naive_rsa.cpp) and the saturation coverage on a piecewise-constant map.
 //
 // The map is evaluated here independently of the sampler (long double, std::pow), so a radius the
@@ -15,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <vector>
@@ -267,6 +269,167 @@ TEST_CASE("plain_cbrt agrees with the C library", "[spacing]") {
     const double y = pdsgen::detail::plain_cbrt(1 + i * 9e-4);
     CHECK(y >= previous);
     previous = y;
+  }
+}
+
+namespace {
+
+// value_at's arithmetic as one loop per point (the form SpacingField had before it shared the
+// per-axis work along grids): the same doubles are what keep the sampler's bytes.
+template <int D>
+double value_by_point(const SamplerParams& p, const double* x) {
+  const SpacingMap& m = *p.spacing;
+  std::int64_t lo[D], hi[D];
+  double f[D];
+  std::size_t stride[D];
+  for (int a = 0, s = 1; a < D; s *= static_cast<int>(m.size[a]), ++a) {
+    stride[a] = static_cast<std::size_t>(s);
+    const auto n = static_cast<std::int64_t>(m.size[a]);
+    const double texel = p.extent[a] / static_cast<double>(n);
+    const double u = x[a] / texel - 0.5;
+    std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
+    double t = u - static_cast<double>(i);
+    std::int64_t j = i + 1;
+    if (p.boundary == Boundary::periodic) {
+      if (i < 0) i += n;
+      if (j >= n) j -= n;
+    } else if (i < 0 || j >= n) {
+      i = j = i < 0 ? 0 : n - 1;
+      t = 0;
+    }
+    lo[a] = std::min(std::max(i, std::int64_t{0}), n - 1);
+    hi[a] = std::min(std::max(j, std::int64_t{0}), n - 1);
+    f[a] = std::min(std::max(t, 0.0), 1.0);
+  }
+  double value = 0, smallest = INFINITY, largest = -INFINITY;
+  for (int corner = 0; corner < (1 << D); ++corner) {
+    double weight = 1;
+    std::size_t index = 0;
+    for (int a = 0; a < D; ++a) {
+      const bool up = (corner >> a) & 1;
+      weight *= up ? f[a] : 1.0 - f[a];
+      index += static_cast<std::size_t>(up ? hi[a] : lo[a]) * stride[a];
+    }
+    const double v = m.values[index];
+    value += weight * v;
+    smallest = std::min(smallest, v);
+    largest = std::max(largest, v);
+  }
+  return std::min(std::max(value, smallest), largest);
+}
+
+// split_bounds() against bounds() of the parent and of each child, and value_at() against
+// value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic sub-cells of a
+// cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell 1), on no
+// dyadic point (texel 1.3 or 0.37), and boxes across many texels.
+template <int D>
+void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
+                        std::uint64_t seed) {
+  std::uint64_t state = seed;
+  const auto next = [&] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  const auto uniform = [&] { return static_cast<double>(next() >> 11) * 0x1.0p-53; };
+  auto map = std::make_shared<SpacingMap>();
+  map->kind = kind;
+  SamplerParams p;
+  p.dimension = D;
+  p.radius = 1;
+  p.boundary = boundary;
+  std::size_t texels = 1;
+  for (int a = 0; a < D; ++a) {
+    map->size[a] = 5 + a;
+    p.extent[a] = texel * static_cast<double>(map->size[a]);
+    texels *= map->size[a];
+  }
+  // Some zeros (no point), ties and spread values.
+  for (std::size_t i = 0; i < texels; ++i) {
+    const std::uint64_t pick = next() % 8;
+    map->values.push_back(pick == 0 ? 0.0f
+                          : pick == 1 ? 1.0f
+                                      : static_cast<float>(0.05 + 2 * uniform()));
+  }
+  if (kind == SpacingKind::radius) {
+    for (float& v : map->values) v = std::max(v, 0.01f);
+  }
+  p.spacing = map;
+  const pdsgen::detail::SpacingField<D> field(p, 30.0);
+  int multilinear = 0, checked = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const int level = static_cast<int>(next() % 10);
+    const double size = std::ldexp(1.0, -level);
+    double lo[D], mid[D], hi[D];
+    for (int a = 0; a < D; ++a) {
+      const auto cells = static_cast<std::uint64_t>(p.extent[a] / cell);
+      const double origin = static_cast<double>(next() % cells) * cell;
+      const double corner = static_cast<double>(next() % (std::uint64_t{1} << level)) * size;
+      lo[a] = origin + corner * cell;
+      mid[a] = origin + (corner + 0.5 * size) * cell;
+      hi[a] = origin + (corner + size) * cell;
+    }
+    double child_lower[1 << D];
+    const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
+    for (int child = 0; child < (1 << D); ++child) {
+      double child_lo[D], child_hi[D];
+      for (int a = 0; a < D; ++a) {
+        const bool up = (child >> a) & 1;
+        child_lo[a] = up ? mid[a] : lo[a];
+        child_hi[a] = up ? hi[a] : mid[a];
+      }
+      const double want = field.bounds(child_lo, child_hi).first;
+      CHECK(std::memcmp(&child_lower[child], &want, sizeof want) == 0);
+    }
+    std::pair<double, double> want;
+    if (field.multilinear_on(lo, hi)) {
+      // The parent takes the 3^D lattice of lo, mid and hi.
+      ++multilinear;
+      double least = INFINITY, most = -INFINITY;
+      for (int k = 0; k < (D == 2 ? 9 : 27); ++k) {
+        double x[D];
+        for (int a = 0, rest = k; a < D; ++a, rest /= 3) {
+          x[a] = rest % 3 == 0 ? lo[a] : rest % 3 == 1 ? mid[a] : hi[a];
+        }
+        least = std::min(least, field.value_at(x));
+        most = std::max(most, field.value_at(x));
+      }
+      want = field.radius_range(least, most);
+    } else {
+      want = field.bounds(lo, hi);
+    }
+    CHECK(std::memcmp(&got.first, &want.first, sizeof want.first) == 0);
+    CHECK(std::memcmp(&got.second, &want.second, sizeof want.second) == 0);
+    // value_at at the box's faces, mid-planes and a point inside.
+    for (int k = 0; k < 4; ++k) {
+      double x[D];
+      for (int a = 0; a < D; ++a) {
+        x[a] = k == 0 ? lo[a] : k == 1 ? mid[a] : k == 2 ? hi[a] : lo[a] + uniform() * (hi[a] - lo[a]);
+        if (boundary == Boundary::periodic) x[a] = std::fmod(x[a], p.extent[a]);
+      }
+      const double v = field.value_at(x), w = value_by_point<D>(p, x);
+      CHECK(std::memcmp(&v, &w, sizeof v) == 0);
+    }
+    ++checked;
+  }
+  // Both of split_bounds' paths ran.
+  CHECK(multilinear > 100);
+  CHECK(checked - multilinear > 100);
+}
+
+}  // namespace
+
+TEST_CASE("split bounds from one shared grid equal bounds() of each box, bit for bit",
+          "[spacing]") {
+  std::uint64_t seed = 1;
+  for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+    for (SpacingKind kind : {SpacingKind::density, SpacingKind::radius}) {
+      for (double texel : {2.0, 1.3, 0.37}) {
+        check_split_bounds<2>(boundary, kind, texel, 1.0, ++seed);
+        check_split_bounds<3>(boundary, kind, texel, 1.0, ++seed);
+      }
+    }
   }
 }
 
