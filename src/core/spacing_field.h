@@ -119,9 +119,11 @@ class SpacingField {
   // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
   // 1), into child_lower[c]. Bit for bit what bounds() gives for each box, except that where the
   // map is multilinear on the parent the parent takes the 3^D lattice of the children's corners
-  // (the same extremes up to rounding). The boxes' candidate points lie on one grid per axis
-  // (lo, mid, hi and the parent's texel centres), so each grid point is evaluated once and each
-  // box takes its own candidates from it; min and max do not depend on the order.
+  // (the same extremes up to rounding). lo, mid and hi must be the very doubles of the boxes'
+  // faces (the sampler's dyadic corners give them exactly). The boxes' candidate points lie on
+  // one grid per axis (lo, mid, hi and the parent's texel centres), so each grid point is
+  // evaluated once and each box takes its own candidates from it; min and max do not depend on
+  // the order, and the grid's arithmetic is value_at's.
   std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
                                          double* child_lower) const;
 
@@ -172,8 +174,8 @@ class SpacingField {
   // Points a box's bounds evaluate the map at, at most, before they take the texels instead.
   static constexpr std::int64_t kMostCandidates = D == 2 ? 16 : 27;
   // Positions per axis of split_bounds' grid: lo, mid, hi and up to 9 (3D) or 13 (2D) texel
-  // centres, enough for every box that takes candidates (a box with more centres on one axis
-  // has more than kMostCandidates points).
+  // centres inside the parent. With more, a half holds more centres than a box that takes
+  // candidates can (kMostCandidates), so the grid would serve few boxes: each box takes bounds().
   static constexpr int kGridSide = D == 2 ? 16 : 12;
   // The lattice of a split box's lo, mid and hi (axis 0 fastest), and the lattice points at
   // the corners of each child.
