@@ -17,34 +17,47 @@
 
 namespace pdsgen::detail {
 
-// The cube root of x > 0 (finite) from + - * / only, within a few ulp (tested against
+// The cube roots of x[0..N) > 0 (finite) from + - * / only, within a few ulp (tested against
 // std::cbrt): the exponent is split off by its bits, then Newton's iteration on the mantissa.
-inline double plain_cbrt(double x) {
-  assert(x > 0 && x <= std::numeric_limits<double>::max());
-  // Denormals first become normal numbers (2^54 = (2^18)^3).
-  double scale = 1.0;
-  if (x < 0x1.0p-1000) {
-    x *= 0x1.0p54;
-    scale = 0x1.0p-18;
+// The values' steps are interleaved, so that their divisions overlap; each value takes the same
+// steps as alone (plain_cbrt).
+template <int N>
+inline void plain_cbrt_n(const double* x, double* root) {
+  double m[N], y[N], power[N], scale[N];
+  for (int n = 0; n < N; ++n) {
+    double v = x[n];
+    assert(v > 0 && v <= std::numeric_limits<double>::max());
+    // Denormals first become normal numbers (2^54 = (2^18)^3).
+    scale[n] = 1.0;
+    if (v < 0x1.0p-1000) {
+      v *= 0x1.0p54;
+      scale[n] = 0x1.0p-18;
+    }
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    const int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+    // v = m * 2^(3k) with m in [1, 8): its cube root is cbrt(m) * 2^k.
+    const int k = exponent >= 0 ? exponent / 3 : -((-exponent + 2) / 3);
+    const std::uint64_t mantissa_bits = (bits & 0x000fffffffffffffULL) |
+                                        (static_cast<std::uint64_t>(exponent - 3 * k + 1023) << 52);
+    std::memcpy(&m[n], &mantissa_bits, sizeof m[n]);
+    // 2^k from its bits (-340 <= k <= 341, a normal number): what halving or doubling 1 gives.
+    const std::uint64_t power_bits = static_cast<std::uint64_t>(k + 1023) << 52;
+    std::memcpy(&power[n], &power_bits, sizeof power[n]);
+    // A linear first guess of cbrt on [1, 8) is within 30 %; six Newton steps take that below
+    // an ulp (the error squares at each step).
+    y[n] = 1.0 + (m[n] - 1.0) / 7.0;
   }
-  std::uint64_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  const int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
-  // x = m * 2^(3k) with m in [1, 8): its cube root is cbrt(m) * 2^k.
-  const int k = exponent >= 0 ? exponent / 3 : -((-exponent + 2) / 3);
-  const std::uint64_t mantissa_bits =
-      (bits & 0x000fffffffffffffULL) | (static_cast<std::uint64_t>(exponent - 3 * k + 1023) << 52);
-  double m;
-  std::memcpy(&m, &mantissa_bits, sizeof m);
-  // A linear first guess of cbrt on [1, 8) is within 30 %; six Newton steps take that below an
-  // ulp (the error squares at each step).
-  double y = 1.0 + (m - 1.0) / 7.0;
-  for (int i = 0; i < 6; ++i) y -= (y * y * y - m) / (3.0 * y * y);
-  // 2^k from its bits (-340 <= k <= 341, a normal number): what halving or doubling 1 gives.
-  const std::uint64_t power_bits = static_cast<std::uint64_t>(k + 1023) << 52;
-  double power;
-  std::memcpy(&power, &power_bits, sizeof power);
-  return y * power * scale;
+  for (int i = 0; i < 6; ++i) {
+    for (int n = 0; n < N; ++n) y[n] -= (y[n] * y[n] * y[n] - m[n]) / (3.0 * y[n] * y[n]);
+  }
+  for (int n = 0; n < N; ++n) root[n] = y[n] * power[n] * scale[n];
+}
+
+inline double plain_cbrt(double x) {
+  double root;
+  plain_cbrt_n<1>(&x, &root);
+  return root;
 }
 
 // r from a density value w > 0: radius / w^(1/d), capped at radius_max.
@@ -132,10 +145,6 @@ class SpacingField {
     if (density_) return {to_radius(most), least > 0 ? to_radius(least) : radius_max_};
     return {to_radius(least), to_radius(most)};
   }
-  // radius_range(least, most).first alone (one root, not two).
-  double lower_radius(double least, double most) const {
-    return to_radius(density_ ? most : least);
-  }
 
   // Whether no texel centre lies inside the box on any axis: the map is multilinear on it, and
   // its extremes over the box lie at the box's corners.
@@ -191,6 +200,31 @@ class SpacingField {
     }
     return index;
   }();
+
+  // A split's results from each box's least and most map value (box b < 2^D child b, box 2^D
+  // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with the 3D
+  // density's cube roots taken together.
+  std::pair<double, double> split_radii(const double* least, const double* most,
+                                        double* child_lower) const {
+    constexpr int kChildren = 1 << D;
+    double value[kChildren + 2], r[kChildren + 2];
+    for (int b = 0; b < kChildren; ++b) value[b] = density_ ? most[b] : least[b];
+    value[kChildren] = density_ ? most[kChildren] : least[kChildren];
+    value[kChildren + 1] = density_ ? least[kChildren] : most[kChildren];
+    if (D == 3 && density_) {
+      double x[kChildren + 2], root[kChildren + 2];
+      for (int b = 0; b < kChildren + 2; ++b) x[b] = value[b] > 0 ? value[b] : 1.0;
+      plain_cbrt_n<kChildren + 2>(x, root);
+      for (int b = 0; b < kChildren + 2; ++b) {
+        r[b] = value[b] > 0 ? std::min(radius_ / root[b], radius_max_) : kNoPoint;
+      }
+    } else {
+      for (int b = 0; b < kChildren + 2; ++b) r[b] = to_radius(value[b]);
+    }
+    for (int b = 0; b < kChildren; ++b) child_lower[b] = r[b];
+    if (density_ && !(least[kChildren] > 0)) r[kChildren + 1] = radius_max_;
+    return {r[kChildren], r[kChildren + 1]};
+  }
 
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
   // between and their weights (1 - t, t). Points on a grid share it along each axis.
@@ -398,21 +432,23 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     double value[kLatticePoints];
     interpolate_grid(term, count, value);
-    double least = kNoPoint, most = -kNoPoint;
+    double least[kChildren + 1], most[kChildren + 1];
+    least[kChildren] = kNoPoint;
+    most[kChildren] = -kNoPoint;
     for (int k = 0; k < kLatticePoints; ++k) {
-      least = std::min(least, value[k]);
-      most = std::max(most, value[k]);
+      least[kChildren] = std::min(least[kChildren], value[k]);
+      most[kChildren] = std::max(most[kChildren], value[k]);
     }
     for (int b = 0; b < kChildren; ++b) {
-      double child_least = kNoPoint, child_most = -kNoPoint;
+      least[b] = kNoPoint;
+      most[b] = -kNoPoint;
       for (int corner = 0; corner < kChildren; ++corner) {
         const double v = value[kLatticeCorner[b][corner]];
-        child_least = std::min(child_least, v);
-        child_most = std::max(child_most, v);
+        least[b] = std::min(least[b], v);
+        most[b] = std::max(most[b], v);
       }
-      child_lower[b] = lower_radius(child_least, child_most);
     }
-    return radius_range(least, most);
+    return split_radii(least, most, child_lower);
   }
   // Per axis and range: bounds()'s candidates as grid positions (0, 1, 2: lo, mid, hi; 3 + j:
   // the parent's j-th texel centre inside).
@@ -507,26 +543,22 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     in_most = out_most;
     in_stride = rest;
   }
-  std::pair<double, double> parent_bounds;
+  double least[kChildren + 1], most[kChildren + 1];
   for (int b = 0; b <= kChildren; ++b) {
-    double least = in_least[b], most = in_most[b];
+    least[b] = in_least[b];
+    most[b] = in_most[b];
     if (!takes[b]) {
-      least = kNoPoint;
-      most = -kNoPoint;
+      least[b] = kNoPoint;
+      most[b] = -kNoPoint;
       double box_lo[D], box_hi[D];
       box(b, box_lo, box_hi);
       for_each_texel(box_lo, box_hi, [&](double v) {
-        least = std::min(least, v);
-        most = std::max(most, v);
+        least[b] = std::min(least[b], v);
+        most[b] = std::max(most[b], v);
       });
     }
-    if (b == kChildren) {
-      parent_bounds = radius_range(least, most);
-    } else {
-      child_lower[b] = lower_radius(least, most);
-    }
   }
-  return parent_bounds;
+  return split_radii(least, most, child_lower);
 }
 
 }  // namespace pdsgen::detail
