@@ -235,15 +235,8 @@ class Sampler {
   static constexpr int kMaskLevel = Mask::kLevel;
   static constexpr int kMaskWords = Mask::kWords;
   static constexpr std::size_t kNoTail = ~std::size_t{0};
-  // The 3^D lattice of children's corners: digits of each point, and each child's corners.
-  static constexpr int kLatticePoints = D == 2 ? 9 : 27;
-  static constexpr std::array<std::array<int, D>, kLatticePoints> kLatticeDigit = [] {
-    std::array<std::array<int, D>, kLatticePoints> digit{};
-    for (int k = 0; k < kLatticePoints; ++k) {
-      for (int a = 0, rest = k; a < D; ++a, rest /= 3) digit[k][a] = rest % 3;
-    }
-    return digit;
-  }();
+  // Each child's corners, as bits over the 3^D lattice of all children's corners (the point
+  // with digit d_a on axis a is bit sum d_a * 3^a).
   static constexpr std::array<std::uint32_t, (1 << D)> kChildCorners = [] {
     std::array<std::uint32_t, (1 << D)> corners{};
     for (int child = 0; child < (1 << D); ++child) {
