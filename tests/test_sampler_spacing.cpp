@@ -348,7 +348,7 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
   // Some zeros (no point), ties and spread values.
   for (std::size_t i = 0; i < texels; ++i) {
     const std::uint64_t pick = next() % 8;
-    map->values.push_back(pick == 0 ? 0.0f
+    map->values.push_back(pick == 0   ? 0.0f
                           : pick == 1 ? 1.0f
                                       : static_cast<float>(0.05 + 2 * uniform()));
   }
@@ -405,7 +405,10 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
     for (int k = 0; k < 4; ++k) {
       double x[D];
       for (int a = 0; a < D; ++a) {
-        x[a] = k == 0 ? lo[a] : k == 1 ? mid[a] : k == 2 ? hi[a] : lo[a] + uniform() * (hi[a] - lo[a]);
+        x[a] = k == 0   ? lo[a]
+               : k == 1 ? mid[a]
+               : k == 2 ? hi[a]
+                        : lo[a] + uniform() * (hi[a] - lo[a]);
         if (boundary == Boundary::periodic) x[a] = std::fmod(x[a], p.extent[a]);
       }
       const double v = field.value_at(x), w = value_by_point<D>(p, x);

@@ -333,7 +333,8 @@ class SpacingField {
             load(key01 + kGridSide * kGridSide * same[2][i2], o01, t2.offset);
             double sum = 0;
             for (int c = 0; c < 8; ++c) sum += (w01[c & 3] * t2.weight[c >> 2]) * v[c];
-            value[i0 + count[0] * (i1 + count[1] * i2)] = std::min(std::max(sum, smallest), largest);
+            value[i0 + count[0] * (i1 + count[1] * i2)] =
+                std::min(std::max(sum, smallest), largest);
           }
         }
       }
