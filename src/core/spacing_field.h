@@ -17,32 +17,47 @@
 
 namespace pdsgen::detail {
 
-// The cube root of x > 0 (finite) from + - * / only, within a few ulp (tested against
+// The cube roots of x[0..N) > 0 (finite) from + - * / only, within a few ulp (tested against
 // std::cbrt): the exponent is split off by its bits, then Newton's iteration on the mantissa.
-inline double plain_cbrt(double x) {
-  assert(x > 0 && x <= std::numeric_limits<double>::max());
-  // Denormals first become normal numbers (2^54 = (2^18)^3).
-  double scale = 1.0;
-  if (x < 0x1.0p-1000) {
-    x *= 0x1.0p54;
-    scale = 0x1.0p-18;
+// The values' steps are interleaved, so that their divisions overlap; each value takes the same
+// steps as alone (plain_cbrt).
+template <int N>
+inline void plain_cbrt_n(const double* x, double* root) {
+  double m[N], y[N], power[N], scale[N];
+  for (int n = 0; n < N; ++n) {
+    double v = x[n];
+    assert(v > 0 && v <= std::numeric_limits<double>::max());
+    // Denormals first become normal numbers (2^54 = (2^18)^3).
+    scale[n] = 1.0;
+    if (v < 0x1.0p-1000) {
+      v *= 0x1.0p54;
+      scale[n] = 0x1.0p-18;
+    }
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    const int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+    // v = m * 2^(3k) with m in [1, 8): its cube root is cbrt(m) * 2^k.
+    const int k = exponent >= 0 ? exponent / 3 : -((-exponent + 2) / 3);
+    const std::uint64_t mantissa_bits = (bits & 0x000fffffffffffffULL) |
+                                        (static_cast<std::uint64_t>(exponent - 3 * k + 1023) << 52);
+    std::memcpy(&m[n], &mantissa_bits, sizeof m[n]);
+    // 2^k from its bits (-340 <= k <= 341, a normal number): what halving or doubling 1 gives.
+    const std::uint64_t power_bits = static_cast<std::uint64_t>(k + 1023) << 52;
+    std::memcpy(&power[n], &power_bits, sizeof power[n]);
+    // A linear first guess of cbrt on [1, 8) is within 30 %; six Newton steps take that below
+    // an ulp (the error squares at each step).
+    y[n] = 1.0 + (m[n] - 1.0) / 7.0;
   }
-  std::uint64_t bits;
-  std::memcpy(&bits, &x, sizeof bits);
-  const int exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
-  // x = m * 2^(3k) with m in [1, 8): its cube root is cbrt(m) * 2^k.
-  const int k = exponent >= 0 ? exponent / 3 : -((-exponent + 2) / 3);
-  const std::uint64_t mantissa_bits =
-      (bits & 0x000fffffffffffffULL) | (static_cast<std::uint64_t>(exponent - 3 * k + 1023) << 52);
-  double m;
-  std::memcpy(&m, &mantissa_bits, sizeof m);
-  // A linear first guess of cbrt on [1, 8) is within 30 %; six Newton steps take that below an
-  // ulp (the error squares at each step).
-  double y = 1.0 + (m - 1.0) / 7.0;
-  for (int i = 0; i < 6; ++i) y -= (y * y * y - m) / (3.0 * y * y);
-  double power = 1.0;
-  for (int i = 0; i < (k < 0 ? -k : k); ++i) power *= k < 0 ? 0.5 : 2.0;
-  return y * power * scale;
+  for (int i = 0; i < 6; ++i) {
+    for (int n = 0; n < N; ++n) y[n] -= (y[n] * y[n] * y[n] - m[n]) / (3.0 * y[n] * y[n]);
+  }
+  for (int n = 0; n < N; ++n) root[n] = y[n] * power[n] * scale[n];
+}
+
+inline double plain_cbrt(double x) {
+  double root;
+  plain_cbrt_n<1>(&x, &root);
+  return root;
 }
 
 // r from a density value w > 0: radius / w^(1/d), capped at radius_max.
@@ -89,14 +104,10 @@ class SpacingField {
       least = std::min(least, v);
       most = std::max(most, v);
     };
-    // Per axis: the texel centres strictly inside (lo, hi), as a first index and a count.
     std::int64_t first[D], inside[D];
     std::int64_t points = 1;
     for (int a = 0; a < D; ++a) {
-      const double u_lo = lo[a] / texel_[a] - 0.5, u_hi = hi[a] / texel_[a] - 0.5;
-      first[a] = static_cast<std::int64_t>(u_lo + 2.0) - 1;  // floor(u_lo) + 1
-      inside[a] = std::max<std::int64_t>(0, static_cast<std::int64_t>(u_hi + 2.0) - 1 - first[a]);
-      if (static_cast<double>(first[a] + inside[a] - 1) >= u_hi) --inside[a];  // u_hi a centre
+      centres_inside(lo[a] / texel_[a] - 0.5, hi[a] / texel_[a] - 0.5, first[a], inside[a]);
       points *= inside[a] + 2;
     }
     if (points <= kMostCandidates) {
@@ -104,9 +115,7 @@ class SpacingField {
       for (;;) {
         double x[D];
         for (int a = 0; a < D; ++a) {
-          x[a] = k[a] == 0   ? lo[a]
-                 : k[a] == 1 ? hi[a]
-                             : (static_cast<double>(first[a] + k[a] - 2) + 0.5) * texel_[a];
+          x[a] = k[a] == 0 ? lo[a] : k[a] == 1 ? hi[a] : centre(a, first[a] + k[a] - 2);
         }
         take(value_at(x));
         int a = 0;
@@ -118,6 +127,18 @@ class SpacingField {
     }
     return radius_range(least, most);
   }
+
+  // The bounds of r over the box [lo, hi] (the parent) and the lower bound of r over each of its
+  // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
+  // 1), into child_lower[c]. Bit for bit what bounds() gives for each box, except that where the
+  // map is multilinear on the parent the parent takes the 3^D lattice of the children's corners
+  // (the same extremes up to rounding). lo, mid and hi must be the very doubles of the boxes'
+  // faces (the sampler's dyadic corners give them exactly). The boxes' candidate points lie on
+  // one grid per axis (lo, mid, hi and the parent's texel centres), so each grid point is
+  // evaluated once and each box takes its own candidates from it; min and max do not depend on
+  // the order, and the grid's arithmetic is value_at's.
+  std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
+                                         double* child_lower) const;
 
   // The bounds of r from the least and the most map value over a box.
   std::pair<double, double> radius_range(double least, double most) const {
@@ -142,7 +163,15 @@ class SpacingField {
 
   // The interpolated map value at x (box coordinates), clamped into the range of the texels it
   // interpolates, so that it never leaves the range that bounds() takes.
-  double value_at(const double* x) const;
+  double value_at(const double* x) const {
+    AxisTerm term[D];
+    const AxisTerm* terms[D];
+    for (int a = 0; a < D; ++a) {
+      term[a] = axis_term(a, x[a]);
+      terms[a] = &term[a];
+    }
+    return interpolate(terms);
+  }
 
   // r from a map value (the density's largest value gives the smallest r).
   double to_radius(double value) const {
@@ -153,6 +182,176 @@ class SpacingField {
  private:
   // Points a box's bounds evaluate the map at, at most, before they take the texels instead.
   static constexpr std::int64_t kMostCandidates = D == 2 ? 16 : 27;
+  // Positions per axis of split_bounds' grid: lo, mid, hi and up to 9 (3D) or 13 (2D) texel
+  // centres inside the parent. With more, a half holds more centres than a box that takes
+  // candidates can (kMostCandidates), so the grid would serve few boxes: each box takes bounds().
+  static constexpr int kGridSide = D == 2 ? 16 : 12;
+  // The lattice of a split box's lo, mid and hi (axis 0 fastest), and the lattice points at
+  // the corners of each child.
+  static constexpr int kLatticePoints = D == 2 ? 9 : 27;
+  static constexpr std::array<std::array<int, (1 << D)>, (1 << D)> kLatticeCorner = [] {
+    std::array<std::array<int, (1 << D)>, (1 << D)> index{};
+    for (int child = 0; child < (1 << D); ++child) {
+      for (int corner = 0; corner < (1 << D); ++corner) {
+        for (int a = 0, weight = 1; a < D; ++a, weight *= 3) {
+          index[child][corner] += (((child >> a) & 1) + ((corner >> a) & 1)) * weight;
+        }
+      }
+    }
+    return index;
+  }();
+
+  // A split's results from each box's least and most map value (box b < 2^D child b, box 2^D
+  // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with the 3D
+  // density's cube roots taken together.
+  std::pair<double, double> split_radii(const double* least, const double* most,
+                                        double* child_lower) const {
+    constexpr int kChildren = 1 << D;
+    double value[kChildren + 2], r[kChildren + 2];
+    for (int b = 0; b < kChildren; ++b) value[b] = density_ ? most[b] : least[b];
+    value[kChildren] = density_ ? most[kChildren] : least[kChildren];
+    value[kChildren + 1] = density_ ? least[kChildren] : most[kChildren];
+    if (D == 3 && density_) {
+      double x[kChildren + 2], root[kChildren + 2];
+      for (int b = 0; b < kChildren + 2; ++b) x[b] = value[b] > 0 ? value[b] : 1.0;
+      plain_cbrt_n<kChildren + 2>(x, root);
+      for (int b = 0; b < kChildren + 2; ++b) {
+        r[b] = value[b] > 0 ? std::min(radius_ / root[b], radius_max_) : kNoPoint;
+      }
+    } else {
+      for (int b = 0; b < kChildren + 2; ++b) r[b] = to_radius(value[b]);
+    }
+    for (int b = 0; b < kChildren; ++b) child_lower[b] = r[b];
+    if (density_ && !(least[kChildren] > 0)) r[kChildren + 1] = radius_max_;
+    return {r[kChildren], r[kChildren + 1]};
+  }
+
+  // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
+  // between and their weights (1 - t, t). Points on a grid share it along each axis.
+  struct AxisTerm {
+    std::size_t offset[2];
+    double weight[2];
+  };
+  AxisTerm axis_term(int a, double x) const {
+    const double u = x / texel_[a] - 0.5;
+    // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
+    std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
+    double t = u - static_cast<double>(i);
+    std::int64_t j = i + 1;
+    if (periodic_) {
+      if (i < 0) i += n_[a];
+      if (j >= n_[a]) j -= n_[a];
+    } else if (i < 0 || j >= n_[a]) {
+      // Beyond the outermost texel centres: that texel's value.
+      i = j = i < 0 ? 0 : n_[a] - 1;
+      t = 0;
+    }
+    const auto offset = [&](std::int64_t k) {
+      return static_cast<std::size_t>(std::min(std::max(k, std::int64_t{0}), n_[a] - 1)) *
+             stride_[a];
+    };
+    const double f = std::min(std::max(t, 0.0), 1.0);
+    return {{offset(i), offset(j)}, {1.0 - f, f}};
+  }
+  // The value from each axis' term (terms[a] for axis a): for each corner in order, the weights
+  // multiplied over the axes in order, and the sum over the corners in order. interpolate_grid
+  // repeats this arithmetic, so that both give the same doubles.
+  double interpolate(const AxisTerm* const* terms) const {
+    double value = 0, smallest = kNoPoint, largest = -kNoPoint;
+    for (int corner = 0; corner < (1 << D); ++corner) {
+      double weight = terms[0]->weight[corner & 1];
+      std::size_t index = terms[0]->offset[corner & 1];
+      for (int a = 1; a < D; ++a) {
+        const int up = (corner >> a) & 1;
+        weight *= terms[a]->weight[up];
+        index += terms[a]->offset[up];
+      }
+      const double v = map_.values[index];
+      value += weight * v;
+      smallest = std::min(smallest, v);
+      largest = std::max(largest, v);
+    }
+    return std::min(std::max(value, smallest), largest);
+  }
+  // interpolate() at every point of the grid term[0][0..count[0]) x ... (axis 0 fastest in
+  // value[]). Points between the same texels (on a small box, all of them) share the texels'
+  // values and their extremes; in 3D the products of the first two axes' weights are shared
+  // along the third.
+  void interpolate_grid(const AxisTerm (*term)[kGridSide], const int* count, double* value) const {
+    // Per axis, the first position with the same two texels: points of equal classes on every
+    // axis interpolate the same texels.
+    int same[D][kGridSide];
+    for (int a = 0; a < D; ++a) {
+      for (int i = 0; i < count[a]; ++i) {
+        int j = 0;
+        while (term[a][j].offset[0] != term[a][i].offset[0] ||
+               term[a][j].offset[1] != term[a][i].offset[1]) {
+          ++j;
+        }
+        same[a][i] = j;
+      }
+    }
+    constexpr int kCorners = 1 << D;
+    double v[kCorners];
+    double smallest = kNoPoint, largest = -kNoPoint;
+    int loaded = -1;
+    const auto load = [&](int key, const std::size_t* base, const std::size_t* last) {
+      if (key == loaded) return;
+      loaded = key;
+      smallest = kNoPoint;
+      largest = -kNoPoint;
+      for (int c = 0; c < kCorners; ++c) {
+        v[c] = map_.values[base[c & (kCorners / 2 - 1)] + last[c / (kCorners / 2)]];
+        smallest = std::min(smallest, v[c]);
+        largest = std::max(largest, v[c]);
+      }
+    };
+    if constexpr (D == 2) {
+      for (int i0 = 0; i0 < count[0]; ++i0) {
+        const AxisTerm& t0 = term[0][i0];
+        for (int i1 = 0; i1 < count[1]; ++i1) {
+          const AxisTerm& t1 = term[1][i1];
+          load(same[0][i0] + kGridSide * same[1][i1], t0.offset, t1.offset);
+          double sum = 0;
+          for (int c = 0; c < 4; ++c) sum += (t0.weight[c & 1] * t1.weight[c >> 1]) * v[c];
+          value[i0 + count[0] * i1] = std::min(std::max(sum, smallest), largest);
+        }
+      }
+    } else {
+      static_assert(D == 3);
+      for (int i1 = 0; i1 < count[1]; ++i1) {
+        for (int i0 = 0; i0 < count[0]; ++i0) {
+          double w01[4];
+          std::size_t o01[4];
+          for (int c = 0; c < 4; ++c) {
+            w01[c] = term[0][i0].weight[c & 1] * term[1][i1].weight[c >> 1];
+            o01[c] = term[0][i0].offset[c & 1] + term[1][i1].offset[c >> 1];
+          }
+          const int key01 = same[0][i0] + kGridSide * same[1][i1];
+          for (int i2 = 0; i2 < count[2]; ++i2) {
+            const AxisTerm& t2 = term[2][i2];
+            load(key01 + kGridSide * kGridSide * same[2][i2], o01, t2.offset);
+            double sum = 0;
+            for (int c = 0; c < 8; ++c) sum += (w01[c & 3] * t2.weight[c >> 2]) * v[c];
+            value[i0 + count[0] * (i1 + count[1] * i2)] =
+                std::min(std::max(sum, smallest), largest);
+          }
+        }
+      }
+    }
+  }
+
+  // The texel centres strictly inside (u_lo, u_hi) (texel units less one half), as a
+  // first index and a count (the count is -1 where u_lo == u_hi is a centre: bounds() then
+  // takes lo alone on that axis).
+  static void centres_inside(double u_lo, double u_hi, std::int64_t& first, std::int64_t& inside) {
+    first = static_cast<std::int64_t>(u_lo + 2.0) - 1;  // floor(u_lo) + 1
+    inside = std::max<std::int64_t>(0, static_cast<std::int64_t>(u_hi + 2.0) - 1 - first);
+    if (static_cast<double>(first + inside - 1) >= u_hi) --inside;  // u_hi a centre
+  }
+  double centre(int a, std::int64_t index) const {
+    return (static_cast<double>(index) + 0.5) * texel_[a];
+  }
 
   // Calls visit(value) for every texel whose support (the open interval within one texel
   // width of its centre, wrapped or clamped to the edge texels) can meet [lo, hi], and a few
@@ -200,42 +399,167 @@ class SpacingField {
 };
 
 template <int D>
-double SpacingField<D>::value_at(const double* x) const {
-  std::int64_t lo[D], hi[D];
-  double f[D];
-  for (int a = 0; a < D; ++a) {
-    const double u = x[a] / texel_[a] - 0.5;
-    // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
-    std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
-    double t = u - static_cast<double>(i);
-    std::int64_t j = i + 1;
-    if (periodic_) {
-      if (i < 0) i += n_[a];
-      if (j >= n_[a]) j -= n_[a];
-    } else if (i < 0 || j >= n_[a]) {
-      // Beyond the outermost texel centres: that texel's value.
-      i = j = i < 0 ? 0 : n_[a] - 1;
-      t = 0;
-    }
-    lo[a] = std::min(std::max(i, std::int64_t{0}), n_[a] - 1);
-    hi[a] = std::min(std::max(j, std::int64_t{0}), n_[a] - 1);
-    f[a] = std::min(std::max(t, 0.0), 1.0);
-  }
-  double value = 0, smallest = kNoPoint, largest = -kNoPoint;
-  for (int corner = 0; corner < (1 << D); ++corner) {
-    double weight = 1;
-    std::size_t index = 0;
+std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const double* mid,
+                                                        const double* hi,
+                                                        double* child_lower) const {
+  constexpr int kChildren = 1 << D;
+  // On each axis a box spans one of three ranges: 0 [lo, mid], 1 [mid, hi], 2 [lo, hi]. Box
+  // b < kChildren is child b (range (b >> a) & 1 on axis a), box kChildren the parent (range 2).
+  const auto box = [&](int b, double* box_lo, double* box_hi) {
     for (int a = 0; a < D; ++a) {
-      const bool up = (corner >> a) & 1;
-      weight *= up ? f[a] : 1.0 - f[a];
-      index += static_cast<std::size_t>(up ? hi[a] : lo[a]) * stride_[a];
+      const int r = b == kChildren ? 2 : (b >> a) & 1;
+      box_lo[a] = r == 1 ? mid[a] : lo[a];
+      box_hi[a] = r == 0 ? mid[a] : hi[a];
     }
-    const double v = map_.values[index];
-    value += weight * v;
-    smallest = std::min(smallest, v);
-    largest = std::max(largest, v);
+  };
+  // Where the grid would be too large (a parent across many texels): bounds() of each box.
+  const auto each = [&] {
+    for (int b = 0; b < kChildren; ++b) {
+      double box_lo[D], box_hi[D];
+      box(b, box_lo, box_hi);
+      child_lower[b] = bounds(box_lo, box_hi).first;
+    }
+    return bounds(lo, hi);
+  };
+  if (multilinear_on(lo, hi)) {
+    // The parent takes the 3^D lattice of lo, mid and hi, each child its 2^D corners.
+    AxisTerm term[D][kGridSide];
+    int count[D];
+    for (int a = 0; a < D; ++a) {
+      term[a][0] = axis_term(a, lo[a]);
+      term[a][1] = axis_term(a, mid[a]);
+      term[a][2] = axis_term(a, hi[a]);
+      count[a] = 3;
+    }
+    double value[kLatticePoints];
+    interpolate_grid(term, count, value);
+    double least[kChildren + 1], most[kChildren + 1];
+    least[kChildren] = kNoPoint;
+    most[kChildren] = -kNoPoint;
+    for (int k = 0; k < kLatticePoints; ++k) {
+      least[kChildren] = std::min(least[kChildren], value[k]);
+      most[kChildren] = std::max(most[kChildren], value[k]);
+    }
+    for (int b = 0; b < kChildren; ++b) {
+      least[b] = kNoPoint;
+      most[b] = -kNoPoint;
+      for (int corner = 0; corner < kChildren; ++corner) {
+        const double v = value[kLatticeCorner[b][corner]];
+        least[b] = std::min(least[b], v);
+        most[b] = std::max(most[b], v);
+      }
+    }
+    return split_radii(least, most, child_lower);
   }
-  return std::min(std::max(value, smallest), largest);
+  // Per axis and range: bounds()'s candidates as grid positions (0, 1, 2: lo, mid, hi; 3 + j:
+  // the parent's j-th texel centre inside).
+  int list[D][3][kGridSide];
+  int length[D][3];
+  int count[D];
+  AxisTerm term[D][kGridSide];
+  std::int64_t points[3][D];  // candidates per range and axis
+  for (int a = 0; a < D; ++a) {
+    const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
+                         hi[a] / texel_[a] - 0.5};
+    std::int64_t first[3], inside[3];
+    centres_inside(u[0], u[1], first[0], inside[0]);
+    centres_inside(u[1], u[2], first[1], inside[1]);
+    centres_inside(u[0], u[2], first[2], inside[2]);
+    if (inside[2] > kGridSide - 3) return each();
+    const std::int64_t first_centre = first[2];
+    const std::int64_t centres = std::max<std::int64_t>(inside[2], 0);
+    for (int r = 0; r < 3; ++r) {
+      list[a][r][0] = r == 1 ? 1 : 0;
+      list[a][r][1] = r == 0 ? 1 : 2;
+      length[a][r] = static_cast<int>(inside[r] + 2);
+      for (int k = 2; k < length[a][r]; ++k) {
+        // A half's centres are among the parent's (the same u, and division is monotone).
+        const std::int64_t j = first[r] + (k - 2) - first[2];
+        if (j < 0 || j >= inside[2]) return each();
+        list[a][r][k] = 3 + static_cast<int>(j);
+      }
+    }
+    for (int r = 0; r < 3; ++r) points[r][a] = length[a][r];
+    count[a] = 3 + static_cast<int>(centres);
+    term[a][0] = axis_term(a, lo[a]);
+    term[a][1] = axis_term(a, mid[a]);
+    term[a][2] = axis_term(a, hi[a]);
+    for (int j = 0; j < centres; ++j) term[a][3 + j] = axis_term(a, centre(a, first_centre + j));
+  }
+  // Which boxes take candidates (the others take texels, as in bounds()).
+  bool takes[kChildren + 1];
+  std::int64_t total = 0, grid_points = 1;
+  for (int a = 0; a < D; ++a) grid_points *= count[a];
+  for (int b = 0; b <= kChildren; ++b) {
+    std::int64_t n = 1;
+    for (int a = 0; a < D; ++a) n *= points[b == kChildren ? 2 : (b >> a) & 1][a];
+    takes[b] = n <= kMostCandidates;
+    if (takes[b]) total += n;
+  }
+  // A grid with many points no box takes (boxes taking different centres) costs more than the
+  // boxes' own candidates.
+  if (grid_points > total) return each();
+  constexpr int kMostGridPoints = (kChildren + 1) * static_cast<int>(kMostCandidates);
+  double value[kMostGridPoints];
+  interpolate_grid(term, count, value);
+
+  // Min and max over each box's candidates, one axis at a time, the slowest axis of value[]
+  // first so that each candidate's row is contiguous (min and max do not depend on the order).
+  // After axis a, one array per prefix (the ranges of axes a..D-1: a child's bits b >> a, then
+  // the parent), over the grid of the remaining axes.
+  double least_buf[2][kMostGridPoints], most_buf[2][kMostGridPoints];
+  const double* in_least = value;
+  const double* in_most = value;
+  int in_stride = static_cast<int>(grid_points);
+  int rest = static_cast<int>(grid_points);
+  for (int a = D - 1; a >= 0; --a) {
+    rest /= count[a];
+    double* out_least = least_buf[a & 1];
+    double* out_most = most_buf[a & 1];
+    const int done = D - a;
+    const int prefixes = (1 << done) + 1;
+    for (int q = 0; q < prefixes; ++q) {
+      const bool parent = q == prefixes - 1;
+      const int r = parent ? 2 : q & 1;
+      const int source = a == D - 1 ? 0 : parent ? 1 << (done - 1) : q >> 1;
+      const double* s_least = in_least + source * in_stride;
+      const double* s_most = in_most + source * in_stride;
+      double* o_least = out_least + q * rest;
+      double* o_most = out_most + q * rest;
+      const int* positions = list[a][r];
+      for (int j = 0; j < rest; ++j) {
+        o_least[j] = s_least[positions[0] * rest + j];
+        o_most[j] = s_most[positions[0] * rest + j];
+      }
+      for (int k = 1; k < length[a][r]; ++k) {
+        const double* p_least = s_least + positions[k] * rest;
+        const double* p_most = s_most + positions[k] * rest;
+        for (int j = 0; j < rest; ++j) {
+          o_least[j] = std::min(o_least[j], p_least[j]);
+          o_most[j] = std::max(o_most[j], p_most[j]);
+        }
+      }
+    }
+    in_least = out_least;
+    in_most = out_most;
+    in_stride = rest;
+  }
+  double least[kChildren + 1], most[kChildren + 1];
+  for (int b = 0; b <= kChildren; ++b) {
+    least[b] = in_least[b];
+    most[b] = in_most[b];
+    if (!takes[b]) {
+      least[b] = kNoPoint;
+      most[b] = -kNoPoint;
+      double box_lo[D], box_hi[D];
+      box(b, box_lo, box_hi);
+      for_each_texel(box_lo, box_hi, [&](double v) {
+        least[b] = std::min(least[b], v);
+        most[b] = std::max(most[b], v);
+      });
+    }
+  }
+  return split_radii(least, most, child_lower);
 }
 
 }  // namespace pdsgen::detail
