@@ -11,6 +11,10 @@
 #include <cstring>
 #include <limits>
 
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+#include <emmintrin.h>
+#endif
+
 #include "box_mask.h"
 
 namespace pdsgen::detail {
@@ -36,22 +40,8 @@ class PackedCover {
 
   // Packs `cover`, in place when its size in words is unchanged.
   void pack(const Cover& cover) {
-    static_assert(kMaskWords * 4 == 32, "a quarter flag per 16 bits of the mask");
-    std::uint64_t flags = 0;
-    std::uint16_t quarter[kMaskWords * 4];
-    std::size_t quarters = 0;
-    // Without a branch per quarter (which ones are empty is unpredictable): each is written, and
-    // the count moves past it only when it is not empty.
-    for (int k = 0; k < kMaskWords; ++k) {
-      const std::uint64_t word = cover.mask[k];
-      for (int q = 0; q < 4; ++q) {
-        const auto part = static_cast<std::uint16_t>(word >> (16 * q));
-        const bool set = part != 0;
-        flags |= std::uint64_t{set} << (4 * k + q);
-        quarter[quarters] = part;
-        quarters += set;
-      }
-    }
+    const std::uint32_t flags = nonzero_quarters(cover.mask);
+    const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
     const std::size_t tail = cover.tail.size();
     assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
     const std::size_t words = packed_words(quarters, tail);
@@ -61,14 +51,19 @@ class PackedCover {
       blob_ = new std::uint64_t[words];
     }
     blob_[words - 1] = 0;  // the padding: no byte of the block is left undefined
-    blob_[0] = seen_bits(cover.seen) | flags << 32;
+    blob_[0] = seen_bits(cover.seen) | std::uint64_t{flags} << 32;
     auto* bytes = reinterpret_cast<unsigned char*>(blob_) + 8;
     const std::uint32_t counts =
         cover.boxes | std::min<std::uint32_t>(static_cast<std::uint32_t>(tail), kLongTail) << 10;
     std::memcpy(bytes, &counts, sizeof counts);
     bytes += sizeof counts;
-    std::memcpy(bytes, quarter, 2 * quarters);
-    bytes += 2 * quarters;
+    // The quarters that are not empty, in order: a pass per quarter kept, not per quarter.
+    for (std::uint32_t f = flags; f != 0; f &= f - 1) {
+      const int bit = __builtin_ctz(f);
+      const std::uint16_t part = quarter_of(cover.mask, bit);
+      std::memcpy(bytes, &part, sizeof part);
+      bytes += sizeof part;
+    }
     if (tail >= kLongTail) {
       const auto length = static_cast<std::uint32_t>(tail);
       std::memcpy(bytes, &length, sizeof length);
@@ -136,6 +131,42 @@ class PackedCover {
   static constexpr std::size_t kHeadBytes = 12;
   // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
   static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
+
+  // Bit 4 k + q set when quarter q of mask word k is not empty.
+  static std::uint32_t nonzero_quarters(const std::uint64_t* mask) {
+    static_assert(kMaskWords * 4 == 32, "a quarter flag per 16 bits of the mask");
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // x86 is little-endian: 16-bit lane 4 k + q of the mask is quarter q of word k. The lanes'
+    // equality to zero, narrowed to bytes, then one bit per byte.
+    const __m128i zero = _mm_setzero_si128();
+    const auto empty = [&](int k) {
+      return _mm_cmpeq_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mask + k)), zero);
+    };
+    const auto low = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(empty(0), empty(2))));
+    const auto high = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(empty(4), empty(6))));
+    return ~(low | high << 16);
+#else
+    std::uint32_t flags = 0;
+    for (int k = 0; k < kMaskWords; ++k) {
+      for (int q = 0; q < 4; ++q) {
+        flags |= std::uint32_t{static_cast<std::uint16_t>(mask[k] >> (16 * q)) != 0} << (4 * k + q);
+      }
+    }
+    return flags;
+#endif
+  }
+
+  // Quarter `bit` % 4 of mask word `bit` / 4; on a little-endian machine the mask's 16-bit unit
+  // `bit`, read in one load.
+  static std::uint16_t quarter_of(const std::uint64_t* mask, int bit) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    std::uint16_t part;
+    std::memcpy(&part, reinterpret_cast<const unsigned char*>(mask) + 2 * bit, sizeof part);
+    return part;
+#else
+    return static_cast<std::uint16_t>(mask[bit / 4] >> (16 * (bit % 4)));
+#endif
+  }
 
   static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
     const std::size_t bytes = kHeadBytes + 2 * quarters +
