@@ -57,7 +57,11 @@ TestCover<V> random_cover(pdsgen::SplitMix64& rng) {
   for (std::size_t k = 0; k < tail; ++k) {
     TestSubCell<V> s;
     s.level = static_cast<std::uint32_t>(4 + rng.next() % (kLevels - 4));
-    for (std::uint32_t& c : s.lo) c = static_cast<std::uint32_t>(rng.next());
+    // A corner at level l is a multiple of 2^(32 - l) (the level's side in fixed point).
+    for (std::uint32_t& c : s.lo) {
+      const auto bits = static_cast<std::uint32_t>(rng.next());
+      c = s.level == 32 ? bits : bits >> (32 - s.level) << (32 - s.level);
+    }
     if constexpr (V) s.r_lo = 0.5 + static_cast<double>(rng.next() % 1000) / 7;
     cover.tail.push_back(s);
   }

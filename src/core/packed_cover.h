@@ -16,6 +16,7 @@
 #endif
 
 #include "box_mask.h"
+#include "sampler_model.h"
 
 namespace pdsgen::detail {
 
@@ -42,7 +43,8 @@ class PackedCover {
   void pack(const Cover& cover) {
     const std::uint32_t flags = nonzero_quarters(cover.mask);
     const auto quarters = static_cast<std::size_t>(Mask::popcount(flags));
-    const std::size_t tail = cover.tail.size();
+    std::size_t tail = 0;  // the tail's packed bytes
+    for (const SubCell& s : cover.tail) tail += subcell_bytes(s.level);
     assert(tail <= 0xffffffffu && cover.boxes <= static_cast<std::uint32_t>(Mask::kBoxes));
     const std::size_t words = packed_words(quarters, tail);
     if (!blob_ || packed_words(blob_) != words) {
@@ -69,12 +71,7 @@ class PackedCover {
       std::memcpy(bytes, &length, sizeof length);
       bytes += sizeof length;
     }
-    for (const SubCell& s : cover.tail) {
-      std::memcpy(bytes, s.lo.data(), 3 * sizeof(std::uint32_t));
-      bytes[12] = static_cast<unsigned char>(s.level);
-      if constexpr (V) std::memcpy(bytes + 13, &s.r_lo, sizeof s.r_lo);
-      bytes += kPackedSubCell;
-    }
+    for (const SubCell& s : cover.tail) bytes = put_subcell(bytes, s);
   }
 
   // Gives the block back (the cell is done).
@@ -103,12 +100,10 @@ class PackedCover {
     if (tail >= kLongTail) bytes += sizeof(std::uint32_t);
     const std::uint32_t boxes = packed_counts(blob_) & 0x3ff;
     double measure = static_cast<int>(boxes) * box_measure;
-    cover.tail.resize(tail);
-    for (SubCell& s : cover.tail) {
-      std::memcpy(s.lo.data(), bytes, 3 * sizeof(std::uint32_t));
-      s.level = bytes[12];
-      if constexpr (V) std::memcpy(&s.r_lo, bytes + 13, sizeof s.r_lo);
-      bytes += kPackedSubCell;
+    cover.tail.clear();
+    for (const unsigned char* const end = bytes + tail; bytes != end;) {
+      SubCell& s = cover.tail.emplace_back();
+      bytes = get_subcell(bytes, s);
       measure += level_measure[s.level];
     }
     cover.boxes = boxes;
@@ -125,12 +120,96 @@ class PackedCover {
   static constexpr int kMaskWords = Mask::kWords;
   // The packed form. Word 0: bits 0-31 `seen` as a float, bit 32 + 4 k + q set when quarter q
   // of mask word k (two rows of 8 boxes) is not empty. Bytes 8-11: the box count (10 bits) and
-  // the tail's length (22 bits; all ones: the length is a 32-bit word after the quarters). Then
-  // the quarters that are not empty, 2 bytes each, and the tail.
+  // the tail's length in bytes (22 bits; all ones: the length is a 32-bit word after the
+  // quarters). Then the quarters that are not empty, 2 bytes each, and the tail's sub-cells in
+  // order (put_subcell).
   static constexpr std::uint32_t kLongTail = (std::uint32_t{1} << 22) - 1;
   static constexpr std::size_t kHeadBytes = 12;
-  // A packed sub-cell: its corner, its level in a byte (and with a map its bound).
-  static constexpr std::size_t kPackedSubCell = 3 * sizeof(std::uint32_t) + 1 + (V ? 8 : 0);
+
+  // A packed sub-cell: its level in a byte, its corner, and with a map its bound. A corner at
+  // level l is a multiple of the level's side, 2^(kMaxLevel - l) fixed-point units, so each
+  // coordinate keeps only its top l bits: in one byte up to level 8 (where nearly every sub-cell
+  // is: 4 bytes instead of 13), two up to 16, else all four.
+  static_assert(kMaxLevel == 32, "a corner coordinate is 32 bits of fixed point");
+  static std::size_t coordinate_bytes(std::uint32_t level) {
+    return 1 + (level > 8) + 2 * static_cast<std::size_t>(level > 16);
+  }
+  static std::size_t subcell_bytes(std::uint32_t level) {
+    return 1 + 3 * coordinate_bytes(level) + (V ? sizeof(double) : 0);
+  }
+  static unsigned char* put_subcell(unsigned char* bytes, const SubCell& s) {
+    const std::uint32_t level = s.level;
+    assert(level > 0 && level <= static_cast<std::uint32_t>(kMaxLevel));
+    const std::uint32_t shift = static_cast<std::uint32_t>(kMaxLevel) - level;
+    assert(level == 32 || ((s.lo[0] | s.lo[1] | s.lo[2]) & ((std::uint32_t{1} << shift) - 1)) == 0);
+    if (level <= 8) {
+      // The level and the three top bytes, in one 4-byte store (little-endian order).
+      const std::uint32_t record = level | (s.lo[0] >> shift) << 8 | (s.lo[1] >> shift) << 16 |
+                                   (s.lo[2] >> shift) << 24;
+      put_le32(bytes, record);
+      bytes += 4;
+    } else if (level <= 16) {
+      *bytes++ = static_cast<unsigned char>(level);
+      for (const std::uint32_t c : s.lo) {
+        const auto top = static_cast<std::uint16_t>(c >> shift);
+        bytes[0] = static_cast<unsigned char>(top);
+        bytes[1] = static_cast<unsigned char>(top >> 8);
+        bytes += 2;
+      }
+    } else {
+      *bytes++ = static_cast<unsigned char>(level);
+      std::memcpy(bytes, s.lo.data(), 3 * sizeof(std::uint32_t));
+      bytes += 3 * sizeof(std::uint32_t);
+    }
+    if constexpr (V) {
+      std::memcpy(bytes, &s.r_lo, sizeof s.r_lo);
+      bytes += sizeof s.r_lo;
+    }
+    return bytes;
+  }
+  static const unsigned char* get_subcell(const unsigned char* bytes, SubCell& s) {
+    const std::uint32_t level = bytes[0];
+    const std::uint32_t shift = static_cast<std::uint32_t>(kMaxLevel) - level;
+    s.level = level;
+    if (level <= 8) {
+      const std::uint32_t record = get_le32(bytes);
+      for (int a = 0; a < 3; ++a) s.lo[a] = (record >> (8 * a + 8) & 0xff) << shift;
+      bytes += 4;
+    } else if (level <= 16) {
+      ++bytes;
+      for (std::uint32_t& c : s.lo) {
+        c = (std::uint32_t{bytes[0]} | std::uint32_t{bytes[1]} << 8) << shift;
+        bytes += 2;
+      }
+    } else {
+      std::memcpy(s.lo.data(), bytes + 1, 3 * sizeof(std::uint32_t));
+      bytes += 1 + 3 * sizeof(std::uint32_t);
+    }
+    if constexpr (V) {
+      std::memcpy(&s.r_lo, bytes, sizeof s.r_lo);
+      bytes += sizeof s.r_lo;
+    }
+    return bytes;
+  }
+  // Four bytes, least significant first, whatever the machine's order (one move on x86).
+  static void put_le32(unsigned char* bytes, std::uint32_t v) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    std::memcpy(bytes, &v, sizeof v);
+#else
+    for (int k = 0; k < 4; ++k) bytes[k] = static_cast<unsigned char>(v >> (8 * k));
+#endif
+  }
+  static std::uint32_t get_le32(const unsigned char* bytes) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    std::uint32_t v;
+    std::memcpy(&v, bytes, sizeof v);
+    return v;
+#else
+    std::uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) v |= std::uint32_t{bytes[k]} << (8 * k);
+    return v;
+#endif
+  }
 
   // Bit 4 k + q set when quarter q of mask word k is not empty.
   static std::uint32_t nonzero_quarters(const std::uint64_t* mask) {
@@ -170,8 +249,7 @@ class PackedCover {
 
   static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
     const std::size_t bytes = kHeadBytes + 2 * quarters +
-                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) +
-                              tail * kPackedSubCell;
+                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) + tail;
     return (bytes + 7) / 8;
   }
   static std::uint32_t packed_counts(const std::uint64_t* blob) {
