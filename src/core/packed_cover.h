@@ -144,8 +144,8 @@ class PackedCover {
     assert(level == 32 || ((s.lo[0] | s.lo[1] | s.lo[2]) & ((std::uint32_t{1} << shift) - 1)) == 0);
     if (level <= 8) {
       // The level and the three top bytes, in one 4-byte store (little-endian order).
-      const std::uint32_t record = level | (s.lo[0] >> shift) << 8 | (s.lo[1] >> shift) << 16 |
-                                   (s.lo[2] >> shift) << 24;
+      const std::uint32_t record =
+          level | (s.lo[0] >> shift) << 8 | (s.lo[1] >> shift) << 16 | (s.lo[2] >> shift) << 24;
       put_le32(bytes, record);
       bytes += 4;
     } else if (level <= 16) {
@@ -221,8 +221,10 @@ class PackedCover {
     const auto empty = [&](int k) {
       return _mm_cmpeq_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(mask + k)), zero);
     };
-    const auto low = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(empty(0), empty(2))));
-    const auto high = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(empty(4), empty(6))));
+    const auto low =
+        static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(empty(0), empty(2))));
+    const auto high =
+        static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(empty(4), empty(6))));
     return ~(low | high << 16);
 #else
     std::uint32_t flags = 0;
@@ -248,8 +250,8 @@ class PackedCover {
   }
 
   static std::size_t packed_words(std::size_t quarters, std::size_t tail) {
-    const std::size_t bytes = kHeadBytes + 2 * quarters +
-                              (tail < kLongTail ? 0 : sizeof(std::uint32_t)) + tail;
+    const std::size_t bytes =
+        kHeadBytes + 2 * quarters + (tail < kLongTail ? 0 : sizeof(std::uint32_t)) + tail;
     return (bytes + 7) / 8;
   }
   static std::uint32_t packed_counts(const std::uint64_t* blob) {
