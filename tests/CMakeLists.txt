@@ -19,6 +19,7 @@ add_executable(pdsgen_tests
   test_sampler_statistics.cpp
   test_sampler_spacing.cpp
   test_cover_geometry.cpp
+  test_cell_grid.cpp
   test_plain_exp.cpp
 )
 # The core's own units (cover_geometry.h, plain_exp.h) by name, from its source folder.

@@ -109,6 +109,71 @@ class CellGrid {
     }
   }
 
+  // As for_each_neighbour, with a third argument: the neighbour's index n in offset(n), its
+  // offset from the cell whether or not the neighbourhood wraps.
+  template <typename Visit>
+  void for_each_neighbour_offset(std::int64_t c, const Index& i, Visit&& visit) const {
+    static const std::array<double, D> kNoShift{};
+    if (interior(i)) {
+      for (std::size_t n = 0; n < flat_offsets_.size(); ++n) visit(c + flat_offsets_[n], kNoShift, n);
+      return;
+    }
+    for (std::size_t n = 0; n < offsets_.size(); ++n) {
+      std::int64_t j = 0;
+      std::array<double, D> shift;
+      bool inside = true;
+      for (int a = 0; a < D; ++a) {
+        const std::size_t e = static_cast<std::size_t>(i[a] + offsets_[n][a] + reach_[a]);
+        const std::int64_t x = wrap_cell_[a][e];
+        inside = inside && x >= 0;
+        j += x * stride_[a];
+        shift[a] = wrap_shift_[a][e];
+      }
+      assert(!inside || (j >= 0 && static_cast<std::uint64_t>(j) < count_));
+      if (inside) visit(j, shift, n);
+    }
+  }
+  // Neighbour n's offset from the cell, in cells per axis.
+  const std::array<int, D>& offset(std::size_t n) const { return offsets_[n]; }
+
+  // Bins of a cell: the cell cut into k equal boxes per axis, numbered x fastest. The bin of a
+  // point at box coordinates x (rounded into the cell: x is within a few ulp of cell i).
+  std::size_t bin_of(const Index& i, const double* x, int k) const {
+    std::size_t bin = 0;
+    for (int a = D - 1; a >= 0; --a) {
+      const double u = (x[a] - static_cast<double>(i[a]) * side_[a]) / side_[a] * k;
+      const int b = std::clamp(static_cast<int>(u), 0, k - 1);
+      bin = bin * static_cast<std::size_t>(k) + static_cast<std::size_t>(b);
+    }
+    return bin;
+  }
+  // For every neighbour n and bin b (entry n * k^D + b): the squared gap from a cell's box to
+  // bin b of neighbour n, less a margin for the rounding of bin_of() and of the images (the
+  // neighbour's points shifted into the cell's frame, whose error is a few ulp of the extent),
+  // so that it never exceeds the squared gap of such an image computed per axis as
+  // max(-y, y - side, 0).
+  std::vector<double> bin_gaps2(int k) const {
+    std::size_t bins = 1;
+    for (int a = 0; a < D; ++a) bins *= static_cast<std::size_t>(k);
+    std::vector<double> gaps(offsets_.size() * bins);
+    for (std::size_t n = 0; n < offsets_.size(); ++n) {
+      for (std::size_t bin = 0; bin < bins; ++bin) {
+        double gap2 = 0;
+        std::size_t rest = bin;
+        for (int a = 0; a < D; ++a) {
+          const double width = side_[a] / k;
+          const double lo = offsets_[n][a] * side_[a] + static_cast<double>(rest % static_cast<std::size_t>(k)) * width;
+          rest /= static_cast<std::size_t>(k);
+          const double margin = 1e-9 * side_[a] + 1e-12 * extent_[a];
+          const double gap = std::max(std::max(lo - side_[a], -(lo + width)) - margin, 0.0);
+          gap2 += gap * gap;
+        }
+        gaps[n * bins + bin] = gap2;
+      }
+    }
+    return gaps;
+  }
+
  private:
   // Neighbour offsets: every cell offset whose box can hold a point within R of the cell.
   void build_offsets(double radius2) {

@@ -32,6 +32,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <limits>
@@ -127,6 +128,7 @@ class Sampler {
     if constexpr (V) {
       field_.emplace(params, detail::spacing_bounds(params).r_max);
       sum_rule_ = params.conflict == ConflictRule::sum;
+      init_bins(params);
     }
     cell_volume_ = grid_.cell_volume();
     cell_count_ = grid_.count();
@@ -175,9 +177,15 @@ class Sampler {
     // small VM).
     time_.reset(new std::atomic<double>[cell_count_]);
     state_.reset(new std::uint32_t[cell_count_]);
-    head_.reset(new std::uint32_t[cell_count_]);
+    head_.reset(new std::uint32_t[cell_count_ * bins_]);
     if (concurrent_) claim_.reset(new std::atomic<std::uint8_t>[cell_count_]);
-    if constexpr (V) cell_r_.reset(new std::pair<double, double>[cell_count_]);
+    if constexpr (V) {
+      cell_r_.reset(new std::pair<double, double>[cell_count_]);
+      if (bins_ > 1) {
+        bin_r_.reset(new float[cell_count_ * bins_]);
+        bin_occupied_.reset(new BinBits[cell_count_]);
+      }
+    }
     run_workers([&](Worker& w, unsigned slab) {
       const auto [begin, end] = slab_range(slab);
       for (std::int64_t c = begin; c < end; ++c) {
@@ -185,10 +193,10 @@ class Sampler {
         if constexpr (V) {
           // A cell where the density is 0 everywhere has no free space: it never proposes.
           cell_r_[c] = cell_bounds(grid_.unflatten(c));
+          clear_bins(c);
           if (cell_r_[c].first == kInfinity) {
             time_[c].store(kInfinity, std::memory_order_relaxed);
             state_[c] = kDone;
-            head_[c] = kNoPoint;
             if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
             continue;
           }
@@ -196,7 +204,7 @@ class Sampler {
         SplitMix64 first = streams_.first(c);
         time_[c].store(first.exponential() / cell_volume_, std::memory_order_relaxed);
         state_[c] = kFresh;
-        head_[c] = kNoPoint;
+        if constexpr (!V) head_[c] = kNoPoint;
         if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
       }
     });
@@ -337,6 +345,7 @@ class Sampler {
     Cover unpacked;                  // 3D: the visited cell's cover, unpacked from its slot
     std::array<double, D> origin{};  // with a map: the visited cell's corner in box coordinates
     double r_hi = 0;                 // and the largest r over it
+    std::uint32_t kept_point = 0;    // with a map: the point keep() kept last
     std::uint32_t next_point = 0;    // the next id of the worker's block
     std::uint32_t block_end = 0;     // one past the block's last id
     std::uint64_t kept = 0;
@@ -547,6 +556,8 @@ class Sampler {
     state_.reset();
     claim_.reset();
     cell_r_.reset();
+    bin_r_.reset();
+    bin_occupied_.reset();
     covers_.clear();
     const std::uint64_t total = kept_points();
     for (Worker& w : workers_) w = Worker(0);
@@ -564,9 +575,27 @@ class Sampler {
     std::vector<std::uint32_t> cell_points(max_per_cell_);
     for (std::uint64_t c = 0; c < cell_count_; ++c) {
       std::size_t n = 0;
-      for (std::uint32_t p = head_[c]; p != kNoPoint; p = block(p).next[offset(p)]) {
-        assert(n < max_per_cell_);
-        cell_points[n++] = p;
+      if constexpr (V) {
+        // The cell's bins, merged newest first as one list would hold them (a cell's times are
+        // distinct: each proposal comes later than the one before).
+        for (std::size_t bin = 0; bin < bins_; ++bin) {
+          for (std::uint32_t p = head_[c * bins_ + bin]; p != kNoPoint;
+               p = block(p).next[offset(p)]) {
+            assert(n < max_per_cell_);
+            cell_points[n++] = p;
+          }
+        }
+        if (bins_ > 1) {
+          std::sort(cell_points.begin(), cell_points.begin() + static_cast<std::ptrdiff_t>(n),
+                    [&](std::uint32_t p, std::uint32_t q) {
+                      return block(p).time[offset(p)] > block(q).time[offset(q)];
+                    });
+        }
+      } else {
+        for (std::uint32_t p = head_[c]; p != kNoPoint; p = block(p).next[offset(p)]) {
+          assert(n < max_per_cell_);
+          cell_points[n++] = p;
+        }
       }
       while (n > 0) {
         const std::uint32_t p = cell_points[--n];
@@ -601,6 +630,34 @@ class Sampler {
     }
     ++w.kept;
     return w.next_point++;
+  }
+
+  // A bit per bin of a cell: at most 4 bins per axis.
+  using BinBits = std::conditional_t<D == 2, std::uint16_t, std::uint64_t>;
+  // With a map, a cell's points are kept in bins (detail::point_bins_per_axis, CellGrid::bin_of),
+  // a list each, and each bin with a bound of the r of its points, so that gather() can skip the
+  // bins of the neighbours that no point of the visited cell can conflict with.
+  void init_bins(const SamplerParams& params) {
+    bins_axis_ = detail::point_bins_per_axis(params);
+    if (const char* e = std::getenv("PDSGEN_BINS")) bins_axis_ = std::atoi(e);  // TEMP
+    bins_ = 1;
+    for (int a = 0; a < D; ++a) bins_ *= static_cast<std::size_t>(bins_axis_);
+    assert(bins_ <= sizeof(BinBits) * 8);
+    if (bins_ > 1) bin_gap2_ = grid_.bin_gaps2(bins_axis_);
+  }
+  void clear_bins(std::int64_t c) {
+    const std::size_t first = static_cast<std::size_t>(c) * bins_;
+    for (std::size_t bin = first; bin < first + bins_; ++bin) head_[bin] = kNoPoint;
+    if (bins_ > 1) {
+      std::fill(bin_r_.get() + first, bin_r_.get() + first + bins_, 0.0f);
+      bin_occupied_[c] = 0;
+    }
+  }
+  // The least float at or above r: a bin's bound of r in half the bytes.
+  static float float_above(double r) {
+    float f = static_cast<float>(r);
+    if (static_cast<double>(f) < r) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+    return f;
   }
 
   // --- Claims: exclusive visits when several workers run -------------------------------------
@@ -757,8 +814,9 @@ class Sampler {
       // reach(r_hi, r(y)), r_hi the largest r over the cell, with a relative margin of 1e-9 for
       // the rounding of the returned coordinates and of r. The others can neither exclude a dart
       // of the cell nor cover any of it, and with a map they are most of the neighbourhood.
-      const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
-        for (std::uint32_t point = head_[j]; point != kNoPoint;) {
+      const auto walk = [&](std::int64_t j, const std::array<double, D>& shift,
+                            std::uint32_t point) {
+        while (point != kNoPoint) {
           const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
           const std::size_t k = offset(point);
           Image& image = images[count];
@@ -777,8 +835,32 @@ class Sampler {
           if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
         }
       };
-      add(m, std::array<double, D>{});
-      grid_.for_each_neighbour(m, im, add);
+      if (bins_ == 1) {
+        walk(m, std::array<double, D>{}, head_[m]);
+        grid_.for_each_neighbour(m, im, [&](std::int64_t j, const std::array<double, D>& shift) {
+          walk(j, shift, head_[j]);
+        });
+        return count;
+      }
+      // With bins, only the occupied ones; a neighbour's bin is skipped when even the largest r
+      // of its points leaves it out of reach: its box is no nearer to the cell than bin_gap2_,
+      // so none of its points could pass the test above. The images are the same set as
+      // without bins, in another order, which nothing that uses them depends on.
+      const std::size_t own = static_cast<std::size_t>(m) * bins_;
+      for (BinBits bits = bin_occupied_[m]; bits != 0; bits &= bits - 1) {
+        walk(m, std::array<double, D>{}, head_[own + static_cast<std::size_t>(__builtin_ctzll(bits))]);
+      }
+      grid_.for_each_neighbour_offset(
+          m, im, [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n) {
+            const std::size_t first = static_cast<std::size_t>(j) * bins_;
+            const double* gap2 = bin_gap2_.data() + n * bins_;
+            for (BinBits bits = bin_occupied_[j]; bits != 0; bits &= bits - 1) {
+              const auto bin = static_cast<std::size_t>(__builtin_ctzll(bits));
+              const double r = reach(w.r_hi, static_cast<double>(bin_r_[first + bin]));
+              if (gap2[bin] >= r * r * (1 + 1e-9)) continue;
+              walk(j, shift, head_[first + bin]);
+            }
+          });
     } else {
       const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
         for (std::uint32_t point = head_[j]; point != kNoPoint;) {
@@ -1388,12 +1470,27 @@ class Sampler {
     PointBlock<D, V>& b = block(point);
     const std::size_t k = offset(point);
     for (int a = 0; a < D; ++a) b.x[k * D + a] = x[a];
-    if constexpr (V) b.r[k] = rx;
-    // A cell keeps its points in time order (its list is newest first).
-    assert(head_[m] == kNoPoint || block(head_[m]).time[offset(head_[m])] < time_of(m));
     b.time[k] = time_of(m);
-    b.next[k] = head_[m];
-    head_[m] = point;
+    if constexpr (V) {
+      b.r[k] = rx;
+      // The point goes to its bin's list (newest first), whose bound of r it may raise.
+      const std::size_t bin =
+          static_cast<std::size_t>(m) * bins_ +
+          (bins_ == 1 ? 0 : grid_.bin_of(grid_.unflatten(m), x.data(), bins_axis_));
+      assert(head_[bin] == kNoPoint || block(head_[bin]).time[offset(head_[bin])] < time_of(m));
+      b.next[k] = head_[bin];
+      head_[bin] = point;
+      if (bins_ > 1) {
+        bin_r_[bin] = std::max(bin_r_[bin], float_above(rx));
+        bin_occupied_[m] |= BinBits{1} << (bin - static_cast<std::size_t>(m) * bins_);
+      }
+      w.kept_point = point;
+    } else {
+      // A cell keeps its points in time order (its list is newest first).
+      assert(head_[m] == kNoPoint || block(head_[m]).time[offset(head_[m])] < time_of(m));
+      b.next[k] = head_[m];
+      head_[m] = point;
+    }
     return true;
   }
 
@@ -1402,7 +1499,7 @@ class Sampler {
   // follows at the rate of what is left. Returns whether the cell is still active.
   bool refine_after_keep(Worker& w, std::int64_t m, const Index& im, std::size_t& count,
                          SplitMix64& rng) {
-    const std::uint32_t point = head_[m];
+    const std::uint32_t point = V ? w.kept_point : head_[m];
     const double* p = position(point);
     Image& image = w.images[count++];
     for (int a = 0; a < D; ++a) image.x[a] = p[a] - static_cast<double>(im[a]) * side_[a];
@@ -1538,6 +1635,11 @@ class Sampler {
   std::array<double, D> extent_{};
   std::uint64_t cell_count_ = 0;
   std::size_t max_per_cell_ = 1;
+  // With a map: bins of a cell's points, per axis and in all (one without a map), and per
+  // neighbour offset n and bin, the squared gap from a cell to that bin of neighbour n.
+  int bins_axis_ = 1;
+  std::size_t bins_ = 1;
+  std::vector<double> bin_gap2_;
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
   double tau_limit_ = kInfinity;
@@ -1548,7 +1650,9 @@ class Sampler {
   // Per cell (cell_count_ entries).
   std::unique_ptr<std::atomic<double>[]> time_;          // next proposal time, +inf when done
   std::unique_ptr<std::uint32_t[]> state_;               // kFresh, kDone or the cover slot
-  std::unique_ptr<std::uint32_t[]> head_;                // the cell's newest point, or kNoPoint
+  std::unique_ptr<std::uint32_t[]> head_;  // per cell (with a map, per bin): newest point or kNoPoint
+  std::unique_ptr<float[]> bin_r_;         // with a map and bins: per bin, r of its points at most
+  std::unique_ptr<BinBits[]> bin_occupied_;  // and per cell, its bins that hold points
   std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
   std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
   detail::ChunkedStore<Slot> covers_;

@@ -64,6 +64,24 @@ unsigned sampler_threads(const SamplerParams& p);
 // disjoint and lie in the cell grown by that on every side.
 double max_points_per_cell(const SamplerParams& p);
 
+// With a map, the engine keeps each cell's points in bins, this many per axis (the cell cut into
+// equal boxes), so that a visit walks only the bins near enough to the cell for their largest r:
+// the cells are sized for the largest r, and where r is small they hold many points that no
+// point of a neighbouring cell can conflict with. Bins pay once the finest cells hold several
+// points per bin (measured in 2D and 3D at radius ratios 2 to 16); one bin without a map.
+inline int point_bins_per_axis(const SamplerParams& p) {
+  if (!variable_spacing(p)) return 1;
+  const double ratio = cell_radius(p) / min_spacing(p);
+  return ratio < 3 ? 1 : ratio < 12 ? 2 : 4;
+}
+// Heap bytes per cell that the bins add to the grid's kBytesPerCell: a head and a bound of r
+// (a float) per bin, less the one head counted there, and a bit per bin.
+inline double point_bin_bytes(const SamplerParams& p) {
+  double bins = 1;
+  for (int a = 0; a < p.dimension; ++a) bins *= point_bins_per_axis(p);
+  return bins == 1 ? 0 : 8 * bins - 4 + (p.dimension == 2 ? 2 : 8);
+}
+
 // Heap bytes of one sampling thread's own buffers (scratch per level, free-cover lists aside).
 double worker_bytes(const SamplerParams& p);
 

@@ -262,8 +262,9 @@ double estimated_peak_bytes(const SamplerParams& p) {
   if (variable) per_point = 1.5 * per_point + 16;
   const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) +
                        (detail::sampler_threads(p) - (variable ? 0 : 1)) * detail::worker_bytes(p);
-  // With a map a cell also holds its bounds of r (two doubles).
-  const double per_cell = static_cast<double>(kBytesPerCell) + (variable ? 16 : 0);
+  // With a map a cell also holds its bounds of r (two doubles) and its bins of points.
+  const double per_cell =
+      static_cast<double>(kBytesPerCell) + (variable ? 16 + detail::point_bin_bytes(p) : 0);
   return fixed + grid_cells(p) * per_cell + saturated * per_point;
 }
 
