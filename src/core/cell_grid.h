@@ -115,7 +115,9 @@ class CellGrid {
   void for_each_neighbour_offset(std::int64_t c, const Index& i, Visit&& visit) const {
     static const std::array<double, D> kNoShift{};
     if (interior(i)) {
-      for (std::size_t n = 0; n < flat_offsets_.size(); ++n) visit(c + flat_offsets_[n], kNoShift, n);
+      for (std::size_t n = 0; n < flat_offsets_.size(); ++n) {
+        visit(c + flat_offsets_[n], kNoShift, n);
+      }
       return;
     }
     for (std::size_t n = 0; n < offsets_.size(); ++n) {
@@ -162,7 +164,8 @@ class CellGrid {
         std::size_t rest = bin;
         for (int a = 0; a < D; ++a) {
           const double width = side_[a] / k;
-          const double lo = offsets_[n][a] * side_[a] + static_cast<double>(rest % static_cast<std::size_t>(k)) * width;
+          const double lo = offsets_[n][a] * side_[a] +
+                            static_cast<double>(rest % static_cast<std::size_t>(k)) * width;
           rest /= static_cast<std::size_t>(k);
           const double margin = 1e-9 * side_[a] + 1e-12 * extent_[a];
           const double gap = std::max(std::max(lo - side_[a], -(lo + width)) - margin, 0.0);

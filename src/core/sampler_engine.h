@@ -32,7 +32,6 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <limits>
@@ -639,7 +638,6 @@ class Sampler {
   // bins of the neighbours that no point of the visited cell can conflict with.
   void init_bins(const SamplerParams& params) {
     bins_axis_ = detail::point_bins_per_axis(params);
-    if (const char* e = std::getenv("PDSGEN_BINS")) bins_axis_ = std::atoi(e);  // TEMP
     bins_ = 1;
     for (int a = 0; a < D; ++a) bins_ *= static_cast<std::size_t>(bins_axis_);
     assert(bins_ <= sizeof(BinBits) * 8);
@@ -848,7 +846,8 @@ class Sampler {
       // without bins, in another order, which nothing that uses them depends on.
       const std::size_t own = static_cast<std::size_t>(m) * bins_;
       for (BinBits bits = bin_occupied_[m]; bits != 0; bits &= bits - 1) {
-        walk(m, std::array<double, D>{}, head_[own + static_cast<std::size_t>(__builtin_ctzll(bits))]);
+        walk(m, std::array<double, D>{},
+             head_[own + static_cast<std::size_t>(__builtin_ctzll(bits))]);
       }
       grid_.for_each_neighbour_offset(
           m, im, [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n) {
@@ -1650,11 +1649,11 @@ class Sampler {
   // Per cell (cell_count_ entries).
   std::unique_ptr<std::atomic<double>[]> time_;          // next proposal time, +inf when done
   std::unique_ptr<std::uint32_t[]> state_;               // kFresh, kDone or the cover slot
-  std::unique_ptr<std::uint32_t[]> head_;  // per cell (with a map, per bin): newest point or kNoPoint
-  std::unique_ptr<float[]> bin_r_;         // with a map and bins: per bin, r of its points at most
-  std::unique_ptr<BinBits[]> bin_occupied_;  // and per cell, its bins that hold points
+  std::unique_ptr<std::uint32_t[]> head_;                // newest point or kNoPoint (bins: per bin)
   std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
   std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
+  std::unique_ptr<BinBits[]> bin_occupied_;              // with bins: those that hold points
+  std::unique_ptr<float[]> bin_r_;                       // per bin: r of its points at most
   detail::ChunkedStore<Slot> covers_;
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;
