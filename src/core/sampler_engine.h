@@ -589,6 +589,11 @@ class Sampler {
                     [&](std::uint32_t p, std::uint32_t q) {
                       return block(p).time[offset(p)] > block(q).time[offset(q)];
                     });
+          assert(std::adjacent_find(cell_points.begin(),
+                                    cell_points.begin() + static_cast<std::ptrdiff_t>(n),
+                                    [&](std::uint32_t p, std::uint32_t q) {
+                                      return block(p).time[offset(p)] <= block(q).time[offset(q)];
+                                    }) == cell_points.begin() + static_cast<std::ptrdiff_t>(n));
         }
       } else {
         for (std::uint32_t p = head_[c]; p != kNoPoint; p = block(p).next[offset(p)]) {
