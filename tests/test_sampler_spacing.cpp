@@ -17,11 +17,13 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "helpers/error_matcher.h"
 #include "helpers/estimate.h"
 #include "helpers/reference.h"
+#include "sampler_model.h"
 #include "spacing_field.h"
 
 using pdsgen::Boundary;
@@ -361,6 +363,30 @@ TEST_CASE("with a map: deterministic, the same bytes for 1, 2 and 3 threads", "[
             CHECK(many.radii == one.radii);
           }
         }
+      }
+    }
+  }
+}
+
+TEST_CASE("with binned cells (radius ratio 8 and 16): the rule, maximality, any thread count",
+          "[spacing]") {
+  // From a ratio of 6 the engine keeps a cell's points in bins and a visit skips the bins out of
+  // reach (SAMPLER.md, "Variable density"): a skipped point it needed would show as a violation.
+  for (ConflictRule rule : rules()) {
+    for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+      for (const auto& [d, ratio, side] :
+           {std::tuple{2, 16.0, 4.5}, std::tuple{2, 8.0, 6.0}, std::tuple{3, 8.0, 4.0}}) {
+        const Reference ref = reference_of(base(d, boundary, side, wave_map(d, ratio), rule));
+        REQUIRE(pdsgen::detail::point_bins_per_axis(ref.p) > 1);
+        SamplerParams p = ref.p;
+        p.threads = 1;
+        const pdsgen::PointSet one = pdsgen::sample(p);
+        check_rule(one, ref);
+        CHECK(uncovered_probes(one, ref, d == 2 ? 0.04 : 0.15) == 0);
+        p.threads = 3;
+        const pdsgen::PointSet three = pdsgen::sample(p);
+        CHECK(three.positions == one.positions);
+        CHECK(three.times == one.times);
       }
     }
   }

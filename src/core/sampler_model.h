@@ -68,11 +68,13 @@ double max_points_per_cell(const SamplerParams& p);
 // equal boxes), so that a visit walks only the bins near enough to the cell for their largest r:
 // the cells are sized for the largest r, and where r is small they hold many points that no
 // point of a neighbouring cell can conflict with. Bins pay once the finest cells hold several
-// points per bin (measured in 2D and 3D at radius ratios 2 to 16); one bin without a map.
+// points per bin (measured in 2D and 3D at radius ratios 2 to 16: none at 4, 2 per axis from 8,
+// 4 in 2D at 16, where 3D gains nothing over 2); one bin without a map.
 inline int point_bins_per_axis(const SamplerParams& p) {
   if (!variable_spacing(p)) return 1;
   const double ratio = cell_radius(p) / min_spacing(p);
-  return ratio < 3 ? 1 : ratio < 12 ? 2 : 4;
+  if (ratio < 6) return 1;
+  return p.dimension == 2 && ratio >= 12 ? 4 : 2;
 }
 // Heap bytes per cell that the bins add to the grid's kBytesPerCell: a head and a bound of r
 // (a float) per bin, less the one head counted there, and a bit per bin.
