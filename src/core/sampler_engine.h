@@ -817,8 +817,10 @@ class Sampler {
       // reach(r_hi, r(y)), r_hi the largest r over the cell, with a relative margin of 1e-9 for
       // the rounding of the returned coordinates and of r. The others can neither exclude a dart
       // of the cell nor cover any of it, and with a map they are most of the neighbourhood.
+      // Inlined at each of its calls, as the single loop was: out of line, its captures cost
+      // loads and stores per point.
       const auto walk = [&](std::int64_t j, const std::array<double, D>& shift,
-                            std::uint32_t point) {
+                            std::uint32_t point) __attribute__((always_inline)) {
         while (point != kNoPoint) {
           const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
           const std::size_t k = offset(point);
