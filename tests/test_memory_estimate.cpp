@@ -235,9 +235,11 @@ TEST_CASE("describe_bytes") {
 
 TEST_CASE("the memory estimate bounds the sampler's heap peak with a spacing map") {
   // Smooth periodic density maps from 1 to ratio^d (radius down to 1 / ratio), both rules; the
-  // estimate counts the map's points and the buffers that grow with the ratio.
+  // estimate counts the map's points and the buffers that grow with the ratio. The 2D ratio 8 keeps
+  // each cell's points in bins (detail::point_bins_per_axis).
   for (const int dimension : {2, 3}) {
-    for (const double ratio : {2.0, 4.0}) {
+    for (const double ratio : {2.0, 4.0, 8.0}) {
+      if (dimension == 3 && ratio > 4) continue;
       for (const auto rule : {pdsgen::ConflictRule::max, pdsgen::ConflictRule::sum}) {
         auto map = std::make_shared<pdsgen::SpacingMap>();
         const std::size_t n = 8;
