@@ -20,6 +20,7 @@ add_executable(pdsgen_tests
   test_sampler_spacing.cpp
   test_cover_geometry.cpp
   test_packed_cover.cpp
+  test_cell_grid.cpp
   test_plain_exp.cpp
 )
 # The core's own units (cover_geometry.h, packed_cover.h, plain_exp.h) by name, from its source folder.
