@@ -812,8 +812,8 @@ class Sampler {
       // of the cell nor cover any of it, and with a map they are most of the neighbourhood.
       // Inlined at each of its calls, as the single loop was: out of line, its captures cost
       // loads and stores per point.
-      const auto walk = [&](std::int64_t j, const std::array<double, D>& shift,
-                            std::uint32_t point) __attribute__((always_inline)) {
+      const auto walk = [&](std::int64_t j, const std::array<double, D>& shift, std::uint32_t point)
+          __attribute__((always_inline)) {
         while (point != kNoPoint) {
           const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
           const std::size_t k = offset(point);
