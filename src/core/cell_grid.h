@@ -109,8 +109,9 @@ class CellGrid {
     }
   }
 
-  // As for_each_neighbour, with a third argument: the neighbour's index n in offset(n), its
-  // offset from the cell whether or not the neighbourhood wraps.
+  // As for_each_neighbour, with a third argument: the neighbour's index n in the list of
+  // offsets, whether or not the neighbourhood wraps. A copy rather than what for_each_neighbour
+  // calls: passing n there costs the uniform engine 0.7 % (2D) and 1.1 % (3D) more instructions.
   template <typename Visit>
   void for_each_neighbour_offset(std::int64_t c, const Index& i, Visit&& visit) const {
     static const std::array<double, D> kNoShift{};
@@ -135,8 +136,6 @@ class CellGrid {
       if (inside) visit(j, shift, n);
     }
   }
-  // Neighbour n's offset from the cell, in cells per axis.
-  const std::array<int, D>& offset(std::size_t n) const { return offsets_[n]; }
 
   // Bins of a cell: the cell cut into k equal boxes per axis, numbered x fastest. The bin of a
   // point at box coordinates x (rounded into the cell: x is within a few ulp of cell i).
