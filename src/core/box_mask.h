@@ -191,8 +191,12 @@ class BoxMask {
   // relative to the cell's centre, folded into one quadrant by symmetry (mirroring the mask
   // gives the other three). An entry holds the boxes that the ball contains for every centre in
   // its bin, so it clears a few boxes fewer than the centre's own test near the ball's edge,
-  // never more. Bins of R/64 on each axis: at most 129^2 entries, built once per run.
+  // never more. Bins of R/64 on each axis: at most 129^2 entries, built once per run. The bins
+  // hold a few hundred distinct masks, so an entry is a 16-bit index into a palette of them:
+  // a third of the bytes of a table of masks, which at small runs is a sizeable part of the
+  // peak, for one more load per ball.
   static constexpr int kBinsPerRadius = 64;
+  using PaletteIndex = std::uint16_t;
 
   void build_table(double radius) {
     bin_width_ = radius / kBinsPerRadius;
@@ -201,31 +205,103 @@ class BoxMask {
       // A centre farther than side/2 + R from the cell's centre along an axis contains no box.
       bins_[a] = static_cast<int>(std::ceil((centre_[a] + radius) / bin_width_));
     }
-    table_.assign(static_cast<std::size_t>(bins_[0]) * bins_[1], 0);
-    double far[D][kSide];
-    for (int by = 0; by < bins_[1]; ++by) {
-      for (int bx = 0; bx < bins_[0]; ++bx) {
-        const int bin[D] = {bx, by};
-        for (int a = 0; a < D; ++a) {
-          // Over every centre of the bin and every point of the box, the largest distance
-          // along the axis.
-          const double lo = centre_[a] + bin[a] * bin_width_;
-          const double hi = lo + bin_width_;
-          for (int i = 0; i < kSide; ++i) {
-            const double d = std::max(edge_[a][i + 1] - lo, hi - edge_[a][i]);
-            far[a][i] = d * d;
-          }
+    const std::size_t entries = static_cast<std::size_t>(bins_[0]) * bins_[1];
+    // The grid's cells are narrower than 2R (at most 128 bins per axis), so that every index
+    // fits.
+    assert(entries <= std::size_t{std::numeric_limits<PaletteIndex>::max()} + 1);
+    // Per axis, bin and box: over every centre of the bin and every point of the box, the
+    // largest squared distance along the axis (kSide values per bin, 16-byte aligned).
+    std::vector<double> far[D];
+    for (int a = 0; a < D; ++a) {
+      far[a].resize(static_cast<std::size_t>(bins_[a]) * kSide);
+      for (int b = 0; b < bins_[a]; ++b) {
+        const double lo = centre_[a] + b * bin_width_;
+        const double hi = lo + bin_width_;
+        for (int i = 0; i < kSide; ++i) {
+          const double d = std::max(edge_[a][i + 1] - lo, hi - edge_[a][i]);
+          far[a][static_cast<std::size_t>(b) * kSide + i] = d * d;
         }
-        std::uint64_t inside = 0;
-        for (int j = 0; j < kSide; ++j) {
-          for (int i = 0; i < kSide; ++i) {
-            inside |= std::uint64_t{far[0][i] + far[1][j] < limit2_} << (j * kSide + i);
-          }
-        }
-        table_[static_cast<std::size_t>(by) * bins_[0] + bx] = inside;
       }
     }
+    index_.resize(entries);
+    Palette palette;
+    for (int by = 0; by < bins_[1]; ++by) {
+      const double* far_y = &far[1][static_cast<std::size_t>(by) * kSide];
+      // Neighbouring bins of a row mostly hold the same mask: only a change is looked up.
+      std::uint64_t last = 0;
+      PaletteIndex last_index = palette.index_of(0);
+      for (int bx = 0; bx < bins_[0]; ++bx) {
+        const std::uint64_t inside =
+            bin_boxes(&far[0][static_cast<std::size_t>(bx) * kSide], far_y, limit2_);
+        if (inside != last) {
+          last = inside;
+          last_index = palette.index_of(inside);
+        }
+        index_[static_cast<std::size_t>(by) * bins_[0] + bx] = last_index;
+      }
+    }
+    palette_ = palette.masks();
   }
+
+  // The boxes (i, j) with far_x[i] + far_y[j] below the limit: those inside every ball centred
+  // in the bin whose farther-face distances these are.
+  static std::uint64_t bin_boxes(const double* far_x, const double* far_y, double limit2) {
+    std::uint64_t inside = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // The same sums and comparisons, two boxes at a time.
+    const __m128d x01 = _mm_loadu_pd(far_x), x23 = _mm_loadu_pd(far_x + 2);
+    const __m128d x45 = _mm_loadu_pd(far_x + 4), x67 = _mm_loadu_pd(far_x + 6);
+    const __m128d limit = _mm_set1_pd(limit2);
+    for (int j = 0; j < kSide; ++j) {
+      const __m128d y = _mm_set1_pd(far_y[j]);
+      const int bits = _mm_movemask_pd(_mm_cmplt_pd(_mm_add_pd(x01, y), limit)) |
+                       _mm_movemask_pd(_mm_cmplt_pd(_mm_add_pd(x23, y), limit)) << 2 |
+                       _mm_movemask_pd(_mm_cmplt_pd(_mm_add_pd(x45, y), limit)) << 4 |
+                       _mm_movemask_pd(_mm_cmplt_pd(_mm_add_pd(x67, y), limit)) << 6;
+      inside |= static_cast<std::uint64_t>(bits) << (j * kSide);
+    }
+#else
+    for (int j = 0; j < kSide; ++j) {
+      for (int i = 0; i < kSide; ++i) {
+        inside |= std::uint64_t{far_x[i] + far_y[j] < limit2} << (j * kSide + i);
+      }
+    }
+#endif
+    return inside;
+  }
+
+  // The distinct masks of the table in the order first met, and a hash of them for the build
+  // (open addressing, at most half full).
+  class Palette {
+   public:
+    PaletteIndex index_of(std::uint64_t mask) {
+      if (2 * (masks_.size() + 1) > slots_.size()) grow();
+      std::size_t k = slot_of(mask);
+      for (; slots_[k] != 0; k = (k + 1) & (slots_.size() - 1)) {
+        if (masks_[slots_[k] - 1] == mask) return static_cast<PaletteIndex>(slots_[k] - 1);
+      }
+      masks_.push_back(mask);
+      slots_[k] = static_cast<std::uint32_t>(masks_.size());
+      return static_cast<PaletteIndex>(masks_.size() - 1);
+    }
+    // The masks, in a buffer of their exact size.
+    std::vector<std::uint64_t> masks() const { return {masks_.begin(), masks_.end()}; }
+
+   private:
+    std::size_t slot_of(std::uint64_t mask) const {
+      return static_cast<std::size_t>((mask * 0x9e3779b97f4a7c15ULL) >> 32) & (slots_.size() - 1);
+    }
+    void grow() {
+      slots_.assign(slots_.empty() ? 1024 : 2 * slots_.size(), 0);
+      for (std::size_t n = 0; n < masks_.size(); ++n) {
+        std::size_t k = slot_of(masks_[n]);
+        while (slots_[k] != 0) k = (k + 1) & (slots_.size() - 1);
+        slots_[k] = static_cast<std::uint32_t>(n + 1);
+      }
+    }
+    std::vector<std::uint64_t> masks_;
+    std::vector<std::uint32_t> slots_;  // 1 + the mask's index, 0 when empty
+  };
 
   // The table's boxes for a ball around x. A centre that rounding puts in a neighbouring bin is
   // within 1e-15 R of it, far inside the margin of limit2.
@@ -235,8 +311,8 @@ class BoxMask {
     const double bx = std::fabs(dx) / bin_width_;
     const double by = std::fabs(dy) / bin_width_;
     if (!(bx < bins_[0] && by < bins_[1])) return 0;
-    std::uint64_t boxes =
-        table_[static_cast<std::size_t>(by) * bins_[0] + static_cast<std::size_t>(bx)];
+    std::uint64_t boxes = palette_[index_[static_cast<std::size_t>(by) * bins_[0] +
+                                          static_cast<std::size_t>(bx)]];
     if (dx < 0) boxes = mirror_rows(boxes);
     if (dy < 0) boxes = __builtin_bswap64(boxes);  // rows (bytes) in reverse order
     return boxes;
@@ -314,11 +390,13 @@ class BoxMask {
   std::array<double, D> side_;
   double limit2_;
   alignas(16) double edge_[D][kSide + 2] = {};  // the boxes' faces per axis (and a padding)
-  // The 2D table (build_table): bin width, the cell's centre, bins per axis, entries by row.
+  // The 2D table (build_table): bin width, the cell's centre, bins per axis, entries by row
+  // (palette indices) and the palette.
   double bin_width_ = 0;
   double centre_[D] = {};
   int bins_[D] = {};
-  std::vector<std::uint64_t> table_;
+  std::vector<PaletteIndex> index_;
+  std::vector<std::uint64_t> palette_;
 };
 
 }  // namespace pdsgen::detail
