@@ -223,13 +223,19 @@ class BoxMask {
         }
       }
     }
-    index_.resize(entries);
+    // Each row's entries up to its last that holds boxes (beyond, the ball contains none):
+    // the rows far from the cell hold few.
+    std::vector<PaletteIndex> index(entries);
+    std::size_t kept = 0;
+    rows_.resize(static_cast<std::size_t>(bins_[1]));
     Palette palette;
+    const PaletteIndex none = palette.index_of(0);
     for (int by = 0; by < bins_[1]; ++by) {
       const double* far_y = &far[1][static_cast<std::size_t>(by) * kSide];
       // Neighbouring bins of a row mostly hold the same mask: only a change is looked up.
       std::uint64_t last = 0;
-      PaletteIndex last_index = palette.index_of(0);
+      PaletteIndex last_index = none;
+      int length = 0;
       for (int bx = 0; bx < bins_[0]; ++bx) {
         const std::uint64_t inside =
             bin_boxes(&far[0][static_cast<std::size_t>(bx) * kSide], far_y, limit2_);
@@ -237,9 +243,14 @@ class BoxMask {
           last = inside;
           last_index = palette.index_of(inside);
         }
-        index_[static_cast<std::size_t>(by) * bins_[0] + bx] = last_index;
+        index[kept + static_cast<std::size_t>(bx)] = last_index;
+        if (inside != 0) length = bx + 1;
       }
+      rows_[static_cast<std::size_t>(by)] = {static_cast<double>(length),
+                                             static_cast<std::uint32_t>(kept)};
+      kept += static_cast<std::size_t>(length);
     }
+    index_.assign(index.begin(), index.begin() + static_cast<std::ptrdiff_t>(kept));
     palette_ = palette.masks();
   }
 
@@ -310,9 +321,10 @@ class BoxMask {
     const double dy = x[1] - centre_[1];
     const double bx = std::fabs(dx) / bin_width_;
     const double by = std::fabs(dy) / bin_width_;
-    if (!(bx < bins_[0] && by < bins_[1])) return 0;
-    std::uint64_t boxes = palette_[index_[static_cast<std::size_t>(by) * bins_[0] +
-                                          static_cast<std::size_t>(bx)]];
+    if (!(by < bins_[1])) return 0;
+    const Row& row = rows_[static_cast<std::size_t>(by)];
+    if (!(bx < row.length)) return 0;
+    std::uint64_t boxes = palette_[index_[row.start + static_cast<std::size_t>(bx)]];
     if (dx < 0) boxes = mirror_rows(boxes);
     if (dy < 0) boxes = __builtin_bswap64(boxes);  // rows (bytes) in reverse order
     return boxes;
@@ -390,11 +402,16 @@ class BoxMask {
   std::array<double, D> side_;
   double limit2_;
   alignas(16) double edge_[D][kSide + 2] = {};  // the boxes' faces per axis (and a padding)
-  // The 2D table (build_table): bin width, the cell's centre, bins per axis, entries by row
-  // (palette indices) and the palette.
+  // The 2D table (build_table): bin width, the cell's centre, bins per axis, the rows (how many
+  // entries, where they start), their entries (palette indices) and the palette.
   double bin_width_ = 0;
   double centre_[D] = {};
   int bins_[D] = {};
+  struct Row {
+    double length;
+    std::uint32_t start;
+  };
+  std::vector<Row> rows_;
   std::vector<PaletteIndex> index_;
   std::vector<std::uint64_t> palette_;
 };
