@@ -1582,6 +1582,18 @@ class Sampler {
     if (w.free_covers.size() > 2 * kCoversPerChunk) {
       std::lock_guard<std::mutex> lock(pool_mutex_);
       const auto from = w.free_covers.end() - static_cast<std::ptrdiff_t>(kCoversPerChunk);
+      // Slots that take the pool past its highest size are those of a front of live covers
+      // that has shrunk beyond its usual ebb and flow (at the sweep's end): they may wait long
+      // for a cell, so their kept buffers go back to the heap. The ebb and flow itself rarely
+      // sets a new high, and keeps its buffers.
+      if constexpr (D == 2) {
+        if (pooled_covers_.size() + kCoversPerChunk > pool_high_) {
+          pool_high_ = pooled_covers_.size() + kCoversPerChunk;
+          for (auto id = from; id != w.free_covers.end(); ++id) {
+            std::vector<SubCell>().swap(covers_[*id].tail);
+          }
+        }
+      }
       pooled_covers_.insert(pooled_covers_.end(), from, w.free_covers.end());
       w.free_covers.erase(from, w.free_covers.end());
     }
@@ -1628,6 +1640,7 @@ class Sampler {
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;
   std::vector<std::uint32_t> pooled_covers_;
+  std::size_t pool_high_ = 0;  // the most slots the pool has held (release_cover)
 
   std::deque<Worker> workers_;
   std::vector<std::vector<std::int64_t>> deferred_;  // per slab: cells sweep() left to finish
