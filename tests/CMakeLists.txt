@@ -20,10 +20,12 @@ add_executable(pdsgen_tests
   test_sampler_spacing.cpp
   test_cover_geometry.cpp
   test_packed_cover.cpp
+  test_box_mask.cpp
   test_cell_grid.cpp
   test_plain_exp.cpp
 )
-# The core's own units (cover_geometry.h, packed_cover.h, plain_exp.h) by name, from its source folder.
+# The core's own units (cover_geometry.h, packed_cover.h, box_mask.h, plain_exp.h) by name, from
+# its source folder.
 target_include_directories(pdsgen_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(pdsgen_tests PRIVATE pdsgen::core_internal pdsgen_test_reference Catch2::Catch2
                                            pdsgen_flags)
