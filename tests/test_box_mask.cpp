@@ -104,7 +104,9 @@ std::uint64_t exact_cleared(const Mask& mask, const double* x, double limit2) {
   return ~m;
 }
 
-double uniform(pdsgen::SplitMix64& rng, double lo, double hi) { return lo + (hi - lo) * rng.uniform(); }
+double uniform(pdsgen::SplitMix64& rng, double lo, double hi) {
+  return lo + (hi - lo) * rng.uniform();
+}
 
 }  // namespace
 
@@ -113,8 +115,8 @@ TEST_CASE("box mask: the 2D ball table gives a plain table's boxes for every cen
   const double limit2 = radius * radius * (1 - 1e-12);
   // Cells as the grid makes them: sides from R to just under 2R, square or not, and narrower
   // than R where an axis holds one cell.
-  const std::vector<std::array<double, 2>> sides = {
-      {1, 1}, {1.0069, 1.0069}, {1.25, 1.5}, {1.999, 1.999}, {1.999, 1}, {0.4, 0.7}};
+  const std::vector<std::array<double, 2>> sides = {{1, 1},         {1.0069, 1.0069}, {1.25, 1.5},
+                                                    {1.999, 1.999}, {1.999, 1},       {0.4, 0.7}};
   pdsgen::SplitMix64 rng(29);
   for (const auto& side : sides) {
     INFO("side " << side[0] << " x " << side[1]);

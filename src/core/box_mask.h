@@ -192,9 +192,9 @@ class BoxMask {
   // gives the other three). An entry holds the boxes that the ball contains for every centre in
   // its bin, so it clears a few boxes fewer than the centre's own test near the ball's edge,
   // never more. Bins of R/64 on each axis: at most 129^2 entries, built once per run. The bins
-  // hold a few hundred distinct masks, so an entry is a 16-bit index into a palette of them:
-  // a third of the bytes of a table of masks, which at small runs is a sizeable part of the
-  // peak, for one more load per ball.
+  // hold a few hundred distinct masks, so an entry is a 16-bit index into a palette of them,
+  // and a row of bins ends at its last that holds boxes: a fraction of a plain table of masks,
+  // which on small runs is a sizeable part of the peak, for one more load per ball.
   static constexpr int kBinsPerRadius = 64;
   using PaletteIndex = std::uint16_t;
 
@@ -206,11 +206,10 @@ class BoxMask {
       bins_[a] = static_cast<int>(std::ceil((centre_[a] + radius) / bin_width_));
     }
     const std::size_t entries = static_cast<std::size_t>(bins_[0]) * bins_[1];
-    // The grid's cells are narrower than 2R (at most 128 bins per axis), so that every index
-    // fits.
+    // The grid's cells are narrower than 2R (at most 129^2 entries): every index fits.
     assert(entries <= std::size_t{std::numeric_limits<PaletteIndex>::max()} + 1);
     // Per axis, bin and box: over every centre of the bin and every point of the box, the
-    // largest squared distance along the axis (kSide values per bin, 16-byte aligned).
+    // largest squared distance along the axis (kSide values per bin).
     std::vector<double> far[D];
     for (int a = 0; a < D; ++a) {
       far[a].resize(static_cast<std::size_t>(bins_[a]) * kSide);
