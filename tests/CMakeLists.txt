@@ -21,6 +21,7 @@ add_executable(pdsgen_tests
   test_cover_geometry.cpp
   test_packed_cover.cpp
   test_box_mask.cpp
+  test_sampler_model.cpp
   test_cell_grid.cpp
   test_plain_exp.cpp
 )

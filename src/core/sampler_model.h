@@ -61,7 +61,8 @@ double grid_cells(const SamplerParams& p);
 unsigned sampler_threads(const SamplerParams& p);
 
 // The most points one grid cell can hold: balls of radius min_spacing/2 around them are
-// disjoint and lie in the cell grown by that on every side.
+// disjoint and lie in the cell grown by that on every side; in 2D a packing inequality bounds
+// it tighter (sampler_params.cpp).
 double max_points_per_cell(const SamplerParams& p);
 
 // With a map, the engine keeps each cell's points in bins, this many per axis (the cell cut into

@@ -220,7 +220,20 @@ double max_points_per_cell(const SamplerParams& p) {
   for (int a = 0; a < p.dimension; ++a) {
     grown *= p.extent[a] / cells_per_axis(p.extent[a], r) + spacing;
   }
-  return std::floor(grown / ball_volume(p.dimension, spacing / 2)) + 1;
+  const double by_volume = std::floor(grown / ball_volume(p.dimension, spacing / 2)) + 1;
+  if (p.dimension == 3) return by_volume;
+  // 2D, tighter: a compact convex set of area A and perimeter P holds at most
+  // 2A / sqrt(3) + P / 2 + 1 points at mutual distances of at least 1 (Folkman & Graham, "A
+  // packing inequality for compact convex subsets of the plane", 1969, after Oler): 4 in a cell
+  // of side R where the disjoint balls allow 6. In units of the spacing, with margins for a
+  // distance or a cell's edge that rounding puts a little off.
+  double side[2];
+  for (int a = 0; a < 2; ++a) {
+    side[a] = p.extent[a] / cells_per_axis(p.extent[a], r) * (1 + 1e-9) / (spacing * (1 - 1e-9));
+  }
+  const double by_packing =
+      std::floor(2 / std::sqrt(3.0) * side[0] * side[1] + (side[0] + side[1]) + 1);
+  return std::min(by_volume, by_packing);
 }
 
 double worker_bytes(const SamplerParams& p) {

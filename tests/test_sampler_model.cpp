@@ -1,0 +1,102 @@
+// The most points a grid cell can hold (detail::max_points_per_cell, src/core/sampler_params.cpp):
+// the sampler sizes a visit's buffers by it, so no cell may ever hold more. In 2D it comes from a
+// packing inequality; checked here against dense lattice packings placed in cells of every side
+// the grid makes, and against the cells of sampled sets.
+#include <pdsgen/sampler.h>
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <vector>
+
+#include "sampler_model.h"
+
+namespace {
+
+using pdsgen::Boundary;
+using pdsgen::SamplerParams;
+
+// A 2D box of one cell of this side (R = 1): as many cells per axis as the grid makes, so the
+// cell's side is `side` for sides from 1 to 2 (and below 1, where the box is one cell).
+SamplerParams one_cell(double side) {
+  SamplerParams p;
+  p.dimension = 2;
+  p.radius = 1;
+  p.extent = {side, side, 1};
+  p.boundary = Boundary::bounded;
+  return p;
+}
+
+// The most points of a lattice (rows `row` apart, each shifted by `shift` from the one before,
+// points 1 apart in a row) that fit in the closed square [0, side]^2, over a grid of offsets.
+int lattice_points(double side, double row, double shift) {
+  int most = 0;
+  for (int i = 0; i < 40; ++i) {
+    for (int j = 0; j < 40; ++j) {
+      const double x0 = i / 40.0;
+      const double y0 = j / 40.0 * row;
+      int count = 0;
+      for (int r = 0; y0 + r * row <= side; ++r) {
+        double x = x0 + std::fmod(r * shift, 1.0);
+        if (x >= 1) x -= 1;
+        for (; x <= side; x += 1) ++count;
+      }
+      most = std::max(most, count);
+    }
+  }
+  return most;
+}
+
+}  // namespace
+
+TEST_CASE("a 2D cell's point bound holds dense packings in cells of every side") {
+  for (double side = 0.3; side < 2; side += 0.01) {
+    INFO("side " << side);
+    const double bound = pdsgen::detail::max_points_per_cell(one_cell(side));
+    // The square lattice, and the hexagonal one (rows sqrt(3)/2 apart, shifted by half), the
+    // densest packing, both at spacing 1: points at distances of at least R.
+    REQUIRE(bound >= lattice_points(side, 1, 0));
+    REQUIRE(bound >= lattice_points(side, std::sqrt(3.0) / 2, 0.5));
+  }
+  // Tight at side R (its 4 corners), and tighter than the disjoint balls' bound (6, 8 and 12).
+  CHECK(pdsgen::detail::max_points_per_cell(one_cell(1)) == 4);
+  CHECK(pdsgen::detail::max_points_per_cell(one_cell(1.5)) == 6);
+  CHECK(pdsgen::detail::max_points_per_cell(one_cell(1.999)) == 9);
+}
+
+TEST_CASE("no cell of a sampled 2D set holds more points than the bound") {
+  // Boxes whose cells' sides run from R to almost 2R, bounded and (from 2R) periodic.
+  const double extents[] = {1.3, 1.75, 1.97, 3.9, 5.7, 7.95, 12.4, 30.3};
+  int most_seen = 0;
+  for (const double extent : extents) {
+    for (const Boundary boundary : {Boundary::bounded, Boundary::periodic}) {
+      if (boundary == Boundary::periodic && extent <= 2) continue;  // a ball would meet its image
+      SamplerParams p = one_cell(extent);
+      p.boundary = boundary;
+      const double cells = pdsgen::detail::cells_per_axis(extent, 1);
+      const double side = extent / cells;
+      const double bound = pdsgen::detail::max_points_per_cell(p);
+      for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+        p.seed = seed;
+        const pdsgen::PointSet set = pdsgen::sample(p);
+        std::map<std::int64_t, int> per_cell;
+        for (std::size_t n = 0; n < set.size(); ++n) {
+          std::int64_t cell[2];
+          for (int a = 0; a < 2; ++a) {
+            const double c = std::floor(set.positions[2 * n + a] / side);
+            cell[a] = static_cast<std::int64_t>(std::min(std::max(c, 0.0), cells - 1));
+          }
+          const int count = ++per_cell[cell[1] * static_cast<std::int64_t>(cells) + cell[0]];
+          most_seen = std::max(most_seen, count);
+          INFO("extent " << extent << ", seed " << seed);
+          REQUIRE(count <= bound);
+        }
+      }
+    }
+  }
+  // The sets are dense enough that some cells come near the bound.
+  CHECK(most_seen >= 4);
+}
