@@ -22,7 +22,7 @@ add_executable(pdsgen_tests
   test_packed_cover.cpp
   test_box_mask.cpp
   test_sampler_model.cpp
-  test_cell_grid.cpp
+  test_cell_parts.cpp
   test_plain_exp.cpp
 )
 # The core's own units (cover_geometry.h, packed_cover.h, box_mask.h, plain_exp.h) by name, from

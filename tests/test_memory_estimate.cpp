@@ -235,8 +235,8 @@ TEST_CASE("describe_bytes") {
 
 TEST_CASE("the memory estimate bounds the sampler's heap peak with a spacing map") {
   // Smooth periodic density maps from 1 to ratio^d (radius down to 1 / ratio), both rules; the
-  // estimate counts the map's points and the buffers that grow with the ratio. The 2D ratio 8 keeps
-  // each cell's points in bins (detail::point_bins_per_axis).
+  // estimate counts the map's points and the buffers that grow with the ratio. From a ratio of 2
+  // cells where r is small are cut into parts (detail::part_level), up to 64 of them.
   for (const int dimension : {2, 3}) {
     for (const double ratio : {2.0, 4.0, 8.0}) {
       if (dimension == 3 && ratio > 4) continue;

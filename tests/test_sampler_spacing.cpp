@@ -534,16 +534,18 @@ TEST_CASE("with a map: deterministic, the same bytes for 1, 2 and 3 threads", "[
   }
 }
 
-TEST_CASE("with binned cells (radius ratio 8 and 16): the rule, maximality, any thread count",
+TEST_CASE("with cells cut into parts (radius ratio 4 to 16): the rule, maximality, any threads",
           "[spacing]") {
-  // From a ratio of 6 the engine keeps a cell's points in bins and a visit skips the bins out of
-  // reach (SAMPLER.md, "Variable density"): a skipped point it needed would show as a violation.
+  // Where r is small the engine cuts a cell into parts that propose on their own, and a part's
+  // visit walks only the neighbouring parts within reach (SAMPLER.md, "Parts"): a point it
+  // skipped but needed would show as a violation, a part left unresolved as a hole.
   for (ConflictRule rule : rules()) {
     for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
-      for (const auto& [d, ratio, side] :
-           {std::tuple{2, 16.0, 4.5}, std::tuple{2, 8.0, 6.0}, std::tuple{3, 8.0, 4.0}}) {
+      for (const auto& [d, ratio, side] : {std::tuple{2, 16.0, 4.5}, std::tuple{2, 4.0, 9.0},
+                                           std::tuple{3, 8.0, 4.0}, std::tuple{3, 4.0, 5.0}}) {
         const Reference ref = reference_of(base(d, boundary, side, wave_map(d, ratio), rule));
-        REQUIRE(pdsgen::detail::point_bins_per_axis(ref.p) > 1);
+        // The cell where r is least is cut at this level.
+        REQUIRE(pdsgen::detail::max_part_level(ref.p) >= (ratio > 4 ? 2 : 1));
         SamplerParams p = ref.p;
         p.threads = 1;
         const pdsgen::PointSet one = pdsgen::sample(p);

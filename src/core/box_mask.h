@@ -43,7 +43,10 @@ class BoxMask {
       for (int i = 0; i <= kSide; ++i) edge_[a][i] = (i * (1.0 / kSide)) * side_[a];
       edge_[a][kSide + 1] = side_[a];  // padding for far_faces(): its square is never used
     }
-    if constexpr (D == 2) build_table(radius);
+    // Without a radius (the variable-density engine, which takes clear_within alone), no table.
+    if constexpr (D == 2) {
+      if (radius > 0) build_table(radius);
+    }
   }
 
   // The box that holds the point x of the cell's frame.

@@ -137,44 +137,8 @@ class CellGrid {
     }
   }
 
-  // Bins of a cell: the cell cut into k equal boxes per axis, numbered x fastest. The bin of a
-  // point at box coordinates x (rounded into the cell: x is within a few ulp of cell i).
-  std::size_t bin_of(const Index& i, const double* x, int k) const {
-    std::size_t bin = 0;
-    for (int a = D - 1; a >= 0; --a) {
-      const double u = (x[a] - static_cast<double>(i[a]) * side_[a]) / side_[a] * k;
-      const int b = std::clamp(static_cast<int>(u), 0, k - 1);
-      bin = bin * static_cast<std::size_t>(k) + static_cast<std::size_t>(b);
-    }
-    return bin;
-  }
-  // For every neighbour n and bin b (entry n * k^D + b): the squared gap from a cell's box to
-  // bin b of neighbour n, less a margin for the rounding of bin_of() and of the images (the
-  // neighbour's points shifted into the cell's frame, whose error is a few ulp of the extent),
-  // so that it never exceeds the squared gap of such an image computed per axis as
-  // max(-y, y - side, 0).
-  std::vector<double> bin_gaps2(int k) const {
-    std::size_t bins = 1;
-    for (int a = 0; a < D; ++a) bins *= static_cast<std::size_t>(k);
-    std::vector<double> gaps(offsets_.size() * bins);
-    for (std::size_t n = 0; n < offsets_.size(); ++n) {
-      for (std::size_t bin = 0; bin < bins; ++bin) {
-        double gap2 = 0;
-        std::size_t rest = bin;
-        for (int a = 0; a < D; ++a) {
-          const double width = side_[a] / k;
-          const double lo = offsets_[n][a] * side_[a] +
-                            static_cast<double>(rest % static_cast<std::size_t>(k)) * width;
-          rest /= static_cast<std::size_t>(k);
-          const double margin = 1e-9 * side_[a] + 1e-12 * extent_[a];
-          const double gap = std::max(std::max(lo - side_[a], -(lo + width)) - margin, 0.0);
-          gap2 += gap * gap;
-        }
-        gaps[n * bins + bin] = gap2;
-      }
-    }
-    return gaps;
-  }
+  // The offset (in cells, per axis) of neighbour n of for_each_neighbour_offset.
+  const std::array<int, D>& neighbour_offset(std::size_t n) const { return offsets_[n]; }
 
  private:
   // Neighbour offsets: every cell offset whose box can hold a point within R of the cell.

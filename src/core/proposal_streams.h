@@ -23,8 +23,18 @@ class ProposalStreams {
     return mix64(seed_key_ ^ mix64(static_cast<std::uint64_t>(c) + 0x632be59bd9b4e019ULL));
   }
 
-  // The stream of cell c's first proposal time.
-  SplitMix64 first(std::int64_t c) const { return SplitMix64(cell_key(c) + kInitialKey); }
+  // The key of part p of cell c, a cell cut into 2^level parts per axis (with a map, each part
+  // proposes on its own); an uncut cell's one part is the cell itself.
+  std::uint64_t part_key(std::int64_t c, std::uint32_t part, int level) const {
+    const std::uint64_t key = cell_key(c);
+    if (level == 0) return key;
+    const std::uint64_t word = (static_cast<std::uint64_t>(level) << 32) | part;
+    return mix64(key ^ mix64(word + 0x9e3779b97f4a7c15ULL));
+  }
+
+  // The stream of cell c's first proposal time, and of the cell or part with this key.
+  SplitMix64 first(std::int64_t c) const { return first_of(cell_key(c)); }
+  static SplitMix64 first_of(std::uint64_t key) { return SplitMix64(key + kInitialKey); }
 
   // The stream of the proposal at `time` of the cell with this key.
   static SplitMix64 at(std::uint64_t key, double time) {

@@ -18,6 +18,7 @@
 
 #include "box_mask.h"
 #include "cell_grid.h"
+#include "cell_parts.h"
 #include "chunked_store.h"
 #include "cover_geometry.h"
 #include "packed_cover.h"
@@ -114,20 +115,22 @@ class Sampler {
         side_(sides(grid_)),
         radius2_(detail::cell_radius(params) * detail::cell_radius(params)),
         cover_limit2_(radius2_ * (1.0 - kCoverMargin)),
-        mask_(side_, detail::cell_radius(params), cover_limit2_),
+        mask_(side_, V ? 0.0 : detail::cell_radius(params), cover_limit2_),
         streams_(params.seed),
         threads_(detail::sampler_threads(params)),
         slab_count_(threads_ > 1 ? static_cast<unsigned>(std::min<std::uint64_t>(
                                        grid_.count(), kSlabsPerThread * threads_))
                                  : 1),
         concurrent_(threads_ > 1),
-        covers_(kCoverChunkBits, cover_chunks(grid_.count(), threads_)),
+        // With a map, every part of every cell may hold a cover at once.
+        covers_(kCoverChunkBits,
+                cover_chunks(grid_.count() << (D * detail::max_part_level(params)), threads_)),
         points_(0, point_blocks(params, threads_)) {
     for (int a = 0; a < D; ++a) extent_[a] = params.extent[a];
     if constexpr (V) {
       field_.emplace(params, detail::spacing_bounds(params).r_max);
       sum_rule_ = params.conflict == ConflictRule::sum;
-      init_bins(params);
+      init_part_masks(params);
     }
     cell_volume_ = grid_.cell_volume();
     cell_count_ = grid_.count();
@@ -175,38 +178,24 @@ class Sampler {
     // touching the pages of a large grid takes a noticeable time (0.6 s for 9e6 cells on a
     // small VM).
     time_.reset(new std::atomic<double>[cell_count_]);
-    state_.reset(new std::uint32_t[cell_count_]);
-    head_.reset(new std::uint32_t[cell_count_ * bins_]);
     if (concurrent_) claim_.reset(new std::atomic<std::uint8_t>[cell_count_]);
     if constexpr (V) {
-      cell_r_.reset(new std::pair<double, double>[cell_count_]);
-      if (bins_ > 1) {
-        bin_r_.reset(new float[cell_count_ * bins_]);
-        bin_occupied_.reset(new BinBits[cell_count_]);
-      }
-    }
-    run_workers([&](Worker& w, unsigned slab) {
-      const auto [begin, end] = slab_range(slab);
-      for (std::int64_t c = begin; c < end; ++c) {
-        if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
-        if constexpr (V) {
-          // A cell where the density is 0 everywhere has no free space: it never proposes.
-          cell_r_[c] = cell_bounds(grid_.unflatten(c));
-          clear_bins(c);
-          if (cell_r_[c].first == kInfinity) {
-            time_[c].store(kInfinity, std::memory_order_relaxed);
-            state_[c] = kDone;
-            if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
-            continue;
-          }
+      init_parts();
+    } else {
+      state_.reset(new std::uint32_t[cell_count_]);
+      head_.reset(new std::uint32_t[cell_count_]);
+      run_workers([&](Worker& w, unsigned slab) {
+        const auto [begin, end] = slab_range(slab);
+        for (std::int64_t c = begin; c < end; ++c) {
+          if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
+          SplitMix64 first = streams_.first(c);
+          time_[c].store(first.exponential() / cell_volume_, std::memory_order_relaxed);
+          state_[c] = kFresh;
+          head_[c] = kNoPoint;
+          if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
         }
-        SplitMix64 first = streams_.first(c);
-        time_[c].store(first.exponential() / cell_volume_, std::memory_order_relaxed);
-        state_[c] = kFresh;
-        if constexpr (!V) head_[c] = kNoPoint;
-        if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
-      }
-    });
+      });
+    }
 
     // A count need not wait for saturation: sweep to a time that probably holds `count` points
     // and raise the limit when short. Resolving to a higher limit continues the same run (order
@@ -333,13 +322,21 @@ class Sampler {
     std::vector<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
     std::vector<Step> path;
     std::vector<std::uint32_t> free_covers;
-    Cover* cover = nullptr;          // the visited cell's cover: 2D its slot, 3D `unpacked`
-    Cover unpacked;                  // 3D: the visited cell's cover, unpacked from its slot
-    std::array<double, D> origin{};  // with a map: the visited cell's corner in box coordinates
-    double r_hi = 0;                 // and the largest r over it
-    std::uint32_t kept_point = 0;    // with a map: the point keep() kept last
-    std::uint32_t next_point = 0;    // the next id of the worker's block
-    std::uint32_t block_end = 0;     // one past the block's last id
+    Cover* cover = nullptr;  // the visited cell's cover: 2D its slot, 3D `unpacked`
+    Cover unpacked;          // 3D: the visited cell's cover, unpacked from its slot
+    // With a map, the part being visited: its corner in box coordinates and in its cell's frame,
+    // its sides, volume and mask, its bounds of r and its unit index.
+    std::array<double, D> origin{};
+    std::array<double, D> part_lo{};
+    std::array<double, D> side{};
+    double volume = 0;
+    const Mask* mask = nullptr;
+    double r_lo = 0;
+    double r_hi = 0;
+    std::uint32_t part = 0;
+    std::uint32_t kept_point = 0;  // with a map: the point keep() kept last
+    std::uint32_t next_point = 0;  // the next id of the worker's block
+    std::uint32_t block_end = 0;   // one past the block's last id
     std::uint64_t kept = 0;
     std::uint64_t darts = 0;
     std::uint64_t scans = 0;
@@ -547,9 +544,10 @@ class Sampler {
     time_.reset();
     state_.reset();
     claim_.reset();
-    cell_r_.reset();
-    bin_r_.reset();
-    bin_occupied_.reset();
+    part_time_.reset();
+    part_r_.reset();
+    occupied_.reset();
+    cell_rmax_.reset();
     covers_.clear();
     const std::uint64_t total = kept_points();
     for (Worker& w : workers_) w = Worker(0);
@@ -568,16 +566,17 @@ class Sampler {
     for (std::uint64_t c = 0; c < cell_count_; ++c) {
       std::size_t n = 0;
       if constexpr (V) {
-        // The cell's bins, merged newest first as one list would hold them (a cell's times are
-        // distinct: each proposal comes later than the one before).
-        for (std::size_t bin = 0; bin < bins_; ++bin) {
-          for (std::uint32_t p = head_[c * bins_ + bin]; p != kNoPoint;
-               p = block(p).next[offset(p)]) {
+        // The cell's parts, merged newest first as one list would hold them (a cell's times are
+        // distinct: each part's proposals come later than the one before, and two parts' times
+        // are equal with probability 0; a tie would still give the same order every run).
+        const std::uint32_t parts = std::uint32_t{1} << (D * part_level_[c]);
+        for (std::uint32_t q = first_part_[c]; q < first_part_[c] + parts; ++q) {
+          for (std::uint32_t p = head_[q]; p != kNoPoint; p = block(p).next[offset(p)]) {
             assert(n < max_per_cell_);
             cell_points[n++] = p;
           }
         }
-        if (bins_ > 1) {
+        if (parts > 1) {
           std::sort(cell_points.begin(), cell_points.begin() + static_cast<std::ptrdiff_t>(n),
                     [&](std::uint32_t p, std::uint32_t q) {
                       return block(p).time[offset(p)] > block(q).time[offset(q)];
@@ -585,7 +584,7 @@ class Sampler {
           assert(std::adjacent_find(cell_points.begin(),
                                     cell_points.begin() + static_cast<std::ptrdiff_t>(n),
                                     [&](std::uint32_t p, std::uint32_t q) {
-                                      return block(p).time[offset(p)] <= block(q).time[offset(q)];
+                                      return block(p).time[offset(p)] < block(q).time[offset(q)];
                                     }) == cell_points.begin() + static_cast<std::ptrdiff_t>(n));
         }
       } else {
@@ -629,27 +628,88 @@ class Sampler {
     return w.next_point++;
   }
 
-  // A bit per bin of a cell: at most 4 bins per axis.
-  using BinBits = std::conditional_t<D == 2, std::uint16_t, std::uint64_t>;
-  // With a map, a cell's points are kept in bins (detail::point_bins_per_axis, CellGrid::bin_of),
-  // a list each, and each bin with a bound of the r of its points, so that gather() can skip the
-  // bins of the neighbours that no point of the visited cell can conflict with.
-  void init_bins(const SamplerParams& params) {
-    bins_axis_ = detail::point_bins_per_axis(params);
-    bins_ = 1;
-    for (int a = 0; a < D; ++a) bins_ *= static_cast<std::size_t>(bins_axis_);
-    assert(bins_ <= sizeof(BinBits) * 8);
-    if (bins_ > 1) bin_gap2_ = grid_.bin_gaps2(bins_axis_);
-  }
-  void clear_bins(std::int64_t c) {
-    const std::size_t first = static_cast<std::size_t>(c) * bins_;
-    for (std::size_t bin = first; bin < first + bins_; ++bin) head_[bin] = kNoPoint;
-    if (bins_ > 1) {
-      std::fill(bin_r_.get() + first, bin_r_.get() + first + bins_, 0.0f);
-      bin_occupied_[c] = 0;
+  // With a map: the masks of the parts' frames (level 0 is the cell's, mask_), and the part
+  // levels' bound.
+  void init_part_masks(const SamplerParams& params) {
+    part_level_max_ = detail::max_part_level(params);
+    side_min_ = *std::min_element(side_.begin(), side_.end());
+    for (int a = 0; a < D; ++a) {
+      inverse_side_[a] = 1 / side_[a];
+      part_margin_[a] = detail::part_margin(side_[a], extent_[a]);
+    }
+    for (int level = 1; level <= part_level_max_; ++level) {
+      std::array<double, D> side;
+      for (int a = 0; a < D; ++a) side[a] = side_[a] * kLevelSize[level];
+      part_masks_.emplace_back(side, 0.0, cover_limit2_);
     }
   }
-  // The least float at or above r: a bin's bound of r in half the bytes.
+  const Mask& part_mask(int level) const { return level == 0 ? mask_ : part_masks_[level - 1]; }
+
+  // With a map: cuts every cell into its parts (detail::part_level) and gives each part its
+  // bounds of r and its first proposal time; a cell's time is its earliest part's.
+  void init_parts() {
+    cell_r_.reset(new std::pair<double, double>[cell_count_]);
+    part_level_.reset(new std::uint8_t[cell_count_]);
+    run_workers([&](Worker& w, unsigned slab) {
+      const auto [begin, end] = slab_range(slab);
+      for (std::int64_t c = begin; c < end; ++c) {
+        if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
+        cell_r_[c] = cell_bounds(grid_.unflatten(c));
+        const double r_lo = cell_r_[c].first;
+        part_level_[c] = static_cast<std::uint8_t>(
+            r_lo == kInfinity ? 0
+                              : std::min(detail::part_level(D, side_min_, r_lo), part_level_max_));
+      }
+    });
+    first_part_.reset(new std::uint32_t[cell_count_]);
+    std::uint64_t parts = 0;
+    for (std::uint64_t c = 0; c < cell_count_; ++c) {
+      first_part_[c] = static_cast<std::uint32_t>(parts);
+      parts += std::uint64_t{1} << (D * part_level_[c]);
+      cut_ = cut_ || part_level_[c] > 0;
+      if (parts >= kNoPoint) {
+        throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 parts of cells");
+      }
+    }
+    part_time_.reset(new double[parts]);
+    state_.reset(new std::uint32_t[parts]);
+    head_.reset(new std::uint32_t[parts]);
+    part_r_.reset(new std::pair<double, double>[parts]);
+    occupied_.reset(new std::uint64_t[cell_count_]);
+    cell_rmax_.reset(new float[cell_count_]);
+    run_workers([&](Worker& w, unsigned slab) {
+      const auto [begin, end] = slab_range(slab);
+      for (std::int64_t c = begin; c < end; ++c) {
+        if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
+        if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
+        occupied_[c] = 0;
+        cell_rmax_[c] = 0;
+        const int level = part_level_[c];
+        const Index ic = grid_.unflatten(c);
+        const double volume = cell_volume_ * kLevelMeasure[level];
+        double earliest = kInfinity;
+        for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * level)); ++q) {
+          const std::uint32_t u = first_part_[c] + q;
+          head_[u] = kNoPoint;
+          part_r_[u] = level == 0 ? cell_r_[c] : part_bounds(ic, level, q);
+          // A part where the density is 0 everywhere has no free space: it never proposes.
+          if (part_r_[u].first == kInfinity) {
+            part_time_[u] = kInfinity;
+            state_[u] = kDone;
+            continue;
+          }
+          SplitMix64 first = detail::ProposalStreams::first_of(streams_.part_key(c, q, level));
+          part_time_[u] = first.exponential() / volume;
+          state_[u] = kFresh;
+          earliest = std::min(earliest, part_time_[u]);
+        }
+        time_[c].store(earliest, std::memory_order_relaxed);
+      }
+    });
+    cell_r_.reset();
+  }
+
+  // The least float at or above r: a cell's bound of the r of its points in half the bytes.
   static float float_above(double r) {
     float f = static_cast<float>(r);
     if (static_cast<double>(f) < r) f = std::nextafter(f, std::numeric_limits<float>::infinity());
@@ -686,6 +746,45 @@ class Sampler {
 
   double time_of(std::int64_t c) const { return time_[c].load(std::memory_order_relaxed); }
   void set_time(std::int64_t c, double t) { time_[c].store(t, std::memory_order_relaxed); }
+  // A unit proposes on its own: a cell, or with a map a part of a cell (the cell's time is its
+  // earliest part's). u indexes the units' state_ and head_.
+  double unit_time(std::int64_t u) const {
+    if constexpr (V) {
+      return part_time_[u];
+    } else {
+      return time_of(u);
+    }
+  }
+  void set_unit_time(std::int64_t u, double t) {
+    if constexpr (V) {
+      part_time_[u] = t;
+    } else {
+      set_time(u, t);
+    }
+  }
+  // The frame the darts and covers of the unit being visited live in: the cell's, or with a map
+  // the part's (Worker::side and the rest).
+  const std::array<double, D>& frame_side(const Worker& w) const {
+    if constexpr (V) {
+      return w.side;
+    } else {
+      return side_;
+    }
+  }
+  double frame_volume(const Worker& w) const {
+    if constexpr (V) {
+      return w.volume;
+    } else {
+      return cell_volume_;
+    }
+  }
+  double frame_origin(const Worker& w, const Index& im, int a) const {
+    if constexpr (V) {
+      return w.origin[a];
+    } else {
+      return static_cast<double>(im[a]) * side_[a];
+    }
+  }
 
   static void push_step(std::vector<Step>& path, std::size_t& length, const Step& step) {
     if (length == path.size()) grow(path);
@@ -793,10 +892,11 @@ class Sampler {
 
   // Collects the kept points of cell m and its neighbours as images in m's frame; the
   // neighbours' kept after time `seen` also go to w.fresh_images, `fresh` of them (m's own were
-  // applied to its cover when it kept them).
+  // applied to its cover when it kept them). Without a map; with one, gather_part().
   template <bool kFilter>
   std::size_t gather(Worker& w, std::int64_t m, const Index& im, double seen,
                      std::size_t& fresh) const {
+    static_assert(!V, "with a map, gather_part()");
     std::size_t count = 0;
     fresh = 0;
     std::array<double, D> origin;
@@ -805,78 +905,97 @@ class Sampler {
     Image* const images = w.images.data();
     Image* const fresh_images = w.fresh_images.data();
     PointBlock<D, V>* const* const blocks = points_.chunks();
-    if constexpr (V) {
-      // Only points that some point of the cell can conflict with: nearer to the cell than
-      // reach(r_hi, r(y)), r_hi the largest r over the cell, with a relative margin of 1e-9 for
-      // the rounding of the returned coordinates and of r. The others can neither exclude a dart
-      // of the cell nor cover any of it, and with a map they are most of the neighbourhood.
-      // Inlined at each of its calls, as the single loop was: out of line, its captures cost
-      // loads and stores per point.
-      const auto walk = [&](std::int64_t j, const std::array<double, D>& shift, std::uint32_t point)
-          __attribute__((always_inline)) {
-        while (point != kNoPoint) {
-          const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
-          const std::size_t k = offset(point);
-          Image& image = images[count];
-          double gap2 = 0;
-          for (int a = 0; a < D; ++a) {
-            image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
-            const double gap = std::max(std::max(-image.x[a], image.x[a] - side_[a]), 0.0);
-            gap2 += gap * gap;
-          }
-          image.r = b.r[k];
-          image.point = point;
-          point = b.next[k];
-          const double r = reach(w.r_hi, image.r);
-          if (gap2 >= r * r * (1 + 1e-9)) continue;
-          ++count;
-          if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
-        }
-      };
-      if (bins_ == 1) {
-        walk(m, std::array<double, D>{}, head_[m]);
-        grid_.for_each_neighbour(m, im, [&](std::int64_t j, const std::array<double, D>& shift) {
-          walk(j, shift, head_[j]);
-        });
-        return count;
+    const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
+      for (std::uint32_t point = head_[j]; point != kNoPoint;) {
+        const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+        const std::size_t k = offset(point);
+        Image& image = images[count++];
+        for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
+        image.point = point;
+        if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
+        point = b.next[k];
       }
-      // With bins, only the occupied ones; a neighbour's bin is skipped when even the largest r
-      // of its points leaves it out of reach: its box is no nearer to the cell than bin_gap2_,
-      // so none of its points could pass the test above. The images are the same set as
-      // without bins, in another order, which nothing that uses them depends on.
-      const std::size_t own = static_cast<std::size_t>(m) * bins_;
-      for (BinBits bits = bin_occupied_[m]; bits != 0; bits &= bits - 1) {
-        walk(m, std::array<double, D>{},
-             head_[own + static_cast<std::size_t>(__builtin_ctzll(bits))]);
-      }
-      grid_.for_each_neighbour_offset(
-          m, im, [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n) {
-            const std::size_t first = static_cast<std::size_t>(j) * bins_;
-            const double* gap2 = bin_gap2_.data() + n * bins_;
-            for (BinBits bits = bin_occupied_[j]; bits != 0; bits &= bits - 1) {
-              const auto bin = static_cast<std::size_t>(__builtin_ctzll(bits));
-              const double r = reach(w.r_hi, static_cast<double>(bin_r_[first + bin]));
-              if (gap2[bin] >= r * r * (1 + 1e-9)) continue;
-              walk(j, shift, head_[first + bin]);
-            }
-          });
-    } else {
-      const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
-        for (std::uint32_t point = head_[j]; point != kNoPoint;) {
-          const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
-          const std::size_t k = offset(point);
-          Image& image = images[count++];
-          for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
-          image.point = point;
-          if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
-          point = b.next[k];
-        }
-      };
-      add(m, std::array<double, D>{});
-      grid_.for_each_neighbour(m, im, add);
-    }
+    };
+    add(m, std::array<double, D>{});
+    grid_.for_each_neighbour(m, im, add);
     return count;
   }
+
+  // With a map: collects, as images in the frame of the part being visited (w.part, of cell m),
+  // the kept points that some point of the part can conflict with: nearer to the part than
+  // reach(r_hi, r(y)), r_hi the largest r over the part, with a relative margin of 1e-9 for the
+  // rounding of the returned coordinates and of r. Those kept after `seen` by other parts (of m
+  // or of its neighbours) also go to w.fresh_images, `fresh` of them; the part's own were
+  // applied to its cover when it kept them.
+  //
+  // Only the parts of m and of its neighbours whose boxes reach within reach(r_hi, r_max) of the
+  // part are walked, r_max the largest r of the neighbour's points (cell_rmax_): a point lies in
+  // the box of the part that kept it, to the rounding of its coordinates, which the margin
+  // covers; the test per point then decides as it would over every point. kCut: some cell is
+  // cut into parts (else each cell is its one part, first_part_[c] == c, and the walk is plain).
+  template <bool kFilter, bool kCut>
+  std::size_t gather_part(Worker& w, std::int64_t m, const Index& im, double seen,
+                          std::size_t& fresh) const {
+    std::size_t count = 0;
+    fresh = 0;
+    Image* const images = w.images.data();
+    Image* const fresh_images = w.fresh_images.data();
+    PointBlock<D, V>* const* const blocks = points_.chunks();
+    const std::array<double, D> origin = w.origin;
+    const std::array<double, D> side = w.side;
+    // Inlined at each of its calls: out of line, its captures cost loads and stores per point.
+    const auto walk = [&](std::uint32_t point, const std::array<double, D>& shift, bool own)
+        __attribute__((always_inline)) {
+      while (point != kNoPoint) {
+        const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+        const std::size_t k = offset(point);
+        Image& image = images[count];
+        double gap2 = 0;
+        for (int a = 0; a < D; ++a) {
+          image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
+          const double gap = std::max(std::max(-image.x[a], image.x[a] - side[a]), 0.0);
+          gap2 += gap * gap;
+        }
+        image.r = b.r[k];
+        image.point = point;
+        point = b.next[k];
+        const double r = reach(w.r_hi, image.r);
+        if (gap2 >= r * r * (1 + 1e-9)) continue;
+        ++count;
+        if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
+      }
+    };
+    // Cell j at cell offset `off` from m (its points moved by `shift`).
+    const auto cell = [&](std::int64_t j, const std::array<double, D>& shift,
+                          const std::array<int, D>& off) __attribute__((always_inline)) {
+      if constexpr (!kCut) {
+        walk(head_[j], shift, j == m);
+        return;
+      }
+      std::uint64_t parts = occupied_[j];
+      if (parts == 0) return;
+      const std::uint32_t first = first_part_[j];
+      const int level = part_level_[j];
+      if (level > 0) {
+        // The visited part's box in j's frame.
+        double lo[D];
+        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - off[a] * side_[a];
+        const double rho = reach(w.r_hi, static_cast<double>(cell_rmax_[j]));
+        parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
+      }
+      for (; parts != 0; parts &= parts - 1) {
+        const std::uint32_t q = first + static_cast<std::uint32_t>(__builtin_ctzll(parts));
+        walk(head_[q], shift, q == w.part);
+      }
+    };
+    cell(m, std::array<double, D>{}, std::array<int, D>{});
+    grid_.for_each_neighbour_offset(
+        m, im,
+        [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
+            __attribute__((always_inline)) { cell(j, shift, grid_.neighbour_offset(n)); });
+    return count;
+  }
+
   // Whether a dart at x (cell frame; with a map, of radius rx) conflicts with a gathered point.
   bool covers_point(const std::array<double, D>& x, double rx, const Image* images,
                     std::size_t count) const {
@@ -898,13 +1017,15 @@ class Sampler {
 
   // True when one exclusion ball contains the whole sub-cell (farthest-corner test; with a map
   // the ball of radius reach(r_lo, r(y)), which every point of the sub-cell conflicts in).
-  bool covers_subcell(const SubCell& s, const Image* images, std::size_t count) const {
+  bool covers_subcell(const Worker& w, const SubCell& s, const Image* images,
+                      std::size_t count) const {
     const double size = kLevelSize[s.level];
+    const std::array<double, D>& side = frame_side(w);
     for (std::size_t n = 0; n < count; ++n) {
       double far2 = 0;
       for (int a = 0; a < D; ++a) {
-        const double lo = s.corner(a) * side_[a] - images[n].x[a];
-        const double hi = (s.corner(a) + size) * side_[a] - images[n].x[a];
+        const double lo = s.corner(a) * side[a] - images[n].x[a];
+        const double hi = (s.corner(a) + size) * side[a] - images[n].x[a];
         far2 += std::max(lo * lo, hi * hi);
       }
       if (far2 < cover_limit(s, images[n])) return true;
@@ -931,10 +1052,10 @@ class Sampler {
   double reach(double a, double b) const { return sum_rule_ ? 0.5 * (a + b) : std::max(a, b); }
 
   // Drops from the cover's mask the boxes that one ball contains.
-  void clear_ball(Cover& cover, const Image& image) const {
+  void clear_ball(const Worker& w, Cover& cover, const Image& image) const {
     if constexpr (V) {
       if (cover.r_lo == kInfinity) return;
-      mask_.clear_within(cover.mask, image.x.data(), cover_limit(cover, image));
+      w.mask->clear_within(cover.mask, image.x.data(), cover_limit(cover, image));
     } else {
       mask_.clear_ball(cover.mask, image.x.data());
     }
@@ -950,21 +1071,32 @@ class Sampler {
     double lo[D], mid[D], hi[D];
     const double size = kLevelSize[parent.level];
     for (int a = 0; a < D; ++a) {
-      lo[a] = w.origin[a] + parent.corner(a) * side_[a];
-      mid[a] = w.origin[a] + (parent.corner(a) + 0.5 * size) * side_[a];
-      hi[a] = w.origin[a] + (parent.corner(a) + size) * side_[a];
+      lo[a] = w.origin[a] + parent.corner(a) * w.side[a];
+      mid[a] = w.origin[a] + (parent.corner(a) + 0.5 * size) * w.side[a];
+      hi[a] = w.origin[a] + (parent.corner(a) + size) * w.side[a];
     }
     double child_lower[1 << D];
     parent_bounds = field_->split_bounds(lo, mid, hi, child_lower);
     for (int child = 0; child < (1 << D); ++child) children[child].r_lo = child_lower[child];
   }
 
-  // With a map: bounds of r over cell i.
+  // With a map: bounds of r over cell i, and over its part q at `level` (the box that
+  // run_part() gives the part: corner and sides computed the same way).
   std::pair<double, double> cell_bounds(const Index& i) const {
     double lo[D], hi[D];
     for (int a = 0; a < D; ++a) {
       lo[a] = static_cast<double>(i[a]) * side_[a];
       hi[a] = lo[a] + side_[a];
+    }
+    return field_->bounds(lo, hi);
+  }
+  std::pair<double, double> part_bounds(const Index& i, int level, std::uint32_t q) const {
+    double lo[D], hi[D];
+    for (int a = 0; a < D; ++a) {
+      const double side = side_[a] * kLevelSize[level];
+      lo[a] = static_cast<double>(i[a]) * side_[a] +
+              static_cast<double>(detail::part_index(q, level, a)) * side;
+      hi[a] = lo[a] + 1.0 * side;
     }
     return field_->bounds(lo, hi);
   }
@@ -983,81 +1115,167 @@ class Sampler {
   void visit(Worker& w, std::int64_t m, const Index& im, std::int64_t rival, double rival_time) {
     if (++w.visits % kVisitsPerProgress == 0) check_progress(w);
     if constexpr (V) {
-      for (int a = 0; a < D; ++a) w.origin[a] = static_cast<double>(im[a]) * side_[a];
-      w.r_hi = cell_r_[m].second;
-    }
-    // Only points kept since the cover was last pruned can drop more of it. m is locally
-    // earliest, so every point kept before its pending proposal is among the images.
-    const bool fresh_cell = state_[m] == kFresh;
-    std::size_t fresh = 0;
-    std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
-                                   : gather<true>(w, m, im, stored_seen(state_[m]), fresh);
-    // The stream of the pending proposal; a proposal that prune() leaves in place continues it.
-    const std::uint64_t key = streams_.cell_key(m);
-    double drawn = time_of(m);
-    SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
-    if (!fresh_cell) {
-      load_cover(w, state_[m], m);
-      if (!prune(w, m, fresh, rng)) return;
-    }
-    while (within_limit(time_of(m)) && earlier(m, time_of(m), rival, rival_time)) {
-      if (time_of(m) != drawn) {
-        drawn = time_of(m);
-        rng = detail::ProposalStreams::at(key, drawn);
+      visit_parts(w, m, im, rival, rival_time);
+    } else {
+      // Only points kept since the cover was last pruned can drop more of it. m is locally
+      // earliest, so every point kept before its pending proposal is among the images.
+      const bool fresh_cell = state_[m] == kFresh;
+      std::size_t fresh = 0;
+      std::size_t count = fresh_cell ? gather<false>(w, m, im, kInfinity, fresh)
+                                     : gather<true>(w, m, im, stored_seen(state_[m]), fresh);
+      // The stream of the pending proposal; a proposal that prune() leaves in place continues it.
+      const std::uint64_t key = streams_.cell_key(m);
+      double drawn = time_of(m);
+      SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
+      if (!fresh_cell) {
+        load_cover(w, state_[m]);
+        if (!prune(w, m, fresh, rng)) return;
       }
-      if (!propose(w, m, im, count, rng)) return;
+      while (within_limit(time_of(m)) && earlier(m, time_of(m), rival, rival_time)) {
+        if (time_of(m) != drawn) {
+          drawn = time_of(m);
+          rng = detail::ProposalStreams::at(key, drawn);
+        }
+        if (!propose(w, m, im, m, count, rng)) return;
+      }
+      // Still active, with a cover (a fresh cell that made no proposal has none).
+      if (state_[m] != kFresh) store_cover(w, state_[m]);
     }
-    // Still active, with a cover (a fresh cell that made no proposal has none).
-    if (state_[m] != kFresh) store_cover(w, state_[m]);
   }
 
-  // Moves cell m's next proposal on by Exp(rate).
-  void advance_time(std::int64_t m, double rate, SplitMix64& rng) {
-    assert(rate > 0 && state_[m] != kDone);
-    set_time(m, detail::ProposalStreams::next_time(time_of(m), rate, rng));
+  // With a map (SAMPLER.md, "Parts"): resolves the proposals of cell m's parts in time order
+  // (ties to the lower part) for as long as m stays locally earliest; m's time is always its
+  // earliest part's. A part is resolved as a cell is without a map, by run_part().
+  void visit_parts(Worker& w, std::int64_t m, const Index& im, std::int64_t rival,
+                   double rival_time) {
+    const std::uint32_t first = first_part_[m];
+    const int level = part_level_[m];
+    if (level == 0) {
+      run_part(w, m, im, 0, 0, {kInfinity, 1}, rival, rival_time);
+      set_time(m, part_time_[first]);
+      return;
+    }
+    const std::uint32_t parts = std::uint32_t{1} << (D * level);
+    for (;;) {
+      // The earliest part and the one after it.
+      std::uint32_t p = 0, next = parts;
+      double tp = part_time_[first], tnext = kInfinity;
+      for (std::uint32_t q = 1; q < parts; ++q) {
+        const double t = part_time_[first + q];
+        if (t < tp) {
+          tnext = tp;
+          next = p;
+          tp = t;
+          p = q;
+        } else if (t < tnext) {
+          tnext = t;
+          next = q;
+        }
+      }
+      set_time(m, tp);
+      if (!within_limit(tp) || !earlier(m, tp, rival, rival_time)) return;
+      run_part(w, m, im, level, p, {tnext, next}, rival, rival_time);
+    }
+  }
+
+  // Resolves proposals of part p of cell m for as long as it stays earlier than the cell's other
+  // parts (the earliest of which is `after`: time and part) and the cell stays locally earliest:
+  // meanwhile nothing near it changes, so one gather serves them all.
+  void run_part(Worker& w, std::int64_t m, const Index& im, int level, std::uint32_t p,
+                std::pair<double, std::uint32_t> after, std::int64_t rival, double rival_time) {
+    const std::uint32_t u = first_part_[m] + p;
+    // The part's frame, its box as part_bounds() takes it.
+    for (int a = 0; a < D; ++a) {
+      w.side[a] = side_[a] * kLevelSize[level];
+      w.part_lo[a] = static_cast<double>(detail::part_index(p, level, a)) * w.side[a];
+      w.origin[a] = static_cast<double>(im[a]) * side_[a] + w.part_lo[a];
+    }
+    w.volume = cell_volume_ * kLevelMeasure[level];
+    w.mask = &part_mask(level);
+    w.r_lo = part_r_[u].first;
+    w.r_hi = part_r_[u].second;
+    w.part = u;
+    const bool fresh_part = state_[u] == kFresh;
+    std::size_t fresh = 0;
+    std::size_t count;
+    if (fresh_part) {
+      count = cut_ ? gather_part<false, true>(w, m, im, kInfinity, fresh)
+                   : gather_part<false, false>(w, m, im, kInfinity, fresh);
+    } else {
+      const double seen = stored_seen(state_[u]);
+      count = cut_ ? gather_part<true, true>(w, m, im, seen, fresh)
+                   : gather_part<true, false>(w, m, im, seen, fresh);
+    }
+    const std::uint64_t key = streams_.part_key(m, p, level);
+    double drawn = part_time_[u];
+    SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
+    if (!fresh_part) {
+      load_cover(w, state_[u]);
+      if (!prune(w, u, fresh, rng)) return;
+    }
+    const auto ahead = [&](double t) {
+      return t < after.first || (t == after.first && p < after.second);
+    };
+    while (within_limit(part_time_[u]) && earlier(m, part_time_[u], rival, rival_time) &&
+           ahead(part_time_[u])) {
+      if (part_time_[u] != drawn) {
+        drawn = part_time_[u];
+        rng = detail::ProposalStreams::at(key, drawn);
+      }
+      if (!propose(w, m, im, u, count, rng)) return;
+    }
+    if (state_[u] != kFresh) store_cover(w, state_[u]);
+  }
+
+  // Moves unit u's next proposal on by Exp(rate).
+  void advance_time(std::int64_t u, double rate, SplitMix64& rng) {
+    assert(rate > 0 && state_[u] != kDone);
+    set_unit_time(u, detail::ProposalStreams::next_time(unit_time(u), rate, rng));
   }
 
   // Drops the sub-cells of cell m's cover that a single ball now contains (points kept since
   // the cover was last refined). The pending proposal was drawn on the old cover: it falls in
   // the dropped part with probability |dropped| / |old|, and then it is a wasted dart (exact
   // thinning). Returns whether the cell is still active.
-  bool prune(Worker& w, std::int64_t m, std::size_t fresh, SplitMix64& rng) {
-    const std::uint32_t slot = state_[m];
+  bool prune(Worker& w, std::int64_t u, std::size_t fresh, SplitMix64& rng) {
+    const std::uint32_t slot = state_[u];
     Cover& cover = *w.cover;
-    cover.seen = time_of(m);
+    cover.seen = unit_time(u);
     if (fresh == 0) return true;
-    for (std::size_t n = 0; n < fresh; ++n) clear_ball(cover, w.fresh_images[n]);
+    for (std::size_t n = 0; n < fresh; ++n) clear_ball(w, cover, w.fresh_images[n]);
     std::vector<SubCell>& tail = cover.tail;
     std::size_t kept = 0;
     for (const SubCell& s : tail) {
-      if (!covers_subcell(s, w.fresh_images.data(), fresh)) tail[kept++] = s;
+      if (!covers_subcell(w, s, w.fresh_images.data(), fresh)) tail[kept++] = s;
     }
     shrink_tail(w, tail, kept);
     const double old_measure = cover.measure;
     const double measure = update_measure(cover);
     if (measure == old_measure) return true;
     if (measure == 0) {
-      finish(w, m, slot);
+      finish(w, u, slot);
       return false;
     }
-    thin(w, m, old_measure, measure, rng);
+    thin(w, u, old_measure, measure, rng);
     return true;
   }
 
   // The pending proposal of cell m was drawn on a cover of volume old_measure that has shrunk to
   // new_measure: it lands in the removed part with probability 1 - new/old, is then wasted,
   // and the next proposal follows at rate new_measure.
-  void thin(Worker& w, std::int64_t m, double old_measure, double new_measure, SplitMix64& rng) {
+  void thin(Worker& w, std::int64_t u, double old_measure, double new_measure, SplitMix64& rng) {
     if (new_measure < old_measure && rng.uniform() * old_measure >= new_measure) {
       ++w.darts;
-      advance_time(m, new_measure * cell_volume_, rng);
+      advance_time(u, new_measure * frame_volume(w), rng);
     }
   }
 
-  // Resolves the next proposal of cell m; returns whether the cell is still active.
-  bool propose(Worker& w, std::int64_t m, const Index& im, std::size_t& count, SplitMix64& rng) {
+  // Resolves the next proposal of unit u (cell m, or one of its parts); returns whether the unit
+  // is still active.
+  bool propose(Worker& w, std::int64_t m, const Index& im, std::int64_t u, std::size_t& count,
+               SplitMix64& rng) {
     ++w.darts;
-    const std::uint32_t tag = state_[m];
+    const std::uint32_t tag = state_[u];
     // The sub-cell the dart lands in: the whole cell, a box of the mask or one of the tail.
     SubCell hit{};
     std::size_t tail_hit = kNoTail;
@@ -1087,27 +1305,28 @@ class Sampler {
     }
     std::array<double, D> local;
     const double size = kLevelSize[hit.level];
-    for (int a = 0; a < D; ++a) local[a] = (hit.corner(a) + size * rng.uniform()) * side_[a];
+    const std::array<double, D>& side = frame_side(w);
+    for (int a = 0; a < D; ++a) local[a] = (hit.corner(a) + size * rng.uniform()) * side[a];
 
     bool kept;
     if constexpr (V) {
       // r of the dart at the coordinates it would be returned with; none where the density is 0.
-      const std::array<double, 3> x = to_box(im, local);
+      const std::array<double, 3> x = to_box(w, im, local);
       const double rx = field_->radius_at(x.data());
       kept = rx != kInfinity && !covers_point(local, rx, w.images.data(), count) &&
-             keep(w, m, x, rx, count);
+             keep(w, m, u, x, rx, count);
     } else {
       kept = !covers_point(local, 0, w.images.data(), count) &&
-             keep(w, m, to_box(im, local), 0, count);
+             keep(w, m, u, to_box(w, im, local), 0, count);
     }
-    if (kept) return refine_after_keep(w, m, im, count, rng);
+    if (kept) return refine_after_keep(w, m, im, u, count, rng);
 
     // Wasted dart: refine the hit sub-cell and draw the next proposal on the new cover.
     std::uint32_t slot = tag;
     if (tag == kFresh) {
-      slot = activate(w, m, count);
+      slot = activate(w, u, count);
       // The box the dart fell in, unless one ball contains it (then the mask has dropped it).
-      const std::uint32_t index = mask_.box_of(local.data());
+      const std::uint32_t index = V ? w.mask->box_of(local.data()) : mask_.box_of(local.data());
       hit = box(index);
     }
     Cover& cover = *w.cover;
@@ -1133,18 +1352,18 @@ class Sampler {
     }
     const double measure = update_measure(cover);
     if (measure == 0) {
-      finish(w, m, slot);
+      finish(w, u, slot);
       return false;
     }
-    advance_time(m, measure * cell_volume_, rng);
+    advance_time(u, measure * frame_volume(w), rng);
     return true;
   }
 
-  // Gives fresh cell m its first cover: the mask of boxes that no single ball of the `count`
+  // Gives fresh unit u its first cover: the mask of boxes that no single ball of the `count`
   // gathered points contains, and an empty tail.
-  std::uint32_t activate(Worker& w, std::int64_t m, std::size_t count) {
+  std::uint32_t activate(Worker& w, std::int64_t u, std::size_t count) {
     const std::uint32_t slot = acquire_cover(w);
-    state_[m] = slot;
+    state_[u] = slot;
     if constexpr (D == 2) {
       w.cover = &covers_[slot];
     } else {
@@ -1153,10 +1372,10 @@ class Sampler {
     Cover& cover = *w.cover;
     for (std::uint64_t& word : cover.mask) word = Mask::kFullWord;
     cover.tail.clear();
-    if constexpr (V) cover.r_lo = cell_r_[m].first;
-    for (std::size_t n = 0; n < count; ++n) clear_ball(cover, w.images[n]);
-    // m is locally earliest: every point kept before its proposal is among the images.
-    cover.seen = time_of(m);
+    if constexpr (V) cover.r_lo = w.r_lo;
+    for (std::size_t n = 0; n < count; ++n) clear_ball(w, cover, w.images[n]);
+    // u is locally earliest: every point kept before its proposal is among the images.
+    cover.seen = unit_time(u);
     return slot;
   }
 
@@ -1211,10 +1430,11 @@ class Sampler {
       }
       split_bounds(w, parent, children, parent_bounds);
     }
+    const std::array<double, D>& side = frame_side(w);
     double parent_lo[D], parent_hi[D];
     for (int a = 0; a < D; ++a) {
-      parent_lo[a] = parent.corner(a) * side_[a];
-      parent_hi[a] = (parent.corner(a) + 2 * half) * side_[a];
+      parent_lo[a] = parent.corner(a) * side[a];
+      parent_hi[a] = (parent.corner(a) + 2 * half) * side[a];
     }
     std::size_t near_count = 0;
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
@@ -1251,7 +1471,7 @@ class Sampler {
     double grid[D][3];
     for (int a = 0; a < D; ++a) {
       for (int digit = 0; digit < 3; ++digit) {
-        grid[a][digit] = (parent.corner(a) + digit * half) * side_[a];
+        grid[a][digit] = (parent.corner(a) + digit * half) * side[a];
       }
     }
     std::uint32_t covered = 0;  // bit k: lattice point k is covered
@@ -1338,7 +1558,7 @@ class Sampler {
         if (children[child].r_lo == kInfinity) continue;
       }
       const bool all_covered = (covered & kChildCorners[child]) == kChildCorners[child];
-      if (all_covered && inside_two_balls(parent, child, V ? children[child] : parent, near,
+      if (all_covered && inside_two_balls(w, parent, child, V ? children[child] : parent, near,
                                           ball_covers, near_count)) {
         continue;
       }
@@ -1367,15 +1587,16 @@ class Sampler {
   // like these lie along the seam where two balls' spheres cross inside the covered region;
   // without this test they would be split again and again towards the seam.
   // With a map, `bound` is the child with its bound of r.
-  bool inside_two_balls(const SubCell& parent, int child, [[maybe_unused]] const SubCell& bound,
-                        const Image* near, const std::uint32_t* ball_covers,
-                        std::size_t near_count) {
+  bool inside_two_balls(const Worker& w, const SubCell& parent, int child,
+                        [[maybe_unused]] const SubCell& bound, const Image* near,
+                        const std::uint32_t* ball_covers, std::size_t near_count) {
     const std::uint32_t corners = kChildCorners[child];
     const double half = kLevelSize[parent.level + 1];
+    const std::array<double, D>& side = frame_side(w);
     double lo[D], hi[D];
     for (int a = 0; a < D; ++a) {
-      lo[a] = (parent.corner(a) + ((child >> a) & 1) * half) * side_[a];
-      hi[a] = (parent.corner(a) + (((child >> a) & 1) + 1) * half) * side_[a];
+      lo[a] = (parent.corner(a) + ((child >> a) & 1) * half) * side[a];
+      hi[a] = (parent.corner(a) + (((child >> a) & 1) + 1) * half) * side[a];
     }
     for (std::size_t i = 0; i < near_count; ++i) {
       if ((ball_covers[i] & corners) == 0) continue;
@@ -1407,11 +1628,13 @@ class Sampler {
     ++w.live_subcells;
   }
 
-  // The box coordinates that a point at `local` in cell im is returned with.
-  std::array<double, 3> to_box(const Index& im, const std::array<double, D>& local) const {
+  // The box coordinates that a point at `local` in cell im (with a map, in the part w visits) is
+  // returned with.
+  std::array<double, 3> to_box(const Worker& w, const Index& im,
+                               const std::array<double, D>& local) const {
     std::array<double, 3> x{};
     for (int a = 0; a < D; ++a) {
-      x[a] = static_cast<double>(im[a]) * side_[a] + local[a];
+      x[a] = frame_origin(w, im, a) + local[a];
       // The last cell's far face rounds to the extent; the box is half-open.
       if (x[a] >= extent_[a]) x[a] = std::nextafter(extent_[a], 0.0);
       if (x[a] < 0) x[a] = 0;
@@ -1419,10 +1642,10 @@ class Sampler {
     return x;
   }
 
-  // Keeps the proposal at box coordinates x (with a map, of radius rx) in cell m unless the
-  // check on the returned coordinates finds a neighbour it conflicts with (rounding; see the
+  // Keeps the proposal at box coordinates x (with a map, of radius rx) of unit u in cell m unless
+  // the check on the returned coordinates finds a neighbour it conflicts with (rounding; see the
   // header). Returns whether it was kept.
-  bool keep(Worker& w, std::int64_t m, const std::array<double, 3>& x, double rx,
+  bool keep(Worker& w, std::int64_t m, std::int64_t u, const std::array<double, 3>& x, double rx,
             std::size_t count) {
     for (std::size_t n = 0; n < count; ++n) {
       const double* p = position(w.images[n].point);
@@ -1439,70 +1662,61 @@ class Sampler {
     PointBlock<D, V>& b = block(point);
     const std::size_t k = offset(point);
     for (int a = 0; a < D; ++a) b.x[k * D + a] = x[a];
-    b.time[k] = time_of(m);
+    b.time[k] = unit_time(u);
+    // A unit keeps its points in time order (its list is newest first).
+    assert(head_[u] == kNoPoint || block(head_[u]).time[offset(head_[u])] < unit_time(u));
+    b.next[k] = head_[u];
+    head_[u] = point;
     if constexpr (V) {
       b.r[k] = rx;
-      // The point goes to its bin's list (newest first), whose bound of r it may raise.
-      const std::size_t bin =
-          static_cast<std::size_t>(m) * bins_ +
-          (bins_ == 1 ? 0 : grid_.bin_of(grid_.unflatten(m), x.data(), bins_axis_));
-      assert(head_[bin] == kNoPoint || block(head_[bin]).time[offset(head_[bin])] < time_of(m));
-      b.next[k] = head_[bin];
-      head_[bin] = point;
-      if (bins_ > 1) {
-        bin_r_[bin] = std::max(bin_r_[bin], float_above(rx));
-        bin_occupied_[m] |= BinBits{1} << (bin - static_cast<std::size_t>(m) * bins_);
-      }
+      // The part now holds a point, and the cell's bound of its points' r may rise.
+      occupied_[m] |= std::uint64_t{1} << (static_cast<std::uint32_t>(u) - first_part_[m]);
+      cell_rmax_[m] = std::max(cell_rmax_[m], float_above(rx));
       w.kept_point = point;
-    } else {
-      // A cell keeps its points in time order (its list is newest first).
-      assert(head_[m] == kNoPoint || block(head_[m]).time[offset(head_[m])] < time_of(m));
-      b.next[k] = head_[m];
-      head_[m] = point;
     }
     return true;
   }
 
-  // After cell m kept a point (the head of its list): the point joins the images, the cover
-  // loses what its ball contains (a fresh cell gets its first cover), and the next proposal
-  // follows at the rate of what is left. Returns whether the cell is still active.
-  bool refine_after_keep(Worker& w, std::int64_t m, const Index& im, std::size_t& count,
-                         SplitMix64& rng) {
+  // After unit u of cell m kept a point (the head of its list): the point joins the images, the
+  // cover loses what its ball contains (a fresh unit gets its first cover), and the next proposal
+  // follows at the rate of what is left. Returns whether the unit is still active.
+  bool refine_after_keep(Worker& w, std::int64_t m, const Index& im, std::int64_t u,
+                         std::size_t& count, SplitMix64& rng) {
     const std::uint32_t point = V ? w.kept_point : head_[m];
     const double* p = position(point);
     Image& image = w.images[count++];
-    for (int a = 0; a < D; ++a) image.x[a] = p[a] - static_cast<double>(im[a]) * side_[a];
+    for (int a = 0; a < D; ++a) image.x[a] = p[a] - frame_origin(w, im, a);
     if constexpr (V) image.r = block(point).r[offset(point)];
     image.point = point;
-    std::uint32_t slot = state_[m];
+    std::uint32_t slot = state_[u];
     if (slot == kFresh) {
-      slot = activate(w, m, count);
+      slot = activate(w, u, count);
     } else {
-      clear_ball(*w.cover, image);
+      clear_ball(w, *w.cover, image);
       std::vector<SubCell>& tail = w.cover->tail;
       std::size_t kept = 0;
       for (const SubCell& s : tail) {
-        if (!covers_subcell(s, &image, 1)) tail[kept++] = s;
+        if (!covers_subcell(w, s, &image, 1)) tail[kept++] = s;
       }
       shrink_tail(w, tail, kept);
     }
     // Every point kept up to this one was tested against this cover: at a visit's start
     // (prune) or when it was kept here.
-    w.cover->seen = time_of(m);
+    w.cover->seen = unit_time(u);
     const double measure = update_measure(*w.cover);
     if (measure == 0) {
-      finish(w, m, slot);
+      finish(w, u, slot);
       return false;
     }
-    advance_time(m, measure * cell_volume_, rng);
+    advance_time(u, measure * frame_volume(w), rng);
     return true;
   }
 
-  // Cell m has no free space left: its cover goes back and it proposes no more.
-  void finish(Worker& w, std::int64_t m, std::uint32_t slot) {
+  // Unit u has no free space left: its cover goes back and it proposes no more.
+  void finish(Worker& w, std::int64_t u, std::uint32_t slot) {
     release_cover(w, slot);
-    state_[m] = kDone;
-    set_time(m, kInfinity);
+    state_[u] = kDone;
+    set_unit_time(u, kInfinity);
   }
 
   // Cuts a tail down to its first `kept` sub-cells. Splits grow tails by doubling and prunes
@@ -1516,13 +1730,13 @@ class Sampler {
 
   // --- Cover slots: 2D as they are, 3D packed (StoredCover) -------------------------------
 
-  // Makes slot's cover, of cell m, the working one (w.cover).
-  void load_cover(Worker& w, std::uint32_t slot, [[maybe_unused]] std::int64_t m) {
+  // Makes slot's cover the working one (w.cover).
+  void load_cover(Worker& w, std::uint32_t slot) {
     if constexpr (D == 2) {
       w.cover = &covers_[slot];
     } else {
       covers_[slot].unpack(w.unpacked, kLevelMeasure[kMaskLevel], kLevelMeasure.data());
-      if constexpr (V) w.unpacked.r_lo = cell_r_[m].first;
+      if constexpr (V) w.unpacked.r_lo = w.r_lo;
       w.cover = &w.unpacked;
     }
   }
@@ -1616,11 +1830,16 @@ class Sampler {
   std::array<double, D> extent_{};
   std::uint64_t cell_count_ = 0;
   std::size_t max_per_cell_ = 1;
-  // With a map: bins of a cell's points, per axis and in all (one without a map), and per
-  // neighbour offset n and bin, the squared gap from a cell to that bin of neighbour n.
-  int bins_axis_ = 1;
-  std::size_t bins_ = 1;
-  std::vector<double> bin_gap2_;
+  // With a map: the most levels a cell is cut into parts, the cells' smallest side, and the
+  // masks of the parts' frames (part_mask).
+  int part_level_max_ = 0;
+  double side_min_ = 0;
+  bool cut_ = false;  // some cell is cut into parts
+  // gather_part(): per axis, 1 / the cells' side, and the margin of a part's box (the rounding
+  // of its points' coordinates and of their images; detail::parts_near).
+  std::array<double, D> inverse_side_{};
+  std::array<double, D> part_margin_{};
+  std::vector<Mask> part_masks_;
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
   double tau_limit_ = kInfinity;
@@ -1629,13 +1848,21 @@ class Sampler {
   double progress_span_ = 1;
 
   // Per cell (cell_count_ entries).
-  std::unique_ptr<std::atomic<double>[]> time_;          // next proposal time, +inf when done
-  std::unique_ptr<std::uint32_t[]> state_;               // kFresh, kDone or the cover slot
-  std::unique_ptr<std::uint32_t[]> head_;                // newest point or kNoPoint (bins: per bin)
-  std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;   // with several workers: being visited
-  std::unique_ptr<std::pair<double, double>[]> cell_r_;  // with a map: bounds of r over the cell
-  std::unique_ptr<BinBits[]> bin_occupied_;              // with bins: those that hold points
-  std::unique_ptr<float[]> bin_r_;                       // per bin: r of its points at most
+  std::unique_ptr<std::atomic<double>[]> time_;         // next proposal time, +inf when done
+  std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;  // with several workers: being visited
+  // With a map, per cell: bounds of r over it (while the parts are made), its part level, its
+  // first part, a bit for each of its parts that holds points, and the largest r of its points.
+  std::unique_ptr<std::pair<double, double>[]> cell_r_;
+  std::unique_ptr<std::uint8_t[]> part_level_;
+  std::unique_ptr<std::uint32_t[]> first_part_;
+  std::unique_ptr<std::uint64_t[]> occupied_;
+  std::unique_ptr<float[]> cell_rmax_;
+  // Per unit (a cell, with a map a part): cover state, kFresh, kDone or the cover slot, and the
+  // newest point or kNoPoint; with a map, per part, its next proposal time and bounds of r.
+  std::unique_ptr<std::uint32_t[]> state_;
+  std::unique_ptr<std::uint32_t[]> head_;
+  std::unique_ptr<double[]> part_time_;
+  std::unique_ptr<std::pair<double, double>[]> part_r_;
   detail::ChunkedStore<Slot> covers_;
   detail::ChunkedStore<PointBlock<D, V>> points_;
   std::mutex pool_mutex_;

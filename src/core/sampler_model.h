@@ -65,25 +65,28 @@ unsigned sampler_threads(const SamplerParams& p);
 // it tighter (sampler_params.cpp).
 double max_points_per_cell(const SamplerParams& p);
 
-// With a map, the engine keeps each cell's points in bins, this many per axis (the cell cut into
-// equal boxes), so that a visit walks only the bins near enough to the cell for their largest r:
-// the cells are sized for the largest r, and where r is small they hold many points that no
-// point of a neighbouring cell can conflict with. Bins pay once the finest cells hold several
-// points per bin (measured in 2D and 3D at radius ratios 2 to 16: none at 4, 2 per axis from 8,
-// 4 in 2D at 16, where 3D gains nothing over 2); one bin without a map.
-inline int point_bins_per_axis(const SamplerParams& p) {
-  if (!variable_spacing(p)) return 1;
-  const double ratio = cell_radius(p) / min_spacing(p);
-  if (ratio < 6) return 1;
-  return p.dimension == 2 && ratio >= 12 ? 4 : 2;
+// With a map, a cell where r is small against its side is cut into parts, 2^L equal boxes per
+// axis, each a process of its own (its darts, cover, time and list of points; SAMPLER.md,
+// "Parts"): the cells are sized for the largest r, and where r is small a part of about that
+// side holds about one point, as a cell does where r is largest, so a visit gathers and tests
+// about as many points as a uniform run's. L is the most for which the part's side stays at
+// least the cell's smallest r (r_lo), up to kMaxPartLevel (a cell's parts are bits of a 64-bit
+// word). Measured at radius ratios 2 to 16: parts of side r_lo / 2 or less cost more than they
+// save (more parts than points, each with a gather and a cover), and so do parts of 2 r_lo at
+// ratio 4.
+constexpr int kMaxPartLevel2d = 3;
+constexpr int kMaxPartLevel3d = 2;
+inline int part_level(int dimension, double side, double r_lo) {
+  const int most = dimension == 2 ? kMaxPartLevel2d : kMaxPartLevel3d;
+  int level = 0;
+  while (level < most && side * 0x1.0p-1 >= r_lo * static_cast<double>(1 << level)) ++level;
+  return level;
 }
-// Heap bytes per cell that the bins add to the grid's kBytesPerCell: a head and a bound of r
-// (a float) per bin, less the one head counted there, and a bit per bin.
-inline double point_bin_bytes(const SamplerParams& p) {
-  double bins = 1;
-  for (int a = 0; a < p.dimension; ++a) bins *= point_bins_per_axis(p);
-  return bins == 1 ? 0 : 8 * bins - 4 + (p.dimension == 2 ? 2 : 8);
-}
+// The largest part level any cell of the run can have: from the map's smallest r.
+int max_part_level(const SamplerParams& p);
+// Heap bytes per part: next proposal time, cover state, head of its list of points, its bounds
+// of r (two doubles).
+constexpr std::uint64_t kBytesPerPart = 8 + 4 + 4 + 16;
 
 // Heap bytes of one sampling thread's own buffers (scratch per level, free-cover lists aside).
 double worker_bytes(const SamplerParams& p);

@@ -236,6 +236,17 @@ double max_points_per_cell(const SamplerParams& p) {
   return std::min(by_volume, by_packing);
 }
 
+int max_part_level(const SamplerParams& p) {
+  if (!variable_spacing(p)) return 0;
+  const double r = cell_radius(p);
+  double side = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < p.dimension; ++a) {
+    side = std::min(side, p.extent[a] / cells_per_axis(p.extent[a], r));
+  }
+  // Less a margin: a cell's lower bound of r may round a little below the map's smallest r.
+  return part_level(p.dimension, side, min_spacing(p) * (1 - 1e-9));
+}
+
 double worker_bytes(const SamplerParams& p) {
   // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
   // with at most max_points_per_cell points), once per live split level and twice more, with a
@@ -277,9 +288,13 @@ double estimated_peak_bytes(const SamplerParams& p) {
   if (variable) per_point = 1.5 * per_point + 16;
   const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) +
                        (detail::sampler_threads(p) - (variable ? 0 : 1)) * detail::worker_bytes(p);
-  // With a map a cell also holds its bounds of r (two doubles) and its bins of points.
+  // With a map a cell also holds its bounds of r (two doubles), the index of its first part
+  // (4 bytes), its part level (1), a bit per part (8) and the largest r of its points (a float),
+  // and its parts (up to 2^(d L) of them, L the run's largest part level).
+  const double parts = std::ldexp(1.0, p.dimension * detail::max_part_level(p));
   const double per_cell =
-      static_cast<double>(kBytesPerCell) + (variable ? 16 + detail::point_bin_bytes(p) : 0);
+      static_cast<double>(kBytesPerCell) +
+      (variable ? 16 + 17 + static_cast<double>(detail::kBytesPerPart) * parts : 0);
   return fixed + grid_cells(p) * per_cell + saturated * per_point;
 }
 

@@ -232,7 +232,8 @@ class SpacingField {
     std::size_t offset[2];
     double weight[2];
   };
-  AxisTerm axis_term(int a, double x) const {
+  // Inlined: out of line, each call costs a sixth more than its work (callgrind, 2D maps).
+  __attribute__((always_inline)) AxisTerm axis_term(int a, double x) const {
     const double u = x / texel_[a] - 0.5;
     // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
     std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;

@@ -1,0 +1,59 @@
+// Internal to the core: the parts of a grid cell. With a spacing map the variable-density engine
+// cuts a cell where r is small into 2^level equal boxes per axis (detail::part_level), each a
+// process of its own; parts are numbered x fastest, and a cell's parts are the bits of a 64-bit
+// word. This is the geometry a visit needs: a part's index per axis, and which parts of a
+// neighbouring cell can hold a point near a given box.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+
+namespace pdsgen::detail {
+
+// Part q's index along axis a, in a cell cut into 2^level parts per axis.
+inline std::uint32_t part_index(std::uint32_t q, int level, int a) {
+  return (q >> (level * a)) & ((std::uint32_t{1} << level) - 1);
+}
+
+// The margin of parts_near along an axis of cells of this side in a box of this extent: the
+// rounding of the points' coordinates (a point lies in the box of the part that kept it up to a
+// few ulp of the extent), of their images in a neighbour's frame and of parts_near's products.
+inline double part_margin(double side, double extent) {
+  return 1e-9 * side + 1e-12 * extent;
+}
+
+// The parts (bits) of a cell of sides 1 / inverse_side cut at `level` (1 or more) whose boxes
+// come within `reach` of the box [lo, lo + extent) along every axis, lo in the cell's frame (its
+// corner at 0); 0 when the box is out of reach of the whole cell. A part's box coming within
+// reach along every axis is necessary for a point of the part to lie within reach of the box,
+// so the caller tests the points of those parts alone. `margin`: part_margin per axis.
+template <int D>
+__attribute__((always_inline)) inline std::uint64_t parts_near(
+    int level, const std::array<double, D>& inverse_side, const double* lo, const double* extent,
+    double reach, const std::array<double, D>& margin) {
+  const int per_axis = 1 << level;
+  int first[D], last[D];
+  for (int a = 0; a < D; ++a) {
+    // In units of the parts' side.
+    const double scale = inverse_side[a] * per_axis;
+    const double from = (lo[a] - reach - margin[a]) * scale;
+    const double to = (lo[a] + extent[a] + reach + margin[a]) * scale;
+    if (!(to >= 0 && from < per_axis)) return 0;
+    // Truncation: a negative `from` gives 0 either way, and `to` is not negative.
+    first[a] = std::max(0, static_cast<int>(from));
+    last[a] = std::min(per_axis - 1, static_cast<int>(to));
+  }
+  const std::uint64_t row = ((std::uint64_t{2} << (last[0] - first[0])) - 1) << first[0];
+  std::uint64_t parts = 0;
+  if constexpr (D == 2) {
+    for (int y = first[1]; y <= last[1]; ++y) parts |= row << (y * per_axis);
+  } else {
+    for (int z = first[2]; z <= last[2]; ++z) {
+      for (int y = first[1]; y <= last[1]; ++y) parts |= row << ((z * per_axis + y) * per_axis);
+    }
+  }
+  return parts;
+}
+
+}  // namespace pdsgen::detail
