@@ -14,6 +14,7 @@
 
 #include "cell_grid.h"
 #include "cell_parts.h"
+#include "sampler_model.h"
 
 namespace {
 
@@ -128,4 +129,22 @@ TEST_CASE("parts are numbered x fastest, and a box out of reach of the cell gets
   CHECK(pdsgen::detail::parts_near<2>(2, inverse_side, lo, extent, 0.1, margin) == want);
   const double far[2] = {1.5, 0.5};
   CHECK(pdsgen::detail::parts_near<2>(2, inverse_side, far, extent, 0.1, margin) == 0);
+}
+
+TEST_CASE("a cell is cut while a part's side stays at least its smallest r, up to 64 parts") {
+  using pdsgen::detail::part_level;
+  CHECK(part_level(2, 1.0, 0.51) == 0);  // more than half the side: not cut
+  CHECK(part_level(2, 1.0, 0.5) == 1);
+  CHECK(part_level(2, 1.0, 0.26) == 1);
+  CHECK(part_level(2, 1.0, 0.25) == 2);
+  CHECK(part_level(2, 1.0, 0.125) == 3);
+  CHECK(part_level(2, 1.0, 1e-6) == 3);  // 8 x 8 parts at most in 2D
+  CHECK(part_level(3, 1.0, 0.25) == 2);
+  CHECK(part_level(3, 1.0, 1e-6) == 2);  // 4 x 4 x 4 in 3D
+  // Without a map no cell is cut.
+  SamplerParams p;
+  p.dimension = 2;
+  p.radius = 1;
+  p.extent = {10, 10, 0};
+  CHECK(pdsgen::detail::max_part_level(p) == 0);
 }

@@ -1669,6 +1669,16 @@ class Sampler {
     head_[u] = point;
     if constexpr (V) {
       b.r[k] = rx;
+      // gather_part() relies on this: a point lies in its part's box up to the margin.
+      assert([&] {
+        for (int a = 0; a < D; ++a) {
+          if (!(x[a] >= w.origin[a] - part_margin_[a] &&
+                x[a] <= w.origin[a] + w.side[a] + part_margin_[a])) {
+            return false;
+          }
+        }
+        return true;
+      }());
       // The part now holds a point, and the cell's bound of its points' r may rise.
       occupied_[m] |= std::uint64_t{1} << (static_cast<std::uint32_t>(u) - first_part_[m]);
       cell_rmax_[m] = std::max(cell_rmax_[m], float_above(rx));
