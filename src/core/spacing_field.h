@@ -232,7 +232,7 @@ class SpacingField {
     std::size_t offset[2];
     double weight[2];
   };
-  // Inlined: out of line, each call costs a sixth more than its work (callgrind, 2D maps).
+  // Inlined: out of line it cost a 2D run with a map 2 % more instructions (callgrind).
   __attribute__((always_inline)) AxisTerm axis_term(int a, double x) const {
     const double u = x / texel_[a] - 0.5;
     // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
