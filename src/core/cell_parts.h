@@ -23,6 +23,25 @@ inline double part_margin(double side, double extent) {
   return 1e-9 * side + 1e-12 * extent;
 }
 
+// Words with bit k * 2^s set for k = first .. last (entry spread_index(s, first, last)), s from 1
+// to 4: the rows (2^s = parts per axis) or planes (its square) of a range of parts.
+constexpr int spread_index(int s, int first, int last) {
+  return (s * 8 + first) * 8 + last;
+}
+inline constexpr std::array<std::uint64_t, 5 * 8 * 8> kSpread = [] {
+  std::array<std::uint64_t, 5 * 8 * 8> spread{};
+  for (int s = 1; s <= 4; ++s) {
+    for (int first = 0; first < 8; ++first) {
+      for (int last = first; last < 8 && (last << s) < 64; ++last) {
+        std::uint64_t word = 0;
+        for (int k = first; k <= last; ++k) word |= std::uint64_t{1} << (k << s);
+        spread[spread_index(s, first, last)] = word;
+      }
+    }
+  }
+  return spread;
+}();
+
 // The parts (bits) of a cell of sides 1 / inverse_side cut at `level` (1 or more) whose boxes
 // come within `reach` of the box [lo, lo + extent) along every axis, lo in the cell's frame (its
 // corner at 0); 0 when the box is out of reach of the whole cell. A part's box coming within
@@ -44,15 +63,11 @@ __attribute__((always_inline)) inline std::uint64_t parts_near(
     first[a] = std::max(0, static_cast<int>(from));
     last[a] = std::min(per_axis - 1, static_cast<int>(to));
   }
+  // A row of parts along x, copied to every row and plane of the range: the product with a
+  // word of one bit per copy (the copies' bits are disjoint, so nothing carries).
   const std::uint64_t row = ((std::uint64_t{2} << (last[0] - first[0])) - 1) << first[0];
-  std::uint64_t parts = 0;
-  if constexpr (D == 2) {
-    for (int y = first[1]; y <= last[1]; ++y) parts |= row << (y * per_axis);
-  } else {
-    for (int z = first[2]; z <= last[2]; ++z) {
-      for (int y = first[1]; y <= last[1]; ++y) parts |= row << ((z * per_axis + y) * per_axis);
-    }
-  }
+  std::uint64_t parts = row * kSpread[spread_index(level, first[1], last[1])];
+  if constexpr (D == 3) parts *= kSpread[spread_index(2 * level, first[2], last[2])];
   return parts;
 }
 

@@ -1172,9 +1172,19 @@ class Sampler {
           next = q;
         }
       }
-      set_time(m, tp);
-      if (!within_limit(tp) || !earlier(m, tp, rival, rival_time)) return;
+      if (!within_limit(tp) || !earlier(m, tp, rival, rival_time)) {
+        set_time(m, tp);
+        return;
+      }
       run_part(w, m, im, level, p, {tnext, next}, rival, rival_time);
+      // Only p's time changed. When the cell cannot go on, its time is the earlier of p's and
+      // the next part's, and needs no scan.
+      const double t = part_time_[first + p];
+      const double earliest = std::min(t, tnext);
+      if (!within_limit(earliest) || !earlier(m, earliest, rival, rival_time)) {
+        set_time(m, earliest);
+        return;
+      }
     }
   }
 
