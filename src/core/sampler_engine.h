@@ -334,7 +334,6 @@ class Sampler {
     double r_lo = 0;
     double r_hi = 0;
     std::uint32_t part = 0;
-    std::uint32_t kept_point = 0;  // with a map: the point keep() kept last
     std::uint32_t next_point = 0;  // the next id of the worker's block
     std::uint32_t block_end = 0;   // one past the block's last id
     std::uint64_t kept = 0;
@@ -648,14 +647,15 @@ class Sampler {
   // With a map: cuts every cell into its parts (detail::part_level) and gives each part its
   // bounds of r and its first proposal time; a cell's time is its earliest part's.
   void init_parts() {
-    cell_r_.reset(new std::pair<double, double>[cell_count_]);
+    // Each cell's bounds of r, while the parts are made.
+    std::unique_ptr<std::pair<double, double>[]> cell_r(new std::pair<double, double>[cell_count_]);
     part_level_.reset(new std::uint8_t[cell_count_]);
     run_workers([&](Worker& w, unsigned slab) {
       const auto [begin, end] = slab_range(slab);
       for (std::int64_t c = begin; c < end; ++c) {
         if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
-        cell_r_[c] = cell_bounds(grid_.unflatten(c));
-        const double r_lo = cell_r_[c].first;
+        cell_r[c] = cell_bounds(grid_.unflatten(c));
+        const double r_lo = cell_r[c].first;
         part_level_[c] = static_cast<std::uint8_t>(
             r_lo == kInfinity ? 0
                               : std::min(detail::part_level(D, side_min_, r_lo), part_level_max_));
@@ -691,7 +691,7 @@ class Sampler {
         for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * level)); ++q) {
           const std::uint32_t u = first_part_[c] + q;
           head_[u] = kNoPoint;
-          part_r_[u] = level == 0 ? cell_r_[c] : part_bounds(ic, level, q);
+          part_r_[u] = level == 0 ? cell_r[c] : part_bounds(ic, level, q);
           // A part where the density is 0 everywhere has no free space: it never proposes.
           if (part_r_[u].first == kInfinity) {
             part_time_[u] = kInfinity;
@@ -706,7 +706,6 @@ class Sampler {
         time_[c].store(earliest, std::memory_order_relaxed);
       }
     });
-    cell_r_.reset();
   }
 
   // The least float at or above r: a cell's bound of the r of its points in half the bytes.
@@ -769,6 +768,13 @@ class Sampler {
       return w.side;
     } else {
       return side_;
+    }
+  }
+  const Mask& frame_mask(const Worker& w) const {
+    if constexpr (V) {
+      return *w.mask;
+    } else {
+      return mask_;
     }
   }
   double frame_volume(const Worker& w) const {
@@ -1055,7 +1061,7 @@ class Sampler {
   void clear_ball(const Worker& w, Cover& cover, const Image& image) const {
     if constexpr (V) {
       if (cover.r_lo == kInfinity) return;
-      w.mask->clear_within(cover.mask, image.x.data(), cover_limit(cover, image));
+      frame_mask(w).clear_within(cover.mask, image.x.data(), cover_limit(cover, image));
     } else {
       mask_.clear_ball(cover.mask, image.x.data());
     }
@@ -1243,10 +1249,10 @@ class Sampler {
     set_unit_time(u, detail::ProposalStreams::next_time(unit_time(u), rate, rng));
   }
 
-  // Drops the sub-cells of cell m's cover that a single ball now contains (points kept since
+  // Drops the sub-cells of unit u's cover that a single ball now contains (points kept since
   // the cover was last refined). The pending proposal was drawn on the old cover: it falls in
   // the dropped part with probability |dropped| / |old|, and then it is a wasted dart (exact
-  // thinning). Returns whether the cell is still active.
+  // thinning). Returns whether the unit is still active.
   bool prune(Worker& w, std::int64_t u, std::size_t fresh, SplitMix64& rng) {
     const std::uint32_t slot = state_[u];
     Cover& cover = *w.cover;
@@ -1270,7 +1276,7 @@ class Sampler {
     return true;
   }
 
-  // The pending proposal of cell m was drawn on a cover of volume old_measure that has shrunk to
+  // The pending proposal of unit u was drawn on a cover of volume old_measure that has shrunk to
   // new_measure: it lands in the removed part with probability 1 - new/old, is then wasted,
   // and the next proposal follows at rate new_measure.
   void thin(Worker& w, std::int64_t u, double old_measure, double new_measure, SplitMix64& rng) {
@@ -1336,7 +1342,7 @@ class Sampler {
     if (tag == kFresh) {
       slot = activate(w, u, count);
       // The box the dart fell in, unless one ball contains it (then the mask has dropped it).
-      const std::uint32_t index = V ? w.mask->box_of(local.data()) : mask_.box_of(local.data());
+      const std::uint32_t index = frame_mask(w).box_of(local.data());
       hit = box(index);
     }
     Cover& cover = *w.cover;
@@ -1692,7 +1698,6 @@ class Sampler {
       // The part now holds a point, and the cell's bound of its points' r may rise.
       occupied_[m] |= std::uint64_t{1} << (static_cast<std::uint32_t>(u) - first_part_[m]);
       cell_rmax_[m] = std::max(cell_rmax_[m], float_above(rx));
-      w.kept_point = point;
     }
     return true;
   }
@@ -1702,7 +1707,8 @@ class Sampler {
   // follows at the rate of what is left. Returns whether the unit is still active.
   bool refine_after_keep(Worker& w, std::int64_t m, const Index& im, std::int64_t u,
                          std::size_t& count, SplitMix64& rng) {
-    const std::uint32_t point = V ? w.kept_point : head_[m];
+    // Without a map u is m; indexed by u, the uniform 3D engine took 0.5 % more instructions.
+    const std::uint32_t point = head_[V ? u : m];
     const double* p = position(point);
     Image& image = w.images[count++];
     for (int a = 0; a < D; ++a) image.x[a] = p[a] - frame_origin(w, im, a);
@@ -1870,9 +1876,8 @@ class Sampler {
   // Per cell (cell_count_ entries).
   std::unique_ptr<std::atomic<double>[]> time_;         // next proposal time, +inf when done
   std::unique_ptr<std::atomic<std::uint8_t>[]> claim_;  // with several workers: being visited
-  // With a map, per cell: bounds of r over it (while the parts are made), its part level, its
-  // first part, a bit for each of its parts that holds points, and the largest r of its points.
-  std::unique_ptr<std::pair<double, double>[]> cell_r_;
+  // With a map, per cell: its part level, its first part, a bit for each of its parts that
+  // holds points, and the largest r of its points.
   std::unique_ptr<std::uint8_t[]> part_level_;
   std::unique_ptr<std::uint32_t[]> first_part_;
   std::unique_ptr<std::uint64_t[]> occupied_;
