@@ -320,8 +320,20 @@ double value_by_point(const SamplerParams& p, const double* x) {
   return std::min(std::max(value, smallest), largest);
 }
 
-// split_bounds() against bounds() of the parent and of each child, and value_at() against
-// value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic sub-cells of a
+// Two bounds of r that are the minimum (maximum) of the same points' values, computed with
+// different roundings. A value interpolated one axis at a time (split_bounds on a multilinear
+// box) and one from value_at differ by at most about 12 ulp of the value (each of the D steps
+// rounds its two products and their sum, value_at its 2^D products of D weights and their sum);
+// r = radius / w^(1/d) shrinks that and the cube root adds a few ulp. 1e-13 (450 ulp) is well
+// above that and a tenth of the covers' margin of 1e-12, which is what the sampler needs.
+bool same_up_to_rounding(double got, double want) {
+  if (std::isinf(want) || std::isinf(got)) return got == want;
+  return std::abs(got - want) <= 1e-13 * std::abs(want);
+}
+
+// split_bounds() against bounds() of the parent and of each child (bit for bit where the map is
+// not multilinear on the parent, else up to rounding), and value_at() against value_by_point(),
+// bit for bit, on boxes made as the sampler makes them (dyadic sub-cells of a
 // cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell 1), on no
 // dyadic point (texel 1.3 or 0.37), and boxes across many texels.
 template <int D>
@@ -359,7 +371,7 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
   }
   p.spacing = map;
   const pdsgen::detail::SpacingField<D> field(p, 30.0);
-  int multilinear = 0, checked = 0;
+  int multilinear_boxes = 0, checked = 0;
   for (int trial = 0; trial < 4000; ++trial) {
     const int level = static_cast<int>(next() % 10);
     const double size = std::ldexp(1.0, -level);
@@ -374,6 +386,7 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
     }
     double child_lower[1 << D];
     const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
+    const bool multilinear = field.multilinear_on(lo, hi);
     for (int child = 0; child < (1 << D); ++child) {
       double child_lo[D], child_hi[D];
       for (int a = 0; a < D; ++a) {
@@ -382,12 +395,25 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
         child_hi[a] = up ? hi[a] : mid[a];
       }
       const double want = field.bounds(child_lo, child_hi).first;
-      CHECK(std::memcmp(&child_lower[child], &want, sizeof want) == 0);
+      if (multilinear) {
+        CHECK(same_up_to_rounding(child_lower[child], want));
+        // What the covers need: no point of the child has a smaller r, up to that rounding.
+        for (int k = 0; k < 4; ++k) {
+          double x[D];
+          for (int a = 0; a < D; ++a) {
+            x[a] = child_lo[a] + uniform() * (child_hi[a] - child_lo[a]);
+            if (boundary == Boundary::periodic) x[a] = std::fmod(x[a], p.extent[a]);
+          }
+          CHECK(field.radius_at(x) >= child_lower[child] * (1 - 1e-13));
+        }
+      } else {
+        CHECK(std::memcmp(&child_lower[child], &want, sizeof want) == 0);
+      }
     }
     std::pair<double, double> want;
-    if (field.multilinear_on(lo, hi)) {
+    if (multilinear) {
       // The parent takes the 3^D lattice of lo, mid and hi.
-      ++multilinear;
+      ++multilinear_boxes;
       double least = INFINITY, most = -INFINITY;
       for (int k = 0; k < (D == 2 ? 9 : 27); ++k) {
         double x[D];
@@ -398,11 +424,13 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
         most = std::max(most, field.value_at(x));
       }
       want = field.radius_range(least, most);
+      CHECK(same_up_to_rounding(got.first, want.first));
+      CHECK(same_up_to_rounding(got.second, want.second));
     } else {
       want = field.bounds(lo, hi);
+      CHECK(std::memcmp(&got.first, &want.first, sizeof want.first) == 0);
+      CHECK(std::memcmp(&got.second, &want.second, sizeof want.second) == 0);
     }
-    CHECK(std::memcmp(&got.first, &want.first, sizeof want.first) == 0);
-    CHECK(std::memcmp(&got.second, &want.second, sizeof want.second) == 0);
     // value_at at the box's faces, mid-planes and a point inside.
     for (int k = 0; k < 4; ++k) {
       double x[D];
@@ -419,14 +447,13 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
     ++checked;
   }
   // Both of split_bounds' paths ran.
-  CHECK(multilinear > 100);
-  CHECK(checked - multilinear > 100);
+  CHECK(multilinear_boxes > 100);
+  CHECK(checked - multilinear_boxes > 100);
 }
 
 }  // namespace
 
-TEST_CASE("split bounds from one shared grid equal bounds() of each box, bit for bit",
-          "[spacing]") {
+TEST_CASE("split bounds from one shared grid equal bounds() of each box", "[spacing]") {
   std::uint64_t seed = 1;
   for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
     for (SpacingKind kind : {SpacingKind::density, SpacingKind::radius}) {

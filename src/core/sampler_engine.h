@@ -1071,7 +1071,7 @@ class Sampler {
   // one evaluation of the map per point of the boxes' shared candidate grid
   // (SpacingField::split_bounds). The children's faces are the parent's corner plus 0, half or
   // size in exact dyadic cell units, so each box's faces are the same doubles that bounds() of
-  // that box alone would get.
+  // that box alone would take.
   void split_bounds(const Worker& w, const SubCell& parent, std::array<SubCell, (1 << D)>& children,
                     std::pair<double, double>& parent_bounds) const {
     double lo[D], mid[D], hi[D];

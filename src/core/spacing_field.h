@@ -111,13 +111,18 @@ class SpacingField {
       points *= inside[a] + 2;
     }
     if (points <= kMostCandidates) {
+      // Each axis' terms once, then value_at's interpolation at each candidate.
+      AxisTerm term[D][kMostCandidates];
+      for (int a = 0; a < D; ++a) {
+        for (int k = 0; k < inside[a] + 2; ++k) {
+          term[a][k] = axis_term(a, k == 0 ? lo[a] : k == 1 ? hi[a] : centre(a, first[a] + k - 2));
+        }
+      }
       std::int64_t k[D] = {};
       for (;;) {
-        double x[D];
-        for (int a = 0; a < D; ++a) {
-          x[a] = k[a] == 0 ? lo[a] : k[a] == 1 ? hi[a] : centre(a, first[a] + k[a] - 2);
-        }
-        take(value_at(x));
+        const AxisTerm* terms[D];
+        for (int a = 0; a < D; ++a) terms[a] = &term[a][k[a]];
+        take(interpolate(terms));
         int a = 0;
         while (a < D && ++k[a] == inside[a] + 2) k[a++] = 0;
         if (a == D) break;
@@ -130,13 +135,14 @@ class SpacingField {
 
   // The bounds of r over the box [lo, hi] (the parent) and the lower bound of r over each of its
   // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
-  // 1), into child_lower[c]. Bit for bit what bounds() gives for each box, except that where the
-  // map is multilinear on the parent the parent takes the 3^D lattice of the children's corners
-  // (the same extremes up to rounding). lo, mid and hi must be the very doubles of the boxes'
-  // faces (the sampler's dyadic corners give them exactly). The boxes' candidate points lie on
-  // one grid per axis (lo, mid, hi and the parent's texel centres), so each grid point is
-  // evaluated once and each box takes its own candidates from it; min and max do not depend on
-  // the order, and the grid's arithmetic is value_at's.
+  // 1), into child_lower[c]. Where the map is multilinear on the parent, the extremes of the
+  // children's corners, interpolated one axis at a time (lattice_extremes: what bounds() gives
+  // up to a few ulp), and the parent's are theirs together. Elsewhere bit for bit what bounds()
+  // gives for each box: lo, mid and hi must be the very doubles of the boxes' faces (the
+  // sampler's dyadic corners give them exactly); the boxes' candidate points lie on one grid per
+  // axis (lo, mid, hi and the parent's texel centres), so each grid point is evaluated once and
+  // each box takes its own candidates from it; min and max do not depend on the order, and the
+  // grid's arithmetic is value_at's.
   std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
                                          double* child_lower) const;
 
@@ -186,20 +192,8 @@ class SpacingField {
   // centres inside the parent. With more, a half holds more centres than a box that takes
   // candidates can (kMostCandidates), so the grid would serve few boxes: each box takes bounds().
   static constexpr int kGridSide = D == 2 ? 16 : 12;
-  // The lattice of a split box's lo, mid and hi (axis 0 fastest), and the lattice points at
-  // the corners of each child.
+  // The lattice of a split box's lo, mid and hi.
   static constexpr int kLatticePoints = D == 2 ? 9 : 27;
-  static constexpr std::array<std::array<int, (1 << D)>, (1 << D)> kLatticeCorner = [] {
-    std::array<std::array<int, (1 << D)>, (1 << D)> index{};
-    for (int child = 0; child < (1 << D); ++child) {
-      for (int corner = 0; corner < (1 << D); ++corner) {
-        for (int a = 0, weight = 1; a < D; ++a, weight *= 3) {
-          index[child][corner] += (((child >> a) & 1) + ((corner >> a) & 1)) * weight;
-        }
-      }
-    }
-    return index;
-  }();
 
   // A split's results from each box's least and most map value (box b < 2^D child b, box 2^D
   // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with the 3D
@@ -342,6 +336,78 @@ class SpacingField {
     }
   }
 
+  // For a box on which the map is multilinear between the same 2^D texels (term[a][0..2]: lo,
+  // mid and hi on axis a), the least and most value over each of its 2^D halves (child c as in
+  // split_bounds), from the values at the 3^D lattice of lo, mid and hi. The lattice is
+  // interpolated one axis at a time: the texels along axis 0 at its three positions, those
+  // results along axis 1, and so on, 3 + 9 (+ 27) steps instead of 9 (27) sums of 2^D products.
+  // A step takes (1 - t) p + t q clamped into [min(p, q), max(p, q)], so a value stays within
+  // the range of its texels (exactly their value where they are equal, 0 where they are 0) and
+  // differs from value_at's by rounding only, a few ulp (tests/test_sampler_spacing.cpp bounds
+  // it), far below the covers' margin. Then each child's extremes over its corners, one axis at
+  // a time.
+  void lattice_extremes(const AxisTerm (*term)[3], double* least, double* most) const {
+    constexpr int kCorners = 1 << D;
+    double texel[kCorners];
+    for (int c = 0; c < kCorners; ++c) {
+      std::size_t index = 0;
+      for (int a = 0; a < D; ++a) index += term[a][0].offset[(c >> a) & 1];
+      texel[c] = map_.values[index];
+    }
+    double lattice[kLatticePoints], step[kLatticePoints];
+    if constexpr (D == 2) {
+      lattice_step<0>(term, texel, step);
+      lattice_step<1>(term, step, lattice);
+    } else {
+      lattice_step<0>(term, texel, lattice);
+      lattice_step<1>(term, lattice, step);
+      lattice_step<2>(term, step, lattice);
+    }
+    double low[kLatticePoints], high[kLatticePoints], low2[kLatticePoints], high2[kLatticePoints];
+    if constexpr (D == 2) {
+      extremes_step<0>(lattice, lattice, low, high);
+      extremes_step<1>(low, high, least, most);
+    } else {
+      extremes_step<0>(lattice, lattice, low, high);
+      extremes_step<1>(low, high, low2, high2);
+      extremes_step<2>(low2, high2, least, most);
+    }
+  }
+  // Step A of the interpolation: in[] has the axes below A by position (3 each) and the others
+  // by texel (2), axis 0 fastest; out[] has axis A by position too.
+  template <int A>
+  static void lattice_step(const AxisTerm (*term)[3], const double* in, double* out) {
+    constexpr int kInner = A == 0 ? 1 : A == 1 ? 3 : 9;
+    constexpr int kOuter = (1 << D) >> (A + 1);
+    for (int o = 0; o < kOuter; ++o) {
+      for (int i = 0; i < 3; ++i) {
+        const double w0 = term[A][i].weight[0], w1 = term[A][i].weight[1];
+        for (int j = 0; j < kInner; ++j) {
+          const double p = in[j + kInner * (2 * o)], q = in[j + kInner * (2 * o + 1)];
+          const double v = w0 * p + w1 * q;
+          out[j + kInner * (i + 3 * o)] = std::min(std::max(v, std::min(p, q)), std::max(p, q));
+        }
+      }
+    }
+  }
+  // Step A of the extremes: the axes below A by range (2 each: [lo, mid], [mid, hi]) and the
+  // others by lattice position (3), axis 0 fastest; out has axis A by range too.
+  template <int A>
+  static void extremes_step(const double* in_low, const double* in_high, double* out_low,
+                            double* out_high) {
+    constexpr int kRanges = 1 << A;
+    constexpr int kRest = D - A == 1 ? 1 : D - A == 2 ? 3 : 9;
+    for (int o = 0; o < kRest; ++o) {
+      for (int bit = 0; bit < 2; ++bit) {
+        for (int r = 0; r < kRanges; ++r) {
+          const int from = r + kRanges * (bit + 3 * o), to = r + kRanges * (bit + 2 * o);
+          out_low[to] = std::min(in_low[from], in_low[from + kRanges]);
+          out_high[to] = std::max(in_high[from], in_high[from + kRanges]);
+        }
+      }
+    }
+  }
+
   // The texel centres strictly inside (u_lo, u_hi) (texel units less one half), as a
   // first index and a count (the count is -1 where u_lo == u_hi is a centre: bounds() then
   // takes lo alone on that axis).
@@ -423,32 +489,35 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     return bounds(lo, hi);
   };
   if (multilinear_on(lo, hi)) {
-    // The parent takes the 3^D lattice of lo, mid and hi, each child its 2^D corners.
-    AxisTerm term[D][kGridSide];
-    int count[D];
+    // The map is multilinear on the parent between the same 2^D texels, so each child's
+    // extremes lie at its 2^D corners, points of the 3^D lattice of lo, mid and hi, and the
+    // parent's are the children's together.
+    AxisTerm term[D][3];
     for (int a = 0; a < D; ++a) {
       term[a][0] = axis_term(a, lo[a]);
-      term[a][1] = axis_term(a, mid[a]);
-      term[a][2] = axis_term(a, hi[a]);
-      count[a] = 3;
+      // mid and hi lie between the same texels, so only their weights differ (beyond the
+      // outermost centre the two texels are one, and the weights do not matter); u's floor is
+      // axis_term's, by truncation.
+      const auto floor_lo =
+          static_cast<double>(static_cast<std::int64_t>(lo[a] / texel_[a] - 0.5 + 1.0) - 1);
+      for (int k = 1; k < 3; ++k) {
+        const double x = k == 1 ? mid[a] : hi[a];
+        const double f = std::min(std::max(x / texel_[a] - 0.5 - floor_lo, 0.0), 1.0);
+        term[a][k] = {{term[a][0].offset[0], term[a][0].offset[1]}, {1.0 - f, f}};
+#ifndef NDEBUG
+        const AxisTerm alone = axis_term(a, x);
+        assert(alone.offset[0] == term[a][0].offset[0] && alone.offset[1] == term[a][0].offset[1]);
+        assert(alone.offset[0] == alone.offset[1] || alone.weight[1] == f);
+#endif
+      }
     }
-    double value[kLatticePoints];
-    interpolate_grid(term, count, value);
     double least[kChildren + 1], most[kChildren + 1];
+    lattice_extremes(term, least, most);
     least[kChildren] = kNoPoint;
     most[kChildren] = -kNoPoint;
-    for (int k = 0; k < kLatticePoints; ++k) {
-      least[kChildren] = std::min(least[kChildren], value[k]);
-      most[kChildren] = std::max(most[kChildren], value[k]);
-    }
     for (int b = 0; b < kChildren; ++b) {
-      least[b] = kNoPoint;
-      most[b] = -kNoPoint;
-      for (int corner = 0; corner < kChildren; ++corner) {
-        const double v = value[kLatticeCorner[b][corner]];
-        least[b] = std::min(least[b], v);
-        most[b] = std::max(most[b], v);
-      }
+      least[kChildren] = std::min(least[kChildren], least[b]);
+      most[kChildren] = std::max(most[kChildren], most[b]);
     }
     return split_radii(least, most, child_lower);
   }
