@@ -321,21 +321,25 @@ double value_by_point(const SamplerParams& p, const double* x) {
 }
 
 // Two bounds of r that are the minimum (maximum) of the same points' values, computed with
-// different roundings. A value interpolated one axis at a time (split_bounds on a multilinear
-// box) and one from value_at differ by at most about 12 ulp of the value (each of the D steps
-// rounds its two products and their sum, value_at its 2^D products of D weights and their sum);
-// r = radius / w^(1/d) shrinks that and the cube root adds a few ulp. 1e-13 (450 ulp) is well
-// above that and a tenth of the covers' margin of 1e-12, which is what the sampler needs.
+// different roundings: split_bounds interpolates one axis at a time and takes a texel centre's
+// value exactly, bounds() evaluates value_at at each point. Two sources of difference:
+// - the arithmetic: about 12 ulp of the value (each of the D steps rounds its two products and
+//   their sum, value_at its 2^D products of D weights and their sum), which r = radius /
+//   w^(1/d) shrinks and the cube root adds a few ulp to: well under 1e-13 relative;
+// - value_at's coordinate of a centre, u = x / texel - 0.5 for x = (i + 0.5) texel, is off by
+//   up to an ulp of u (u < 16 here: 4e-15), which moves the value by that times the difference
+//   of neighbouring texels (< 2.1 here): < 1e-14 absolute in the map's value, so in r for a
+//   radius map, and under 1e-13 relative in r for these density maps (w >= 0.05).
+// Both are far below the covers' margin of 1e-12, which is what the sampler needs.
 bool same_up_to_rounding(double got, double want) {
   if (std::isinf(want) || std::isinf(got)) return got == want;
-  return std::abs(got - want) <= 1e-13 * std::abs(want);
+  return std::abs(got - want) <= 1e-13 * std::abs(want) + 1e-14;
 }
 
-// split_bounds() against bounds() of the parent and of each child (bit for bit where the map is
-// not multilinear on the parent, else up to rounding), and value_at() against value_by_point(),
-// bit for bit, on boxes made as the sampler makes them (dyadic sub-cells of a
-// cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell 1), on no
-// dyadic point (texel 1.3 or 0.37), and boxes across many texels.
+// split_bounds() against bounds() of the parent and of each child, up to rounding, and
+// value_at() against value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic
+// sub-cells of a cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell
+// 1), on no dyadic point (texel 1.3 or 0.37), and boxes across many texels.
 template <int D>
 void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
                         std::uint64_t seed) {
@@ -383,6 +387,21 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
       lo[a] = origin + corner * cell;
       mid[a] = origin + (corner + 0.5 * size) * cell;
       hi[a] = origin + (corner + size) * cell;
+      if (next() % 8 == 0) {
+        // A box whose lo lies just below a texel centre, where the rounding of u = x / texel -
+        // 0.5 decides between which texels lo lies.
+        const auto k = static_cast<double>(next() % map->size[a]);
+        lo[a] = std::nextafter((k + 0.5) * texel, 0.0);
+        for (std::uint64_t steps = next() % 4; steps > 0; --steps) {
+          lo[a] = std::nextafter(lo[a], 0.0);
+        }
+        if (lo[a] + size * cell <= p.extent[a]) {
+          mid[a] = lo[a] + 0.5 * size * cell;
+          hi[a] = lo[a] + size * cell;
+        } else {
+          lo[a] = origin + corner * cell;
+        }
+      }
     }
     double child_lower[1 << D];
     const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
@@ -395,19 +414,15 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
         child_hi[a] = up ? hi[a] : mid[a];
       }
       const double want = field.bounds(child_lo, child_hi).first;
-      if (multilinear) {
-        CHECK(same_up_to_rounding(child_lower[child], want));
-        // What the covers need: no point of the child has a smaller r, up to that rounding.
-        for (int k = 0; k < 4; ++k) {
-          double x[D];
-          for (int a = 0; a < D; ++a) {
-            x[a] = child_lo[a] + uniform() * (child_hi[a] - child_lo[a]);
-            if (boundary == Boundary::periodic) x[a] = std::fmod(x[a], p.extent[a]);
-          }
-          CHECK(field.radius_at(x) >= child_lower[child] * (1 - 1e-13));
+      CHECK(same_up_to_rounding(child_lower[child], want));
+      // What the covers need: no point of the child has a smaller r, up to that rounding.
+      for (int k = 0; k < 4; ++k) {
+        double x[D];
+        for (int a = 0; a < D; ++a) {
+          x[a] = child_lo[a] + uniform() * (child_hi[a] - child_lo[a]);
+          if (boundary == Boundary::periodic) x[a] = std::fmod(x[a], p.extent[a]);
         }
-      } else {
-        CHECK(std::memcmp(&child_lower[child], &want, sizeof want) == 0);
+        CHECK(field.radius_at(x) >= child_lower[child] * (1 - 1e-13));
       }
     }
     std::pair<double, double> want;
@@ -424,13 +439,11 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
         most = std::max(most, field.value_at(x));
       }
       want = field.radius_range(least, most);
-      CHECK(same_up_to_rounding(got.first, want.first));
-      CHECK(same_up_to_rounding(got.second, want.second));
     } else {
       want = field.bounds(lo, hi);
-      CHECK(std::memcmp(&got.first, &want.first, sizeof want.first) == 0);
-      CHECK(std::memcmp(&got.second, &want.second, sizeof want.second) == 0);
     }
+    CHECK(same_up_to_rounding(got.first, want.first));
+    CHECK(same_up_to_rounding(got.second, want.second));
     // value_at at the box's faces, mid-planes and a point inside.
     for (int k = 0; k < 4; ++k) {
       double x[D];

@@ -135,14 +135,10 @@ class SpacingField {
 
   // The bounds of r over the box [lo, hi] (the parent) and the lower bound of r over each of its
   // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
-  // 1), into child_lower[c]. Where the map is multilinear on the parent, the extremes of the
-  // children's corners, interpolated one axis at a time (lattice_extremes: what bounds() gives
-  // up to a few ulp), and the parent's are theirs together. Elsewhere bit for bit what bounds()
-  // gives for each box: lo, mid and hi must be the very doubles of the boxes' faces (the
-  // sampler's dyadic corners give them exactly); the boxes' candidate points lie on one grid per
-  // axis (lo, mid, hi and the parent's texel centres), so each grid point is evaluated once and
-  // each box takes its own candidates from it; min and max do not depend on the order, and the
-  // grid's arithmetic is value_at's.
+  // 1), into child_lower[c]: what bounds() gives for each box, up to a few ulp. The boxes'
+  // candidate points lie on one grid per axis (lo, mid, hi and the parent's texel centres),
+  // interpolated once, one axis at a time (lattice_extremes where the map is multilinear on the
+  // parent, else interpolate_runs), and each box takes its own from it.
   std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
                                          double* child_lower) const;
 
@@ -157,8 +153,10 @@ class SpacingField {
   bool multilinear_on(const double* lo, const double* hi) const {
     for (int a = 0; a < D; ++a) {
       const double u_lo = lo[a] / texel_[a] - 0.5, u_hi = hi[a] / texel_[a] - 0.5;
-      // floor(u_lo) == floor(u_hi): no integer in (u_lo, u_hi], by truncations of shifted values.
-      if (static_cast<std::int64_t>(u_lo + 2.0) != static_cast<std::int64_t>(u_hi + 2.0)) {
+      // floor(u_lo) == floor(u_hi): no integer in (u_lo, u_hi], by truncations of shifted values
+      // as axis_term takes them (the rounding of u + 1 then puts all of the box's points between
+      // the same texels).
+      if (static_cast<std::int64_t>(u_lo + 1.0) != static_cast<std::int64_t>(u_hi + 1.0)) {
         return false;
       }
     }
@@ -192,6 +190,8 @@ class SpacingField {
   // centres inside the parent. With more, a half holds more centres than a box that takes
   // candidates can (kMostCandidates), so the grid would serve few boxes: each box takes bounds().
   static constexpr int kGridSide = D == 2 ? 16 : 12;
+  // Points of split_bounds' grid, at most: no more than its boxes' candidates together.
+  static constexpr int kMostGridPoints = ((1 << D) + 1) * static_cast<int>(kMostCandidates);
   // The lattice of a split box's lo, mid and hi.
   static constexpr int kLatticePoints = D == 2 ? 9 : 27;
 
@@ -249,8 +249,7 @@ class SpacingField {
     return {{offset(i), offset(j)}, {1.0 - f, f}};
   }
   // The value from each axis' term (terms[a] for axis a): for each corner in order, the weights
-  // multiplied over the axes in order, and the sum over the corners in order. interpolate_grid
-  // repeats this arithmetic, so that both give the same doubles.
+  // multiplied over the axes in order, and the sum over the corners in order.
   double interpolate(const AxisTerm* const* terms) const {
     double value = 0, smallest = kNoPoint, largest = -kNoPoint;
     for (int corner = 0; corner < (1 << D); ++corner) {
@@ -268,74 +267,6 @@ class SpacingField {
     }
     return std::min(std::max(value, smallest), largest);
   }
-  // interpolate() at every point of the grid term[0][0..count[0]) x ... (axis 0 fastest in
-  // value[]). Points between the same texels (on a small box, all of them) share the texels'
-  // values and their extremes; in 3D the products of the first two axes' weights are shared
-  // along the third.
-  void interpolate_grid(const AxisTerm (*term)[kGridSide], const int* count, double* value) const {
-    // Per axis, the first position with the same two texels: points of equal classes on every
-    // axis interpolate the same texels.
-    int same[D][kGridSide];
-    for (int a = 0; a < D; ++a) {
-      for (int i = 0; i < count[a]; ++i) {
-        int j = 0;
-        while (term[a][j].offset[0] != term[a][i].offset[0] ||
-               term[a][j].offset[1] != term[a][i].offset[1]) {
-          ++j;
-        }
-        same[a][i] = j;
-      }
-    }
-    constexpr int kCorners = 1 << D;
-    double v[kCorners];
-    double smallest = kNoPoint, largest = -kNoPoint;
-    int loaded = -1;
-    const auto load = [&](int key, const std::size_t* base, const std::size_t* last) {
-      if (key == loaded) return;
-      loaded = key;
-      smallest = kNoPoint;
-      largest = -kNoPoint;
-      for (int c = 0; c < kCorners; ++c) {
-        v[c] = map_.values[base[c & (kCorners / 2 - 1)] + last[c / (kCorners / 2)]];
-        smallest = std::min(smallest, v[c]);
-        largest = std::max(largest, v[c]);
-      }
-    };
-    if constexpr (D == 2) {
-      for (int i0 = 0; i0 < count[0]; ++i0) {
-        const AxisTerm& t0 = term[0][i0];
-        for (int i1 = 0; i1 < count[1]; ++i1) {
-          const AxisTerm& t1 = term[1][i1];
-          load(same[0][i0] + kGridSide * same[1][i1], t0.offset, t1.offset);
-          double sum = 0;
-          for (int c = 0; c < 4; ++c) sum += (t0.weight[c & 1] * t1.weight[c >> 1]) * v[c];
-          value[i0 + count[0] * i1] = std::min(std::max(sum, smallest), largest);
-        }
-      }
-    } else {
-      static_assert(D == 3);
-      for (int i1 = 0; i1 < count[1]; ++i1) {
-        for (int i0 = 0; i0 < count[0]; ++i0) {
-          double w01[4];
-          std::size_t o01[4];
-          for (int c = 0; c < 4; ++c) {
-            w01[c] = term[0][i0].weight[c & 1] * term[1][i1].weight[c >> 1];
-            o01[c] = term[0][i0].offset[c & 1] + term[1][i1].offset[c >> 1];
-          }
-          const int key01 = same[0][i0] + kGridSide * same[1][i1];
-          for (int i2 = 0; i2 < count[2]; ++i2) {
-            const AxisTerm& t2 = term[2][i2];
-            load(key01 + kGridSide * kGridSide * same[2][i2], o01, t2.offset);
-            double sum = 0;
-            for (int c = 0; c < 8; ++c) sum += (w01[c & 3] * t2.weight[c >> 2]) * v[c];
-            value[i0 + count[0] * (i1 + count[1] * i2)] =
-                std::min(std::max(sum, smallest), largest);
-          }
-        }
-      }
-    }
-  }
-
   // For a box on which the map is multilinear between the same 2^D texels (term[a][0..2]: lo,
   // mid and hi on axis a), the least and most value over each of its 2^D halves (child c as in
   // split_bounds), from the values at the 3^D lattice of lo, mid and hi. The lattice is
@@ -405,6 +336,106 @@ class SpacingField {
           out_high[to] = std::max(in_high[from], in_high[from + kRanges]);
         }
       }
+    }
+  }
+
+  // The offset into the map of texel k on axis a (k from -1 to n): wrapped where periodic, else
+  // the edge texel beyond the edge, as axis_term takes them.
+  std::size_t texel_offset(int a, std::int64_t k) const {
+    if (periodic_) {
+      if (k < 0) k += n_[a];
+      if (k >= n_[a]) k -= n_[a];
+    }
+    return static_cast<std::size_t>(std::min(std::max(k, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+  }
+
+  // split_bounds' grid of positions (count[a] on axis a; position i between the texels pick[a][i]
+  // and pick[a][i] + 1 of the axis' run of texels[a], at weight[a][i] from the lower) into
+  // value[] (axis 0 fastest), one axis at a time as lattice_extremes does.
+  void interpolate_runs(const int* count, const int* texels, const int (*pick)[kGridSide],
+                        const double (*weight)[kGridSide], const std::size_t (*run)[kGridSide],
+                        double* value) const {
+    double buffer[2][kMostGridPoints];
+    // The parent's texels, axis 0 fastest; then axis a replaces its texels by its positions.
+    int block = 1;
+    for (int a = 0; a < D; ++a) block *= texels[a];
+    double* in = buffer[0];
+    if constexpr (D == 2) {
+      for (int k1 = 0; k1 < texels[1]; ++k1) {
+        for (int k0 = 0; k0 < texels[0]; ++k0) {
+          in[k0 + texels[0] * k1] = map_.values[run[0][k0] + run[1][k1]];
+        }
+      }
+    } else {
+      for (int k2 = 0; k2 < texels[2]; ++k2) {
+        for (int k1 = 0; k1 < texels[1]; ++k1) {
+          const std::size_t base = run[1][k1] + run[2][k2];
+          for (int k0 = 0; k0 < texels[0]; ++k0) {
+            in[k0 + texels[0] * (k1 + texels[1] * k2)] = map_.values[base + run[0][k0]];
+          }
+        }
+      }
+    }
+    int inner = 1, outer = block / texels[0];
+    for (int a = 0; a < D; ++a) {
+      double* out = a == D - 1 ? value : buffer[(a + 1) & 1];
+      for (int o = 0; o < outer; ++o) {
+        for (int i = 0; i < count[a]; ++i) {
+          const double w1 = weight[a][i], w0 = 1.0 - w1;
+          const double* low = in + inner * (pick[a][i] + texels[a] * o);
+          const double* high = low + inner;
+          double* to = out + inner * (i + count[a] * o);
+          for (int j = 0; j < inner; ++j) {
+            const double p = low[j], q = high[j];
+            to[j] = std::min(std::max(w0 * p + w1 * q, std::min(p, q)), std::max(p, q));
+          }
+        }
+      }
+      in = out;
+      inner *= count[a];
+      if (a + 1 < D) outer /= texels[a + 1];
+    }
+  }
+
+  // The least and most of value[] (split_bounds' grid, axis 0 fastest) over each box: child b
+  // takes on axis a the positions up to middle[a] (bit a of b is 0) or from it (1), the parent
+  // (box 2^D) all of them. One axis at a time from the slowest: after axis a, an array per
+  // combination of the ranges of axes a..D-1 (a child's bits, then the parent's).
+  static void run_extremes(const int* count, const int* middle, const double* value, double* least,
+                           double* most) {
+    double low[2][kMostGridPoints], high[2][kMostGridPoints];
+    const double* in_low = value;
+    const double* in_high = value;
+    int rest = 1;
+    for (int a = 0; a < D; ++a) rest *= count[a];
+    for (int a = D - 1; a >= 0; --a) {
+      rest /= count[a];
+      const int done = D - a, combos = (1 << done) + 1;
+      double* out_low = a == 0 ? least : low[a & 1];
+      double* out_high = a == 0 ? most : high[a & 1];
+      for (int c = 0; c < combos; ++c) {
+        const bool parent = c == combos - 1;
+        // The source combination (of axes a+1..D-1) and this axis' run of positions.
+        const int source = a == D - 1 ? 0 : parent ? (1 << (done - 1)) : c >> 1;
+        const int from = parent || (c & 1) == 0 ? 0 : middle[a];
+        const int to = parent || (c & 1) == 1 ? count[a] : middle[a] + 1;
+        const double* s_low = in_low + source * rest * count[a];
+        const double* s_high = in_high + source * rest * count[a];
+        double* o_low = out_low + c * rest;
+        double* o_high = out_high + c * rest;
+        for (int j = 0; j < rest; ++j) {
+          o_low[j] = s_low[from * rest + j];
+          o_high[j] = s_high[from * rest + j];
+        }
+        for (int k = from + 1; k < to; ++k) {
+          for (int j = 0; j < rest; ++j) {
+            o_low[j] = std::min(o_low[j], s_low[k * rest + j]);
+            o_high[j] = std::max(o_high[j], s_high[k * rest + j]);
+          }
+        }
+      }
+      in_low = out_low;
+      in_high = out_high;
     }
   }
 
@@ -521,13 +552,16 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return split_radii(least, most, child_lower);
   }
-  // Per axis and range: bounds()'s candidates as grid positions (0, 1, 2: lo, mid, hi; 3 + j:
-  // the parent's j-th texel centre inside).
-  int list[D][3][kGridSide];
-  int length[D][3];
-  int count[D];
-  AxisTerm term[D][kGridSide];
-  std::int64_t points[3][D];  // candidates per range and axis
+  // Some texel centre lies inside the parent. Per axis, the grid's positions in order: lo, the
+  // centres inside (lo, mid), mid, the centres inside (mid, hi), hi (a centre at mid is mid
+  // itself), so that on each axis a child's candidates are a run of them: from lo to mid, or
+  // from mid to hi. Each position interpolates between texels floor(u) and floor(u) + 1 of the
+  // parent's run of texels, from floor(u_lo) to floor(u_hi) + 1 (no more than the positions).
+  int count[D], middle[D], texels[D];
+  int pick[D][kGridSide];  // a position's lower texel, in the run
+  double weight[D][kGridSide];
+  std::size_t run[D][kGridSide];  // the run's texels, as offsets into the map
+  std::int64_t candidates[3][D];  // bounds()'s per range (child's halves, parent) and axis
   for (int a = 0; a < D; ++a) {
     const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
                          hi[a] / texel_[a] - 0.5};
@@ -535,26 +569,37 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     centres_inside(u[0], u[1], first[0], inside[0]);
     centres_inside(u[1], u[2], first[1], inside[1]);
     centres_inside(u[0], u[2], first[2], inside[2]);
-    if (inside[2] > kGridSide - 3) return each();
-    const std::int64_t first_centre = first[2];
-    const std::int64_t centres = std::max<std::int64_t>(inside[2], 0);
-    for (int r = 0; r < 3; ++r) {
-      list[a][r][0] = r == 1 ? 1 : 0;
-      list[a][r][1] = r == 0 ? 1 : 2;
-      length[a][r] = static_cast<int>(inside[r] + 2);
-      for (int k = 2; k < length[a][r]; ++k) {
-        // A half's centres are among the parent's (the same u, and division is monotone).
-        const std::int64_t j = first[r] + (k - 2) - first[2];
-        if (j < 0 || j >= inside[2]) return each();
-        list[a][r][k] = 3 + static_cast<int>(j);
+    if (inside[2] > kGridSide - 3 || inside[0] < 0 || inside[1] < 0) return each();
+    for (int r = 0; r < 3; ++r) candidates[r][a] = inside[r] + 2;
+    // floor(u) by truncation, as axis_term.
+    const std::int64_t floor_lo = static_cast<std::int64_t>(u[0] + 1.0) - 1;
+    int n = 0;
+    const auto add = [&](double position) {
+      std::int64_t i = static_cast<std::int64_t>(position + 1.0) - 1;
+      // Beyond the outermost centre of a bounded map both texels are the edge one, and the
+      // weight does not matter.
+      double f = std::min(std::max(position - static_cast<double>(i), 0.0), 1.0);
+      // A point on a centre past lo is the upper end of the pair below (its value exactly
+      // either way), so that the run ends at hi's centre when hi is one.
+      if (f == 0 && i > floor_lo) {
+        --i;
+        f = 1;
       }
-    }
-    for (int r = 0; r < 3; ++r) points[r][a] = length[a][r];
-    count[a] = 3 + static_cast<int>(centres);
-    term[a][0] = axis_term(a, lo[a]);
-    term[a][1] = axis_term(a, mid[a]);
-    term[a][2] = axis_term(a, hi[a]);
-    for (int j = 0; j < centres; ++j) term[a][3 + j] = axis_term(a, centre(a, first_centre + j));
+      pick[a][n] = static_cast<int>(i - floor_lo);
+      weight[a][n++] = f;
+    };
+    add(u[0]);
+    for (std::int64_t j = 0; j < inside[0]; ++j) add(static_cast<double>(first[0] + j));
+    middle[a] = n;
+    add(u[1]);
+    for (std::int64_t j = 0; j < inside[1]; ++j) add(static_cast<double>(first[1] + j));
+    add(u[2]);
+    count[a] = n;
+    texels[a] = pick[a][n - 1] + 2;
+    // (Where centres_inside's rounding of u + 2 and axis_term's of u + 1 part, a run may exceed
+    // the positions.)
+    if (texels[a] > n) return each();
+    for (int k = 0; k < texels[a]; ++k) run[a][k] = texel_offset(a, floor_lo + k);
   }
   // Which boxes take candidates (the others take texels, as in bounds()).
   bool takes[kChildren + 1];
@@ -562,62 +607,18 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
   for (int a = 0; a < D; ++a) grid_points *= count[a];
   for (int b = 0; b <= kChildren; ++b) {
     std::int64_t n = 1;
-    for (int a = 0; a < D; ++a) n *= points[b == kChildren ? 2 : (b >> a) & 1][a];
+    for (int a = 0; a < D; ++a) n *= candidates[b == kChildren ? 2 : (b >> a) & 1][a];
     takes[b] = n <= kMostCandidates;
     if (takes[b]) total += n;
   }
   // A grid with many points no box takes (boxes taking different centres) costs more than the
   // boxes' own candidates.
   if (grid_points > total) return each();
-  constexpr int kMostGridPoints = (kChildren + 1) * static_cast<int>(kMostCandidates);
   double value[kMostGridPoints];
-  interpolate_grid(term, count, value);
-
-  // Min and max over each box's candidates, one axis at a time, the slowest axis of value[]
-  // first so that each candidate's row is contiguous (min and max do not depend on the order).
-  // After axis a, one array per prefix (the ranges of axes a..D-1: a child's bits b >> a, then
-  // the parent), over the grid of the remaining axes.
-  double least_buf[2][kMostGridPoints], most_buf[2][kMostGridPoints];
-  const double* in_least = value;
-  const double* in_most = value;
-  int in_stride = static_cast<int>(grid_points);
-  int rest = static_cast<int>(grid_points);
-  for (int a = D - 1; a >= 0; --a) {
-    rest /= count[a];
-    double* out_least = least_buf[a & 1];
-    double* out_most = most_buf[a & 1];
-    const int done = D - a;
-    const int prefixes = (1 << done) + 1;
-    for (int q = 0; q < prefixes; ++q) {
-      const bool parent = q == prefixes - 1;
-      const int r = parent ? 2 : q & 1;
-      const int source = a == D - 1 ? 0 : parent ? 1 << (done - 1) : q >> 1;
-      const double* s_least = in_least + source * in_stride;
-      const double* s_most = in_most + source * in_stride;
-      double* o_least = out_least + q * rest;
-      double* o_most = out_most + q * rest;
-      const int* positions = list[a][r];
-      for (int j = 0; j < rest; ++j) {
-        o_least[j] = s_least[positions[0] * rest + j];
-        o_most[j] = s_most[positions[0] * rest + j];
-      }
-      for (int k = 1; k < length[a][r]; ++k) {
-        const double* p_least = s_least + positions[k] * rest;
-        const double* p_most = s_most + positions[k] * rest;
-        for (int j = 0; j < rest; ++j) {
-          o_least[j] = std::min(o_least[j], p_least[j]);
-          o_most[j] = std::max(o_most[j], p_most[j]);
-        }
-      }
-    }
-    in_least = out_least;
-    in_most = out_most;
-    in_stride = rest;
-  }
+  interpolate_runs(count, texels, pick, weight, run, value);
   double least[kChildren + 1], most[kChildren + 1];
+  run_extremes(count, middle, value, least, most);
   for (int b = 0; b <= kChildren; ++b) {
-    least[b] = in_least[b];
-    most[b] = in_most[b];
     if (!takes[b]) {
       least[b] = kNoPoint;
       most[b] = -kNoPoint;
