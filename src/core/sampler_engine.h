@@ -942,6 +942,14 @@ class Sampler {
   template <bool kFilter, bool kCut>
   std::size_t gather_part(Worker& w, std::int64_t m, const Index& im, double seen,
                           std::size_t& fresh) const {
+    return sum_rule_ ? gather_part_by<kFilter, kCut, true>(w, m, im, seen, fresh)
+                     : gather_part_by<kFilter, kCut, false>(w, m, im, seen, fresh);
+  }
+  // gather_part() for one rule (kSum: `sum`), so that no point tests it.
+  template <bool kFilter, bool kCut, bool kSum>
+  std::size_t gather_part_by(Worker& w, std::int64_t m, const Index& im, double seen,
+                             std::size_t& fresh) const {
+    const auto reach = [](double a, double b) { return rule_reach<kSum>(a, b); };
     std::size_t count = 0;
     fresh = 0;
     Image* const images = w.images.data();
@@ -949,6 +957,8 @@ class Sampler {
     PointBlock<D, V>* const* const blocks = points_.chunks();
     const std::array<double, D> origin = w.origin;
     const std::array<double, D> side = w.side;
+    // A local: the stores to the images would make the loop reload the worker's.
+    const double r_hi = w.r_hi;
     // Inlined at each of its calls: out of line, its captures cost loads and stores per point.
     const auto walk = [&](std::uint32_t point, const std::array<double, D>& shift, bool own)
         __attribute__((always_inline)) {
@@ -965,12 +975,28 @@ class Sampler {
         image.r = b.r[k];
         image.point = point;
         point = b.next[k];
-        const double r = reach(w.r_hi, image.r);
+        const double r = reach(r_hi, image.r);
         if (gap2 >= r * r * (1 + 1e-9)) continue;
         ++count;
         if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
       }
     };
+    // Per axis and cell offset -1, 0, 1 (index + 1): the corner of the visited part's box in
+    // the frame of a cell at that offset, and the square of its gap to that cell less the margin
+    // (0 when the part is the whole cell).
+    double lo_at[D][3], gap2_at[D][3];
+    if constexpr (kCut) {
+      for (int a = 0; a < D; ++a) {
+        lo_at[a][0] = w.part_lo[a] + side_[a];
+        lo_at[a][1] = w.part_lo[a];
+        lo_at[a][2] = w.part_lo[a] - side_[a];
+        const double below = std::max(w.part_lo[a] - part_margin_[a], 0.0);
+        const double above = std::max(side_[a] - (w.part_lo[a] + side[a]) - part_margin_[a], 0.0);
+        gap2_at[a][0] = below * below;
+        gap2_at[a][1] = 0;
+        gap2_at[a][2] = above * above;
+      }
+    }
     // Cell j at cell offset `off` from m (its points moved by `shift`).
     const auto cell = [&](std::int64_t j, const std::array<double, D>& shift,
                           const std::array<int, D>& off) __attribute__((always_inline)) {
@@ -980,13 +1006,18 @@ class Sampler {
       }
       std::uint64_t parts = occupied_[j];
       if (parts == 0) return;
+      // No point of j is within reach of the part when its whole box is not: each point lies in
+      // j's box up to the margin, and reach(r_hi, r(y)) is at most rho.
+      const double rho = reach(r_hi, static_cast<double>(cell_rmax_[j]));
+      double gap2 = 0;
+      for (int a = 0; a < D; ++a) gap2 += gap2_at[a][off[a] + 1];
+      if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
       const std::uint32_t first = first_part_[j];
       const int level = part_level_[j];
       if (level > 0) {
         // The visited part's box in j's frame.
         double lo[D];
-        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - off[a] * side_[a];
-        const double rho = reach(w.r_hi, static_cast<double>(cell_rmax_[j]));
+        for (int a = 0; a < D; ++a) lo[a] = lo_at[a][off[a] + 1];
         parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
       }
       for (; parts != 0; parts &= parts - 1) {
@@ -1055,7 +1086,13 @@ class Sampler {
   }
 
   // The rule's distance below which points of radii a and b conflict.
-  double reach(double a, double b) const { return sum_rule_ ? 0.5 * (a + b) : std::max(a, b); }
+  double reach(double a, double b) const {
+    return sum_rule_ ? rule_reach<true>(a, b) : rule_reach<false>(a, b);
+  }
+  template <bool kSum>
+  static double rule_reach(double a, double b) {
+    return kSum ? 0.5 * (a + b) : std::max(a, b);
+  }
 
   // Drops from the cover's mask the boxes that one ball contains.
   void clear_ball(const Worker& w, Cover& cover, const Image& image) const {
