@@ -636,6 +636,15 @@ class Sampler {
       inverse_side_[a] = 1 / side_[a];
       part_margin_[a] = detail::part_margin(side_[a], extent_[a]);
     }
+    for (std::size_t n = 0; n < grid_.neighbours(); ++n) {
+      NeighbourBox box;
+      for (int a = 0; a < D; ++a) {
+        const int off = grid_.neighbour_offset(n)[a];
+        box.corner[a] = off * side_[a];
+        box.side[a] = static_cast<std::uint8_t>(std::min(std::max(off, -1), 1) + 1);
+      }
+      neighbour_boxes_.push_back(box);
+    }
     for (int level = 1; level <= part_level_max_; ++level) {
       std::array<double, D> side;
       for (int a = 0; a < D; ++a) side[a] = side_[a] * kLevelSize[level];
@@ -981,17 +990,15 @@ class Sampler {
         if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
       }
     };
-    // Per axis and cell offset -1, 0, 1 (index + 1): the corner of the visited part's box in
-    // the frame of a cell at that offset, and the square of its gap to that cell less the margin
-    // (0 when the part is the whole cell).
-    double lo_at[D][3], gap2_at[D][3];
+    // Per axis, for the cells below, level with and above the visited part's cell: the square
+    // of the gap between the part's box and the cell, less the margin (0 when the part is the
+    // whole cell). A cell further away is no nearer than the one next to it.
+    double gap2_at[D][3];
     if constexpr (kCut) {
       for (int a = 0; a < D; ++a) {
-        lo_at[a][0] = w.part_lo[a] + side_[a];
-        lo_at[a][1] = w.part_lo[a];
-        lo_at[a][2] = w.part_lo[a] - side_[a];
         const double below = std::max(w.part_lo[a] - part_margin_[a], 0.0);
-        const double above = std::max(side_[a] - (w.part_lo[a] + side[a]) - part_margin_[a], 0.0);
+        const double above =
+            std::max(side_[a] - (w.part_lo[a] + side[a]) - part_margin_[a], 0.0);
         gap2_at[a][0] = below * below;
         gap2_at[a][1] = 0;
         gap2_at[a][2] = above * above;
@@ -999,7 +1006,7 @@ class Sampler {
     }
     // Cell j at cell offset `off` from m (its points moved by `shift`).
     const auto cell = [&](std::int64_t j, const std::array<double, D>& shift,
-                          const std::array<int, D>& off) __attribute__((always_inline)) {
+                          const NeighbourBox& off) __attribute__((always_inline)) {
       if constexpr (!kCut) {
         walk(head_[j], shift, j == m);
         return;
@@ -1010,14 +1017,14 @@ class Sampler {
       // j's box up to the margin, and reach(r_hi, r(y)) is at most rho.
       const double rho = reach(r_hi, static_cast<double>(cell_rmax_[j]));
       double gap2 = 0;
-      for (int a = 0; a < D; ++a) gap2 += gap2_at[a][off[a] + 1];
+      for (int a = 0; a < D; ++a) gap2 += gap2_at[a][off.side[a]];
       if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
       const std::uint32_t first = first_part_[j];
       const int level = part_level_[j];
       if (level > 0) {
         // The visited part's box in j's frame.
         double lo[D];
-        for (int a = 0; a < D; ++a) lo[a] = lo_at[a][off[a] + 1];
+        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - off.corner[a];
         parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
       }
       for (; parts != 0; parts &= parts - 1) {
@@ -1025,11 +1032,11 @@ class Sampler {
         walk(head_[q], shift, q == w.part);
       }
     };
-    cell(m, std::array<double, D>{}, std::array<int, D>{});
+    cell(m, std::array<double, D>{}, NeighbourBox{});
     grid_.for_each_neighbour_offset(
         m, im,
         [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
-            __attribute__((always_inline)) { cell(j, shift, grid_.neighbour_offset(n)); });
+            __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n]); });
     return count;
   }
 
@@ -1902,6 +1909,17 @@ class Sampler {
   // of its points' coordinates and of their images; detail::parts_near).
   std::array<double, D> inverse_side_{};
   std::array<double, D> part_margin_{};
+  // Per neighbour of for_each_neighbour_offset: its corner in the frame of the cell, and per
+  // axis whether it lies below (0), level with (1) or above (2) the cell.
+  struct NeighbourBox {
+    std::array<double, D> corner{};
+    std::array<std::uint8_t, D> side = [] {
+      std::array<std::uint8_t, D> level;
+      level.fill(1);
+      return level;
+    }();
+  };
+  std::vector<NeighbourBox> neighbour_boxes_;
   std::vector<Mask> part_masks_;
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
