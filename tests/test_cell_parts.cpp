@@ -32,8 +32,11 @@ double coordinate(std::int64_t cell, double side, int index, int level, double u
   return x;
 }
 
+// `skipped_cells`: neighbours that neighbour_gaps2 puts out of reach of the visited part, none
+// of which may hold a point within reach.
 template <int D>
-void check_parts(pdsgen::SplitMix64& rng, Boundary boundary, int& needed, int& skipped) {
+void check_parts(pdsgen::SplitMix64& rng, Boundary boundary, int& needed, int& skipped,
+                 int& skipped_cells) {
   SamplerParams p;
   p.dimension = D;
   p.radius = 0.5 + 2 * rng.uniform();
@@ -64,13 +67,27 @@ void check_parts(pdsgen::SplitMix64& rng, Boundary boundary, int& needed, int& s
           static_cast<double>(pdsgen::detail::part_index(p_index, level, a)) * part_side[a];
       origin[a] = static_cast<double>(im[a]) * side[a] + part_lo[a];
     }
-    const double reach = p.radius * (0.05 + 1.2 * rng.uniform());
+    double reach = p.radius * (0.05 + 1.2 * rng.uniform());
+    // Half the time, the reach that just meets the cells on one side: where rounding decides
+    // whether a cell is skipped.
+    const int axis = static_cast<int>(rng.uniform() * D);
+    const double edge = rng.uniform() < 0.5 ? part_lo[axis] : side[axis] - part_lo[axis] - part_side[axis];
+    if (rng.uniform() < 0.5 && edge > 0) reach = edge * (1 + 1e-12 * (rng.uniform() - 0.5));
+    double gap2_at[D][3];
+    pdsgen::detail::neighbour_gaps2<D>(part_lo.data(), part_side.data(), side, margin, gap2_at);
     grid.for_each_neighbour_offset(
         m, im, [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n) {
           const auto ij = grid.unflatten(j);
           const int level_j = 1 + static_cast<int>(rng.uniform() * most);
           double lo[D];
-          for (int a = 0; a < D; ++a) lo[a] = part_lo[a] - grid.neighbour_offset(n)[a] * side[a];
+          double cell_gap2 = 0;
+          for (int a = 0; a < D; ++a) {
+            lo[a] = part_lo[a] - grid.neighbour_offset(n)[a] * side[a];
+            cell_gap2 += gap2_at[a][pdsgen::detail::neighbour_side(grid.neighbour_offset(n)[a])];
+          }
+          // As the engine's gather_part() skips a cell.
+          const bool skip_cell = cell_gap2 > 0 && cell_gap2 >= reach * reach * (1 + 1e-9);
+          skipped_cells += skip_cell;
           const std::uint64_t near = pdsgen::detail::parts_near<D>(level_j, inverse_side, lo,
                                                                    part_side.data(), reach, margin);
           for (int point = 0; point < 40; ++point) {
@@ -90,6 +107,7 @@ void check_parts(pdsgen::SplitMix64& rng, Boundary boundary, int& needed, int& s
             if (gap2 >= reach * reach * (1 + 1e-9)) continue;
             ++needed;
             REQUIRE(((near >> q) & 1) == 1);
+            REQUIRE_FALSE(skip_cell);
           }
           for (std::uint32_t q = 0; q < (1u << (D * level_j)); ++q)
             skipped += ((near >> q) & 1) == 0;
@@ -99,19 +117,20 @@ void check_parts(pdsgen::SplitMix64& rng, Boundary boundary, int& needed, int& s
 
 }  // namespace
 
-TEST_CASE("a neighbour's part that holds a point within reach of a part is never skipped") {
+TEST_CASE("a neighbour's part or cell that holds a point within reach of a part is never skipped") {
   pdsgen::SplitMix64 rng(2026);
-  // Both counts must grow: points within reach were tested, and some parts were left out (a
-  // parts_near that returned every part would pass the first check trivially).
-  int needed = 0, skipped = 0;
+  // The counts must grow: points within reach were tested, and some parts and cells were left
+  // out (a test that skipped none would pass the checks trivially).
+  int needed = 0, skipped = 0, skipped_cells = 0;
   for (int grid = 0; grid < 200; ++grid) {
     for (const Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
-      check_parts<2>(rng, boundary, needed, skipped);
-      check_parts<3>(rng, boundary, needed, skipped);
+      check_parts<2>(rng, boundary, needed, skipped, skipped_cells);
+      check_parts<3>(rng, boundary, needed, skipped, skipped_cells);
     }
   }
   CHECK(needed > 1000);
   CHECK(skipped > 1000);
+  CHECK(skipped_cells > 1000);
 }
 
 TEST_CASE("parts are numbered x fastest, and a box out of reach of the cell gets none") {

@@ -71,4 +71,23 @@ __attribute__((always_inline)) inline std::uint64_t parts_near(
   return parts;
 }
 
+// Per axis, for the cells below (0), level with (1) and above (2) a part's cell: the square of
+// the gap between the part's box [lo, lo + extent) (its cell's frame) and that cell, less the
+// margin (part_margin). A cell whose squares sum to at least (1 + 1e-9) reach^2 holds no point
+// that the gather's test keeps for a reach up to `reach`: a point lies in its cell's box up to
+// the margin. A cell further away than the next one is no nearer (neighbour_side).
+template <int D>
+void neighbour_gaps2(const double* lo, const double* extent, const std::array<double, D>& side,
+                     const std::array<double, D>& margin, double (&gap2)[D][3]) {
+  for (int a = 0; a < D; ++a) {
+    const double below = std::max(lo[a] - margin[a], 0.0);
+    const double above = std::max(side[a] - (lo[a] + extent[a]) - margin[a], 0.0);
+    gap2[a][0] = below * below;
+    gap2[a][1] = 0;
+    gap2[a][2] = above * above;
+  }
+}
+// The index into neighbour_gaps2 of a cell offset along an axis.
+inline int neighbour_side(int offset) { return std::min(std::max(offset, -1), 1) + 1; }
+
 }  // namespace pdsgen::detail

@@ -641,7 +641,7 @@ class Sampler {
       for (int a = 0; a < D; ++a) {
         const int off = grid_.neighbour_offset(n)[a];
         box.corner[a] = off * side_[a];
-        box.side[a] = static_cast<std::uint8_t>(std::min(std::max(off, -1), 1) + 1);
+        box.side[a] = static_cast<std::uint8_t>(detail::neighbour_side(off));
       }
       neighbour_boxes_.push_back(box);
     }
@@ -990,41 +990,32 @@ class Sampler {
         if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
       }
     };
-    // Per axis, for the cells below, level with and above the visited part's cell: the square
-    // of the gap between the part's box and the cell, less the margin (0 when the part is the
-    // whole cell). A cell further away is no nearer than the one next to it.
+    // The part's gaps to the cells around its own (0 when the part is the whole cell).
     double gap2_at[D][3];
     if constexpr (kCut) {
-      for (int a = 0; a < D; ++a) {
-        const double below = std::max(w.part_lo[a] - part_margin_[a], 0.0);
-        const double above =
-            std::max(side_[a] - (w.part_lo[a] + side[a]) - part_margin_[a], 0.0);
-        gap2_at[a][0] = below * below;
-        gap2_at[a][1] = 0;
-        gap2_at[a][2] = above * above;
-      }
+      detail::neighbour_gaps2<D>(w.part_lo.data(), side.data(), side_, part_margin_, gap2_at);
     }
-    // Cell j at cell offset `off` from m (its points moved by `shift`).
+    // Cell j, placed next to m as `box` says (its points moved by `shift`).
     const auto cell = [&](std::int64_t j, const std::array<double, D>& shift,
-                          const NeighbourBox& off) __attribute__((always_inline)) {
+                          const NeighbourBox& box) __attribute__((always_inline)) {
       if constexpr (!kCut) {
         walk(head_[j], shift, j == m);
         return;
       }
       std::uint64_t parts = occupied_[j];
       if (parts == 0) return;
-      // No point of j is within reach of the part when its whole box is not: each point lies in
-      // j's box up to the margin, and reach(r_hi, r(y)) is at most rho.
+      // reach(r_hi, r(y)) is at most rho for j's points, so none is kept when j's whole box is
+      // out of reach (detail::neighbour_gaps2).
       const double rho = reach(r_hi, static_cast<double>(cell_rmax_[j]));
       double gap2 = 0;
-      for (int a = 0; a < D; ++a) gap2 += gap2_at[a][off.side[a]];
+      for (int a = 0; a < D; ++a) gap2 += gap2_at[a][box.side[a]];
       if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
       const std::uint32_t first = first_part_[j];
       const int level = part_level_[j];
       if (level > 0) {
         // The visited part's box in j's frame.
         double lo[D];
-        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - off.corner[a];
+        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
         parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
       }
       for (; parts != 0; parts &= parts - 1) {
