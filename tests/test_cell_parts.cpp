@@ -71,7 +71,8 @@ void check_parts(pdsgen::SplitMix64& rng, Boundary boundary, int& needed, int& s
     // Half the time, the reach that just meets the cells on one side: where rounding decides
     // whether a cell is skipped.
     const int axis = static_cast<int>(rng.uniform() * D);
-    const double edge = rng.uniform() < 0.5 ? part_lo[axis] : side[axis] - part_lo[axis] - part_side[axis];
+    const double edge =
+        rng.uniform() < 0.5 ? part_lo[axis] : side[axis] - part_lo[axis] - part_side[axis];
     if (rng.uniform() < 0.5 && edge > 0) reach = edge * (1 + 1e-12 * (rng.uniform() - 0.5));
     double gap2_at[D][3];
     pdsgen::detail::neighbour_gaps2<D>(part_lo.data(), part_side.data(), side, margin, gap2_at);

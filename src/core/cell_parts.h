@@ -88,6 +88,8 @@ void neighbour_gaps2(const double* lo, const double* extent, const std::array<do
   }
 }
 // The index into neighbour_gaps2 of a cell offset along an axis.
-inline int neighbour_side(int offset) { return std::min(std::max(offset, -1), 1) + 1; }
+inline int neighbour_side(int offset) {
+  return std::min(std::max(offset, -1), 1) + 1;
+}
 
 }  // namespace pdsgen::detail
