@@ -995,9 +995,9 @@ class Sampler {
     if constexpr (kCut) {
       detail::neighbour_gaps2<D>(w.part_lo.data(), side.data(), side_, part_margin_, gap2_at);
     }
-    // Cell j, placed next to m as `box` says (its points moved by `shift`).
+    // Cell j, placed next to m as `box` says (its points moved by `shift`); `self`: j is m.
     const auto cell = [&](std::int64_t j, const std::array<double, D>& shift,
-                          const NeighbourBox& box) __attribute__((always_inline)) {
+                          const NeighbourBox& box, bool self) __attribute__((always_inline)) {
       if constexpr (!kCut) {
         walk(head_[j], shift, j == m);
         return;
@@ -1012,7 +1012,8 @@ class Sampler {
       if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
       const std::uint32_t first = first_part_[j];
       const int level = part_level_[j];
-      if (level > 0) {
+      // Cut once, every part of m touches the visited one: parts_near would return them all.
+      if (level > 1 || (level == 1 && !self)) {
         // The visited part's box in j's frame.
         double lo[D];
         for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
@@ -1023,11 +1024,11 @@ class Sampler {
         walk(head_[q], shift, q == w.part);
       }
     };
-    cell(m, std::array<double, D>{}, NeighbourBox{});
+    cell(m, std::array<double, D>{}, NeighbourBox{}, true);
     grid_.for_each_neighbour_offset(
         m, im,
         [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
-            __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n]); });
+            __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n], false); });
     return count;
   }
 
