@@ -974,19 +974,23 @@ class Sampler {
       while (point != kNoPoint) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
-        Image& image = images[count];
+        // Stored only when the point is kept.
+        double x[D];
         double gap2 = 0;
         for (int a = 0; a < D; ++a) {
-          image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
-          const double gap = std::max(std::max(-image.x[a], image.x[a] - side[a]), 0.0);
+          x[a] = b.x[k * D + a] + shift[a] - origin[a];
+          const double gap = std::max(std::max(-x[a], x[a] - side[a]), 0.0);
           gap2 += gap * gap;
         }
-        image.r = b.r[k];
-        image.point = point;
+        const double ry = b.r[k];
+        const std::uint32_t id = point;
         point = b.next[k];
-        const double r = reach(r_hi, image.r);
+        const double r = reach(r_hi, ry);
         if (gap2 >= r * r * (1 + 1e-9)) continue;
-        ++count;
+        Image& image = images[count++];
+        for (int a = 0; a < D; ++a) image.x[a] = x[a];
+        image.r = ry;
+        image.point = id;
         if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
       }
     };
