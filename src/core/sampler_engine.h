@@ -1016,8 +1016,9 @@ class Sampler {
       if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
       const std::uint32_t first = first_part_[j];
       const int level = part_level_[j];
-      // Cut once, every part of m touches the visited one: parts_near would return them all.
-      if (level > 1 || (level == 1 && !self)) {
+      // Cut once, every part of m touches the visited one: parts_near would return them all
+      // (skipped in 2D only: in 3D the test measured dearer than the calls it saved).
+      if (level > 1 || (level == 1 && !(D == 2 && self))) {
         // The visited part's box in j's frame.
         double lo[D];
         for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
