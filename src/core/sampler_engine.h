@@ -636,6 +636,15 @@ class Sampler {
       inverse_side_[a] = 1 / side_[a];
       part_margin_[a] = detail::part_margin(side_[a], extent_[a]);
     }
+    for (std::size_t n = 0; n < grid_.neighbours(); ++n) {
+      NeighbourBox box;
+      for (int a = 0; a < D; ++a) {
+        const int off = grid_.neighbour_offset(n)[a];
+        box.corner[a] = off * side_[a];
+        box.side[a] = static_cast<std::uint8_t>(detail::neighbour_side(off));
+      }
+      neighbour_boxes_.push_back(box);
+    }
     for (int level = 1; level <= part_level_max_; ++level) {
       std::array<double, D> side;
       for (int a = 0; a < D; ++a) side[a] = side_[a] * kLevelSize[level];
@@ -942,6 +951,14 @@ class Sampler {
   template <bool kFilter, bool kCut>
   std::size_t gather_part(Worker& w, std::int64_t m, const Index& im, double seen,
                           std::size_t& fresh) const {
+    return sum_rule_ ? gather_part_by<kFilter, kCut, true>(w, m, im, seen, fresh)
+                     : gather_part_by<kFilter, kCut, false>(w, m, im, seen, fresh);
+  }
+  // gather_part() for one rule (kSum: `sum`), so that no point tests it.
+  template <bool kFilter, bool kCut, bool kSum>
+  std::size_t gather_part_by(Worker& w, std::int64_t m, const Index& im, double seen,
+                             std::size_t& fresh) const {
+    const auto reach = [](double a, double b) { return rule_reach<kSum>(a, b); };
     std::size_t count = 0;
     fresh = 0;
     Image* const images = w.images.data();
@@ -949,44 +966,62 @@ class Sampler {
     PointBlock<D, V>* const* const blocks = points_.chunks();
     const std::array<double, D> origin = w.origin;
     const std::array<double, D> side = w.side;
+    // A local: the stores to the images would make the loop reload the worker's.
+    const double r_hi = w.r_hi;
     // Inlined at each of its calls: out of line, its captures cost loads and stores per point.
     const auto walk = [&](std::uint32_t point, const std::array<double, D>& shift, bool own)
         __attribute__((always_inline)) {
       while (point != kNoPoint) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
-        Image& image = images[count];
+        // Stored only when the point is kept.
+        double x[D];
         double gap2 = 0;
         for (int a = 0; a < D; ++a) {
-          image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
-          const double gap = std::max(std::max(-image.x[a], image.x[a] - side[a]), 0.0);
+          x[a] = b.x[k * D + a] + shift[a] - origin[a];
+          const double gap = std::max(std::max(-x[a], x[a] - side[a]), 0.0);
           gap2 += gap * gap;
         }
-        image.r = b.r[k];
-        image.point = point;
+        const double ry = b.r[k];
+        const std::uint32_t id = point;
         point = b.next[k];
-        const double r = reach(w.r_hi, image.r);
+        const double r = reach(r_hi, ry);
         if (gap2 >= r * r * (1 + 1e-9)) continue;
-        ++count;
+        Image& image = images[count++];
+        for (int a = 0; a < D; ++a) image.x[a] = x[a];
+        image.r = ry;
+        image.point = id;
         if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
       }
     };
-    // Cell j at cell offset `off` from m (its points moved by `shift`).
+    // The part's gaps to the cells around its own (0 when the part is the whole cell).
+    double gap2_at[D][3];
+    if constexpr (kCut) {
+      detail::neighbour_gaps2<D>(w.part_lo.data(), side.data(), side_, part_margin_, gap2_at);
+    }
+    // Cell j, placed next to m as `box` says (its points moved by `shift`); `self`: j is m.
     const auto cell = [&](std::int64_t j, const std::array<double, D>& shift,
-                          const std::array<int, D>& off) __attribute__((always_inline)) {
+                          const NeighbourBox& box, bool self) __attribute__((always_inline)) {
       if constexpr (!kCut) {
         walk(head_[j], shift, j == m);
         return;
       }
       std::uint64_t parts = occupied_[j];
       if (parts == 0) return;
+      // reach(r_hi, r(y)) is at most rho for j's points, so none is kept when j's whole box is
+      // out of reach (detail::neighbour_gaps2).
+      const double rho = reach(r_hi, static_cast<double>(cell_rmax_[j]));
+      double gap2 = 0;
+      for (int a = 0; a < D; ++a) gap2 += gap2_at[a][box.side[a]];
+      if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
       const std::uint32_t first = first_part_[j];
       const int level = part_level_[j];
-      if (level > 0) {
+      // Cut once, every part of m touches the visited one: parts_near would return them all
+      // (skipped in 2D only: in 3D the test measured dearer than the calls it saved).
+      if (level > 1 || (level == 1 && !(D == 2 && self))) {
         // The visited part's box in j's frame.
         double lo[D];
-        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - off[a] * side_[a];
-        const double rho = reach(w.r_hi, static_cast<double>(cell_rmax_[j]));
+        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
         parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
       }
       for (; parts != 0; parts &= parts - 1) {
@@ -994,11 +1029,11 @@ class Sampler {
         walk(head_[q], shift, q == w.part);
       }
     };
-    cell(m, std::array<double, D>{}, std::array<int, D>{});
+    cell(m, std::array<double, D>{}, NeighbourBox{}, true);
     grid_.for_each_neighbour_offset(
         m, im,
         [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
-            __attribute__((always_inline)) { cell(j, shift, grid_.neighbour_offset(n)); });
+            __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n], false); });
     return count;
   }
 
@@ -1055,7 +1090,13 @@ class Sampler {
   }
 
   // The rule's distance below which points of radii a and b conflict.
-  double reach(double a, double b) const { return sum_rule_ ? 0.5 * (a + b) : std::max(a, b); }
+  double reach(double a, double b) const {
+    return sum_rule_ ? rule_reach<true>(a, b) : rule_reach<false>(a, b);
+  }
+  template <bool kSum>
+  static double rule_reach(double a, double b) {
+    return kSum ? 0.5 * (a + b) : std::max(a, b);
+  }
 
   // Drops from the cover's mask the boxes that one ball contains.
   void clear_ball(const Worker& w, Cover& cover, const Image& image) const {
@@ -1865,6 +1906,17 @@ class Sampler {
   // of its points' coordinates and of their images; detail::parts_near).
   std::array<double, D> inverse_side_{};
   std::array<double, D> part_margin_{};
+  // Per neighbour of for_each_neighbour_offset: its corner in the frame of the cell, and per
+  // axis whether it lies below (0), level with (1) or above (2) the cell.
+  struct NeighbourBox {
+    std::array<double, D> corner{};
+    std::array<std::uint8_t, D> side = [] {
+      std::array<std::uint8_t, D> level;
+      level.fill(1);
+      return level;
+    }();
+  };
+  std::vector<NeighbourBox> neighbour_boxes_;
   std::vector<Mask> part_masks_;
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
