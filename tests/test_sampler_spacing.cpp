@@ -288,7 +288,7 @@ double value_by_point(const SamplerParams& p, const double* x) {
     stride[a] = static_cast<std::size_t>(s);
     const auto n = static_cast<std::int64_t>(m.size[a]);
     const double texel = p.extent[a] / static_cast<double>(n);
-    const double u = x[a] / texel - 0.5;
+    const double u = x[a] * (1 / texel) - 0.5;
     std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
     double t = u - static_cast<double>(i);
     std::int64_t j = i + 1;
@@ -326,7 +326,7 @@ double value_by_point(const SamplerParams& p, const double* x) {
 // - the arithmetic: about 12 ulp of the value (each of the D steps rounds its two products and
 //   their sum, value_at its 2^D products of D weights and their sum), which r = radius /
 //   w^(1/d) shrinks and the cube root adds a few ulp to: well under 1e-13 relative;
-// - value_at's coordinate of a centre, u = x / texel - 0.5 for x = (i + 0.5) texel, is off by
+// - value_at's coordinate of a centre, u = x (1 / texel) - 0.5 for x = (i + 0.5) texel, is off by
 //   up to an ulp of u (u < 16 here: 4e-15), which moves the value by that times the difference
 //   of neighbouring texels (< 2.1 here): < 1e-14 absolute in the map's value, so in r for a
 //   radius map, and under 1e-13 relative in r for these density maps (w >= 0.05).

@@ -82,6 +82,7 @@ class SpacingField {
     for (int a = 0; a < D; ++a) {
       n_[a] = static_cast<std::int64_t>(map_.size[a]);
       texel_[a] = params.extent[a] / static_cast<double>(n_[a]);
+      inverse_texel_[a] = 1 / texel_[a];
       stride_[a] = stride;
       stride *= map_.size[a];
     }
@@ -107,7 +108,7 @@ class SpacingField {
     std::int64_t first[D], inside[D];
     std::int64_t points = 1;
     for (int a = 0; a < D; ++a) {
-      centres_inside(lo[a] / texel_[a] - 0.5, hi[a] / texel_[a] - 0.5, first[a], inside[a]);
+      centres_inside(texel_u(a, lo[a]), texel_u(a, hi[a]), first[a], inside[a]);
       points *= inside[a] + 2;
     }
     if (points <= kMostCandidates) {
@@ -152,7 +153,7 @@ class SpacingField {
   // its extremes over the box lie at the box's corners.
   bool multilinear_on(const double* lo, const double* hi) const {
     for (int a = 0; a < D; ++a) {
-      const double u_lo = lo[a] / texel_[a] - 0.5, u_hi = hi[a] / texel_[a] - 0.5;
+      const double u_lo = texel_u(a, lo[a]), u_hi = texel_u(a, hi[a]);
       // floor(u_lo) == floor(u_hi): no integer in (u_lo, u_hi], by truncations of shifted values
       // as axis_term takes them (the rounding of u + 1 then puts all of the box's points between
       // the same texels).
@@ -228,7 +229,7 @@ class SpacingField {
   };
   // Inlined: out of line it cost a 2D run with a map 2 % more instructions (callgrind).
   __attribute__((always_inline)) AxisTerm axis_term(int a, double x) const {
-    const double u = x / texel_[a] - 0.5;
+    const double u = texel_u(a, x);
     // u >= -0.5 up to rounding, so the truncation of u + 1 is floor(u) + 1.
     std::int64_t i = static_cast<std::int64_t>(u + 1.0) - 1;
     double t = u - static_cast<double>(i);
@@ -439,6 +440,12 @@ class SpacingField {
     }
   }
 
+  // x (box coordinate on axis a) in texel units, less one half: texel centres at the integers.
+  // By a product rather than a division, which the interpolation at every dart waits for; every
+  // use takes this same double, so the boxes and the points agree on which texels they lie
+  // between.
+  double texel_u(int a, double x) const { return x * inverse_texel_[a] - 0.5; }
+
   // The texel centres strictly inside (u_lo, u_hi) (texel units less one half), as a
   // first index and a count (the count is -1 where u_lo == u_hi is a centre: bounds() then
   // takes lo alone on that axis).
@@ -458,8 +465,8 @@ class SpacingField {
   void for_each_texel(const double* lo, const double* hi, Visit&& visit) const {
     std::int64_t first[D], count[D];
     for (int a = 0; a < D; ++a) {
-      const double u_lo = lo[a] / texel_[a] - 0.5 - 1e-9;
-      const double u_hi = hi[a] / texel_[a] - 0.5 + 1e-9;
+      const double u_lo = texel_u(a, lo[a]) - 1e-9;
+      const double u_hi = texel_u(a, hi[a]) + 1e-9;
       // Floor by truncation of a shifted value (box coordinates are >= 0 up to rounding).
       const std::int64_t i = static_cast<std::int64_t>(u_lo + 2.0) - 2;
       const std::int64_t j = static_cast<std::int64_t>(u_hi + 2.0) - 1;
@@ -493,6 +500,7 @@ class SpacingField {
   const bool periodic_;
   std::int64_t n_[D] = {};
   double texel_[D] = {};
+  double inverse_texel_[D] = {};
   std::size_t stride_[D] = {};
 };
 
@@ -530,10 +538,10 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
       // outermost centre the two texels are one, and the weights do not matter); u's floor is
       // axis_term's, by truncation.
       const auto floor_lo =
-          static_cast<double>(static_cast<std::int64_t>(lo[a] / texel_[a] - 0.5 + 1.0) - 1);
+          static_cast<double>(static_cast<std::int64_t>(texel_u(a, lo[a]) + 1.0) - 1);
       for (int k = 1; k < 3; ++k) {
         const double x = k == 1 ? mid[a] : hi[a];
-        const double f = std::min(std::max(x / texel_[a] - 0.5 - floor_lo, 0.0), 1.0);
+        const double f = std::min(std::max(texel_u(a, x) - floor_lo, 0.0), 1.0);
         term[a][k] = {{term[a][0].offset[0], term[a][0].offset[1]}, {1.0 - f, f}};
 #ifndef NDEBUG
         const AxisTerm alone = axis_term(a, x);
@@ -563,8 +571,7 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
   std::size_t run[D][kGridSide];  // the run's texels, as offsets into the map
   std::int64_t candidates[3][D];  // bounds()'s per range (child's halves, parent) and axis
   for (int a = 0; a < D; ++a) {
-    const double u[3] = {lo[a] / texel_[a] - 0.5, mid[a] / texel_[a] - 0.5,
-                         hi[a] / texel_[a] - 0.5};
+    const double u[3] = {texel_u(a, lo[a]), texel_u(a, mid[a]), texel_u(a, hi[a])};
     std::int64_t first[3], inside[3];
     centres_inside(u[0], u[1], first[0], inside[0]);
     centres_inside(u[1], u[2], first[1], inside[1]);
