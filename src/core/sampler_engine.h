@@ -969,15 +969,32 @@ class Sampler {
     // A local: the stores to the images would make the loop reload the worker's.
     const double r_hi = w.r_hi;
     // Inlined at each of its calls: out of line, its captures cost loads and stores per point.
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // x and y side by side: the same sums, gaps and squares, added in the same order.
+    const __m128d origin_xy = _mm_loadu_pd(origin.data()), side_xy = _mm_loadu_pd(side.data());
+#endif
     const auto walk = [&](std::uint32_t point, const std::array<double, D>& shift, bool own)
         __attribute__((always_inline)) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      const __m128d shift_xy = _mm_loadu_pd(shift.data());
+#endif
       while (point != kNoPoint) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
         // Stored only when the point is kept.
         double x[D];
         double gap2 = 0;
-        for (int a = 0; a < D; ++a) {
+        int a = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+        const __m128d x_xy = _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(&b.x[k * D]), shift_xy), origin_xy);
+        _mm_storeu_pd(x, x_xy);
+        __m128d gap_xy = _mm_max_pd(_mm_sub_pd(_mm_setzero_pd(), x_xy), _mm_sub_pd(x_xy, side_xy));
+        gap_xy = _mm_max_pd(gap_xy, _mm_setzero_pd());
+        gap_xy = _mm_mul_pd(gap_xy, gap_xy);
+        gap2 = _mm_cvtsd_f64(gap_xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(gap_xy, gap_xy));
+        a = 2;
+#endif
+        for (; a < D; ++a) {
           x[a] = b.x[k * D + a] + shift[a] - origin[a];
           const double gap = std::max(std::max(-x[a], x[a] - side[a]), 0.0);
           gap2 += gap * gap;
@@ -1040,9 +1057,20 @@ class Sampler {
   // Whether a dart at x (cell frame; with a map, of radius rx) conflicts with a gathered point.
   bool covers_point(const std::array<double, D>& x, double rx, const Image* images,
                     std::size_t count) const {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // x and y side by side: the same differences and squares, added in the same order.
+    const __m128d x_xy = _mm_loadu_pd(x.data());
+#endif
     for (std::size_t n = 0; n < count; ++n) {
       double d2 = 0;
-      for (int a = 0; a < D; ++a) {
+      int a = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      __m128d d_xy = _mm_sub_pd(x_xy, _mm_loadu_pd(images[n].x.data()));
+      d_xy = _mm_mul_pd(d_xy, d_xy);
+      d2 = _mm_cvtsd_f64(d_xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(d_xy, d_xy));
+      a = 2;
+#endif
+      for (; a < D; ++a) {
         const double d = x[a] - images[n].x[a];
         d2 += d * d;
       }

@@ -44,11 +44,15 @@ inline void plain_cbrt_n(const double* x, double* root) {
     // 2^k from its bits (-340 <= k <= 341, a normal number): what halving or doubling 1 gives.
     const std::uint64_t power_bits = static_cast<std::uint64_t>(k + 1023) << 52;
     std::memcpy(&power[n], &power_bits, sizeof power[n]);
-    // A linear first guess of cbrt on [1, 8) is within 30 %; six Newton steps take that below
-    // an ulp (the error squares at each step).
-    y[n] = 1.0 + (m[n] - 1.0) / 7.0;
+    // A first guess of cbrt on [1, 8) within 0.54 % (a quartic fitted to it); three Newton
+    // steps take that below an ulp (the error squares at each step: 3e-5, 8e-10, 6e-19).
+    y[n] = (((-0.0003469858062649879 * m[n] + 0.007965309291829058) * m[n] - 0.07332150805410322) *
+                m[n] +
+            0.42290942187970626) *
+               m[n] +
+           0.6481279101803055;
   }
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < 3; ++i) {
     for (int n = 0; n < N; ++n) y[n] -= (y[n] * y[n] * y[n] - m[n]) / (3.0 * y[n] * y[n]);
   }
   for (int n = 0; n < N; ++n) root[n] = y[n] * power[n] * scale[n];
