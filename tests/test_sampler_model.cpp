@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <vector>
 
 #include "sampler_model.h"
@@ -99,4 +100,41 @@ TEST_CASE("no cell of a sampled 2D set holds more points than the bound") {
   }
   // The sets are dense enough that some cells come near the bound.
   CHECK(most_seen >= 4);
+}
+
+TEST_CASE("a call's scope holds a map's bounds for that call only") {
+  // detail::SpacingBoundsScope: inside it, spacing_bounds() of the same map returns what it
+  // held; for another radius it reads the map itself; after it, a changed map is read anew (a
+  // stale hold would size the grid for the old map).
+  auto map = std::make_shared<pdsgen::SpacingMap>();
+  map->kind = pdsgen::SpacingKind::density;
+  map->size = {4, 4, 1};
+  map->values.assign(16, 1.0f);
+  map->values[5] = 4.0f;   // r = R / 2 there
+  map->values[6] = 0.25f;  // r = 2 R there
+  SamplerParams p;
+  p.dimension = 2;
+  p.radius = 1;
+  p.extent = {20, 20, 1};
+  p.spacing = map;
+  const pdsgen::detail::SpacingBounds alone = pdsgen::detail::spacing_bounds(p);
+  CHECK(alone.r_min == 0.5);
+  CHECK(alone.r_max == 2);
+  {
+    const pdsgen::detail::SpacingBoundsScope scope(p);
+    const pdsgen::detail::SpacingBounds held = pdsgen::detail::spacing_bounds(p);
+    CHECK(held.r_min == alone.r_min);
+    CHECK(held.r_max == alone.r_max);
+    CHECK(held.uniform == alone.uniform);
+    SamplerParams other = p;
+    other.radius = 2;
+    CHECK(pdsgen::detail::spacing_bounds(other).r_min == 1);
+    {
+      const pdsgen::detail::SpacingBoundsScope inner(other);
+      CHECK(pdsgen::detail::spacing_bounds(other).r_max == 4);
+    }
+    CHECK(pdsgen::detail::spacing_bounds(p).r_max == 2);  // the outer hold again
+  }
+  map->values[5] = 16.0f;  // r = R / 4 there
+  CHECK(pdsgen::detail::spacing_bounds(p).r_min == 0.25);
 }

@@ -56,6 +56,7 @@ PointSet sample(const SamplerParams& params, const SampleOptions& options) {
   SampleStats* const stats = options.stats;
   const ProgressCallback& progress = options.progress;
   params.validate();
+  const detail::SpacingBoundsScope bounds(params);
   // A map that gives `radius` everywhere (a constant density 1) samples with the uniform
   // engine: the same bytes as the run without it, and every radius is `radius`.
   const bool variable = detail::variable_spacing(params);

@@ -41,6 +41,28 @@ struct SpacingBounds {
 };
 SpacingBounds spacing_bounds(const SamplerParams& p);
 
+// Reading the bounds scans every texel, and one public call asks for them many times (the grid,
+// the threads, the memory model, the engine). Such a call (sample(), validate(), the estimates)
+// holds them with this scope for its duration, on its thread, and spacing_bounds() of the same
+// map, radius and dimension returns them: a map cannot change during the call that reads it.
+class SpacingBoundsScope {
+ public:
+  explicit SpacingBoundsScope(const SamplerParams& p);
+  ~SpacingBoundsScope();
+  SpacingBoundsScope(const SpacingBoundsScope&) = delete;
+  SpacingBoundsScope& operator=(const SpacingBoundsScope&) = delete;
+
+  struct Held {
+    const SpacingMap* map = nullptr;
+    double radius = 0;
+    int dimension = 0;
+    SpacingBounds bounds;
+  };
+
+ private:
+  Held previous_;
+};
+
 // Whether the run samples with a map (not the uniform engine): a map that gives `radius`
 // everywhere samples as the uniform run does.
 bool variable_spacing(const SamplerParams& p);

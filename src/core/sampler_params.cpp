@@ -150,7 +150,12 @@ void validate_spacing(const SamplerParams& p) {
 
 namespace detail {
 
-SpacingBounds spacing_bounds(const SamplerParams& p) {
+namespace {
+
+// The bounds the innermost SpacingBoundsScope of this thread holds (map null: none).
+thread_local SpacingBoundsScope::Held held_bounds;
+
+SpacingBounds scan_spacing_bounds(const SamplerParams& p) {
   const SpacingMap& m = *p.spacing;
   const int d = p.dimension;
   float least = std::numeric_limits<float>::infinity(), most = 0, least_positive = least;
@@ -173,6 +178,26 @@ SpacingBounds spacing_bounds(const SamplerParams& p) {
     b.uniform = least == most && static_cast<double>(least) == p.radius && b.r_max >= p.radius;
   }
   return b;
+}
+
+}  // namespace
+
+SpacingBounds spacing_bounds(const SamplerParams& p) {
+  const SpacingBoundsScope::Held& held = held_bounds;
+  if (held.map != nullptr && held.map == p.spacing.get() && held.radius == p.radius &&
+      held.dimension == p.dimension) {
+    return held.bounds;
+  }
+  return scan_spacing_bounds(p);
+}
+
+SpacingBoundsScope::SpacingBoundsScope(const SamplerParams& p) : previous_(held_bounds) {
+  // (Inside a scope of the same map, its bounds without a second scan.)
+  if (p.spacing) held_bounds = {p.spacing.get(), p.radius, p.dimension, spacing_bounds(p)};
+}
+
+SpacingBoundsScope::~SpacingBoundsScope() {
+  held_bounds = previous_;
 }
 
 bool variable_spacing(const SamplerParams& p) {
@@ -275,6 +300,7 @@ using detail::kBytesPerCell;
 using detail::kMaxCells;
 
 double estimated_peak_bytes(const SamplerParams& p) {
+  const detail::SpacingBoundsScope bounds(p);
   // The cover peak follows the saturated set even when a time or count stops the run early.
   const double saturated = points_at_coverage(p, saturation_coverage(p.dimension));
   // A count stops at a time first (sampler.cpp, first_limit), and leaves covers as a time does.
@@ -299,6 +325,7 @@ double estimated_peak_bytes(const SamplerParams& p) {
 }
 
 double estimated_result_bytes(const SamplerParams& p) {
+  const detail::SpacingBoundsScope bounds(p);
   double points = expected_points(p);
   if (p.stop == StopRule::count) points = std::min(points, static_cast<double>(p.count));
   const int radius = p.spacing ? 1 : 0;  // PointSet::radii
@@ -362,6 +389,7 @@ void SamplerParams::validate() const {
     invalid("conflict", "must be max or sum");
   }
   if (spacing) validate_spacing(*this);
+  const detail::SpacingBoundsScope bounds(*this);  // the map's values are valid from here on
 
   // Size checks in floating point, before any integer arithmetic can overflow: first the
   // budget (whose message gives the figures), then the grid's 32-bit indices.
