@@ -927,7 +927,11 @@ class Sampler {
         Image& image = images[count++];
         for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
         image.point = point;
-        if (kFilter && j != m && b.time[k] > seen) fresh_images[fresh++] = image;
+        if constexpr (kFilter) {
+          // Without a branch (as in gather_part): the buffers hold the whole neighbourhood.
+          fresh_images[fresh] = image;
+          fresh += (j != m) & (b.time[k] > seen);
+        }
         point = b.next[k];
       }
     };
@@ -1003,12 +1007,19 @@ class Sampler {
         const std::uint32_t id = point;
         point = b.next[k];
         const double r = reach(r_hi, ry);
-        if (gap2 >= r * r * (1 + 1e-9)) continue;
-        Image& image = images[count++];
+        // Written in any case and counted when kept, without a branch: whether a point is
+        // within reach is a coin toss the branch predictor loses (the buffers hold every
+        // point of the neighbourhood, so the slot after the last kept one exists).
+        const bool kept = gap2 < r * r * (1 + 1e-9);
+        Image& image = images[count];
         for (int a = 0; a < D; ++a) image.x[a] = x[a];
         image.r = ry;
         image.point = id;
-        if (kFilter && !own && b.time[k] > seen) fresh_images[fresh++] = image;
+        count += kept;
+        if constexpr (kFilter) {
+          fresh_images[fresh] = image;
+          fresh += kept & !own & (b.time[k] > seen);
+        }
       }
     };
     // The part's gaps to the cells around its own (0 when the part is the whole cell).
@@ -1548,7 +1559,9 @@ class Sampler {
         const double r = reach(parent_bounds.second, images[n].r);
         reach2 = r * r;
       }
-      if (near2 < reach2) near[near_count++] = images[n];
+      // Copied in any case and counted when near, without a branch (as in gather_part).
+      near[near_count] = images[n];
+      near_count += near2 < reach2;
     }
     // The children's corners form a 3^D lattice with coordinates grid[a][digit]. For every
     // ball, without branches: which lattice points it covers, and which children it contains
