@@ -327,9 +327,13 @@ class BoxMask {
     const Row& row = rows_[static_cast<std::size_t>(by)];
     if (!(bx < row.length)) return 0;
     std::uint64_t boxes = palette_[index_[row.start + static_cast<std::size_t>(bx)]];
-    if (dx < 0) boxes = mirror_rows(boxes);
-    if (dy < 0) boxes = __builtin_bswap64(boxes);  // rows (bytes) in reverse order
-    return boxes;
+    // Both reflections computed and chosen by masks, without a branch: the side of the cell's
+    // centre a ball lies on is a coin toss the predictor loses.
+    const std::uint64_t left = 0 - static_cast<std::uint64_t>(dx < 0);
+    boxes = (mirror_rows(boxes) & left) | (boxes & ~left);
+    const std::uint64_t below = 0 - static_cast<std::uint64_t>(dy < 0);
+    // (Rows, bytes, in reverse order.)
+    return (__builtin_bswap64(boxes) & below) | (boxes & ~below);
   }
 
   // Reverses the 8 bits of every byte: box i of each row becomes box 7 - i.
