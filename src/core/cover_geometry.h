@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <initializer_list>
 
@@ -56,29 +57,42 @@ bool box_inside_two_balls(const double* lo, const double* hi, const double* a, c
   // box that is not a candidate only makes the answer more cautious, and the shift (far below
   // the margins in the limits) cannot turn a true candidate's "outside b" into "inside".
   const double slack = 1e-9 * std::sqrt(std::max(limit_a2, limit_b2));
-  for (int vertex = 0; vertex < kVertices; ++vertex) {
-    const double to_a2 = vertex_a2[vertex];
-    // The edges leaving this vertex upwards: v + s e_axis, s in [0, hi - lo].
-    for (int axis = 0; axis < D; ++axis) {
-      if ((vertex >> axis) & 1) continue;
-      // Both ends inside the (convex) ball: the edge never meets its sphere.
-      if (to_a2 < limit2 && vertex_a2[vertex | 1 << axis] < limit2) continue;
-      const double length = hi[axis] - lo[axis];
-      const double along = lo[axis] - a[axis];
-      // |v + s e - a|^2 = limit2  <=>  s^2 + 2 s along + (to_a2 - limit2) = 0.
-      const double discriminant = along * along - (to_a2 - limit2);
-      if (discriminant < 0) continue;
-      const double root = std::sqrt(discriminant);
-      for (const double s : {-along - root, -along + root}) {
-        if (s < -slack || s > length + slack) continue;
-        const double at = lo[axis] + std::min(std::max(s, 0.0), length);
-        double d2 = 0;
-        for (int k = 0; k < D; ++k) {
-          const double x = k == axis ? at : face[(vertex >> k) & 1][k];
-          d2 += (x - b[k]) * (x - b[k]);
-        }
-        if (!(d2 < limit_b2)) return false;
+  // The box's edges, each as the vertex it leaves upwards and its axis: v + s e_axis, s in
+  // [0, hi - lo]. From a list rather than a test of the vertex's bits, which the branch
+  // predictor lost.
+  struct Edge {
+    int vertex, axis;
+  };
+  static constexpr auto kEdges = [] {
+    std::array<Edge, (D << (D - 1))> edges{};
+    int n = 0;
+    for (int vertex = 0; vertex < (1 << D); ++vertex) {
+      for (int axis = 0; axis < D; ++axis) {
+        if (!((vertex >> axis) & 1)) edges[n++] = {vertex, axis};
       }
+    }
+    return edges;
+  }();
+  for (const Edge& edge : kEdges) {
+    const int vertex = edge.vertex, axis = edge.axis;
+    const double to_a2 = vertex_a2[vertex];
+    // Both ends inside the (convex) ball: the edge never meets its sphere.
+    if (to_a2 < limit2 && vertex_a2[vertex | 1 << axis] < limit2) continue;
+    const double length = hi[axis] - lo[axis];
+    const double along = lo[axis] - a[axis];
+    // |v + s e - a|^2 = limit2  <=>  s^2 + 2 s along + (to_a2 - limit2) = 0.
+    const double discriminant = along * along - (to_a2 - limit2);
+    if (discriminant < 0) continue;
+    const double root = std::sqrt(discriminant);
+    for (const double s : {-along - root, -along + root}) {
+      if (s < -slack || s > length + slack) continue;
+      const double at = lo[axis] + std::min(std::max(s, 0.0), length);
+      double d2 = 0;
+      for (int k = 0; k < D; ++k) {
+        const double x = k == axis ? at : face[(vertex >> k) & 1][k];
+        d2 += (x - b[k]) * (x - b[k]);
+      }
+      if (!(d2 < limit_b2)) return false;
     }
   }
   return true;
