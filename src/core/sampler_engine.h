@@ -1000,7 +1000,7 @@ class Sampler {
 #endif
         for (; a < D; ++a) {
           x[a] = b.x[k * D + a] + shift[a] - origin[a];
-          const double gap = std::max(std::max(-x[a], x[a] - side[a]), 0.0);
+          const double gap = larger(larger(-x[a], x[a] - side[a]), 0.0);
           gap2 += gap * gap;
         }
         const double ry = b.r[k];
@@ -1134,7 +1134,12 @@ class Sampler {
   }
   template <bool kSum>
   static double rule_reach(double a, double b) {
-    return kSum ? 0.5 * (a + b) : std::max(a, b);
+    return kSum ? 0.5 * (a + b) : larger(a, b);
+  }
+  // std::max by value: GCC took std::max's references as a branch to a load here, and which
+  // is larger is a coin toss the predictor loses.
+  static double larger(double a, double b) {
+    return a < b ? b : a;
   }
 
   // Drops from the cover's mask the boxes that one ball contains.
