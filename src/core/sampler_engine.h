@@ -992,10 +992,7 @@ class Sampler {
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
         const __m128d x_xy = _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(&b.x[k * D]), shift_xy), origin_xy);
         _mm_storeu_pd(x, x_xy);
-        __m128d gap_xy = _mm_max_pd(_mm_sub_pd(_mm_setzero_pd(), x_xy), _mm_sub_pd(x_xy, side_xy));
-        gap_xy = _mm_max_pd(gap_xy, _mm_setzero_pd());
-        gap_xy = _mm_mul_pd(gap_xy, gap_xy);
-        gap2 = _mm_cvtsd_f64(gap_xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(gap_xy, gap_xy));
+        gap2 = box_gap2_xy(x_xy, _mm_setzero_pd(), side_xy);
         a = 2;
 #endif
         for (; a < D; ++a) {
@@ -1136,6 +1133,16 @@ class Sampler {
   static double rule_reach(double a, double b) {
     return kSum ? 0.5 * (a + b) : larger(a, b);
   }
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+  // The squares of the gaps from a point to a box [lo, hi] along x and y (the lanes), summed:
+  // the scalar loop's max(max(lo - x, x - hi), 0) and additions, lane by lane, in its order.
+  static double box_gap2_xy(__m128d x, __m128d lo, __m128d hi) {
+    __m128d gap = _mm_max_pd(_mm_sub_pd(lo, x), _mm_sub_pd(x, hi));
+    gap = _mm_max_pd(gap, _mm_setzero_pd());
+    gap = _mm_mul_pd(gap, gap);
+    return _mm_cvtsd_f64(gap) + _mm_cvtsd_f64(_mm_unpackhi_pd(gap, gap));
+  }
+#endif
   // std::max by value: GCC took std::max's references as a branch to a load here, and which
   // is larger is a coin toss the predictor loses.
   static double larger(double a, double b) {
@@ -1546,11 +1553,7 @@ class Sampler {
       double near2 = 0;
       int a = 0;
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-      const __m128d x = _mm_loadu_pd(images[n].x.data());
-      __m128d d = _mm_max_pd(_mm_sub_pd(lo_xy, x), _mm_sub_pd(x, hi_xy));
-      d = _mm_max_pd(d, _mm_setzero_pd());
-      d = _mm_mul_pd(d, d);
-      near2 = _mm_cvtsd_f64(d) + _mm_cvtsd_f64(_mm_unpackhi_pd(d, d));
+      near2 = box_gap2_xy(_mm_loadu_pd(images[n].x.data()), lo_xy, hi_xy);
       a = 2;
 #endif
       for (; a < D; ++a) {
