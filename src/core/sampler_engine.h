@@ -985,7 +985,7 @@ class Sampler {
       while (point != kNoPoint) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
-        // Stored only when the point is kept.
+        // The image's coordinates, written to its slot below.
         double x[D];
         double gap2 = 0;
         int a = 0;
