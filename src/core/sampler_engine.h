@@ -924,12 +924,18 @@ class Sampler {
       for (std::uint32_t point = head_[j]; point != kNoPoint;) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
+        double x[D];
+        for (int a = 0; a < D; ++a) x[a] = b.x[k * D + a] + shift[a] - origin[a];
         Image& image = images[count++];
-        for (int a = 0; a < D; ++a) image.x[a] = b.x[k * D + a] + shift[a] - origin[a];
+        for (int a = 0; a < D; ++a) image.x[a] = x[a];
         image.point = point;
         if constexpr (kFilter) {
           // Without a branch (as in gather_part): the buffers hold the whole neighbourhood.
-          fresh_images[fresh] = image;
+          // Written from the values, not copied from `image`: reading back the stores just
+          // made stalls (the copy's wide loads span two of them, which cannot be forwarded).
+          Image& copy = fresh_images[fresh];
+          for (int a = 0; a < D; ++a) copy.x[a] = x[a];
+          copy.point = point;
           fresh += (j != m) & (b.time[k] > seen);
         }
         point = b.next[k];
@@ -1014,7 +1020,11 @@ class Sampler {
         image.point = id;
         count += kept;
         if constexpr (kFilter) {
-          fresh_images[fresh] = image;
+          // From the values, not copied from `image` (see gather()).
+          Image& copy = fresh_images[fresh];
+          for (int a = 0; a < D; ++a) copy.x[a] = x[a];
+          copy.r = ry;
+          copy.point = id;
           fresh += kept & !own & (b.time[k] > seen);
         }
       }
