@@ -340,9 +340,11 @@ bool same_up_to_rounding(double got, double want) {
 // value_at() against value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic
 // sub-cells of a cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell
 // 1), on no dyadic point (texel 1.3 or 0.37), and boxes across many texels.
+// Returns how many boxes had no texel centre inside but a face on one (split_bounds' lattice
+// path outside multilinear_on).
 template <int D>
-void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
-                        std::uint64_t seed) {
+int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
+                       std::uint64_t seed) {
   std::uint64_t state = seed;
   const auto next = [&] {
     std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
@@ -375,7 +377,7 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
   }
   p.spacing = map;
   const pdsgen::detail::SpacingField<D> field(p, 30.0);
-  int multilinear_boxes = 0, checked = 0;
+  int multilinear_boxes = 0, checked = 0, faces_on_centres = 0;
   for (int trial = 0; trial < 4000; ++trial) {
     const int level = static_cast<int>(next() % 10);
     const double size = std::ldexp(1.0, -level);
@@ -406,6 +408,12 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
     double child_lower[1 << D];
     const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
     const bool multilinear = field.multilinear_on(lo, hi);
+    bool centre_inside = false;
+    for (int a = 0; a < D; ++a) {
+      const double u_lo = lo[a] / texel - 0.5, u_hi = hi[a] / texel - 0.5;
+      centre_inside = centre_inside || std::floor(u_lo) + 1 < u_hi;
+    }
+    faces_on_centres += !multilinear && !centre_inside;
     for (int child = 0; child < (1 << D); ++child) {
       double child_lo[D], child_hi[D];
       for (int a = 0; a < D; ++a) {
@@ -462,20 +470,25 @@ void check_split_bounds(Boundary boundary, SpacingKind kind, double texel, doubl
   // Both of split_bounds' paths ran.
   CHECK(multilinear_boxes > 100);
   CHECK(checked - multilinear_boxes > 100);
+  return faces_on_centres;
 }
 
 }  // namespace
 
 TEST_CASE("split bounds from one shared grid equal bounds() of each box", "[spacing]") {
   std::uint64_t seed = 1;
+  int faces_on_centres[2] = {};
   for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
     for (SpacingKind kind : {SpacingKind::density, SpacingKind::radius}) {
       for (double texel : {2.0, 1.3, 0.37}) {
-        check_split_bounds<2>(boundary, kind, texel, 1.0, ++seed);
-        check_split_bounds<3>(boundary, kind, texel, 1.0, ++seed);
+        faces_on_centres[0] += check_split_bounds<2>(boundary, kind, texel, 1.0, ++seed);
+        faces_on_centres[1] += check_split_bounds<3>(boundary, kind, texel, 1.0, ++seed);
       }
     }
   }
+  // The texel-2 maps put faces on centres (split_bounds' lattice path outside multilinear_on).
+  CHECK(faces_on_centres[0] > 100);
+  CHECK(faces_on_centres[1] > 100);
 }
 
 TEST_CASE("a constant density map of 1 gives the uniform run's bytes", "[spacing]") {

@@ -531,6 +531,19 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return bounds(lo, hi);
   };
+  // From the terms of lo, mid and hi on each axis (all between the same two texels): each
+  // child's extremes at its corners, the parent's the children's together.
+  const auto from_lattice = [&](const AxisTerm(*term)[3]) {
+    double least[kChildren + 1], most[kChildren + 1];
+    lattice_extremes(term, least, most);
+    least[kChildren] = kNoPoint;
+    most[kChildren] = -kNoPoint;
+    for (int b = 0; b < kChildren; ++b) {
+      least[kChildren] = std::min(least[kChildren], least[b]);
+      most[kChildren] = std::max(most[kChildren], most[b]);
+    }
+    return split_radii(least, most, child_lower);
+  };
   if (multilinear_on(lo, hi)) {
     // The map is multilinear on the parent between the same 2^D texels, so each child's
     // extremes lie at its 2^D corners, points of the 3^D lattice of lo, mid and hi, and the
@@ -554,15 +567,7 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
 #endif
       }
     }
-    double least[kChildren + 1], most[kChildren + 1];
-    lattice_extremes(term, least, most);
-    least[kChildren] = kNoPoint;
-    most[kChildren] = -kNoPoint;
-    for (int b = 0; b < kChildren; ++b) {
-      least[kChildren] = std::min(least[kChildren], least[b]);
-      most[kChildren] = std::max(most[kChildren], most[b]);
-    }
-    return split_radii(least, most, child_lower);
+    return from_lattice(term);
   }
   // Some texel centre lies inside the parent. Per axis, the grid's positions in order: lo, the
   // centres inside (lo, mid), mid, the centres inside (mid, hi), hi (a centre at mid is mid
@@ -611,6 +616,24 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     // the positions.)
     if (texels[a] > n) return each();
     for (int k = 0; k < texels[a]; ++k) run[a][k] = texel_offset(a, floor_lo + k);
+  }
+  // No centre inside on any axis, though the parent's hi lies on one on some axis (where
+  // multilinear_on declines: a box's faces fall on centres whenever the cell is a whole
+  // number of texels, from a map's resolution commensurate with the tile). Then each axis has
+  // the positions lo, mid and hi between the run's two texels, so the grid is the lattice,
+  // and lattice_extremes takes the same texels, weights and steps as interpolate_runs and
+  // run_extremes would (the same values), at a fraction of their loops' cost.
+  bool on_lattice = true;
+  for (int a = 0; a < D; ++a) on_lattice = on_lattice && count[a] == 3 && texels[a] == 2;
+  if (on_lattice) {
+    AxisTerm term[D][3];
+    for (int a = 0; a < D; ++a) {
+      for (int k = 0; k < 3; ++k) {
+        assert(pick[a][k] == 0);
+        term[a][k] = {{run[a][0], run[a][1]}, {1.0 - weight[a][k], weight[a][k]}};
+      }
+    }
+    return from_lattice(term);
   }
   // Which boxes take candidates (the others take texels, as in bounds()).
   bool takes[kChildren + 1];
