@@ -101,6 +101,25 @@ struct PointBlock : std::conditional_t<V, PointRadii, NoRadii> {
   std::uint32_t next[kPointsPerBlock];
 };
 
+// A worker's scratch array, left uninitialized: every slot is written before it is read. With a
+// map the arrays are sized for the densest neighbourhood the map allows (tens of megabytes at a
+// radius ratio of 16 in 3D); zeroing them, as a std::vector does, touched every page of them in
+// every worker, most of which a run never uses.
+template <typename T>
+class ScratchArray {
+ public:
+  explicit ScratchArray(std::size_t size) : data_(new T[size]), size_(size) {}
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  std::size_t size() const { return size_; }
+  T& operator[](std::size_t i) { return data_[i]; }
+  const T& operator[](std::size_t i) const { return data_[i]; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  std::size_t size_;
+};
+
 // Thrown inside a worker when another worker has failed or the run was cancelled.
 struct Stopped {};
 
@@ -316,10 +335,10 @@ class Sampler {
           fresh_images(images),
           scratch(images * kScratchLevels),
           lattice_masks(scratch.size()) {}
-    std::vector<Image> images;
-    std::vector<Image> fresh_images;           // prune(): the points kept since then
-    std::vector<Image> scratch;                // per level: the balls reaching into a sub-cell
-    std::vector<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
+    ScratchArray<Image> images;
+    ScratchArray<Image> fresh_images;           // prune(): the points kept since then
+    ScratchArray<Image> scratch;                // per level: the balls reaching into a sub-cell
+    ScratchArray<std::uint32_t> lattice_masks;  // per level and near ball: lattice points covered
     std::vector<Step> path;
     std::vector<std::uint32_t> free_covers;
     Cover* cover = nullptr;  // the visited cell's cover: 2D its slot, 3D `unpacked`
