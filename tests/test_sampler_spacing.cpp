@@ -340,8 +340,8 @@ bool same_up_to_rounding(double got, double want) {
 // value_at() against value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic
 // sub-cells of a cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell
 // 1), on no dyadic point (texel 1.3 or 0.37), and boxes across many texels.
-// Returns how many boxes had no texel centre inside but a face on one (split_bounds' lattice
-// path outside multilinear_on).
+// Returns how many boxes had no texel centre inside but a face on one (multilinear_on's case of
+// hi on the next centre).
 template <int D>
 int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
                        std::uint64_t seed) {
@@ -408,12 +408,12 @@ int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double
     double child_lower[1 << D];
     const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
     const bool multilinear = field.multilinear_on(lo, hi);
-    bool centre_inside = false;
+    bool face_on_centre = false;
     for (int a = 0; a < D; ++a) {
-      const double u_lo = lo[a] / texel - 0.5, u_hi = hi[a] / texel - 0.5;
-      centre_inside = centre_inside || std::floor(u_lo) + 1 < u_hi;
+      const double u_hi = hi[a] / texel - 0.5;
+      face_on_centre = face_on_centre || u_hi == std::floor(u_hi);
     }
-    faces_on_centres += !multilinear && !centre_inside;
+    faces_on_centres += multilinear && face_on_centre;
     for (int child = 0; child < (1 << D); ++child) {
       double child_lo[D], child_hi[D];
       for (int a = 0; a < D; ++a) {
@@ -486,7 +486,7 @@ TEST_CASE("split bounds from one shared grid equal bounds() of each box", "[spac
       }
     }
   }
-  // The texel-2 maps put faces on centres (split_bounds' lattice path outside multilinear_on).
+  // The texel-2 maps put faces on centres (hi on a centre, still multilinear).
   CHECK(faces_on_centres[0] > 100);
   CHECK(faces_on_centres[1] > 100);
 }

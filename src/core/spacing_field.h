@@ -158,10 +158,14 @@ class SpacingField {
   bool multilinear_on(const double* lo, const double* hi) const {
     for (int a = 0; a < D; ++a) {
       const double u_lo = texel_u(a, lo[a]), u_hi = texel_u(a, hi[a]);
-      // floor(u_lo) == floor(u_hi): no integer in (u_lo, u_hi], by truncations of shifted values
-      // as axis_term takes them (the rounding of u + 1 then puts all of the box's points between
-      // the same texels).
-      if (static_cast<std::int64_t>(u_lo + 1.0) != static_cast<std::int64_t>(u_hi + 1.0)) {
+      // No integer in (u_lo, u_hi), hi on the next one allowed: floor(u_lo) + 1, by truncation
+      // of a shifted value as axis_term takes it (the rounding of u + 1 then puts all of the
+      // box's points between the same texels), and u_hi at most that. Faces fall on centres
+      // whenever a cell is a whole number of texels, from a map's resolution commensurate with
+      // the tile; the value there is the upper texel's, its weight 1.
+      const auto next_centre = static_cast<std::int64_t>(u_lo + 1.0);
+      if (static_cast<std::int64_t>(u_hi + 1.0) != next_centre &&
+          u_hi != static_cast<double>(next_centre)) {
         return false;
       }
     }
@@ -531,19 +535,6 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return bounds(lo, hi);
   };
-  // From the terms of lo, mid and hi on each axis (all between the same two texels): each
-  // child's extremes at its corners, the parent's the children's together.
-  const auto from_lattice = [&](const AxisTerm(*term)[3]) {
-    double least[kChildren + 1], most[kChildren + 1];
-    lattice_extremes(term, least, most);
-    least[kChildren] = kNoPoint;
-    most[kChildren] = -kNoPoint;
-    for (int b = 0; b < kChildren; ++b) {
-      least[kChildren] = std::min(least[kChildren], least[b]);
-      most[kChildren] = std::max(most[kChildren], most[b]);
-    }
-    return split_radii(least, most, child_lower);
-  };
   if (multilinear_on(lo, hi)) {
     // The map is multilinear on the parent between the same 2^D texels, so each child's
     // extremes lie at its 2^D corners, points of the 3^D lattice of lo, mid and hi, and the
@@ -562,12 +553,26 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
         term[a][k] = {{term[a][0].offset[0], term[a][0].offset[1]}, {1.0 - f, f}};
 #ifndef NDEBUG
         const AxisTerm alone = axis_term(a, x);
-        assert(alone.offset[0] == term[a][0].offset[0] && alone.offset[1] == term[a][0].offset[1]);
-        assert(alone.offset[0] == alone.offset[1] || alone.weight[1] == f);
+        if (texel_u(a, x) == floor_lo + 1) {
+          // hi on the next centre: value_at takes that texel alone, as weight 1 does here.
+          assert(alone.offset[0] == term[a][0].offset[1] && alone.weight[1] == 0);
+        } else {
+          assert(alone.offset[0] == term[a][0].offset[0] &&
+                 alone.offset[1] == term[a][0].offset[1]);
+          assert(alone.offset[0] == alone.offset[1] || alone.weight[1] == f);
+        }
 #endif
       }
     }
-    return from_lattice(term);
+    double least[kChildren + 1], most[kChildren + 1];
+    lattice_extremes(term, least, most);
+    least[kChildren] = kNoPoint;
+    most[kChildren] = -kNoPoint;
+    for (int b = 0; b < kChildren; ++b) {
+      least[kChildren] = std::min(least[kChildren], least[b]);
+      most[kChildren] = std::max(most[kChildren], most[b]);
+    }
+    return split_radii(least, most, child_lower);
   }
   // Some texel centre lies inside the parent. Per axis, the grid's positions in order: lo, the
   // centres inside (lo, mid), mid, the centres inside (mid, hi), hi (a centre at mid is mid
@@ -616,24 +621,6 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     // the positions.)
     if (texels[a] > n) return each();
     for (int k = 0; k < texels[a]; ++k) run[a][k] = texel_offset(a, floor_lo + k);
-  }
-  // No centre inside on any axis, though the parent's hi lies on one on some axis (where
-  // multilinear_on declines: a box's faces fall on centres whenever the cell is a whole
-  // number of texels, from a map's resolution commensurate with the tile). Then each axis has
-  // the positions lo, mid and hi between the run's two texels, so the grid is the lattice,
-  // and lattice_extremes takes the same texels, weights and steps as interpolate_runs and
-  // run_extremes would (the same values), at a fraction of their loops' cost.
-  bool on_lattice = true;
-  for (int a = 0; a < D; ++a) on_lattice = on_lattice && count[a] == 3 && texels[a] == 2;
-  if (on_lattice) {
-    AxisTerm term[D][3];
-    for (int a = 0; a < D; ++a) {
-      for (int k = 0; k < 3; ++k) {
-        assert(pick[a][k] == 0);
-        term[a][k] = {{run[a][0], run[a][1]}, {1.0 - weight[a][k], weight[a][k]}};
-      }
-    }
-    return from_lattice(term);
   }
   // Which boxes take candidates (the others take texels, as in bounds()).
   bool takes[kChildren + 1];
