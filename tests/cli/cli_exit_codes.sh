@@ -43,8 +43,13 @@ grep -Eq "^[0-9]+ points, coverage 0\.[0-9]+, [0-9.]+ CPU seconds$" "$dir/out" |
   fail "summary line: $(cat "$dir/out")"
 
 # --input - reads standard input as it arrives: garbage ends the run at its first line, a
-# stream without line breaks at 1 MiB, an endless valid stream at the memory budget.
-expect 2 --tile 32 --input - -o "$dir/work/in.png" </dev/urandom
+# stream without line breaks at 1 MiB, an endless valid stream at the memory budget. The
+# garbage starts with a letter: random bytes alone begin with a line break or a '#' (an empty
+# or comment line, skipped) once in 128 runs, and the first bad line is then the second.
+{ printf 'x'; cat /dev/urandom; } | "$pdsgen" --tile 32 --input - -o "$dir/work/in.png" \
+  >"$dir/out" 2>"$dir/err"
+got=$?
+[ "$got" -eq 2 ] || fail "urandom on stdin: exit $got"
 grep -q "^pdsgen: --input: <stdin>:1: " "$dir/err" || fail "urandom on stdin: $(cat "$dir/err")"
 expect 2 --tile 32 --input - -o "$dir/work/in.png" </dev/zero
 grep -q "<stdin>:1: a line longer than 1.0 MiB" "$dir/err" || fail "zeros on stdin: $(cat "$dir/err")"
