@@ -84,8 +84,21 @@ class BoxMask {
     double reach2 = 0;
     for (int a = 0; a < D; ++a) {
       const double width = edge_[a][1];
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      // The same values by max and mask instructions: whether a neighbour's centre lies
+      // outside the slab is a coin toss the branch predictor loses (std::max(p, q) is
+      // maxsd(q, p)).
+      const __m128d centre = _mm_set_sd(x[a]), zero = _mm_setzero_pd();
+      const __m128d outside = _mm_sub_sd(centre, _mm_set_sd(side_[a]));
+      const __m128d gap = _mm_max_sd(zero, _mm_max_sd(outside, _mm_sub_sd(zero, centre)));
+      const __m128d beyond = _mm_cmpgt_sd(gap, zero);
+      const __m128d far = _mm_or_pd(_mm_and_pd(beyond, _mm_add_sd(gap, _mm_set_sd(width))),
+                                    _mm_andnot_pd(beyond, _mm_set_sd(0.5 * width)));
+      const double nearest_far = _mm_cvtsd_f64(far);
+#else
       const double gap = std::max(std::max(-x[a], x[a] - side_[a]), 0.0);
       const double nearest_far = gap > 0 ? gap + width : 0.5 * width;
+#endif
       reach2 += nearest_far * nearest_far;
     }
     if (reach2 >= limit2) return;

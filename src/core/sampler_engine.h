@@ -1132,7 +1132,7 @@ class Sampler {
       for (int a = 0; a < D; ++a) {
         const double lo = s.corner(a) * side[a] - images[n].x[a];
         const double hi = (s.corner(a) + size) * side[a] - images[n].x[a];
-        far2 += std::max(lo * lo, hi * hi);
+        far2 += larger(lo * lo, hi * hi);
       }
       if (far2 < cover_limit(s, images[n])) return true;
     }
@@ -1172,10 +1172,15 @@ class Sampler {
     return _mm_cvtsd_f64(gap) + _mm_cvtsd_f64(_mm_unpackhi_pd(gap, gap));
   }
 #endif
-  // std::max by value: GCC took std::max's references as a branch to a load here, and which
-  // is larger is a coin toss the predictor loses.
+  // std::max by value, a max instruction with SSE2 (maxsd(b, a) is b > a ? b : a, the same
+  // value): GCC took std::max's references as a branch to a load, and made even a plain
+  // select squared a branch on the sign; which is larger is a coin toss the predictor loses.
   static double larger(double a, double b) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    return _mm_cvtsd_f64(_mm_max_sd(_mm_set_sd(b), _mm_set_sd(a)));
+#else
     return a < b ? b : a;
+#endif
   }
 
   // Drops from the cover's mask the boxes that one ball contains.
@@ -1587,7 +1592,7 @@ class Sampler {
 #endif
       for (; a < D; ++a) {
         const double d =
-            std::max(std::max(parent_lo[a] - images[n].x[a], images[n].x[a] - parent_hi[a]), 0.0);
+            larger(larger(parent_lo[a] - images[n].x[a], images[n].x[a] - parent_hi[a]), 0.0);
         near2 += d * d;
       }
       // Only a ball that some point of the parent can conflict in matters to its children.
@@ -1662,7 +1667,7 @@ class Sampler {
       // A child's farthest corner: per axis the larger of its two faces' squared distances.
       alignas(16) double far[D][2];
       for (int a = 0; a < D; ++a) {
-        for (int bit = 0; bit < 2; ++bit) far[a][bit] = std::max(d2[a][bit], d2[a][bit + 1]);
+        for (int bit = 0; bit < 2; ++bit) far[a][bit] = larger(d2[a][bit], d2[a][bit + 1]);
       }
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
       if constexpr (!V) {
