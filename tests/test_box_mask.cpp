@@ -153,3 +153,75 @@ TEST_CASE("box mask: the 2D ball table gives a plain table's boxes for every cen
     REQUIRE(partial > 10000);
   }
 }
+
+// The 3D corner lattice (begin_corners, add_corners, corner_boxes) must name exactly the boxes of
+// the mask whose 8 corners lie within the limit of some ball (each corner its own ball), with
+// the lattice's arithmetic: the sampler's covers, and so its output, depend on them bit for bit.
+TEST_CASE("box mask: the 3D corner lattice finds the boxes whose corners the balls cover") {
+  using Mask3 = pdsgen::detail::BoxMask<3>;
+  const double radius = 1;
+  const double limit2 = radius * radius * (1 - 1e-12);
+  const std::vector<std::array<double, 3>> sides = {
+      {1, 1, 1}, {1.25, 1.5, 1.0069}, {1.999, 1, 1.5}, {0.4, 0.7, 1.2}};
+  pdsgen::SplitMix64 rng(31);
+  int found = 0, missed = 0;
+  for (const auto& side : sides) {
+    INFO("side " << side[0] << " x " << side[1] << " x " << side[2]);
+    const Mask3 mask(side, radius, limit2);
+    double edge[3][9];
+    for (int a = 0; a < 3; ++a) {
+      for (int i = 0; i <= 8; ++i) edge[a][i] = (i * (1.0 / 8)) * side[a];
+    }
+    for (int trial = 0; trial < 3000; ++trial) {
+      // Masks from full to a few boxes, and 1 to 24 balls in and around the cell.
+      std::uint64_t boxes[8];
+      const double keep = uniform(rng, 0, 1) < 0.5 ? 0.02 : uniform(rng, 0, 1);
+      for (std::uint64_t& word : boxes) {
+        word = 0;
+        for (int bit = 0; bit < 64; ++bit) word |= std::uint64_t{rng.uniform() < keep} << bit;
+      }
+      const int balls = 1 + static_cast<int>(rng.uniform() * 24);
+      std::vector<std::array<double, 3>> centres(static_cast<std::size_t>(balls));
+      for (auto& c : centres) {
+        for (int a = 0; a < 3; ++a) c[a] = uniform(rng, -0.6 * radius, side[a] + 0.6 * radius);
+      }
+      Mask3::Corners corners;
+      std::uint64_t any = 0;
+      for (const std::uint64_t word : boxes) any |= word;
+      REQUIRE(mask.begin_corners(boxes, corners) == (any != 0));
+      if (any == 0) continue;
+      for (const auto& c : centres) mask.add_corners(corners, c.data(), limit2);
+      std::uint64_t covered[8];
+      const bool some = Mask3::corner_boxes(corners, boxes, covered);
+      const auto corner_covered = [&](int i, int j, int k) {
+        for (const auto& c : centres) {
+          const double dx = edge[0][i] - c[0], dy = edge[1][j] - c[1], dz = edge[2][k] - c[2];
+          if (dx * dx < (limit2 - dz * dz) - dy * dy) return true;
+        }
+        return false;
+      };
+      std::uint64_t expected_any = 0;
+      for (int z = 0; z < 8; ++z) {
+        std::uint64_t expected = 0;
+        for (int bit = 0; bit < 64; ++bit) {
+          if (!(boxes[z] >> bit & 1)) continue;
+          const int x = bit % 8, y = bit / 8;
+          bool all = true;
+          for (int corner = 0; corner < 8 && all; ++corner) {
+            all = corner_covered(x + (corner & 1), y + (corner >> 1 & 1), z + (corner >> 2));
+          }
+          expected |= std::uint64_t{all} << bit;
+          found += all;
+          missed += !all;
+        }
+        INFO("trial " << trial << " plane " << z);
+        REQUIRE(covered[z] == expected);
+        expected_any |= expected;
+      }
+      REQUIRE(some == (expected_any != 0));
+    }
+  }
+  // Both outcomes occur often.
+  REQUIRE(found > 10000);
+  REQUIRE(missed > 10000);
+}

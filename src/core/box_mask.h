@@ -1,6 +1,7 @@
 // Internal to the core: the first level of a cell's cover, a bit mask of 8 boxes per axis (64
 // in 2D, 512 in 3D), and the operations the sampler needs on it: drop the boxes one exclusion
-// ball contains, count them, and find the k-th one for a dart.
+// ball contains, count them, find the k-th one for a dart, and (3D) find the boxes whose
+// corners the balls all cover.
 #pragma once
 
 #include <algorithm>
@@ -149,6 +150,118 @@ class BoxMask {
       }
       mask[z] = word;
     }
+  }
+
+  // 3D: which corners of the mask's boxes (the 9^3 lattice of their faces) some ball covers,
+  // as one 9-bit word per lattice row along x. Only rows next to a box still set are filled:
+  // begin_corners() notes them, add_corners() ORs in one ball, corner_boxes() reads the boxes.
+  struct Corners {
+    std::uint32_t row[kSide + 1][kSide + 1];  // [z][y], bit i: lattice point i along x
+    std::uint32_t need[kSide + 1];            // per lattice plane, bit y: row y is needed
+    double lo[D] = {}, hi[D] = {};            // the needed points' bounding box (cell frame)
+    int z_lo = 0, z_hi = -1;                  // the needed planes
+  };
+  // Notes the lattice rows that touch a box set in `mask` and clears every row; returns whether
+  // any box is set.
+  bool begin_corners(const std::uint64_t* mask, Corners& c) const {
+    static_assert(D == 3, "the corner lattice is written for 3D");
+    std::uint32_t rows_set[kSide + 2] = {};  // per box plane + 1, bit y: box row y is not empty
+    for (int z = 0; z < kSide; ++z) {
+      // Each byte's bits folded onto its low bit, then the 8 low bits gathered into the top byte.
+      std::uint64_t t = mask[z] | mask[z] >> 4;
+      t |= t >> 2;
+      t = (t | t >> 1) & 0x0101010101010101ULL;
+      rows_set[z + 1] = static_cast<std::uint32_t>((t * 0x0102040810204080ULL) >> 56);
+    }
+    std::uint32_t any = 0;
+    for (int z = 0; z <= kSide; ++z) {
+      const std::uint32_t boxes = rows_set[z] | rows_set[z + 1];  // box planes z - 1 and z
+      c.need[z] = boxes | boxes << 1;                          // lattice rows y and y + 1
+      any |= boxes;
+      for (int y = 0; y <= kSide; ++y) c.row[z][y] = 0;
+    }
+    if (any == 0) return false;
+    // The boxes' extent per axis: x from the union of all rows, y from that of the planes.
+    std::uint64_t planes = 0;
+    for (int z = 0; z < kSide; ++z) planes |= mask[z];
+    std::uint32_t xs = 0;
+    for (int y = 0; y < kSide; ++y) xs |= static_cast<std::uint32_t>(planes >> (8 * y)) & 0xff;
+    std::uint32_t zs = 0;
+    for (int z = 0; z < kSide; ++z) zs |= std::uint32_t{mask[z] != 0} << z;
+    const std::uint32_t extent[D] = {xs, any, zs};
+    for (int a = 0; a < D; ++a) {
+      c.lo[a] = edge_[a][__builtin_ctz(extent[a])];
+      c.hi[a] = edge_[a][32 - __builtin_clz(extent[a])];
+    }
+    c.z_lo = __builtin_ctz(zs);
+    c.z_hi = 32 - __builtin_clz(zs);
+    return true;
+  }
+  // Whether the ball around x can cover a needed lattice point: it reaches their bounding box.
+  static bool reaches(const Corners& c, const double* x, double limit2) {
+    double gap2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double gap = std::max(std::max(c.lo[a] - x[a], x[a] - c.hi[a]), 0.0);
+      gap2 += gap * gap;
+    }
+    return gap2 < limit2;
+  }
+  // ORs in the needed lattice points nearer than sqrt(limit2) to x (cell frame).
+  void add_corners(Corners& c, const double* x, double limit2) const {
+    if (!reaches(c, x, limit2)) return;
+    alignas(16) double d2[D][kSide + 2];  // per axis, the squared distance to each face
+    for (int a = 0; a < D; ++a) {
+      for (int i = 0; i < kSide + 2; ++i) {
+        const double d = edge_[a][i] - x[a];
+        d2[a][i] = d * d;
+      }
+    }
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    const __m128d x01 = _mm_load_pd(d2[0]), x23 = _mm_load_pd(d2[0] + 2);
+    const __m128d x45 = _mm_load_pd(d2[0] + 4), x67 = _mm_load_pd(d2[0] + 6);
+    const __m128d x89 = _mm_load_pd(d2[0] + 8);  // lane 9 repeats point 8 (the padding)
+#endif
+    for (int z = c.z_lo; z <= c.z_hi; ++z) {
+      const double plane = limit2 - d2[2][z];
+      std::uint32_t rows = c.need[z];
+      if (!(plane > 0) || rows == 0) continue;
+      for (; rows != 0; rows &= rows - 1) {
+        const int y = __builtin_ctz(rows);
+        const double rest = plane - d2[1][y];
+        if (!(rest > 0)) continue;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+        const __m128d t = _mm_set1_pd(rest);
+        const int bits =
+            _mm_movemask_pd(_mm_cmplt_pd(x01, t)) | _mm_movemask_pd(_mm_cmplt_pd(x23, t)) << 2 |
+            _mm_movemask_pd(_mm_cmplt_pd(x45, t)) << 4 |
+            _mm_movemask_pd(_mm_cmplt_pd(x67, t)) << 6 | _mm_movemask_pd(_mm_cmplt_pd(x89, t)) << 8;
+        c.row[z][y] |= static_cast<std::uint32_t>(bits);
+#else
+        std::uint32_t bits = 0;
+        for (int i = 0; i <= kSide; ++i) bits |= std::uint32_t{d2[0][i] < rest} << i;
+        c.row[z][y] |= bits;
+#endif
+      }
+    }
+  }
+  // The boxes set in `mask` whose 8 corners are all covered, into `out`; returns whether any.
+  // Box (i, j, k) has its corners at points i and i + 1 of rows (j | j + 1, k | k + 1). Visits the
+  // set boxes one by one: the masks this is asked about hold few.
+  static bool corner_boxes(const Corners& c, const std::uint64_t* mask, std::uint64_t* out) {
+    std::uint64_t any = 0;
+    for (int z = 0; z < kSide; ++z) {
+      std::uint64_t word = 0;
+      for (std::uint64_t bits = mask[z]; bits != 0; bits &= bits - 1) {
+        const int bit = __builtin_ctzll(bits);
+        const int x = bit % kSide, y = bit / kSide;
+        const std::uint32_t all =
+            c.row[z][y] & c.row[z][y + 1] & c.row[z + 1][y] & c.row[z + 1][y + 1];
+        word |= static_cast<std::uint64_t>((all >> x & 3) == 3) << bit;
+      }
+      out[z] = word;
+      any |= word;
+    }
+    return any != 0;
   }
 
   // Set bits of a word. Written out because the builtin calls libgcc without -mpopcnt.

@@ -67,6 +67,10 @@ constexpr double kCoverMargin = 1e-12;
 // 6 % more but 20 % fewer visits (the part that misses the cache on large grids); 2 or more
 // cost more of both.
 constexpr int kEagerLevels = 1;
+// 3D: a prune that leaves at most this many boxes in a mask splits those whose corners are all
+// covered (split_corner_covered()). Fewer leave more darts wasted in them; more split boxes
+// that a later ball would have dropped for nothing.
+constexpr std::uint32_t kEagerBoxes = 12;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
 // How often sample() calls its progress callback: every so many cells swept or initialised,
@@ -1256,7 +1260,7 @@ class Sampler {
       SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
       if (!fresh_cell) {
         load_cover(w, state_[m]);
-        if (!prune(w, m, fresh, rng)) return;
+        if (!prune(w, m, fresh, count, rng)) return;
       }
       while (within_limit(time_of(m)) && earlier(m, time_of(m), rival, rival_time)) {
         if (time_of(m) != drawn) {
@@ -1348,7 +1352,7 @@ class Sampler {
     SplitMix64 rng = detail::ProposalStreams::at(key, drawn);
     if (!fresh_part) {
       load_cover(w, state_[u]);
-      if (!prune(w, u, fresh, rng)) return;
+      if (!prune(w, u, fresh, count, rng)) return;
     }
     const auto ahead = [&](double t) {
       return t < after.first || (t == after.first && p < after.second);
@@ -1373,8 +1377,9 @@ class Sampler {
   // Drops the sub-cells of unit u's cover that a single ball now contains (points kept since
   // the cover was last refined). The pending proposal was drawn on the old cover: it falls in
   // the dropped part with probability |dropped| / |old|, and then it is a wasted dart (exact
-  // thinning). Returns whether the unit is still active.
-  bool prune(Worker& w, std::int64_t u, std::size_t fresh, SplitMix64& rng) {
+  // thinning). Returns whether the unit is still active. `count` is the number of gathered
+  // images (every ball that reaches the unit), fresh ones included.
+  bool prune(Worker& w, std::int64_t u, std::size_t fresh, std::size_t count, SplitMix64& rng) {
     const std::uint32_t slot = state_[u];
     Cover& cover = *w.cover;
     cover.seen = unit_time(u);
@@ -1387,7 +1392,14 @@ class Sampler {
     }
     shrink_tail(w, tail, kept);
     const double old_measure = cover.measure;
-    const double measure = update_measure(cover);
+    double measure = update_measure(cover);
+    if constexpr (!V && D == 3) {
+      if (cover.boxes <= kEagerBoxes && split_corner_covered(w, cover, count)) {
+        measure = update_measure(cover);
+      }
+    } else {
+      (void)count;
+    }
     if (measure == old_measure) return true;
     if (measure == 0) {
       finish(w, u, slot);
@@ -1514,6 +1526,32 @@ class Sampler {
     // u is locally earliest: every point kept before its proposal is among the images.
     cover.seen = unit_time(u);
     return slot;
+  }
+
+  // 3D without a map: splits the boxes left in the mask whose 8 corners the gathered balls all
+  // cover (no single ball contains them, or the mask would have dropped them) as a wasted dart in
+  // them would, and returns whether there were any. Such a box is mostly covered by several balls
+  // together, and late in a cell's life most wasted darts land in one. Early on a ball kept later
+  // usually drops the box for nothing, so prune() calls this only once a mask is down to a few
+  // boxes (SAMPLER.md, "Covers"). No second level (budget 0): children with covered corners go
+  // to the tail, where later balls drop many of them, rather than being split at once.
+  bool split_corner_covered(Worker& w, Cover& cover, std::size_t count) {
+    typename Mask::Corners corners;
+    if (!mask_.begin_corners(cover.mask, corners)) return false;
+    for (std::size_t n = 0; n < count; ++n) {
+      mask_.add_corners(corners, w.images[n].x.data(), radius2_);
+    }
+    std::uint64_t covered[kMaskWords];
+    if (!Mask::corner_boxes(corners, cover.mask, covered)) return false;
+    for (int word = 0; word < kMaskWords; ++word) {
+      for (std::uint64_t bits = covered[word]; bits != 0; bits &= bits - 1) {
+        const int bit = __builtin_ctzll(bits);
+        cover.mask[word] &= ~(std::uint64_t{1} << bit);
+        split(w, box(static_cast<std::uint32_t>(64 * word + bit)), w.images.data(), count, 0,
+              cover.tail);
+      }
+    }
+    return true;
   }
 
   // The box of the mask with this index (x fastest) as a sub-cell.
