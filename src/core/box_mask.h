@@ -159,7 +159,7 @@ class BoxMask {
     std::uint32_t row[kSide + 1][kSide + 1];  // [z][y], bit i: lattice point i along x
     std::uint32_t need[kSide + 1];            // per lattice plane, bit y: row y is needed
     double lo[D] = {}, hi[D] = {};            // the needed points' bounding box (cell frame)
-    int z_lo = 0, z_hi = -1;                  // the needed planes
+    int first[D] = {}, last[D] = {};          // per axis, the needed points' index range
   };
   // Notes the lattice rows that touch a box set in `mask` and clears every row; returns whether
   // any box is set.
@@ -178,9 +178,11 @@ class BoxMask {
       const std::uint32_t boxes = rows_set[z] | rows_set[z + 1];  // box planes z - 1 and z
       c.need[z] = boxes | boxes << 1;                          // lattice rows y and y + 1
       any |= boxes;
-      for (int y = 0; y <= kSide; ++y) c.row[z][y] = 0;
     }
     if (any == 0) return false;
+    for (auto& row : c.row) {
+      for (std::uint32_t& points : row) points = 0;
+    }
     // The boxes' extent per axis: x from the union of all rows, y from that of the planes.
     std::uint64_t planes = 0;
     for (int z = 0; z < kSide; ++z) planes |= mask[z];
@@ -190,11 +192,11 @@ class BoxMask {
     for (int z = 0; z < kSide; ++z) zs |= std::uint32_t{mask[z] != 0} << z;
     const std::uint32_t extent[D] = {xs, any, zs};
     for (int a = 0; a < D; ++a) {
-      c.lo[a] = edge_[a][__builtin_ctz(extent[a])];
-      c.hi[a] = edge_[a][32 - __builtin_clz(extent[a])];
+      c.first[a] = __builtin_ctz(extent[a]);
+      c.last[a] = 32 - __builtin_clz(extent[a]);
+      c.lo[a] = edge_[a][c.first[a]];
+      c.hi[a] = edge_[a][c.last[a]];
     }
-    c.z_lo = __builtin_ctz(zs);
-    c.z_hi = 32 - __builtin_clz(zs);
     return true;
   }
   // Whether the ball around x can cover a needed lattice point: it reaches their bounding box.
@@ -209,25 +211,31 @@ class BoxMask {
   // ORs in the needed lattice points nearer than sqrt(limit2) to x (cell frame).
   void add_corners(Corners& c, const double* x, double limit2) const {
     if (!reaches(c, x, limit2)) return;
-    alignas(16) double d2[D][kSide + 2];  // per axis, the squared distance to each face
-    for (int a = 0; a < D; ++a) {
-      for (int i = 0; i < kSide + 2; ++i) {
-        const double d = edge_[a][i] - x[a];
-        d2[a][i] = d * d;
-      }
+    // The squared distances to the faces: along x all of them (compared at once), along y and z
+    // those of the needed range.
+    alignas(16) double dx2[kSide + 2];
+    for (int i = 0; i < kSide + 2; ++i) {
+      const double d = edge_[0][i] - x[0];
+      dx2[i] = d * d;
+    }
+    double dy2[kSide + 1];
+    for (int j = c.first[1]; j <= c.last[1]; ++j) {
+      const double d = edge_[1][j] - x[1];
+      dy2[j] = d * d;
     }
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-    const __m128d x01 = _mm_load_pd(d2[0]), x23 = _mm_load_pd(d2[0] + 2);
-    const __m128d x45 = _mm_load_pd(d2[0] + 4), x67 = _mm_load_pd(d2[0] + 6);
-    const __m128d x89 = _mm_load_pd(d2[0] + 8);  // lane 9 repeats point 8 (the padding)
+    const __m128d x01 = _mm_load_pd(dx2), x23 = _mm_load_pd(dx2 + 2);
+    const __m128d x45 = _mm_load_pd(dx2 + 4), x67 = _mm_load_pd(dx2 + 6);
+    const __m128d x89 = _mm_load_pd(dx2 + 8);  // lane 9 repeats point 8 (the padding)
 #endif
-    for (int z = c.z_lo; z <= c.z_hi; ++z) {
-      const double plane = limit2 - d2[2][z];
+    for (int z = c.first[2]; z <= c.last[2]; ++z) {
+      const double dz = edge_[2][z] - x[2];
+      const double plane = limit2 - dz * dz;
       std::uint32_t rows = c.need[z];
       if (!(plane > 0) || rows == 0) continue;
       for (; rows != 0; rows &= rows - 1) {
         const int y = __builtin_ctz(rows);
-        const double rest = plane - d2[1][y];
+        const double rest = plane - dy2[y];
         if (!(rest > 0)) continue;
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
         const __m128d t = _mm_set1_pd(rest);
@@ -238,7 +246,7 @@ class BoxMask {
         c.row[z][y] |= static_cast<std::uint32_t>(bits);
 #else
         std::uint32_t bits = 0;
-        for (int i = 0; i <= kSide; ++i) bits |= std::uint32_t{d2[0][i] < rest} << i;
+        for (int i = 0; i <= kSide; ++i) bits |= std::uint32_t{dx2[i] < rest} << i;
         c.row[z][y] |= bits;
 #endif
       }

@@ -1394,7 +1394,8 @@ class Sampler {
     const double old_measure = cover.measure;
     double measure = update_measure(cover);
     if constexpr (!V && D == 3) {
-      if (cover.boxes <= kEagerBoxes && split_corner_covered(w, cover, count)) {
+      if (cover.boxes != 0 && cover.boxes <= kEagerBoxes &&
+          split_corner_covered(w, cover, count)) {
         measure = update_measure(cover);
       }
     } else {
