@@ -1,6 +1,9 @@
 # pdsanalyze's report of pdsgen point sets is byte for byte the recorded one (golden/points_*):
 # the neighbour searches may change how they find points, never what they report. The golden
-# files were written by the grid-based searches these replaced.
+# files were written by the grid-based searches these replaced, except the two 3D ones (g3,
+# rect3): the 3D sampler's corner split (src/core/SAMPLER.md, "Covers") changed those sets, and
+# their reports were recorded again, each count, minimum distance, coverage and empty ball
+# checked against SciPy's periodic k-d tree and a probe grid.
 cmake_policy(SET CMP0007 NEW)  # keep the empty field of a case without options
 set(cases
     "g2f|--tile 512 --radius 4 --seed 3|ply|--json"
