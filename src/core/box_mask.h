@@ -189,7 +189,7 @@ class BoxMask {
     std::uint32_t any = 0;
     for (int z = 0; z <= kSide; ++z) {
       const std::uint32_t boxes = rows_set[z] | rows_set[z + 1];  // box planes z - 1 and z
-      c.need[z] = boxes | boxes << 1;                          // lattice rows y and y + 1
+      c.need[z] = boxes | boxes << 1;                             // lattice rows y and y + 1
       any |= boxes;
     }
     if (any == 0) return false;
