@@ -225,3 +225,62 @@ TEST_CASE("box mask: the 3D corner lattice finds the boxes whose corners the bal
   REQUIRE(found > 10000);
   REQUIRE(missed > 10000);
 }
+
+// The 2D corner lattice: the same, 9 x 9 points, one word of boxes.
+TEST_CASE("box mask: the 2D corner lattice finds the boxes whose corners the balls cover") {
+  const double radius = 1;
+  const double limit2 = radius * radius * (1 - 1e-12);
+  const std::vector<std::array<double, 2>> sides = {{1, 1}, {1.25, 1.5}, {1.999, 1}, {0.4, 0.7}};
+  pdsgen::SplitMix64 rng(37);
+  int found = 0, missed = 0;
+  for (const auto& side : sides) {
+    INFO("side " << side[0] << " x " << side[1]);
+    const Mask mask(side, radius, limit2);
+    double edge[2][9];
+    for (int a = 0; a < 2; ++a) {
+      for (int i = 0; i <= 8; ++i) edge[a][i] = (i * (1.0 / 8)) * side[a];
+    }
+    for (int trial = 0; trial < 20000; ++trial) {
+      // Masks from full to a few boxes, and 1 to 12 balls in and around the cell.
+      std::uint64_t boxes = 0;
+      const double keep = uniform(rng, 0, 1) < 0.5 ? 0.1 : uniform(rng, 0, 1);
+      for (int bit = 0; bit < 64; ++bit) boxes |= std::uint64_t{rng.uniform() < keep} << bit;
+      const int balls = 1 + static_cast<int>(rng.uniform() * 12);
+      std::vector<std::array<double, 2>> centres(static_cast<std::size_t>(balls));
+      for (auto& c : centres) {
+        for (int a = 0; a < 2; ++a) c[a] = uniform(rng, -0.6 * radius, side[a] + 0.6 * radius);
+      }
+      Mask::Corners corners;
+      REQUIRE(mask.begin_corners(&boxes, corners) == (boxes != 0));
+      if (boxes == 0) continue;
+      for (const auto& c : centres) mask.add_corners(corners, c.data(), limit2);
+      std::uint64_t covered = 0;
+      const bool some = Mask::corner_boxes(corners, &boxes, &covered);
+      const auto corner_covered = [&](int i, int j) {
+        for (const auto& c : centres) {
+          const double dx = edge[0][i] - c[0], dy = edge[1][j] - c[1];
+          if (dx * dx < limit2 - dy * dy) return true;
+        }
+        return false;
+      };
+      std::uint64_t expected = 0;
+      for (int bit = 0; bit < 64; ++bit) {
+        if (!(boxes >> bit & 1)) continue;
+        const int x = bit % 8, y = bit / 8;
+        bool all = true;
+        for (int corner = 0; corner < 4 && all; ++corner) {
+          all = corner_covered(x + (corner & 1), y + (corner >> 1));
+        }
+        expected |= std::uint64_t{all} << bit;
+        found += all;
+        missed += !all;
+      }
+      INFO("trial " << trial);
+      REQUIRE(covered == expected);
+      REQUIRE(some == (expected != 0));
+    }
+  }
+  // Both outcomes occur often.
+  REQUIRE(found > 10000);
+  REQUIRE(missed > 10000);
+}

@@ -165,45 +165,54 @@ class BoxMask {
     }
   }
 
-  // 3D: which corners of the mask's boxes (the 9^3 lattice of their faces) some ball covers,
-  // as one 9-bit word per lattice row along x. Only rows next to a box still set are filled:
+  // Which corners of the mask's boxes (the 9^D lattice of their faces) some ball covers, as one
+  // 9-bit word per lattice row along x. Only rows next to a box still set are filled:
   // begin_corners() notes them, add_corners() ORs in one ball, corner_boxes() reads the boxes.
+  static constexpr int kLatticePlanes = D == 2 ? 1 : kSide + 1;
   struct Corners {
-    std::uint32_t row[kSide + 1][kSide + 1];  // [z][y], bit i: lattice point i along x
-    std::uint32_t need[kSide + 1];            // per lattice plane, bit y: row y is needed
+    std::uint32_t row[kLatticePlanes][kSide + 1];  // [z][y], bit i: lattice point i along x
+    std::uint32_t need[kLatticePlanes];            // per lattice plane, bit y: row y is needed
     double lo[D] = {}, hi[D] = {};            // the needed points' bounding box (cell frame)
     int first[D] = {}, last[D] = {};          // per axis, the needed points' index range
   };
   // Notes the lattice rows that touch a box set in `mask` and clears every row; returns whether
   // any box is set.
   bool begin_corners(const std::uint64_t* mask, Corners& c) const {
-    static_assert(D == 3, "the corner lattice is written for 3D");
-    std::uint32_t rows_set[kSide + 2] = {};  // per box plane + 1, bit y: box row y is not empty
-    for (int z = 0; z < kSide; ++z) {
-      // Each byte's bits folded onto its low bit, then the 8 low bits gathered into the top byte.
-      std::uint64_t t = mask[z] | mask[z] >> 4;
+    // Per box plane (+ 1), bit y: box row y is not empty. Each byte's bits folded onto its low
+    // bit, then the 8 low bits gathered into the top byte.
+    const auto rows_of = [](std::uint64_t word) {
+      std::uint64_t t = word | word >> 4;
       t |= t >> 2;
       t = (t | t >> 1) & 0x0101010101010101ULL;
-      rows_set[z + 1] = static_cast<std::uint32_t>((t * 0x0102040810204080ULL) >> 56);
-    }
+      return static_cast<std::uint32_t>((t * 0x0102040810204080ULL) >> 56);
+    };
     std::uint32_t any = 0;
-    for (int z = 0; z <= kSide; ++z) {
-      const std::uint32_t boxes = rows_set[z] | rows_set[z + 1];  // box planes z - 1 and z
-      c.need[z] = boxes | boxes << 1;                             // lattice rows y and y + 1
-      any |= boxes;
+    std::uint64_t planes = 0;  // the union of the box planes
+    if constexpr (D == 2) {
+      any = rows_of(mask[0]);
+      c.need[0] = any | any << 1;  // lattice rows y and y + 1
+      planes = mask[0];
+    } else {
+      std::uint32_t rows_set[kSide + 2] = {};
+      for (int z = 0; z < kSide; ++z) rows_set[z + 1] = rows_of(mask[z]);
+      for (int z = 0; z <= kSide; ++z) {
+        const std::uint32_t boxes = rows_set[z] | rows_set[z + 1];  // box planes z - 1 and z
+        c.need[z] = boxes | boxes << 1;                             // lattice rows y and y + 1
+        any |= boxes;
+      }
+      for (int z = 0; z < kSide; ++z) planes |= mask[z];
     }
     if (any == 0) return false;
     for (auto& row : c.row) {
       for (std::uint32_t& points : row) points = 0;
     }
     // The boxes' extent per axis: x from the union of all rows, y from that of the planes.
-    std::uint64_t planes = 0;
-    for (int z = 0; z < kSide; ++z) planes |= mask[z];
     std::uint32_t xs = 0;
     for (int y = 0; y < kSide; ++y) xs |= static_cast<std::uint32_t>(planes >> (8 * y)) & 0xff;
-    std::uint32_t zs = 0;
-    for (int z = 0; z < kSide; ++z) zs |= std::uint32_t{mask[z] != 0} << z;
-    const std::uint32_t extent[D] = {xs, any, zs};
+    std::uint32_t extent[3] = {xs, any, 0};
+    if constexpr (D == 3) {
+      for (int z = 0; z < kSide; ++z) extent[2] |= std::uint32_t{mask[z] != 0} << z;
+    }
     for (int a = 0; a < D; ++a) {
       c.first[a] = __builtin_ctz(extent[a]);
       c.last[a] = 32 - __builtin_clz(extent[a]);
@@ -241,9 +250,13 @@ class BoxMask {
     const __m128d x45 = _mm_load_pd(dx2 + 4), x67 = _mm_load_pd(dx2 + 6);
     const __m128d x89 = _mm_load_pd(dx2 + 8);  // lane 9 repeats point 8 (the padding)
 #endif
-    for (int z = c.first[2]; z <= c.last[2]; ++z) {
-      const double dz = edge_[2][z] - x[2];
-      const double plane = limit2 - dz * dz;
+    const int z_first = D == 2 ? 0 : c.first[D - 1], z_last = D == 2 ? 0 : c.last[D - 1];
+    for (int z = z_first; z <= z_last; ++z) {
+      double plane = limit2;
+      if constexpr (D == 3) {
+        const double dz = edge_[D - 1][z] - x[D - 1];
+        plane = limit2 - dz * dz;
+      }
       std::uint32_t rows = c.need[z];
       if (!(plane > 0) || rows == 0) continue;
       for (; rows != 0; rows &= rows - 1) {
@@ -265,18 +278,19 @@ class BoxMask {
       }
     }
   }
-  // The boxes set in `mask` whose 8 corners are all covered, into `out`; returns whether any.
-  // Box (i, j, k) has its corners at points i and i + 1 of rows (j | j + 1, k | k + 1). Visits the
-  // set boxes one by one: the masks this is asked about hold few.
+  // The boxes set in `mask` whose 2^D corners are all covered, into `out`; returns whether any.
+  // Box (i, j, k) has its corners at points i and i + 1 of rows (j | j + 1, k | k + 1) (in 2D
+  // of rows j and j + 1). Visits the set boxes one by one: the masks this is asked about hold
+  // few.
   static bool corner_boxes(const Corners& c, const std::uint64_t* mask, std::uint64_t* out) {
     std::uint64_t any = 0;
-    for (int z = 0; z < kSide; ++z) {
+    for (int z = 0; z < kWords; ++z) {
       std::uint64_t word = 0;
       for (std::uint64_t bits = mask[z]; bits != 0; bits &= bits - 1) {
         const int bit = __builtin_ctzll(bits);
         const int x = bit % kSide, y = bit / kSide;
-        const std::uint32_t all =
-            c.row[z][y] & c.row[z][y + 1] & c.row[z + 1][y] & c.row[z + 1][y + 1];
+        std::uint32_t all = c.row[z][y] & c.row[z][y + 1];
+        if constexpr (D == 3) all &= c.row[z + 1][y] & c.row[z + 1][y + 1];
         word |= static_cast<std::uint64_t>((all >> x & 3) == 3) << bit;
       }
       out[z] = word;

@@ -67,10 +67,15 @@ constexpr double kCoverMargin = 1e-12;
 // 6 % more but 20 % fewer visits (the part that misses the cache on large grids); 2 or more
 // cost more of both.
 constexpr int kEagerLevels = 1;
-// 3D: a prune that leaves at most this many boxes in a mask splits those whose corners are all
+// A prune that leaves at most this many boxes in a mask splits those whose corners are all
 // covered (split_corner_covered()). Fewer leave more darts wasted in them; more split boxes
-// that a later ball would have dropped for nothing.
+// that a later ball would have dropped for nothing. Measured with callgrind (instructions per
+// point, 3D 1e4, 2D 1e5): 3D 12 without a map; with one (ratios 2, 4, 16) 48 in 3D (13 %, 13 %,
+// 10 % fewer than none; 32 or 64 lose at ratio 16 or 2) and 5 in 2D (1-3 %). 2D without a map
+// gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0).
 constexpr std::uint32_t kEagerBoxes = 12;
+constexpr std::uint32_t kEagerBoxesMap3 = 48;
+constexpr std::uint32_t kEagerBoxesMap2 = 5;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
 // How often sample() calls its progress callback: every so many cells swept or initialised,
@@ -1398,9 +1403,8 @@ class Sampler {
     shrink_tail(w, tail, kept);
     const double old_measure = cover.measure;
     double measure = update_measure(cover);
-    if constexpr (!V && D == 3) {
-      if (cover.boxes != 0 && cover.boxes <= kEagerBoxes &&
-          split_corner_covered(w, cover, count)) {
+    if constexpr (kEagerGate != 0) {
+      if (cover.boxes != 0 && cover.boxes <= kEagerGate && split_corner_covered(w, cover, count)) {
         measure = update_measure(cover);
       }
     } else {
@@ -1534,18 +1538,33 @@ class Sampler {
     return slot;
   }
 
-  // 3D without a map: splits the boxes left in the mask whose 8 corners the gathered balls all
-  // cover (no single ball contains them, or the mask would have dropped them) as a wasted dart in
-  // them would, and returns whether there were any. Such a box is mostly covered by several balls
-  // together, and late in a cell's life most wasted darts land in one. Early on a ball kept later
-  // usually drops the box for nothing, so prune() calls this only once a mask is down to a few
-  // boxes (SAMPLER.md, "Covers"). No second level (budget 0): children with covered corners go
-  // to the tail, where later balls drop many of them, rather than being split at once.
+  // The most boxes a mask may hold for prune() to call split_corner_covered(); 0: never.
+  static constexpr std::uint32_t kEagerGate =
+      V ? (D == 3 ? kEagerBoxesMap3 : kEagerBoxesMap2) : (D == 3 ? kEagerBoxes : 0);
+  // Splits the boxes left in the mask whose 2^D corners the gathered balls all cover (no single
+  // ball contains them, or the mask would have dropped them) as a wasted dart in them would, and
+  // returns whether there were any. Such a box is mostly covered by several balls together, and
+  // late in a cell's life most wasted darts land in one. Early on a ball kept later usually drops
+  // the box for nothing, so prune() calls this only once a mask is down to a few boxes
+  // (SAMPLER.md, "Covers"). No second level (budget 0): children with covered corners go to the
+  // tail, where later balls drop many of them, rather than being split at once. With a map the
+  // unit is a part, its mask in the part's frame, and a corner counts as covered within
+  // reach(r_lo, r(y)) of the part's bound, as clear_ball() takes a ball: this only picks which
+  // boxes to split; split() decides what to drop with its own bounds.
   bool split_corner_covered(Worker& w, Cover& cover, std::size_t count) {
+    const Mask& mask = frame_mask(w);
+    if constexpr (V) {
+      if (cover.r_lo == kInfinity) return false;
+    }
     typename Mask::Corners corners;
-    if (!mask_.begin_corners(cover.mask, corners)) return false;
+    if (!mask.begin_corners(cover.mask, corners)) return false;
     for (std::size_t n = 0; n < count; ++n) {
-      mask_.add_corners(corners, w.images[n].x.data(), radius2_);
+      double limit2 = radius2_;
+      if constexpr (V) {
+        const double r = reach(cover.r_lo, w.images[n].r);
+        limit2 = r * r;
+      }
+      mask.add_corners(corners, w.images[n].x.data(), limit2);
     }
     std::uint64_t covered[kMaskWords];
     if (!Mask::corner_boxes(corners, cover.mask, covered)) return false;
