@@ -791,7 +791,10 @@ TEST_CASE("with a map the law is naive dart throwing's: counts by region and kin
 // density 1 and 16 (2D) or 3.375 (3D: radius 1 and 2/3) on the two halves along x, counted more
 // than 5 (2D) or 3 (3D) of the largest radius from where the interpolation between them starts
 // (pair correlations of RSA fade within a few radii). Compared within 3 combined errors as above
-// (the reference's own error included).
+// (the reference's own error included). 80 runs in 3D: with 20 the standard error is itself
+// estimated from few runs (0.00033 and 0.00055 at the same seeds for two builds whose corner
+// splits differ), and the radius-1 half gives nearly one sample for both rules; the corner split
+// with a map failed there at 3.4 combined errors, and gives -0.3 with 80.
 TEST_CASE("with a piecewise-constant map the coverage far from borders is the uniform one",
           "[spacing][statistical]") {
   struct Case {
@@ -803,7 +806,7 @@ TEST_CASE("with a piecewise-constant map the coverage far from borders is the un
     double margin;  // in units of the largest radius, 1
   };
   for (const Case c :
-       {Case{2, 64, 16, 0.547070, 5e-6, 30, 5}, Case{3, 24, 3.375, 0.38413, 4e-5, 20, 3}}) {
+       {Case{2, 64, 16, 0.547070, 5e-6, 30, 5}, Case{3, 24, 3.375, 0.38413, 4e-5, 80, 3}}) {
     for (ConflictRule rule : rules()) {
       const std::size_t texels = 16;
       auto map = make_map(c.dimension, texels, SpacingKind::density,
