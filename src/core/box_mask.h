@@ -172,8 +172,8 @@ class BoxMask {
   struct Corners {
     std::uint32_t row[kLatticePlanes][kSide + 1];  // [z][y], bit i: lattice point i along x
     std::uint32_t need[kLatticePlanes];            // per lattice plane, bit y: row y is needed
-    double lo[D] = {}, hi[D] = {};            // the needed points' bounding box (cell frame)
-    int first[D] = {}, last[D] = {};          // per axis, the needed points' index range
+    double lo[D] = {}, hi[D] = {};                 // the needed points' bounding box (cell frame)
+    int first[D] = {}, last[D] = {};               // per axis, the needed points' index range
   };
   // Notes the lattice rows that touch a box set in `mask` and clears every row; returns whether
   // any box is set.
