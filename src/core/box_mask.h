@@ -172,7 +172,7 @@ class BoxMask {
   struct Corners {
     std::uint32_t row[kLatticePlanes][kSide + 1];  // [z][y], bit i: lattice point i along x
     std::uint32_t need[kLatticePlanes];            // per lattice plane, bit y: row y is needed
-    double lo[D] = {}, hi[D] = {};                 // the needed points' bounding box (cell frame)
+    double lo[D] = {}, hi[D] = {};                 // the needed points' bounding box (mask frame)
     int first[D] = {}, last[D] = {};               // per axis, the needed points' index range
   };
   // Notes the lattice rows that touch a box set in `mask` and clears every row; returns whether
@@ -230,7 +230,7 @@ class BoxMask {
     }
     return gap2 < limit2;
   }
-  // ORs in the needed lattice points nearer than sqrt(limit2) to x (cell frame).
+  // ORs in the needed lattice points nearer than sqrt(limit2) to x (the mask's frame: a cell's, or with a map a part's).
   void add_corners(Corners& c, const double* x, double limit2) const {
     if (!reaches(c, x, limit2)) return;
     // The squared distances to the faces: along x all of them (compared at once), along y and z
