@@ -230,7 +230,8 @@ class BoxMask {
     }
     return gap2 < limit2;
   }
-  // ORs in the needed lattice points nearer than sqrt(limit2) to x (the mask's frame: a cell's, or with a map a part's).
+  // ORs in the needed lattice points nearer than sqrt(limit2) to x (in the mask's frame: a
+  // cell's, or with a map a part's).
   void add_corners(Corners& c, const double* x, double limit2) const {
     if (!reaches(c, x, limit2)) return;
     // The squared distances to the faces: along x all of them (compared at once), along y and z
