@@ -1,7 +1,7 @@
 // Internal to the core: the first level of a cell's cover, a bit mask of 8 boxes per axis (64
 // in 2D, 512 in 3D), and the operations the sampler needs on it: drop the boxes one exclusion
-// ball contains, count them, find the k-th one for a dart, and (3D) find the boxes whose
-// corners the balls all cover.
+// ball contains, count them, find the k-th one for a dart, and find the boxes whose corners the
+// balls all cover.
 #pragma once
 
 #include <algorithm>
