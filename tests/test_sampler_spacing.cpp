@@ -491,6 +491,102 @@ TEST_CASE("split bounds from one shared grid equal bounds() of each box", "[spac
   CHECK(faces_on_centres[1] > 100);
 }
 
+// grid_bounds() against bounds() of each box, bit for bit: the grids of a cell's parts as the
+// sampler makes them (faces that neighbouring boxes share, or not, by rounding), and grids of
+// arbitrary boxes, some across many texels (bounds() then takes the texels) or overlapping.
+template <int D>
+void check_grid_bounds(Boundary boundary, SpacingKind kind, double texel, std::uint64_t seed) {
+  using Field = pdsgen::detail::SpacingField<D>;
+  std::uint64_t state = seed;
+  const auto next = [&] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  const auto uniform = [&] { return static_cast<double>(next() >> 11) * 0x1.0p-53; };
+  auto map = std::make_shared<SpacingMap>();
+  map->kind = kind;
+  SamplerParams p;
+  p.dimension = D;
+  p.radius = 1;
+  p.boundary = boundary;
+  std::size_t texels = 1;
+  for (int a = 0; a < D; ++a) {
+    map->size[a] = 5 + a;
+    p.extent[a] = texel * static_cast<double>(map->size[a]);
+    texels *= map->size[a];
+  }
+  for (std::size_t i = 0; i < texels; ++i) {
+    const std::uint64_t pick = next() % 8;
+    map->values.push_back(pick == 0   ? 0.0f
+                          : pick == 1 ? 1.0f
+                                      : static_cast<float>(0.05 + 2 * uniform()));
+  }
+  if (kind == SpacingKind::radius) {
+    for (float& v : map->values) v = std::max(v, 0.01f);
+  }
+  p.spacing = map;
+  const Field field(p, 30.0);
+  int shared_faces = 0, many_texels = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int count = 1 << (next() % 4);
+    const bool parts = next() % 4 != 0;
+    double lo[D][Field::kMostGridBoxes], hi[D][Field::kMostGridBoxes];
+    for (int a = 0; a < D; ++a) {
+      if (parts) {
+        // A cell of side 1.0035 cut into `count` parts, as Sampler::parts_bounds() cuts it.
+        const double cell = 1.0035, side = cell / count;
+        const auto cells = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(p.extent[a] / cell));
+        const double origin = static_cast<double>(next() % cells) * cell;
+        for (int k = 0; k < count; ++k) {
+          lo[a][k] = origin + static_cast<double>(k) * side;
+          hi[a][k] = lo[a][k] + 1.0 * side;
+          shared_faces += k > 0 && lo[a][k] == hi[a][k - 1];
+        }
+      } else {
+        for (int k = 0; k < count; ++k) {
+          const double width = next() % 3 == 0 ? 6 * texel * uniform() : 0.4 * texel * uniform();
+          lo[a][k] = (p.extent[a] - width) * uniform();
+          hi[a][k] = lo[a][k] + width;
+        }
+      }
+    }
+    std::pair<double, double> got[64 * Field::kMostGridBoxes];
+    field.grid_bounds(lo, hi, count, got);
+    int boxes = 1;
+    for (int a = 0; a < D; ++a) boxes *= count;
+    for (int box = 0; box < boxes; ++box) {
+      double box_lo[D], box_hi[D];
+      bool wide = false;
+      for (int a = 0, rest = box; a < D; ++a, rest /= count) {
+        box_lo[a] = lo[a][rest % count];
+        box_hi[a] = hi[a][rest % count];
+        wide = wide || box_hi[a] - box_lo[a] > 3 * texel;
+      }
+      many_texels += wide;
+      const std::pair<double, double> want = field.bounds(box_lo, box_hi);
+      CHECK(std::memcmp(&got[box].first, &want.first, sizeof want.first) == 0);
+      CHECK(std::memcmp(&got[box].second, &want.second, sizeof want.second) == 0);
+    }
+  }
+  // Both kinds of grid ran.
+  CHECK(shared_faces > 50);
+  CHECK(many_texels > 20);
+}
+
+TEST_CASE("bounds of a grid of boxes equal bounds() of each box", "[spacing]") {
+  std::uint64_t seed = 100;
+  for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+    for (SpacingKind kind : {SpacingKind::density, SpacingKind::radius}) {
+      for (double texel : {2.0, 1.3, 0.37}) {
+        check_grid_bounds<2>(boundary, kind, texel, ++seed);
+        check_grid_bounds<3>(boundary, kind, texel, ++seed);
+      }
+    }
+  }
+}
+
 TEST_CASE("a constant density map of 1 gives the uniform run's bytes", "[spacing]") {
   for (int d : {2, 3}) {
     for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {

@@ -725,10 +725,14 @@ class Sampler {
         const Index ic = grid_.unflatten(c);
         const double volume = cell_volume_ * kLevelMeasure[level];
         double earliest = kInfinity;
+        if (level == 0) {
+          part_r_[first_part_[c]] = cell_r[c];
+        } else {
+          parts_bounds(ic, level, &part_r_[first_part_[c]]);
+        }
         for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * level)); ++q) {
           const std::uint32_t u = first_part_[c] + q;
           head_[u] = kNoPoint;
-          part_r_[u] = level == 0 ? cell_r[c] : part_bounds(ic, level, q);
           // A part where the density is 0 everywhere has no free space: it never proposes.
           if (part_r_[u].first == kInfinity) {
             part_time_[u] = kInfinity;
@@ -1016,7 +1020,8 @@ class Sampler {
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
       const __m128d shift_xy = _mm_loadu_pd(shift.data());
 #endif
-      while (point != kNoPoint) {
+      // One point of the list, the head; kFresh: it was kept after `seen` by another unit.
+      const auto step = [&](auto fresh_point) __attribute__((always_inline)) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
         // The image's coordinates, written to its slot below.
@@ -1047,15 +1052,26 @@ class Sampler {
         image.r = ry;
         image.point = id;
         count += kept;
-        if constexpr (kFilter) {
+        if constexpr (decltype(fresh_point)::value) {
           // From the values, not copied from `image` (see gather()).
           Image& copy = fresh_images[fresh];
           for (int a = 0; a < D; ++a) copy.x[a] = x[a];
           copy.r = ry;
           copy.point = id;
-          fresh += kept & !own & (b.time[k] > seen);
+          fresh += kept;
+        }
+      };
+      if constexpr (kFilter) {
+        // A unit's list is newest first (keep()), so the points kept after `seen` lead it; the
+        // visited part's own were applied when it kept them.
+        if (!own) {
+          while (point != kNoPoint &&
+                 blocks[point >> kPointBlockBits]->time[offset(point)] > seen) {
+            step(std::true_type{});
+          }
         }
       }
+      while (point != kNoPoint) step(std::false_type{});
     };
     // The part's gaps to the cells around its own (0 when the part is the whole cell).
     double gap2_at[D][3];
@@ -1221,8 +1237,8 @@ class Sampler {
     for (int child = 0; child < (1 << D); ++child) children[child].r_lo = child_lower[child];
   }
 
-  // With a map: bounds of r over cell i, and over its part q at `level` (the box that
-  // run_part() gives the part: corner and sides computed the same way).
+  // With a map: bounds of r over cell i, and over each of its parts at `level` (into r[q]; the
+  // boxes that run_part() gives the parts: corners and sides computed the same way).
   std::pair<double, double> cell_bounds(const Index& i) const {
     double lo[D], hi[D];
     for (int a = 0; a < D; ++a) {
@@ -1231,15 +1247,20 @@ class Sampler {
     }
     return field_->bounds(lo, hi);
   }
-  std::pair<double, double> part_bounds(const Index& i, int level, std::uint32_t q) const {
-    double lo[D], hi[D];
+  void parts_bounds(const Index& i, int level, std::pair<double, double>* r) const {
+    constexpr int kMost = detail::SpacingField<D>::kMostGridBoxes;
+    static_assert((1 << detail::kMaxPartLevel2d) <= kMost && (1 << detail::kMaxPartLevel3d) <= kMost,
+                  "a cell's parts along an axis fit grid_bounds()");
+    // Part q's box along axis a is the one of index part_index(q, level, a), x fastest.
+    double lo[D][kMost], hi[D][kMost];
     for (int a = 0; a < D; ++a) {
       const double side = side_[a] * kLevelSize[level];
-      lo[a] = static_cast<double>(i[a]) * side_[a] +
-              static_cast<double>(detail::part_index(q, level, a)) * side;
-      hi[a] = lo[a] + 1.0 * side;
+      for (int k = 0; k < (1 << level); ++k) {
+        lo[a][k] = static_cast<double>(i[a]) * side_[a] + static_cast<double>(k) * side;
+        hi[a][k] = lo[a][k] + 1.0 * side;
+      }
     }
-    return field_->bounds(lo, hi);
+    field_->grid_bounds(lo, hi, 1 << level, r);
   }
 
   // Resolves proposals of cell m, a local minimum of time, for as long as it stays one: the
@@ -1335,7 +1356,7 @@ class Sampler {
   void run_part(Worker& w, std::int64_t m, const Index& im, int level, std::uint32_t p,
                 std::pair<double, std::uint32_t> after, std::int64_t rival, double rival_time) {
     const std::uint32_t u = first_part_[m] + p;
-    // The part's frame, its box as part_bounds() takes it.
+    // The part's frame, its box as parts_bounds() takes it.
     for (int a = 0; a < D; ++a) {
       w.side[a] = side_[a] * kLevelSize[level];
       w.part_lo[a] = static_cast<double>(detail::part_index(p, level, a)) * w.side[a];
@@ -1674,6 +1695,15 @@ class Sampler {
     }
     std::uint32_t covered = 0;  // bit k: lattice point k is covered
     std::uint32_t inside = 0;   // bit c: child c lies inside one ball
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // With a map in 2D: the children's bounds, x bit 0 and 1 side by side.
+    [[maybe_unused]] __m128d child_lo[2];
+    if constexpr (V && D == 2) {
+      for (int rest = 0; rest < 2; ++rest) {
+        child_lo[rest] = _mm_set_pd(children[2 * rest + 1].r_lo, children[2 * rest].r_lo);
+      }
+    }
+#endif
     std::uint32_t* ball_covers = w.lattice_masks.data() + scratch_slot(level) * w.images.size();
     for (std::size_t n = 0; n < near_count; ++n) {
       // With a map a lattice point counts as covered within the ball of the parent's lower bound
@@ -1735,6 +1765,21 @@ class Sampler {
         for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
           __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
           if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
+          const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
+          inside |= bits << (2 * rest);
+        }
+        continue;
+      } else if constexpr (D == 2) {
+        // With a map in 2D: the same pairs, each child with its own limit (cover_limit()'s
+        // reach, square and margin, lane by lane in its order).
+        const __m128d along_x = _mm_load_pd(far[0]);
+        const __m128d ry = _mm_set1_pd(near[n].r);
+        for (int rest = 0; rest < 2; ++rest) {
+          const __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest]));
+          const __m128d r = sum_rule_
+                                ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
+                                : _mm_max_pd(ry, child_lo[rest]);
+          const __m128d limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
           const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
           inside |= bits << (2 * rest);
         }

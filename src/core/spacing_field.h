@@ -138,6 +138,111 @@ class SpacingField {
     return radius_range(least, most);
   }
 
+  // bounds() of every box of a product grid: on axis a the boxes span [lo[a][i], hi[a][i]] for
+  // i < count (at most kMostGridBoxes), and box i_0 + count i_1 (+ count^2 i_2) goes to out[].
+  // The same values as bounds() of each box: a box takes the same candidates, each interpolated
+  // from the same terms (min and max do not depend on their order), but the boxes share them:
+  // each axis' positions (faces and texel centres, a face that two boxes share once) get their
+  // terms once, and each point of the positions' grid its value once.
+  static constexpr int kMostGridBoxes = 8;
+  void grid_bounds(const double (*lo)[kMostGridBoxes], const double (*hi)[kMostGridBoxes], int count,
+                   std::pair<double, double>* out) const {
+    assert(count >= 1 && count <= kMostGridBoxes);
+    // Per axis: its positions in order, and each box's candidates as indices into them.
+    constexpr int kMostPositions = kMostGridBoxes * 4;
+    AxisTerm term[D][kMostPositions];
+    double position[D][kMostPositions];
+    int positions[D];
+    int candidate[D][kMostGridBoxes][kMostCandidates];
+    int candidates[D][kMostGridBoxes];
+    const auto each_box = [&] {
+      int boxes = 1;
+      for (int a = 0; a < D; ++a) boxes *= count;
+      for (int box = 0; box < boxes; ++box) {
+        double box_lo[D], box_hi[D];
+        for (int a = 0, rest = box; a < D; ++a, rest /= count) {
+          box_lo[a] = lo[a][rest % count];
+          box_hi[a] = hi[a][rest % count];
+        }
+        out[box] = bounds(box_lo, box_hi);
+      }
+    };
+    std::int64_t grid = 1;
+    for (int a = 0; a < D; ++a) {
+      int n = 0;
+      const auto add = [&](double x) {
+        // Positions come in order along the axis, so a shared face is the last one added.
+        if (n == 0 || position[a][n - 1] != x) {
+          position[a][n] = x;
+          term[a][n++] = axis_term(a, x);
+        }
+        return n - 1;
+      };
+      for (int i = 0; i < count; ++i) {
+        std::int64_t first, inside;
+        centres_inside(texel_u(a, lo[a][i]), texel_u(a, hi[a][i]), first, inside);
+        // More candidates than a box takes, or more positions than the grid holds: bounds().
+        if (inside + 2 > kMostCandidates || n + inside + 2 > kMostPositions) return each_box();
+        candidates[a][i] = static_cast<int>(inside + 2);
+        // bounds()'s candidates: lo, hi and the centres inside (none when inside is -1).
+        candidate[a][i][0] = add(lo[a][i]);
+        for (std::int64_t k = 0; k < inside; ++k) {
+          candidate[a][i][2 + k] = add(centre(a, first + k));
+        }
+        if (inside >= 0) candidate[a][i][1] = add(hi[a][i]);
+      }
+      positions[a] = n;
+      grid *= n;
+    }
+    constexpr int kMostValues = D == 2 ? 256 : 512;
+    if (grid > kMostValues) return each_box();
+    // The value at every point of the positions' grid, axis 0 fastest.
+    double value[kMostValues];
+    {
+      int k[D] = {};
+      for (int v = 0;; ++v) {
+        const AxisTerm* terms[D];
+        for (int a = 0; a < D; ++a) terms[a] = &term[a][k[a]];
+        value[v] = interpolate(terms);
+        int a = 0;
+        while (a < D && ++k[a] == positions[a]) k[a++] = 0;
+        if (a == D) break;
+      }
+    }
+    int index[D] = {};
+    for (int box = 0;; ++box) {
+      double least = kNoPoint, most = -kNoPoint;
+      std::int64_t points = 1;
+      for (int a = 0; a < D; ++a) points *= candidates[a][index[a]];
+      if (points <= kMostCandidates) {
+        int k[D] = {};
+        for (;;) {
+          int v = 0;
+          for (int a = D - 1; a >= 0; --a) v = v * positions[a] + candidate[a][index[a]][k[a]];
+          least = std::min(least, value[v]);
+          most = std::max(most, value[v]);
+          int a = 0;
+          while (a < D && ++k[a] == candidates[a][index[a]]) k[a++] = 0;
+          if (a == D) break;
+        }
+      } else {
+        double box_lo[D], box_hi[D];
+        for (int a = 0; a < D; ++a) {
+          box_lo[a] = lo[a][index[a]];
+          box_hi[a] = hi[a][index[a]];
+        }
+        for_each_texel(box_lo, box_hi, [&](double v) {
+          least = std::min(least, v);
+          most = std::max(most, v);
+        });
+      }
+      out[box] = radius_range(least, most);
+      int a = 0;
+      while (a < D && ++index[a] == count) index[a++] = 0;
+      if (a == D) return;
+    }
+  }
+
   // The bounds of r over the box [lo, hi] (the parent) and the lower bound of r over each of its
   // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
   // 1), into child_lower[c]: what bounds() gives for each box, up to a few ulp. The boxes'
