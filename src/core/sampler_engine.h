@@ -67,6 +67,10 @@ constexpr double kCoverMargin = 1e-12;
 // 6 % more but 20 % fewer visits (the part that misses the cache on large grids); 2 or more
 // cost more of both.
 constexpr int kEagerLevels = 1;
+// With a map in 2D, 0: a part's frame is smaller than a cell, and its extra splits cost a bound
+// of r each; measured (callgrind, 2D 1e5) 1 % fewer instructions at ratio 4 (0.5-2 % at 2 and
+// 16) and about as much CPU time, for 3 % more darts.
+constexpr int kEagerLevelsMap2 = 0;
 // A prune that leaves at most this many boxes in a mask splits those whose corners are all
 // covered (split_corner_covered()). Fewer leave more darts wasted in them; more split boxes
 // that a later ball would have dropped for nothing. Measured with callgrind (instructions per
@@ -1525,7 +1529,7 @@ class Sampler {
     }
     if (refine) {
       if (hit.level < kMaxLevel) {
-        split(w, hit, w.images.data(), count, kEagerLevels, tail);
+        split(w, hit, w.images.data(), count, V && D == 2 ? kEagerLevelsMap2 : kEagerLevels, tail);
       } else {
         ++w.dropped;
       }
