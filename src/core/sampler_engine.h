@@ -1024,8 +1024,7 @@ class Sampler {
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
       const __m128d shift_xy = _mm_loadu_pd(shift.data());
 #endif
-      // One point of the list, the head; kFresh: it was kept after `seen` by another unit.
-      const auto step = [&](auto fresh_point) __attribute__((always_inline)) {
+      while (point != kNoPoint) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
         // The image's coordinates, written to its slot below.
@@ -1056,26 +1055,15 @@ class Sampler {
         image.r = ry;
         image.point = id;
         count += kept;
-        if constexpr (decltype(fresh_point)::value) {
+        if constexpr (kFilter) {
           // From the values, not copied from `image` (see gather()).
           Image& copy = fresh_images[fresh];
           for (int a = 0; a < D; ++a) copy.x[a] = x[a];
           copy.r = ry;
           copy.point = id;
-          fresh += kept;
-        }
-      };
-      if constexpr (kFilter) {
-        // A unit's list is newest first (keep()), so the points kept after `seen` lead it; the
-        // visited part's own were applied when it kept them.
-        if (!own) {
-          while (point != kNoPoint &&
-                 blocks[point >> kPointBlockBits]->time[offset(point)] > seen) {
-            step(std::true_type{});
-          }
+          fresh += kept & !own & (b.time[k] > seen);
         }
       }
-      while (point != kNoPoint) step(std::false_type{});
     };
     // The part's gaps to the cells around its own (0 when the part is the whole cell).
     double gap2_at[D][3];
