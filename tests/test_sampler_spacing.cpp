@@ -537,7 +537,8 @@ void check_grid_bounds(Boundary boundary, SpacingKind kind, double texel, std::u
       if (parts) {
         // A cell of side 1.0035 cut into `count` parts, as Sampler::parts_bounds() cuts it.
         const double cell = 1.0035, side = cell / count;
-        const auto cells = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(p.extent[a] / cell));
+        const auto cells =
+            std::max<std::uint64_t>(1, static_cast<std::uint64_t>(p.extent[a] / cell));
         const double origin = static_cast<double>(next() % cells) * cell;
         for (int k = 0; k < count; ++k) {
           lo[a][k] = origin + static_cast<double>(k) * side;

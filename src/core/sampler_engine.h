@@ -67,10 +67,6 @@ constexpr double kCoverMargin = 1e-12;
 // 6 % more but 20 % fewer visits (the part that misses the cache on large grids); 2 or more
 // cost more of both.
 constexpr int kEagerLevels = 1;
-// With a map in 2D, 0: a part's frame is smaller than a cell, and its extra splits cost a bound
-// of r each; measured (callgrind, 2D 1e5) 1 % fewer instructions at ratio 4 (0.5-2 % at 2 and
-// 16) and about as much CPU time, for 3 % more darts.
-constexpr int kEagerLevelsMap2 = 0;
 // A prune that leaves at most this many boxes in a mask splits those whose corners are all
 // covered (split_corner_covered()). Fewer leave more darts wasted in them; more split boxes
 // that a later ball would have dropped for nothing. Measured with callgrind (instructions per
@@ -82,6 +78,11 @@ constexpr std::uint32_t kEagerBoxesMap3 = 48;
 constexpr std::uint32_t kEagerBoxesMap2 = 5;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
+// kEagerLevels with a map in 2D: 0. A part's frame is smaller than a cell, and each extra split
+// costs bounds of r; measured (2D 1e5) 1 % fewer instructions and CPU time at ratio 4 (2 % and
+// 0.5 % fewer instructions at 2 and 16) for 3 % more darts; kEagerBoxesMap2 = 5 stays the best
+// of 3, 5 and 8 with it.
+constexpr int kEagerLevelsMap2 = 0;
 // How often sample() calls its progress callback: every so many cells swept or initialised,
 // and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
 // of work without a new cell swept). A few thousand of either take about a millisecond.
@@ -1241,8 +1242,9 @@ class Sampler {
   }
   void parts_bounds(const Index& i, int level, std::pair<double, double>* r) const {
     constexpr int kMost = detail::SpacingField<D>::kMostGridBoxes;
-    static_assert((1 << detail::kMaxPartLevel2d) <= kMost && (1 << detail::kMaxPartLevel3d) <= kMost,
-                  "a cell's parts along an axis fit grid_bounds()");
+    static_assert(
+        (1 << detail::kMaxPartLevel2d) <= kMost && (1 << detail::kMaxPartLevel3d) <= kMost,
+        "a cell's parts along an axis fit grid_bounds()");
     // Part q's box along axis a is the one of index part_index(q, level, a), x fastest.
     double lo[D][kMost], hi[D][kMost];
     for (int a = 0; a < D; ++a) {
@@ -1252,7 +1254,20 @@ class Sampler {
         hi[a][k] = lo[a][k] + 1.0 * side;
       }
     }
-    field_->grid_bounds(lo, hi, 1 << level, r);
+    if constexpr (D == 2) {
+      field_->grid_bounds(lo, hi, 1 << level, r);
+    } else {
+      // In 3D each part's own bounds() measured cheaper: its parts span more texels, whose
+      // centres multiply the shared grid's points.
+      for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * level)); ++q) {
+        double box_lo[D], box_hi[D];
+        for (int a = 0; a < D; ++a) {
+          box_lo[a] = lo[a][detail::part_index(q, level, a)];
+          box_hi[a] = hi[a][detail::part_index(q, level, a)];
+        }
+        r[q] = field_->bounds(box_lo, box_hi);
+      }
+    }
   }
 
   // Resolves proposals of cell m, a local minimum of time, for as long as it stays one: the
@@ -1768,9 +1783,8 @@ class Sampler {
         const __m128d ry = _mm_set1_pd(near[n].r);
         for (int rest = 0; rest < 2; ++rest) {
           const __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest]));
-          const __m128d r = sum_rule_
-                                ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
-                                : _mm_max_pd(ry, child_lo[rest]);
+          const __m128d r = sum_rule_ ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
+                                      : _mm_max_pd(ry, child_lo[rest]);
           const __m128d limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
           const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
           inside |= bits << (2 * rest);

@@ -145,8 +145,8 @@ class SpacingField {
   // each axis' positions (faces and texel centres, a face that two boxes share once) get their
   // terms once, and each point of the positions' grid its value once.
   static constexpr int kMostGridBoxes = 8;
-  void grid_bounds(const double (*lo)[kMostGridBoxes], const double (*hi)[kMostGridBoxes], int count,
-                   std::pair<double, double>* out) const {
+  void grid_bounds(const double (*lo)[kMostGridBoxes], const double (*hi)[kMostGridBoxes],
+                   int count, std::pair<double, double>* out) const {
     assert(count >= 1 && count <= kMostGridBoxes);
     // Per axis: its positions in order, and each box's candidates as indices into them.
     constexpr int kMostPositions = kMostGridBoxes * 4;
