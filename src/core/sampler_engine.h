@@ -72,9 +72,12 @@ constexpr int kEagerLevels = 1;
 // that a later ball would have dropped for nothing. Measured with callgrind (instructions per
 // point, 3D 1e4, 2D 1e5): 3D 12 without a map; with one (ratios 2, 4, 16) 48 in 3D (13 %, 13 %,
 // 10 % fewer than none; 32 or 64 lose at ratio 16 or 2) and 5 in 2D (1-3 %). 2D without a map
-// gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0).
+// gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0). In 3D with a map, parts at
+// least twice as wide as their bound of r (only where the cut stops short, ratio 16 here) take
+// 160: 5.6 % fewer at ratio 16 than 48 (96 or 256 about half that), the others unchanged.
 constexpr std::uint32_t kEagerBoxes = 12;
 constexpr std::uint32_t kEagerBoxesMap3 = 48;
+constexpr std::uint32_t kEagerBoxesCoarse3 = 160;
 constexpr std::uint32_t kEagerBoxesMap2 = 5;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
@@ -1404,7 +1407,8 @@ class Sampler {
     const double old_measure = cover.measure;
     double measure = update_measure(cover);
     if constexpr (kEagerGate != 0) {
-      if (cover.boxes != 0 && cover.boxes <= kEagerGate && split_corner_covered(w, cover, count)) {
+      if (cover.boxes != 0 && cover.boxes <= eager_gate(w) &&
+          split_corner_covered(w, cover, count)) {
         measure = update_measure(cover);
       }
     } else {
@@ -1541,6 +1545,18 @@ class Sampler {
   // The most boxes a mask may hold for prune() to call split_corner_covered(); 0: never.
   static constexpr std::uint32_t kEagerGate =
       V ? (D == 3 ? kEagerBoxesMap3 : kEagerBoxesMap2) : (D == 3 ? kEagerBoxes : 0);
+  // With a map in 3D a part whose side is at least twice its bound r_lo (the cut stops at
+  // level 2, SAMPLER.md "Parts") holds many points, and its boxes need several balls together:
+  // there more boxes are worth splitting (kEagerBoxesCoarse3).
+  std::uint32_t eager_gate(const Worker& w) const {
+    if constexpr (V && D == 3) {
+      double side = w.side[0];
+      for (int a = 1; a < D; ++a) side = std::min(side, w.side[a]);
+      if (side >= 2 * w.r_lo) return kEagerBoxesCoarse3;
+    }
+    (void)w;
+    return kEagerGate;
+  }
   // Splits the boxes left in the mask whose 2^D corners the gathered balls all cover (no single
   // ball contains them, or the mask would have dropped them) as a wasted dart in them would, and
   // returns whether there were any. Such a box is mostly covered by several balls together, and
