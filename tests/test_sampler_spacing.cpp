@@ -847,3 +847,31 @@ TEST_CASE("with a piecewise-constant map the coverage far from borders is the un
     }
   }
 }
+
+// Where the cut into parts stops short of r (in 3D at level 2, a quarter of a cell of side about
+// r_max), a part is at least twice as wide as r and its corner split takes the wider gate
+// (sampler_engine.h, eager_gate()). A constant density 512 under radius_max 1 puts every part
+// there: r = 1/8 everywhere on a grid sized for 1, so the run is uniform RSA at radius 1/8 and its
+// saturation coverage the uniform 3D value (a side of 26 r: finite-size bias below 1e-4; cells of
+// side 1.1, parts of 2.2 r). One rule: with a single radius both are the same. Compared within 3
+// combined errors as above.
+TEST_CASE("with 3D parts wider than twice r the coverage is the uniform one",
+          "[spacing][statistical]") {
+  const auto dense = [](const double*) { return 512.0; };
+  auto map = make_map(3, 2, SpacingKind::density, dense, 1.0);
+  const double side = 3.3;
+  SamplerParams p = base(3, Boundary::periodic, side, map, ConflictRule::max);
+  p.extent = {side, side, side};
+  REQUIRE(pdsgen::detail::max_part_level(p) == 2);
+  const double radius = 0.125;
+  std::vector<double> theta;
+  for (int run = 0; run < 60; ++run) {
+    p.seed = 700 + run;
+    const pdsgen::PointSet s = pdsgen::sample(p);
+    theta.push_back(s.size() * pdsgen_test::reference_half_ball_volume(3, radius) /
+                    (side * side * side));
+  }
+  const pdsgen_test::Estimate e = pdsgen_test::estimate(theta);
+  INFO("theta " << e.mean << " +- " << e.se << " (uniform 0.38413)");
+  CHECK(std::fabs(e.mean - 0.38413) <= 3 * std::hypot(e.se, 4e-5));
+}
