@@ -1691,6 +1691,15 @@ class Sampler {
     std::uint32_t covered = 0;  // bit k: lattice point k is covered
     std::uint32_t inside = 0;   // bit c: child c lies inside one ball
     std::uint32_t* ball_covers = w.lattice_masks.data() + scratch_slot(level) * w.images.size();
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // With a map in 3D, the bounds of children 2 r and 2 r + 1 side by side (see below).
+    [[maybe_unused]] __m128d child_lo[4];
+    if constexpr (V && D == 3) {
+      for (int rest = 0; rest < 4; ++rest) {
+        child_lo[rest] = _mm_set_pd(children[2 * rest + 1].r_lo, children[2 * rest].r_lo);
+      }
+    }
+#endif
     for (std::size_t n = 0; n < near_count; ++n) {
       // With a map a lattice point counts as covered within the ball of the parent's lower bound
       // (a heuristic, and a necessary condition for the pair test: a smaller ball only skips
@@ -1751,6 +1760,22 @@ class Sampler {
         for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
           __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
           if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
+          const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
+          inside |= bits << (2 * rest);
+        }
+        continue;
+      }
+      if constexpr (V && D == 3) {
+        // The same pairs, each child with its own limit: cover_limit()'s max or mean of the
+        // child's bound and this ball's r, squared and reduced, lane by lane (the same bits).
+        const __m128d along_x = _mm_load_pd(far[0]);
+        const __m128d ry = _mm_set1_pd(near[n].r);
+        for (int rest = 0; rest < 4; ++rest) {
+          const __m128d r = sum_rule_ ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
+                                      : _mm_max_pd(ry, child_lo[rest]);
+          const __m128d limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
+          __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
+          sum = _mm_add_pd(sum, _mm_set1_pd(far[2][rest >> 1]));
           const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
           inside |= bits << (2 * rest);
         }
