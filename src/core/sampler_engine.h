@@ -74,7 +74,8 @@ constexpr int kEagerLevels = 1;
 // 10 % fewer than none; 32 or 64 lose at ratio 16 or 2) and 5 in 2D (1-3 %). 2D without a map
 // gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0). In 3D with a map, parts at
 // least twice as wide as their bound of r (only where the cut stops short, ratio 16 here) take
-// 160: 5.6 % fewer at ratio 16 than 48 (96 or 256 about half that), the others unchanged.
+// 160: at ratio 16 5.6 % fewer than 48 (96: 2.8 %, 256: 1.6 %), 9.9 % at 1e5 points; a wider
+// gate from 1.5 times r on costs 7-12 % at ratios 2 and 4.
 constexpr std::uint32_t kEagerBoxes = 12;
 constexpr std::uint32_t kEagerBoxesMap3 = 48;
 constexpr std::uint32_t kEagerBoxesCoarse3 = 160;
