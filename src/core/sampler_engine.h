@@ -72,9 +72,13 @@ constexpr int kEagerLevels = 1;
 // that a later ball would have dropped for nothing. Measured with callgrind (instructions per
 // point, 3D 1e4, 2D 1e5): 3D 12 without a map; with one (ratios 2, 4, 16) 48 in 3D (13 %, 13 %,
 // 10 % fewer than none; 32 or 64 lose at ratio 16 or 2) and 5 in 2D (1-3 %). 2D without a map
-// gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0).
+// gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0). In 3D with a map, parts at
+// least twice as wide as their bound of r (only where the cut stops short, ratio 16 here) take
+// 160: at ratio 16 5.6 % fewer than 48 (96: 2.8 %, 256: 1.6 %), 9.9 % at 1e5 points; a wider
+// gate from 1.5 times r on costs 7-12 % at ratios 2 and 4.
 constexpr std::uint32_t kEagerBoxes = 12;
 constexpr std::uint32_t kEagerBoxesMap3 = 48;
+constexpr std::uint32_t kEagerBoxesCoarse3 = 160;
 constexpr std::uint32_t kEagerBoxesMap2 = 5;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
@@ -1432,7 +1436,8 @@ class Sampler {
     const double old_measure = cover.measure;
     double measure = update_measure(cover);
     if constexpr (kEagerGate != 0) {
-      if (cover.boxes != 0 && cover.boxes <= kEagerGate && split_corner_covered(w, cover, count)) {
+      if (cover.boxes != 0 && cover.boxes <= eager_gate(w) &&
+          split_corner_covered(w, cover, count)) {
         measure = update_measure(cover);
       }
     } else {
@@ -1569,6 +1574,18 @@ class Sampler {
   // The most boxes a mask may hold for prune() to call split_corner_covered(); 0: never.
   static constexpr std::uint32_t kEagerGate =
       V ? (D == 3 ? kEagerBoxesMap3 : kEagerBoxesMap2) : (D == 3 ? kEagerBoxes : 0);
+  // With a map in 3D a part whose side is at least twice its bound r_lo (the cut stops at
+  // level 2, SAMPLER.md "Parts") holds many points, and its boxes need several balls together:
+  // there more boxes are worth splitting (kEagerBoxesCoarse3).
+  std::uint32_t eager_gate(const Worker& w) const {
+    if constexpr (V && D == 3) {
+      double side = w.side[0];
+      for (int a = 1; a < D; ++a) side = std::min(side, w.side[a]);
+      if (side >= 2 * w.r_lo) return kEagerBoxesCoarse3;
+    }
+    (void)w;
+    return kEagerGate;
+  }
   // Splits the boxes left in the mask whose 2^D corners the gathered balls all cover (no single
   // ball contains them, or the mask would have dropped them) as a wasted dart in them would, and
   // returns whether there were any. Such a box is mostly covered by several balls together, and
@@ -1702,16 +1719,16 @@ class Sampler {
     }
     std::uint32_t covered = 0;  // bit k: lattice point k is covered
     std::uint32_t inside = 0;   // bit c: child c lies inside one ball
+    std::uint32_t* ball_covers = w.lattice_masks.data() + scratch_slot(level) * w.images.size();
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-    // With a map in 2D: the children's bounds, x bit 0 and 1 side by side.
-    [[maybe_unused]] __m128d child_lo[2];
-    if constexpr (V && D == 2) {
-      for (int rest = 0; rest < 2; ++rest) {
+    // With a map, the bounds of children 2 r and 2 r + 1 side by side (see below).
+    [[maybe_unused]] __m128d child_lo[1 << (D - 1)];
+    if constexpr (V) {
+      for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
         child_lo[rest] = _mm_set_pd(children[2 * rest + 1].r_lo, children[2 * rest].r_lo);
       }
     }
 #endif
-    std::uint32_t* ball_covers = w.lattice_masks.data() + scratch_slot(level) * w.images.size();
     for (std::size_t n = 0; n < near_count; ++n) {
       // With a map a lattice point counts as covered within the ball of the parent's lower bound
       // (a heuristic, and a necessary condition for the pair test: a smaller ball only skips
@@ -1776,16 +1793,17 @@ class Sampler {
           inside |= bits << (2 * rest);
         }
         continue;
-      } else if constexpr (D == 2) {
-        // With a map in 2D: the same pairs, each child with its own limit (cover_limit()'s
-        // reach, square and margin, lane by lane in its order).
+      } else {
+        // The same pairs, each child with its own limit: cover_limit()'s max or mean of the
+        // child's bound and this ball's r, squared and reduced, lane by lane (the same bits).
         const __m128d along_x = _mm_load_pd(far[0]);
         const __m128d ry = _mm_set1_pd(near[n].r);
-        for (int rest = 0; rest < 2; ++rest) {
-          const __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest]));
+        for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
           const __m128d r = sum_rule_ ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
                                       : _mm_max_pd(ry, child_lo[rest]);
           const __m128d limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
+          __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
+          if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
           const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
           inside |= bits << (2 * rest);
         }
