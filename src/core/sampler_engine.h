@@ -82,6 +82,11 @@ constexpr std::uint32_t kEagerBoxesCoarse3 = 160;
 constexpr std::uint32_t kEagerBoxesMap2 = 5;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
+// kEagerLevels with a map in 2D: 0. A part's frame is smaller than a cell, and each extra split
+// costs bounds of r; measured (2D 1e5) 1 % fewer instructions and CPU time at ratio 4 (2 % and
+// 0.5 % fewer instructions at 2 and 16) for 3 % more darts; kEagerBoxesMap2 = 5 stays the best
+// of 3, 5 and 8 with it.
+constexpr int kEagerLevelsMap2 = 0;
 // How often sample() calls its progress callback: every so many cells swept or initialised,
 // and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
 // of work without a new cell swept). A few thousand of either take about a millisecond.
@@ -729,10 +734,14 @@ class Sampler {
         const Index ic = grid_.unflatten(c);
         const double volume = cell_volume_ * kLevelMeasure[level];
         double earliest = kInfinity;
+        if (level == 0) {
+          part_r_[first_part_[c]] = cell_r[c];
+        } else {
+          parts_bounds(ic, level, &part_r_[first_part_[c]]);
+        }
         for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * level)); ++q) {
           const std::uint32_t u = first_part_[c] + q;
           head_[u] = kNoPoint;
-          part_r_[u] = level == 0 ? cell_r[c] : part_bounds(ic, level, q);
           // A part where the density is 0 everywhere has no free space: it never proposes.
           if (part_r_[u].first == kInfinity) {
             part_time_[u] = kInfinity;
@@ -1225,8 +1234,8 @@ class Sampler {
     for (int child = 0; child < (1 << D); ++child) children[child].r_lo = child_lower[child];
   }
 
-  // With a map: bounds of r over cell i, and over its part q at `level` (the box that
-  // run_part() gives the part: corner and sides computed the same way).
+  // With a map: bounds of r over cell i, and over each of its parts at `level` (into r[q]; the
+  // boxes that run_part() gives the parts: corners and sides computed the same way).
   std::pair<double, double> cell_bounds(const Index& i) const {
     double lo[D], hi[D];
     for (int a = 0; a < D; ++a) {
@@ -1235,15 +1244,34 @@ class Sampler {
     }
     return field_->bounds(lo, hi);
   }
-  std::pair<double, double> part_bounds(const Index& i, int level, std::uint32_t q) const {
-    double lo[D], hi[D];
+  void parts_bounds(const Index& i, int level, std::pair<double, double>* r) const {
+    constexpr int kMost = detail::SpacingField<D>::kMostGridBoxes;
+    static_assert(
+        (1 << detail::kMaxPartLevel2d) <= kMost && (1 << detail::kMaxPartLevel3d) <= kMost,
+        "a cell's parts along an axis fit grid_bounds()");
+    // Part q's box along axis a is the one of index part_index(q, level, a), x fastest.
+    double lo[D][kMost], hi[D][kMost];
     for (int a = 0; a < D; ++a) {
       const double side = side_[a] * kLevelSize[level];
-      lo[a] = static_cast<double>(i[a]) * side_[a] +
-              static_cast<double>(detail::part_index(q, level, a)) * side;
-      hi[a] = lo[a] + 1.0 * side;
+      for (int k = 0; k < (1 << level); ++k) {
+        lo[a][k] = static_cast<double>(i[a]) * side_[a] + static_cast<double>(k) * side;
+        hi[a][k] = lo[a][k] + 1.0 * side;
+      }
     }
-    return field_->bounds(lo, hi);
+    if constexpr (D == 2) {
+      field_->grid_bounds(lo, hi, 1 << level, r);
+    } else {
+      // In 3D each part's own bounds() measured cheaper: its parts span more texels, whose
+      // centres multiply the shared grid's points.
+      for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * level)); ++q) {
+        double box_lo[D], box_hi[D];
+        for (int a = 0; a < D; ++a) {
+          box_lo[a] = lo[a][detail::part_index(q, level, a)];
+          box_hi[a] = hi[a][detail::part_index(q, level, a)];
+        }
+        r[q] = field_->bounds(box_lo, box_hi);
+      }
+    }
   }
 
   // Resolves proposals of cell m, a local minimum of time, for as long as it stays one: the
@@ -1339,7 +1367,7 @@ class Sampler {
   void run_part(Worker& w, std::int64_t m, const Index& im, int level, std::uint32_t p,
                 std::pair<double, std::uint32_t> after, std::int64_t rival, double rival_time) {
     const std::uint32_t u = first_part_[m] + p;
-    // The part's frame, its box as part_bounds() takes it.
+    // The part's frame, its box as parts_bounds() takes it.
     for (int a = 0; a < D; ++a) {
       w.side[a] = side_[a] * kLevelSize[level];
       w.part_lo[a] = static_cast<double>(detail::part_index(p, level, a)) * w.side[a];
@@ -1509,7 +1537,7 @@ class Sampler {
     }
     if (refine) {
       if (hit.level < kMaxLevel) {
-        split(w, hit, w.images.data(), count, kEagerLevels, tail);
+        split(w, hit, w.images.data(), count, V && D == 2 ? kEagerLevelsMap2 : kEagerLevels, tail);
       } else {
         ++w.dropped;
       }
@@ -1693,10 +1721,10 @@ class Sampler {
     std::uint32_t inside = 0;   // bit c: child c lies inside one ball
     std::uint32_t* ball_covers = w.lattice_masks.data() + scratch_slot(level) * w.images.size();
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-    // With a map in 3D, the bounds of children 2 r and 2 r + 1 side by side (see below).
-    [[maybe_unused]] __m128d child_lo[4];
-    if constexpr (V && D == 3) {
-      for (int rest = 0; rest < 4; ++rest) {
+    // With a map, the bounds of children 2 r and 2 r + 1 side by side (see below).
+    [[maybe_unused]] __m128d child_lo[1 << (D - 1)];
+    if constexpr (V) {
+      for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
         child_lo[rest] = _mm_set_pd(children[2 * rest + 1].r_lo, children[2 * rest].r_lo);
       }
     }
@@ -1765,18 +1793,17 @@ class Sampler {
           inside |= bits << (2 * rest);
         }
         continue;
-      }
-      if constexpr (V && D == 3) {
+      } else {
         // The same pairs, each child with its own limit: cover_limit()'s max or mean of the
         // child's bound and this ball's r, squared and reduced, lane by lane (the same bits).
         const __m128d along_x = _mm_load_pd(far[0]);
         const __m128d ry = _mm_set1_pd(near[n].r);
-        for (int rest = 0; rest < 4; ++rest) {
+        for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
           const __m128d r = sum_rule_ ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
                                       : _mm_max_pd(ry, child_lo[rest]);
           const __m128d limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
           __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
-          sum = _mm_add_pd(sum, _mm_set1_pd(far[2][rest >> 1]));
+          if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
           const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
           inside |= bits << (2 * rest);
         }
