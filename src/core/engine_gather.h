@@ -1,0 +1,260 @@
+// Internal to the engine: the kept points a visit sees, as images in its frame, and the tests of a
+// dart or a sub-cell against their balls. Member functions of Sampler, included at the end of
+// sampler_engine.h, which declares them.
+#pragma once
+
+#include "sampler_engine.h"
+
+namespace pdsgen {
+namespace {
+
+// Collects the kept points of cell m and its neighbours as images in m's frame; the
+// neighbours' kept after time `seen` also go to w.fresh_images, `fresh` of them (m's own were
+// applied to its cover when it kept them). Without a map; with one, gather_part().
+template <int D, bool V>
+template <bool kFilter>
+inline std::size_t Sampler<D, V>::gather(Worker& w, std::int64_t m, const Index& im, double seen,
+                                         std::size_t& fresh) const {
+  static_assert(!V, "with a map, gather_part()");
+  std::size_t count = 0;
+  fresh = 0;
+  std::array<double, D> origin;
+  for (int a = 0; a < D; ++a) origin[a] = static_cast<double>(im[a]) * side_[a];
+  // Locals, so that the stores to the images do not make the loop reload them.
+  Image* const images = w.images.data();
+  Image* const fresh_images = w.fresh_images.data();
+  PointBlock<D, V>* const* const blocks = points_.chunks();
+  const auto add = [&](std::int64_t j, const std::array<double, D>& shift) {
+    for (std::uint32_t point = head_[j]; point != kNoPoint;) {
+      const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+      const std::size_t k = offset(point);
+      double x[D];
+      for (int a = 0; a < D; ++a) x[a] = b.x[k * D + a] + shift[a] - origin[a];
+      Image& image = images[count++];
+      for (int a = 0; a < D; ++a) image.x[a] = x[a];
+      image.point = point;
+      if constexpr (kFilter) {
+        // Without a branch (as in gather_part): the buffers hold the whole neighbourhood.
+        // Written from the values, not copied from `image`: reading back the stores just
+        // made stalls (the copy's wide loads span two of them, which cannot be forwarded).
+        Image& copy = fresh_images[fresh];
+        for (int a = 0; a < D; ++a) copy.x[a] = x[a];
+        copy.point = point;
+        fresh += (j != m) & (b.time[k] > seen);
+      }
+      point = b.next[k];
+    }
+  };
+  add(m, std::array<double, D>{});
+  grid_.for_each_neighbour(m, im, add);
+  return count;
+}
+
+// With a map: collects, as images in the frame of the part being visited (w.part, of cell m),
+// the kept points that some point of the part can conflict with: nearer to the part than
+// reach(r_hi, r(y)), r_hi the largest r over the part, with a relative margin of 1e-9 for the
+// rounding of the returned coordinates and of r. Those kept after `seen` by other parts (of m
+// or of its neighbours) also go to w.fresh_images, `fresh` of them; the part's own were
+// applied to its cover when it kept them.
+//
+// Only the parts of m and of its neighbours whose boxes reach within reach(r_hi, r_max) of the
+// part are walked, r_max the largest r of the neighbour's points (cell_rmax_): a point lies in
+// the box of the part that kept it, to the rounding of its coordinates, which the margin
+// covers; the test per point then decides as it would over every point. kCut: some cell is
+// cut into parts (else each cell is its one part, first_part_[c] == c, and the walk is plain).
+template <int D, bool V>
+template <bool kFilter, bool kCut>
+inline std::size_t Sampler<D, V>::gather_part(Worker& w, std::int64_t m, const Index& im,
+                                              double seen, std::size_t& fresh) const {
+  return sum_rule_ ? gather_part_by<kFilter, kCut, true>(w, m, im, seen, fresh)
+                   : gather_part_by<kFilter, kCut, false>(w, m, im, seen, fresh);
+}
+
+// gather_part() for one rule (kSum: `sum`), so that no point tests it.
+template <int D, bool V>
+template <bool kFilter, bool kCut, bool kSum>
+inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, const Index& im,
+                                                 double seen, std::size_t& fresh) const {
+  const auto reach = [](double a, double b) { return rule_reach<kSum>(a, b); };
+  std::size_t count = 0;
+  fresh = 0;
+  Image* const images = w.images.data();
+  Image* const fresh_images = w.fresh_images.data();
+  PointBlock<D, V>* const* const blocks = points_.chunks();
+  const std::array<double, D> origin = w.origin;
+  const std::array<double, D> side = w.side;
+  // A local: the stores to the images would make the loop reload the worker's.
+  const double r_hi = w.r_hi;
+  // Inlined at each of its calls: out of line, its captures cost loads and stores per point.
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+  // x and y side by side: the same sums, gaps and squares, added in the same order.
+  const __m128d origin_xy = _mm_loadu_pd(origin.data()), side_xy = _mm_loadu_pd(side.data());
+#endif
+  const auto walk = [&](std::uint32_t point, const std::array<double, D>& shift, bool own)
+      __attribute__((always_inline)) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    const __m128d shift_xy = _mm_loadu_pd(shift.data());
+#endif
+    while (point != kNoPoint) {
+      const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+      const std::size_t k = offset(point);
+      // The image's coordinates, written to its slot below.
+      double x[D];
+      double gap2 = 0;
+      int a = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      const __m128d x_xy = _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(&b.x[k * D]), shift_xy), origin_xy);
+      _mm_storeu_pd(x, x_xy);
+      gap2 = box_gap2_xy(x_xy, _mm_setzero_pd(), side_xy);
+      a = 2;
+#endif
+      for (; a < D; ++a) {
+        x[a] = b.x[k * D + a] + shift[a] - origin[a];
+        const double gap = larger(larger(-x[a], x[a] - side[a]), 0.0);
+        gap2 += gap * gap;
+      }
+      const double ry = b.r[k];
+      const std::uint32_t id = point;
+      point = b.next[k];
+      const double r = reach(r_hi, ry);
+      // Written in any case and counted when kept, without a branch: whether a point is
+      // within reach is a coin toss the branch predictor loses (the buffers hold every
+      // point of the neighbourhood, so the slot after the last kept one exists).
+      const bool kept = gap2 < r * r * (1 + 1e-9);
+      Image& image = images[count];
+      for (int a = 0; a < D; ++a) image.x[a] = x[a];
+      image.r = ry;
+      image.point = id;
+      count += kept;
+      if constexpr (kFilter) {
+        // From the values, not copied from `image` (see gather()).
+        Image& copy = fresh_images[fresh];
+        for (int a = 0; a < D; ++a) copy.x[a] = x[a];
+        copy.r = ry;
+        copy.point = id;
+        fresh += kept & !own & (b.time[k] > seen);
+      }
+    }
+  };
+  // The part's gaps to the cells around its own (0 when the part is the whole cell).
+  double gap2_at[D][3];
+  if constexpr (kCut) {
+    detail::neighbour_gaps2<D>(w.part_lo.data(), side.data(), side_, part_margin_, gap2_at);
+  }
+  // Cell j, placed next to m as `box` says (its points moved by `shift`); `self`: j is m.
+  const auto cell = [&](std::int64_t j, const std::array<double, D>& shift, const NeighbourBox& box,
+                        bool self) __attribute__((always_inline)) {
+    if constexpr (!kCut) {
+      walk(head_[j], shift, j == m);
+      return;
+    }
+    std::uint64_t parts = occupied_[j];
+    if (parts == 0) return;
+    // reach(r_hi, r(y)) is at most rho for j's points, so none is kept when j's whole box is
+    // out of reach (detail::neighbour_gaps2).
+    const double rho = reach(r_hi, static_cast<double>(cell_rmax_[j]));
+    double gap2 = 0;
+    for (int a = 0; a < D; ++a) gap2 += gap2_at[a][box.side[a]];
+    if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
+    const std::uint32_t first = first_part_[j];
+    const int level = part_level_[j];
+    // Cut once, every part of m touches the visited one: parts_near would return them all
+    // (skipped in 2D only: in 3D the test measured dearer than the calls it saved).
+    if (level > 1 || (level == 1 && !(D == 2 && self))) {
+      // The visited part's box in j's frame.
+      double lo[D];
+      for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
+      parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
+    }
+    for (; parts != 0; parts &= parts - 1) {
+      const std::uint32_t q = first + static_cast<std::uint32_t>(__builtin_ctzll(parts));
+      walk(head_[q], shift, q == w.part);
+    }
+  };
+  cell(m, std::array<double, D>{}, NeighbourBox{}, true);
+  grid_.for_each_neighbour_offset(
+      m, im,
+      [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
+          __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n], false); });
+  return count;
+}
+
+// Whether a dart at x (cell frame; with a map, of radius rx) conflicts with a gathered point.
+template <int D, bool V>
+inline bool Sampler<D, V>::covers_point(const std::array<double, D>& x, double rx,
+                                        const Image* images, std::size_t count) const {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+  // x and y side by side: the same differences and squares, added in the same order.
+  const __m128d x_xy = _mm_loadu_pd(x.data());
+#endif
+  for (std::size_t n = 0; n < count; ++n) {
+    double d2 = 0;
+    int a = 0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    __m128d d_xy = _mm_sub_pd(x_xy, _mm_loadu_pd(images[n].x.data()));
+    d_xy = _mm_mul_pd(d_xy, d_xy);
+    d2 = _mm_cvtsd_f64(d_xy) + _mm_cvtsd_f64(_mm_unpackhi_pd(d_xy, d_xy));
+    a = 2;
+#endif
+    for (; a < D; ++a) {
+      const double d = x[a] - images[n].x[a];
+      d2 += d * d;
+    }
+    if constexpr (V) {
+      const double r = reach(rx, images[n].r);
+      if (d2 < r * r) return true;
+    } else if (d2 < radius2_) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// True when one exclusion ball contains the whole sub-cell (farthest-corner test; with a map
+// the ball of radius reach(r_lo, r(y)), which every point of the sub-cell conflicts in).
+template <int D, bool V>
+inline bool Sampler<D, V>::covers_subcell(const Worker& w, const SubCell& s, const Image* images,
+                                          std::size_t count) const {
+  const double size = kLevelSize[s.level];
+  const std::array<double, D>& side = frame_side(w);
+  for (std::size_t n = 0; n < count; ++n) {
+    double far2 = 0;
+    for (int a = 0; a < D; ++a) {
+      const double lo = s.corner(a) * side[a] - images[n].x[a];
+      const double hi = (s.corner(a) + size) * side[a] - images[n].x[a];
+      far2 += larger(lo * lo, hi * hi);
+    }
+    if (far2 < cover_limit(s, images[n])) return true;
+  }
+  return false;
+}
+
+// The margin-reduced square of the radius within which a ball contains a sub-cell: R^2, or
+// with a map reach(r_lo, r(y))^2 for the sub-cell's (or cell's) bound r_lo. r_lo is at most
+// r(x) for every x of the sub-cell, and reach() grows with each argument, so a point x within
+// it of y conflicts with y: |x - y| < reach(r(x), r(y)). The relative margin covers the
+// rounding of r(x) and of this product.
+template <int D, bool V>
+template <typename Bounded>
+inline double Sampler<D, V>::cover_limit(const Bounded& b, const Image& image) const {
+  if constexpr (V) {
+    const double r = reach(b.r_lo, image.r);
+    return r * r * (1.0 - kCoverMargin);
+  } else {
+    return cover_limit2_;
+  }
+}
+
+// Drops from the cover's mask the boxes that one ball contains.
+template <int D, bool V>
+inline void Sampler<D, V>::clear_ball(const Worker& w, Cover& cover, const Image& image) const {
+  if constexpr (V) {
+    if (cover.r_lo == kInfinity) return;
+    frame_mask(w).clear_within(cover.mask, image.x.data(), cover_limit(cover, image));
+  } else {
+    mask_.clear_ball(cover.mask, image.x.data());
+  }
+}
+
+}  // namespace
+}  // namespace pdsgen
