@@ -1,5 +1,5 @@
 // Internal to the core: when two exclusion balls together contain a box. The sampler uses it to
-// drop sub-cells that no single ball contains but a pair does (see split() in sampler_engine.h).
+// drop sub-cells that no single ball contains but a pair does (see split() in engine_refine.h).
 #pragma once
 
 #include <algorithm>

@@ -1,15 +1,19 @@
 // Internal to the core: the engine of the exact linear-time Poisson-disk sampler (Jones & Karger
-// 2011, generalised to periodic and bounded boxes in 2D and 3D): the resolution order, visits,
-// darts and the covers of the cells' free regions. Public interface and guarantees:
+// 2011, generalised to periodic and bounded boxes in 2D and 3D). This file holds the class: its
+// types, its state, run() and the small members the hot paths inline. The larger members are
+// defined in the engine_*.h files, by responsibility (listed above the class's state, and in
+// SAMPLER.md's table), which this file includes at its end. Public interface and guarantees:
 // include/pdsgen/sampler.h. The method and the exactness argument: SAMPLER.md in this folder,
-// whose steps the comments below name (thinning, local order, order independence, the bounded
+// whose steps the comments name (thinning, local order, order independence, the bounded
 // departure, rounding of the output, variable density).
 //
 // A class template over the dimension and V (a spacing map or not), included by sampler.cpp,
 // which instantiates the uniform engine, and by sampler_spacing.cpp, which instantiates the
 // variable-density one: in separate units, so that the larger V code does not change how the
 // compiler inlines the uniform engine. Everything is in an anonymous namespace, as it was when
-// the engine was one unit: each includer gets its own copy of what it uses.
+// the engine was one unit: each includer gets its own copy of what it uses. The members defined
+// out of the class are declared `inline`, as those defined in it are: the compiled code is the
+// same as when they were all in the class.
 #pragma once
 
 #include <pdsgen/error.h>
@@ -450,7 +454,7 @@ class Sampler {
 
   void release(std::int64_t m) { claim_[m].store(0, std::memory_order_release); }
 
-  // --- Resolution ------------------------------------------------------------------------
+  // --- Times, frames and the small tests of the hot paths ----------------------------------------
 
   double time_of(std::int64_t c) const { return time_[c].load(std::memory_order_relaxed); }
   void set_time(std::int64_t c, double t) { time_[c].store(t, std::memory_order_relaxed); }
