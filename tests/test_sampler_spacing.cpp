@@ -337,22 +337,23 @@ bool same_up_to_rounding(double got, double want) {
 }
 
 // split_bounds() against bounds() of the parent and of each child, up to rounding, and
-// value_at() against value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic
-// sub-cells of a cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell
-// 1), on no dyadic point (texel 1.3 or 0.37), and boxes across many texels.
-// Returns how many boxes had no texel centre inside but a face on one (multilinear_on's case of
-// hi on the next centre).
-template <int D>
-int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
-                       std::uint64_t seed) {
-  std::uint64_t state = seed;
-  const auto next = [&] {
+// The split and grid bounds tests' own random numbers (SplitMix64's steps).
+struct TestDraws {
+  std::uint64_t state;
+  std::uint64_t next() {
     std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
-  };
-  const auto uniform = [&] { return static_cast<double>(next() >> 11) * 0x1.0p-53; };
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+};
+
+// A map of 5 x 6 (x 7) texels of side `texel` over a box as large, with some zeros (no point),
+// ties and spread values (radii at least 0.01), as sampler parameters.
+template <int D>
+SamplerParams random_map_params(Boundary boundary, SpacingKind kind, double texel,
+                                TestDraws& draw) {
   auto map = std::make_shared<SpacingMap>();
   map->kind = kind;
   SamplerParams p;
@@ -365,17 +366,32 @@ int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double
     p.extent[a] = texel * static_cast<double>(map->size[a]);
     texels *= map->size[a];
   }
-  // Some zeros (no point), ties and spread values.
   for (std::size_t i = 0; i < texels; ++i) {
-    const std::uint64_t pick = next() % 8;
+    const std::uint64_t pick = draw.next() % 8;
     map->values.push_back(pick == 0   ? 0.0f
                           : pick == 1 ? 1.0f
-                                      : static_cast<float>(0.05 + 2 * uniform()));
+                                      : static_cast<float>(0.05 + 2 * draw.uniform()));
   }
   if (kind == SpacingKind::radius) {
     for (float& v : map->values) v = std::max(v, 0.01f);
   }
   p.spacing = map;
+  return p;
+}
+
+// value_at() against value_by_point(), bit for bit, on boxes made as the sampler makes them (dyadic
+// sub-cells of a cell): maps whose texel centres fall on box faces and mid-planes (texel 2, cell
+// 1), on no dyadic point (texel 1.3 or 0.37), and boxes across many texels.
+// Returns how many boxes had no texel centre inside but a face on one (multilinear_on's case of
+// hi on the next centre).
+template <int D>
+int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double cell,
+                       std::uint64_t seed) {
+  TestDraws draw{seed};
+  const auto next = [&] { return draw.next(); };
+  const auto uniform = [&] { return draw.uniform(); };
+  const SamplerParams p = random_map_params<D>(boundary, kind, texel, draw);
+  const SpacingMap& map = *p.spacing;
   const pdsgen::detail::SpacingField<D> field(p, 30.0);
   int multilinear_boxes = 0, checked = 0, faces_on_centres = 0;
   for (int trial = 0; trial < 4000; ++trial) {
@@ -392,7 +408,7 @@ int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double
       if (next() % 8 == 0) {
         // A box whose lo lies just below a texel centre, where the rounding of u = x / texel -
         // 0.5 decides between which texels lo lies.
-        const auto k = static_cast<double>(next() % map->size[a]);
+        const auto k = static_cast<double>(next() % map.size[a]);
         lo[a] = std::nextafter((k + 0.5) * texel, 0.0);
         for (std::uint64_t steps = next() % 4; steps > 0; --steps) {
           lo[a] = std::nextafter(lo[a], 0.0);
@@ -497,36 +513,10 @@ TEST_CASE("split bounds from one shared grid equal bounds() of each box", "[spac
 template <int D>
 void check_grid_bounds(Boundary boundary, SpacingKind kind, double texel, std::uint64_t seed) {
   using Field = pdsgen::detail::SpacingField<D>;
-  std::uint64_t state = seed;
-  const auto next = [&] {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  };
-  const auto uniform = [&] { return static_cast<double>(next() >> 11) * 0x1.0p-53; };
-  auto map = std::make_shared<SpacingMap>();
-  map->kind = kind;
-  SamplerParams p;
-  p.dimension = D;
-  p.radius = 1;
-  p.boundary = boundary;
-  std::size_t texels = 1;
-  for (int a = 0; a < D; ++a) {
-    map->size[a] = 5 + a;
-    p.extent[a] = texel * static_cast<double>(map->size[a]);
-    texels *= map->size[a];
-  }
-  for (std::size_t i = 0; i < texels; ++i) {
-    const std::uint64_t pick = next() % 8;
-    map->values.push_back(pick == 0   ? 0.0f
-                          : pick == 1 ? 1.0f
-                                      : static_cast<float>(0.05 + 2 * uniform()));
-  }
-  if (kind == SpacingKind::radius) {
-    for (float& v : map->values) v = std::max(v, 0.01f);
-  }
-  p.spacing = map;
+  TestDraws draw{seed};
+  const auto next = [&] { return draw.next(); };
+  const auto uniform = [&] { return draw.uniform(); };
+  const SamplerParams p = random_map_params<D>(boundary, kind, texel, draw);
   const Field field(p, 30.0);
   int shared_faces = 0, many_texels = 0;
   for (int trial = 0; trial < 300; ++trial) {
