@@ -261,33 +261,24 @@ inline void Sampler<D, V>::split(Worker& w, const SubCell& parent, const Image* 
       for (int bit = 0; bit < 2; ++bit) far[a][bit] = larger(d2[a][bit], d2[a][bit + 1]);
     }
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-    if constexpr (!V) {
-      // Children 2 r and 2 r + 1 (x bit 0 and 1) side by side, one limit for all.
-      const __m128d along_x = _mm_load_pd(far[0]);
-      const __m128d limit = _mm_set1_pd(cover_limit2_);
-      for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
-        __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
-        if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
-        const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
-        inside |= bits << (2 * rest);
-      }
-      continue;
-    } else {
-      // The same pairs, each child with its own limit: cover_limit()'s max or mean of the
-      // child's bound and this ball's r, squared and reduced, lane by lane (the same bits).
-      const __m128d along_x = _mm_load_pd(far[0]);
-      const __m128d ry = _mm_set1_pd(near[n].r);
-      for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
+    // Children 2 r and 2 r + 1 (x bit 0 and 1) side by side. Without a map one limit for all;
+    // with one each child's own: cover_limit()'s max or mean of the child's bound and this
+    // ball's r, squared and reduced, lane by lane (the same bits).
+    const __m128d along_x = _mm_load_pd(far[0]);
+    for (int rest = 0; rest < (1 << (D - 1)); ++rest) {
+      __m128d limit = _mm_set1_pd(cover_limit2_);
+      if constexpr (V) {
+        const __m128d ry = _mm_set1_pd(near[n].r);
         const __m128d r = sum_rule_ ? _mm_mul_pd(_mm_set1_pd(0.5), _mm_add_pd(child_lo[rest], ry))
                                     : _mm_max_pd(ry, child_lo[rest]);
-        const __m128d limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
-        __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
-        if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
-        const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
-        inside |= bits << (2 * rest);
+        limit = _mm_mul_pd(_mm_mul_pd(r, r), _mm_set1_pd(1.0 - kCoverMargin));
       }
-      continue;
+      __m128d sum = _mm_add_pd(along_x, _mm_set1_pd(far[1][rest & 1]));
+      if constexpr (D == 3) sum = _mm_add_pd(sum, _mm_set1_pd(far[D - 1][rest >> 1]));
+      const auto bits = static_cast<std::uint32_t>(_mm_movemask_pd(_mm_cmplt_pd(sum, limit)));
+      inside |= bits << (2 * rest);
     }
+    continue;
 #endif
     for (int child = 0; child < (1 << D); ++child) {
       double far2 = 0;
