@@ -52,9 +52,15 @@ inline PointSet Sampler<D, V>::collect() {
   for (int a = 0; a < D; ++a) out.extent[a] = extent_[a];
   out.radius = params_.radius;
   out.boundary = params_.boundary;
-  out.positions.resize(static_cast<std::size_t>(total) * D);
-  out.times.resize(static_cast<std::size_t>(total));
-  if constexpr (V) out.radii.resize(static_cast<std::size_t>(total));
+  // Reserved first, so that the pages the zero-fill touches can be huge ones.
+  const auto allocate = [](std::vector<double>& v, std::size_t n) {
+    v.reserve(n);
+    detail::advise_huge_pages(v.data(), n * sizeof(double));
+    v.resize(n);
+  };
+  allocate(out.positions, static_cast<std::size_t>(total) * D);
+  allocate(out.times, static_cast<std::size_t>(total));
+  if constexpr (V) allocate(out.radii, static_cast<std::size_t>(total));
   double* position = out.positions.data();
   double* time = out.times.data();
   double* radius = out.radii.data();

@@ -25,6 +25,7 @@
 #include "cell_parts.h"
 #include "chunked_store.h"
 #include "cover_geometry.h"
+#include "huge_pages.h"
 #include "packed_cover.h"
 #include "parallel.h"
 #include "point_distance.h"
@@ -218,13 +219,13 @@ class Sampler {
     // Allocated without initialising and filled by the workers, with progress on the way: first
     // touching the pages of a large grid takes a noticeable time (0.6 s for 9e6 cells on a
     // small VM).
-    time_.reset(new std::atomic<double>[cell_count_]);
-    if (concurrent_) claim_.reset(new std::atomic<std::uint8_t>[cell_count_]);
+    time_ = detail::new_large_array<std::atomic<double>>(cell_count_);
+    if (concurrent_) claim_ = detail::new_large_array<std::atomic<std::uint8_t>>(cell_count_);
     if constexpr (V) {
       init_parts();
     } else {
-      state_.reset(new std::uint32_t[cell_count_]);
-      head_.reset(new std::uint32_t[cell_count_]);
+      state_ = detail::new_large_array<std::uint32_t>(cell_count_);
+      head_ = detail::new_large_array<std::uint32_t>(cell_count_);
       run_workers([&](Worker& w, unsigned slab) {
         const auto [begin, end] = slab_range(slab);
         for (std::int64_t c = begin; c < end; ++c) {
