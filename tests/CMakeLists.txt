@@ -24,9 +24,10 @@ add_executable(pdsgen_tests
   test_sampler_model.cpp
   test_cell_parts.cpp
   test_plain_exp.cpp
+  test_chunked_store.cpp
 )
 # The core's own units (cover_geometry.h, packed_cover.h, box_mask.h, cell_parts.h, plain_exp.h,
-# sampler_model.h) by name, from its source folder.
+# sampler_model.h, chunked_store.h) by name, from its source folder.
 target_include_directories(pdsgen_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(pdsgen_tests PRIVATE pdsgen::core_internal pdsgen_test_reference Catch2::Catch2
                                            pdsgen_flags)

@@ -103,6 +103,20 @@ TEST_CASE("every thread count gives the same bytes", "[sampler][threads]") {
   }
 }
 
+TEST_CASE("a box whose point blocks come in groups gives the same bytes on 2 threads",
+          "[sampler][threads]") {
+  // 1000 x 1000 at R = 1 bounds its points at 1.28 M (1 247 blocks of 1 024), more than 16
+  // groups of 73 blocks (Sampler::point_group): the workers take their blocks from shared groups.
+  SamplerParams p = make(2, {1000, 1000, 0}, Boundary::periodic, 12);
+  p.threads = 1;
+  const PointSet serial = pdsgen::sample(p);
+  REQUIRE(serial.size() > 600000);
+  p.threads = 2;
+  const PointSet threaded = pdsgen::sample(p);
+  CHECK(same_bytes(threaded.positions, serial.positions));
+  CHECK(same_bytes(threaded.times, serial.times));
+}
+
 TEST_CASE("large boxes use the threads asked for, small ones fewer", "[sampler][threads]") {
   SamplerParams p = make(2, {160, 120, 0}, Boundary::periodic, 1);
   p.threads = 4;

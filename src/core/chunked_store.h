@@ -4,10 +4,16 @@
 // thread fills.
 #pragma once
 
+#include <algorithm>
 #include <cassert>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
+#include <new>
 #include <vector>
+
+#include "huge_pages.h"
 
 namespace pdsgen::detail {
 
@@ -16,10 +22,12 @@ namespace pdsgen::detail {
 template <typename T>
 class ChunkedStore {
  public:
-  // chunk_bits: log2 of the elements per chunk; max_chunks: the table's size.
-  ChunkedStore(int chunk_bits, std::uint64_t max_chunks)
-      : chunk_bits_(chunk_bits), table_(static_cast<std::size_t>(max_chunks)) {
-    assert(chunk_bits >= 0 && chunk_bits < 32);
+  // chunk_bits: log2 of the elements per chunk; max_chunks: the table's size; group: chunks
+  // allocated together, in one huge page (kHugePageBytes, aligned) when group > 1.
+  ChunkedStore(int chunk_bits, std::uint64_t max_chunks, std::size_t group = 1)
+      : chunk_bits_(chunk_bits), group_(group), table_(static_cast<std::size_t>(max_chunks)) {
+    assert(chunk_bits >= 0 && chunk_bits < 32 && group >= 1);
+    assert(group == 1 || group * chunk_size() * sizeof(T) <= kHugePageBytes);
   }
   ~ChunkedStore() { clear(); }
   ChunkedStore(const ChunkedStore&) = delete;
@@ -34,7 +42,7 @@ class ChunkedStore {
     if (used_ == table_.size()) return kFull;
     const std::uint64_t first = static_cast<std::uint64_t>(used_) << chunk_bits_;
     if (first + chunk_size() >= kFull) return kFull;
-    table_[used_] = new T[chunk_size()];
+    table_[used_] = used_ % group_ == 0 ? allocate(used_) : table_[used_ - 1] + chunk_size();
     ++used_;
     return static_cast<std::uint32_t>(first);
   }
@@ -51,14 +59,38 @@ class ChunkedStore {
   void clear() {
     std::lock_guard<std::mutex> lock(mutex_);
     for (std::size_t k = 0; k < used_; ++k) {
-      delete[] table_[k];
-      table_[k] = nullptr;
+      if (k % group_ == 0) release(k);
     }
+    std::fill(table_.begin(), table_.begin() + static_cast<std::ptrdiff_t>(used_), nullptr);
     used_ = 0;
   }
 
  private:
+  // The elements of the group whose first chunk is k (the last group may be cut short by the
+  // table's end).
+  std::size_t group_elements(std::size_t k) const {
+    return std::min(group_, table_.size() - k) * chunk_size();
+  }
+  T* allocate(std::size_t k) {
+    const std::size_t n = group_elements(k);
+    if (group_ == 1) return new T[n];
+    void* memory = ::operator new (kHugePageBytes, std::align_val_t{kHugePageBytes});
+    advise_huge_pages(memory, kHugePageBytes);
+    T* first = static_cast<T*>(memory);
+    std::uninitialized_default_construct_n(first, n);
+    return first;
+  }
+  void release(std::size_t k) {
+    if (group_ == 1) {
+      delete[] table_[k];
+      return;
+    }
+    std::destroy_n(table_[k], group_elements(k));
+    ::operator delete (table_[k], std::align_val_t{kHugePageBytes});
+  }
+
   const int chunk_bits_;
+  const std::size_t group_;
   std::mutex mutex_;
   std::vector<T*> table_;  // owned
   std::size_t used_ = 0;

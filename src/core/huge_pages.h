@@ -17,9 +17,11 @@ namespace pdsgen::detail {
 // the array's 2 MiB-aligned interior asks for them: at 2D 10^6 and 10^7 points this took 7 % of
 // the CPU time off and 30-60 % of the page faults. Advice only: the values are the same, and
 // where it is unsupported or refused nothing changes.
+inline constexpr std::size_t kHugePageBytes = std::size_t{1} << 21;
+
 inline void advise_huge_pages(const void* data, std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHugePage = std::uintptr_t{1} << 21;
+  constexpr std::uintptr_t kHugePage = kHugePageBytes;
   const auto first = reinterpret_cast<std::uintptr_t>(data);
   const std::uintptr_t begin = (first + kHugePage - 1) & ~(kHugePage - 1);
   const std::uintptr_t end = (first + bytes) & ~(kHugePage - 1);

@@ -167,7 +167,7 @@ class Sampler {
         // With a map, every part of every cell may hold a cover at once.
         covers_(kCoverChunkBits,
                 cover_chunks(grid_.count() << (D * detail::max_part_level(params)), threads_)),
-        points_(0, point_blocks(params, threads_)) {
+        points_(0, point_blocks(params, threads_), point_group(point_blocks(params, threads_))) {
     for (int a = 0; a < D; ++a) extent_[a] = params.extent[a];
     if constexpr (V) {
       field_.emplace(params, detail::spacing_bounds(params).r_max);
@@ -420,6 +420,16 @@ class Sampler {
     const double most =
         std::min(grown / ball_volume(D, spacing / 2) + 1, static_cast<double>(kNoPoint - 1));
     return static_cast<std::uint64_t>(most / kPointsPerBlock) + 1 + threads;
+  }
+
+  // 2D point blocks allocated together in one huge page (detail::ChunkedStore), where the box
+  // can hold many of them: a 2D visit's time goes largely to gathering points from blocks
+  // scattered over the store, and with 4 KiB pages most of those reads miss the TLB. A group's
+  // worth at most is allocated and unused, at most 1/16 of the store's bound. In 3D a visit's
+  // time goes to its cover, and groups measured no gain (10^6 points) for 2 bytes per point.
+  static std::size_t point_group(std::uint64_t blocks) {
+    const std::size_t group = detail::kHugePageBytes / sizeof(PointBlock<D, V>);
+    return D == 2 && blocks >= 16 * group ? group : 1;
   }
 
   // --- Workers ---------------------------------------------------------------------------
