@@ -424,6 +424,13 @@ int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double
     double child_lower[1 << D];
     const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
     const bool multilinear = field.multilinear_on(lo, hi);
+    if (multilinear) {
+      // The 2D case written out (bilinear_split) against the general one, bit for bit.
+      double lattice_lower[1 << D];
+      const std::pair<double, double> lattice = field.lattice_split(lo, mid, hi, lattice_lower);
+      CHECK(std::memcmp(&lattice, &got, sizeof got) == 0);
+      CHECK(std::memcmp(lattice_lower, child_lower, sizeof child_lower) == 0);
+    }
     bool face_on_centre = false;
     for (int a = 0; a < D; ++a) {
       const double u_hi = hi[a] / texel - 0.5;

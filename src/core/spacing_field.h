@@ -15,6 +15,10 @@
 #include <limits>
 #include <utility>
 
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+#include <emmintrin.h>
+#endif
+
 namespace pdsgen::detail {
 
 // The cube roots of x[0..N) > 0 (finite) from + - * / only, within a few ulp (tested against
@@ -252,6 +256,12 @@ class SpacingField {
   std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
                                          double* child_lower) const;
 
+  // split_bounds() where the map is multilinear on the parent (multilinear_on): the values at
+  // the 3^D lattice of lo, mid and hi, one axis at a time (lattice_extremes), and each box's
+  // extremes from them. Public so that the tests can compare bilinear_split() with it.
+  std::pair<double, double> lattice_split(const double* lo, const double* mid, const double* hi,
+                                          double* child_lower) const;
+
   // The bounds of r from the least and the most map value over a box.
   std::pair<double, double> radius_range(double least, double most) const {
     if (density_) return {to_radius(most), least > 0 ? to_radius(least) : radius_max_};
@@ -333,6 +343,163 @@ class SpacingField {
     if (density_ && !(least[kChildren] > 0)) r[kChildren + 1] = radius_max_;
     return {r[kChildren], r[kChildren + 1]};
   }
+
+ public:
+  // split_bounds() in 2D where the map is bilinear on the parent (multilinear_on(), else it
+  // returns false): lattice_split()'s values, the same doubles. The same products, sums and
+  // clamps for each lattice value, written out for 3 x 3 positions and 2 x 2 texels (with SSE2
+  // two lanes at a time, each lane as the scalar step) rather than through loops over arrays: a
+  // split calls it once, and with a map it was most of a split's cost. Three things are taken
+  // otherwise, with the same values:
+  // - lo's weight as mid's and hi's are (lattice_split takes axis_term's, which is 0 beyond the
+  //   outermost centre of a bounded map; there both texels are the edge one, and a step's clamp
+  //   gives that texel's value whatever the weights);
+  // - the minima and maxima in other orders and pairs: every value is finite (a map holds no NaN
+  //   or infinity, the weights lie in [0, 1]), and a zero's sign can only matter where
+  //   to_radius() tests value > 0, which both zeros fail;
+  // - the parent's lower bound of r as the least of its children's, the same double as
+  //   to_radius() of the largest value: r falls with the density (equals a radius map's value,
+  //   capped) and each step of to_radius() (sqrt, division, cap) is monotone.
+  bool bilinear_split(const double* lo, const double* mid, const double* hi, double* child_lower,
+                      std::pair<double, double>& parent) const {
+    static_assert(D == 2, "bilinear_split is the 2D case of lattice_split");
+    // Per axis a: u of lo, mid and hi (texel_u), the texels that lo lies between (axis_term's
+    // offsets) and the weight of the upper one at each position (f[a][k]).
+    double u[2][3], f[2][3];
+    std::size_t offset[2][2];
+    for (int a = 0; a < 2; ++a) {
+      u[a][0] = texel_u(a, lo[a]);
+      u[a][1] = texel_u(a, mid[a]);
+      u[a][2] = texel_u(a, hi[a]);
+      // multilinear_on()'s test, on the same doubles.
+      const auto next_centre = static_cast<std::int64_t>(u[a][0] + 1.0);
+      if (static_cast<std::int64_t>(u[a][2] + 1.0) != next_centre &&
+          u[a][2] != static_cast<double>(next_centre)) {
+        return false;
+      }
+      // axis_term()'s texels of lo.
+      std::int64_t i = next_centre - 1, j = next_centre;
+      if (periodic_) {
+        if (i < 0) i += n_[a];
+        if (j >= n_[a]) j -= n_[a];
+      } else if (i < 0 || j >= n_[a]) {
+        i = j = i < 0 ? 0 : n_[a] - 1;
+      }
+      offset[a][0] = static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) *
+                     stride_[a];
+      offset[a][1] = static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) *
+                     stride_[a];
+      const auto floor_lo = static_cast<double>(next_centre - 1);
+      for (int k = 0; k < 3; ++k) f[a][k] = std::min(std::max(u[a][k] - floor_lo, 0.0), 1.0);
+    }
+    double w0[2][3], w1[2][3];
+    for (int a = 0; a < 2; ++a) {
+      for (int k = 0; k < 3; ++k) {
+        w0[a][k] = 1.0 - f[a][k];
+        w1[a][k] = f[a][k];
+      }
+    }
+    const double t00 = map_.values[offset[0][0] + offset[1][0]];
+    const double t10 = map_.values[offset[0][1] + offset[1][0]];
+    const double t01 = map_.values[offset[0][0] + offset[1][1]];
+    const double t11 = map_.values[offset[0][1] + offset[1][1]];
+    double least[4], most[4];  // each child's (x bit r, y bit b: child r + 2 b)
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // (1 - t) p + t q clamped into [min(p, q), max(p, q)], lane by lane.
+    const auto lerp = [](__m128d v0, __m128d v1, __m128d p, __m128d q, __m128d low,
+                         __m128d high) {
+      const __m128d v = _mm_add_pd(_mm_mul_pd(v0, p), _mm_mul_pd(v1, q));
+      return _mm_min_pd(_mm_max_pd(v, low), high);
+    };
+    // Along x, both texel rows in the two lanes: row[i] = (y row 0, y row 1) at x position i.
+    const __m128d p = _mm_set_pd(t01, t00), q = _mm_set_pd(t11, t10);
+    const __m128d pq_low = _mm_min_pd(p, q), pq_high = _mm_max_pd(p, q);
+    __m128d row[3];
+    for (int i = 0; i < 3; ++i) {
+      row[i] = lerp(_mm_set1_pd(w0[0][i]), _mm_set1_pd(w1[0][i]), p, q, pq_low, pq_high);
+    }
+    // Along y: x positions 0 and 1 in the two lanes for each y position j (lattice points
+    // 3 j and 3 j + 1), and x position 2 at y positions 0 and 1, then 2 (points 2, 5; 8).
+    const __m128d a = _mm_unpacklo_pd(row[0], row[1]), b = _mm_unpackhi_pd(row[0], row[1]);
+    const __m128d ab_low = _mm_min_pd(a, b), ab_high = _mm_max_pd(a, b);
+    __m128d left[3];
+    for (int j = 0; j < 3; ++j) {
+      left[j] = lerp(_mm_set1_pd(w0[1][j]), _mm_set1_pd(w1[1][j]), a, b, ab_low, ab_high);
+    }
+    const __m128d c = _mm_unpacklo_pd(row[2], row[2]), d = _mm_unpackhi_pd(row[2], row[2]);
+    const __m128d cd_low = _mm_min_pd(c, d), cd_high = _mm_max_pd(c, d);
+    const __m128d right01 = lerp(_mm_loadu_pd(w0[1]), _mm_loadu_pd(w1[1]), c, d, cd_low, cd_high);
+    const __m128d right2 =
+        lerp(_mm_set1_pd(w0[1][2]), _mm_set1_pd(w1[1][2]), c, d, cd_low, cd_high);
+    // The x ranges of y position j: (points 3 j, 3 j + 1) and (3 j + 1, 3 j + 2) in two lanes.
+    const __m128d shifted[3] = {_mm_shuffle_pd(left[0], right01, 1),
+                                _mm_shuffle_pd(left[1], right01, 3),
+                                _mm_shuffle_pd(left[2], right2, 1)};
+    __m128d low[3], high[3];
+    for (int j = 0; j < 3; ++j) {
+      low[j] = _mm_min_pd(left[j], shifted[j]);
+      high[j] = _mm_max_pd(left[j], shifted[j]);
+    }
+    // Children 0, 1 (y range 0) and 2, 3 (y range 1).
+    _mm_storeu_pd(least, _mm_min_pd(low[0], low[1]));
+    _mm_storeu_pd(least + 2, _mm_min_pd(low[1], low[2]));
+    _mm_storeu_pd(most, _mm_max_pd(high[0], high[1]));
+    _mm_storeu_pd(most + 2, _mm_max_pd(high[1], high[2]));
+#else
+    const auto lerp = [](double v0, double v1, double p, double q) {
+      const double v = v0 * p + v1 * q;
+      return std::min(std::max(v, std::min(p, q)), std::max(p, q));
+    };
+    double row0[3], row1[3];
+    for (int i = 0; i < 3; ++i) {
+      row0[i] = lerp(w0[0][i], w1[0][i], t00, t10);
+      row1[i] = lerp(w0[0][i], w1[0][i], t01, t11);
+    }
+    double lattice[9];  // x position i, y position j at i + 3 j
+    for (int j = 0; j < 3; ++j) {
+      for (int i = 0; i < 3; ++i) lattice[i + 3 * j] = lerp(w0[1][j], w1[1][j], row0[i], row1[i]);
+    }
+    for (int b = 0; b < 2; ++b) {
+      for (int r = 0; r < 2; ++r) {
+        const double* l = lattice + r + 3 * b;
+        least[r + 2 * b] = std::min(std::min(l[0], l[1]), std::min(l[3], l[4]));
+        most[r + 2 * b] = std::max(std::max(l[0], l[1]), std::max(l[3], l[4]));
+      }
+    }
+#endif
+    const double parent_least = std::min(std::min(least[0], least[1]), std::min(least[2], least[3]));
+    const double parent_most = std::max(std::max(most[0], most[1]), std::max(most[2], most[3]));
+    // split_radii(): the children's lower bounds, then the parent's.
+    if (density_) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      // to_radius() two at a time: radius / sqrt(w) capped, +inf where w is 0.
+      const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+      const __m128d radius = _mm_set1_pd(radius_), cap = _mm_set1_pd(radius_max_);
+      const __m128d none = _mm_set1_pd(kNoPoint);
+      for (int k = 0; k < 4; k += 2) {
+        const __m128d w = _mm_loadu_pd(most + k);
+        const __m128d positive = _mm_cmpgt_pd(w, zero);
+        const __m128d root = _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(positive, w),
+                                                   _mm_andnot_pd(positive, one)));
+        const __m128d r = _mm_min_pd(_mm_div_pd(radius, root), cap);
+        _mm_storeu_pd(child_lower + k,
+                      _mm_or_pd(_mm_and_pd(positive, r), _mm_andnot_pd(positive, none)));
+      }
+#else
+      for (int k = 0; k < 4; ++k) child_lower[k] = to_radius(most[k]);
+#endif
+    } else {
+      for (int k = 0; k < 4; ++k) child_lower[k] = to_radius(least[k]);
+    }
+    const double r_lo =
+        std::min(std::min(child_lower[0], child_lower[1]), std::min(child_lower[2], child_lower[3]));
+    const double r_hi = density_ ? (parent_least > 0 ? to_radius(parent_least) : radius_max_)
+                                 : to_radius(parent_most);
+    parent = {r_lo, r_hi};
+    return true;
+  }
+
+ private:
 
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
   // between and their weights (1 - t, t). Points on a grid share it along each axis.
@@ -618,6 +785,50 @@ class SpacingField {
 };
 
 template <int D>
+std::pair<double, double> SpacingField<D>::lattice_split(const double* lo, const double* mid,
+                                                         const double* hi,
+                                                         double* child_lower) const {
+  constexpr int kChildren = 1 << D;
+  // The map is multilinear on the parent between the same 2^D texels, so each child's
+  // extremes lie at its 2^D corners, points of the 3^D lattice of lo, mid and hi, and the
+  // parent's are the children's together.
+  AxisTerm term[D][3];
+  for (int a = 0; a < D; ++a) {
+    term[a][0] = axis_term(a, lo[a]);
+    // mid and hi lie between the same texels, so only their weights differ (beyond the
+    // outermost centre the two texels are one, and the weights do not matter); u's floor is
+    // axis_term's, by truncation.
+    const auto floor_lo =
+        static_cast<double>(static_cast<std::int64_t>(texel_u(a, lo[a]) + 1.0) - 1);
+    for (int k = 1; k < 3; ++k) {
+      const double x = k == 1 ? mid[a] : hi[a];
+      const double f = std::min(std::max(texel_u(a, x) - floor_lo, 0.0), 1.0);
+      term[a][k] = {{term[a][0].offset[0], term[a][0].offset[1]}, {1.0 - f, f}};
+#ifndef NDEBUG
+      const AxisTerm alone = axis_term(a, x);
+      if (texel_u(a, x) == floor_lo + 1) {
+        // hi on the next centre: value_at takes that texel alone, as weight 1 does here.
+        assert(alone.offset[0] == term[a][0].offset[1] && alone.weight[1] == 0);
+      } else {
+        assert(alone.offset[0] == term[a][0].offset[0] &&
+               alone.offset[1] == term[a][0].offset[1]);
+        assert(alone.offset[0] == alone.offset[1] || alone.weight[1] == f);
+      }
+#endif
+    }
+  }
+  double least[kChildren + 1], most[kChildren + 1];
+  lattice_extremes(term, least, most);
+  least[kChildren] = kNoPoint;
+  most[kChildren] = -kNoPoint;
+  for (int b = 0; b < kChildren; ++b) {
+    least[kChildren] = std::min(least[kChildren], least[b]);
+    most[kChildren] = std::max(most[kChildren], most[b]);
+  }
+  return split_radii(least, most, child_lower);
+}
+
+template <int D>
 std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const double* mid,
                                                         const double* hi,
                                                         double* child_lower) const {
@@ -640,44 +851,11 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return bounds(lo, hi);
   };
-  if (multilinear_on(lo, hi)) {
-    // The map is multilinear on the parent between the same 2^D texels, so each child's
-    // extremes lie at its 2^D corners, points of the 3^D lattice of lo, mid and hi, and the
-    // parent's are the children's together.
-    AxisTerm term[D][3];
-    for (int a = 0; a < D; ++a) {
-      term[a][0] = axis_term(a, lo[a]);
-      // mid and hi lie between the same texels, so only their weights differ (beyond the
-      // outermost centre the two texels are one, and the weights do not matter); u's floor is
-      // axis_term's, by truncation.
-      const auto floor_lo =
-          static_cast<double>(static_cast<std::int64_t>(texel_u(a, lo[a]) + 1.0) - 1);
-      for (int k = 1; k < 3; ++k) {
-        const double x = k == 1 ? mid[a] : hi[a];
-        const double f = std::min(std::max(texel_u(a, x) - floor_lo, 0.0), 1.0);
-        term[a][k] = {{term[a][0].offset[0], term[a][0].offset[1]}, {1.0 - f, f}};
-#ifndef NDEBUG
-        const AxisTerm alone = axis_term(a, x);
-        if (texel_u(a, x) == floor_lo + 1) {
-          // hi on the next centre: value_at takes that texel alone, as weight 1 does here.
-          assert(alone.offset[0] == term[a][0].offset[1] && alone.weight[1] == 0);
-        } else {
-          assert(alone.offset[0] == term[a][0].offset[0] &&
-                 alone.offset[1] == term[a][0].offset[1]);
-          assert(alone.offset[0] == alone.offset[1] || alone.weight[1] == f);
-        }
-#endif
-      }
-    }
-    double least[kChildren + 1], most[kChildren + 1];
-    lattice_extremes(term, least, most);
-    least[kChildren] = kNoPoint;
-    most[kChildren] = -kNoPoint;
-    for (int b = 0; b < kChildren; ++b) {
-      least[kChildren] = std::min(least[kChildren], least[b]);
-      most[kChildren] = std::max(most[kChildren], most[b]);
-    }
-    return split_radii(least, most, child_lower);
+  if constexpr (D == 2) {
+    std::pair<double, double> parent;
+    if (bilinear_split(lo, mid, hi, child_lower, parent)) return parent;
+  } else if (multilinear_on(lo, hi)) {
+    return lattice_split(lo, mid, hi, child_lower);
   }
   // Some texel centre lies inside the parent. Per axis, the grid's positions in order: lo, the
   // centres inside (lo, mid), mid, the centres inside (mid, hi), hi (a centre at mid is mid
