@@ -288,6 +288,22 @@ inline void Sampler<D, V>::split(Worker& w, const SubCell& parent, const Image* 
       inside |= static_cast<std::uint32_t>(far2 < limit2) << child;
     }
   }
+  // With a map in 2D the children that join the tail are appended together (in child order,
+  // those before a child split again first): one allocation for what push_back's doubling may
+  // take two or three. Tails there are most of a run's allocations; elsewhere it measured no
+  // gain.
+  [[maybe_unused]] int joining[1 << D];
+  int joins = 0;
+  const auto append = [&] {
+    if constexpr (V && D == 2) {
+      reserve_tail(cover, static_cast<std::size_t>(joins));
+      for (int k = 0; k < joins; ++k) {
+        push_child(w, parent, joining[k], cover);
+        cover.back() = children[joining[k]];
+      }
+      joins = 0;
+    }
+  };
   for (int child = 0; child < (1 << D); ++child) {
     if ((inside >> child) & 1) continue;
     if constexpr (V) {
@@ -310,12 +326,16 @@ inline void Sampler<D, V>::split(Worker& w, const SubCell& parent, const Image* 
           s.lo[a] = parent.lo[a] + ((child >> a) & 1) * child_step(level);
         }
       }
+      append();
       split(w, s, near, near_count, budget - 1, cover);
+    } else if (V && D == 2) {
+      joining[joins++] = child;
     } else {
       push_child(w, parent, child, cover);
       if constexpr (V) cover.back() = children[child];
     }
   }
+  append();
   w.peak_subcells = std::max(w.peak_subcells, w.live_subcells);
 }
 
@@ -355,6 +375,16 @@ inline bool Sampler<D, V>::inside_two_balls(const Worker& w, const SubCell& pare
     }
   }
   return false;
+}
+
+// Room in a tail for `more` sub-cells: at least twice its capacity, as push_back's doubling
+// gives, or what they need, so that a split's children take one allocation at most and the
+// capacity never exceeds what pushing them one by one would reach.
+template <int D, bool V>
+inline void Sampler<D, V>::reserve_tail(std::vector<SubCell>& tail, std::size_t more) {
+  if (tail.size() + more > tail.capacity()) {
+    tail.reserve(std::max(2 * tail.capacity(), tail.size() + more));
+  }
 }
 
 template <int D, bool V>

@@ -680,6 +680,7 @@ class Sampler {
                         [[maybe_unused]] const SubCell& bound, const Image* near,
                         const std::uint32_t* ball_covers, std::size_t near_count);
   void push_child(Worker& w, const SubCell& parent, int child, std::vector<SubCell>& cover);
+  static void reserve_tail(std::vector<SubCell>& tail, std::size_t more);
 
   // engine_cover_slots.h: the cover slots: where covers live between visits (2D as they are, 3D
   // packed) and their pool (SAMPLER.md, "Memory").
