@@ -360,8 +360,9 @@ class SpacingField {
   // - the parent's lower bound of r as the least of its children's, the same double as
   //   to_radius() of the largest value: r falls with the density (equals a radius map's value,
   //   capped) and each step of to_radius() (sqrt, division, cap) is monotone.
-  bool bilinear_split(const double* lo, const double* mid, const double* hi, double* child_lower,
-                      std::pair<double, double>& parent) const {
+  __attribute__((always_inline)) bool bilinear_split(const double* lo, const double* mid,
+                                                     const double* hi, double* child_lower,
+                                                     std::pair<double, double>& parent) const {
     static_assert(D == 2, "bilinear_split is the 2D case of lattice_split");
     // Per axis a: u of lo, mid and hi (texel_u), the texels that lo lies between (axis_term's
     // offsets) and the weight of the upper one at each position (f[a][k]).
@@ -385,10 +386,10 @@ class SpacingField {
       } else if (i < 0 || j >= n_[a]) {
         i = j = i < 0 ? 0 : n_[a] - 1;
       }
-      offset[a][0] = static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) *
-                     stride_[a];
-      offset[a][1] = static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) *
-                     stride_[a];
+      offset[a][0] =
+          static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+      offset[a][1] =
+          static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
       const auto floor_lo = static_cast<double>(next_centre - 1);
       for (int k = 0; k < 3; ++k) f[a][k] = std::min(std::max(u[a][k] - floor_lo, 0.0), 1.0);
     }
@@ -406,8 +407,7 @@ class SpacingField {
     double least[4], most[4];  // each child's (x bit r, y bit b: child r + 2 b)
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
     // (1 - t) p + t q clamped into [min(p, q), max(p, q)], lane by lane.
-    const auto lerp = [](__m128d v0, __m128d v1, __m128d p, __m128d q, __m128d low,
-                         __m128d high) {
+    const auto lerp = [](__m128d v0, __m128d v1, __m128d p, __m128d q, __m128d low, __m128d high) {
       const __m128d v = _mm_add_pd(_mm_mul_pd(v0, p), _mm_mul_pd(v1, q));
       return _mm_min_pd(_mm_max_pd(v, low), high);
     };
@@ -467,7 +467,8 @@ class SpacingField {
       }
     }
 #endif
-    const double parent_least = std::min(std::min(least[0], least[1]), std::min(least[2], least[3]));
+    const double parent_least =
+        std::min(std::min(least[0], least[1]), std::min(least[2], least[3]));
     const double parent_most = std::max(std::max(most[0], most[1]), std::max(most[2], most[3]));
     // split_radii(): the children's lower bounds, then the parent's.
     if (density_) {
@@ -479,8 +480,8 @@ class SpacingField {
       for (int k = 0; k < 4; k += 2) {
         const __m128d w = _mm_loadu_pd(most + k);
         const __m128d positive = _mm_cmpgt_pd(w, zero);
-        const __m128d root = _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(positive, w),
-                                                   _mm_andnot_pd(positive, one)));
+        const __m128d root =
+            _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(positive, w), _mm_andnot_pd(positive, one)));
         const __m128d r = _mm_min_pd(_mm_div_pd(radius, root), cap);
         _mm_storeu_pd(child_lower + k,
                       _mm_or_pd(_mm_and_pd(positive, r), _mm_andnot_pd(positive, none)));
@@ -491,8 +492,8 @@ class SpacingField {
     } else {
       for (int k = 0; k < 4; ++k) child_lower[k] = to_radius(least[k]);
     }
-    const double r_lo =
-        std::min(std::min(child_lower[0], child_lower[1]), std::min(child_lower[2], child_lower[3]));
+    const double r_lo = std::min(std::min(child_lower[0], child_lower[1]),
+                                 std::min(child_lower[2], child_lower[3]));
     const double r_hi = density_ ? (parent_least > 0 ? to_radius(parent_least) : radius_max_)
                                  : to_radius(parent_most);
     parent = {r_lo, r_hi};
@@ -500,7 +501,6 @@ class SpacingField {
   }
 
  private:
-
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
   // between and their weights (1 - t, t). Points on a grid share it along each axis.
   struct AxisTerm {
@@ -724,7 +724,9 @@ class SpacingField {
   // By a product rather than a division, which the interpolation at every dart waits for; every
   // use takes this same double, so the boxes and the points agree on which texels they lie
   // between.
-  double texel_u(int a, double x) const { return x * inverse_texel_[a] - 0.5; }
+  double texel_u(int a, double x) const {
+    return x * inverse_texel_[a] - 0.5;
+  }
 
   // The texel centres strictly inside (u_lo, u_hi) (texel units less one half), as a
   // first index and a count (the count is -1 where u_lo == u_hi is a centre: bounds() then
@@ -785,9 +787,9 @@ class SpacingField {
 };
 
 template <int D>
-std::pair<double, double> SpacingField<D>::lattice_split(const double* lo, const double* mid,
-                                                         const double* hi,
-                                                         double* child_lower) const {
+inline std::pair<double, double> SpacingField<D>::lattice_split(const double* lo, const double* mid,
+                                                                const double* hi,
+                                                                double* child_lower) const {
   constexpr int kChildren = 1 << D;
   // The map is multilinear on the parent between the same 2^D texels, so each child's
   // extremes lie at its 2^D corners, points of the 3^D lattice of lo, mid and hi, and the
@@ -810,8 +812,7 @@ std::pair<double, double> SpacingField<D>::lattice_split(const double* lo, const
         // hi on the next centre: value_at takes that texel alone, as weight 1 does here.
         assert(alone.offset[0] == term[a][0].offset[1] && alone.weight[1] == 0);
       } else {
-        assert(alone.offset[0] == term[a][0].offset[0] &&
-               alone.offset[1] == term[a][0].offset[1]);
+        assert(alone.offset[0] == term[a][0].offset[0] && alone.offset[1] == term[a][0].offset[1]);
         assert(alone.offset[0] == alone.offset[1] || alone.weight[1] == f);
       }
 #endif
