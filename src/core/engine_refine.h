@@ -297,10 +297,9 @@ inline void Sampler<D, V>::split(Worker& w, const SubCell& parent, const Image* 
   const auto append = [&] {
     if constexpr (V && D == 2) {
       reserve_tail(cover, static_cast<std::size_t>(joins));
-      for (int k = 0; k < joins; ++k) {
-        push_child(w, parent, joining[k], cover);
-        cover.back() = children[joining[k]];
-      }
+      // The children as made above, with their bounds (push_child() would make them again).
+      for (int k = 0; k < joins; ++k) cover.push_back(children[joining[k]]);
+      w.live_subcells += static_cast<std::uint64_t>(joins);
       joins = 0;
     }
   };
