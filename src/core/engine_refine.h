@@ -290,8 +290,8 @@ inline void Sampler<D, V>::split(Worker& w, const SubCell& parent, const Image* 
   }
   // With a map in 2D the children that join the tail are appended together (in child order,
   // those before a child split again first): one allocation for what push_back's doubling may
-  // take two or three. Tails there are most of a run's allocations; elsewhere it measured no
-  // gain.
+  // take two or three. Without a map and in 3D (one working tail per worker) it measured a
+  // few more instructions and saved nothing.
   [[maybe_unused]] int joining[1 << D];
   int joins = 0;
   const auto append = [&] {

@@ -349,8 +349,8 @@ class SpacingField {
   // returns false): lattice_split()'s values, the same doubles. The same products, sums and
   // clamps for each lattice value, written out for 3 x 3 positions and 2 x 2 texels (with SSE2
   // two lanes at a time, each lane as the scalar step) rather than through loops over arrays: a
-  // split calls it once, and with a map it was most of a split's cost. Three things are taken
-  // otherwise, with the same values:
+  // split calls it once, and with a map it was a large part of a split's cost. Three things are
+  // taken otherwise, with the same values:
   // - lo's weight as mid's and hi's are (lattice_split takes axis_term's, which is 0 beyond the
   //   outermost centre of a bounded map; there both texels are the edge one, and a step's clamp
   //   gives that texel's value whatever the weights);
