@@ -40,7 +40,7 @@ template <int D, bool V>
 inline void Sampler<D, V>::init_parts() {
   // Each cell's bounds of r, while the parts are made.
   std::unique_ptr<std::pair<double, double>[]> cell_r(new std::pair<double, double>[cell_count_]);
-  part_level_.reset(new std::uint8_t[cell_count_]);
+  part_level_ = detail::new_large_array<std::uint8_t>(cell_count_);
   run_workers([&](Worker& w, unsigned slab) {
     const auto [begin, end] = slab_range(slab);
     for (std::int64_t c = begin; c < end; ++c) {
@@ -52,7 +52,7 @@ inline void Sampler<D, V>::init_parts() {
                             : std::min(detail::part_level(D, side_min_, r_lo), part_level_max_));
     }
   });
-  first_part_.reset(new std::uint32_t[cell_count_]);
+  first_part_ = detail::new_large_array<std::uint32_t>(cell_count_);
   std::uint64_t parts = 0;
   for (std::uint64_t c = 0; c < cell_count_; ++c) {
     first_part_[c] = static_cast<std::uint32_t>(parts);
@@ -62,12 +62,12 @@ inline void Sampler<D, V>::init_parts() {
       throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 parts of cells");
     }
   }
-  part_time_.reset(new double[parts]);
-  state_.reset(new std::uint32_t[parts]);
-  head_.reset(new std::uint32_t[parts]);
-  part_r_.reset(new std::pair<double, double>[parts]);
-  occupied_.reset(new std::uint64_t[cell_count_]);
-  cell_rmax_.reset(new float[cell_count_]);
+  part_time_ = detail::new_large_array<double>(parts);
+  state_ = detail::new_large_array<std::uint32_t>(parts);
+  head_ = detail::new_large_array<std::uint32_t>(parts);
+  part_r_ = detail::new_large_array<std::pair<double, double>>(parts);
+  occupied_ = detail::new_large_array<std::uint64_t>(cell_count_);
+  cell_rmax_ = detail::new_large_array<float>(cell_count_);
   run_workers([&](Worker& w, unsigned slab) {
     const auto [begin, end] = slab_range(slab);
     for (std::int64_t c = begin; c < end; ++c) {
