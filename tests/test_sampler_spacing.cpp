@@ -424,10 +424,22 @@ int check_split_bounds(Boundary boundary, SpacingKind kind, double texel, double
     double child_lower[1 << D];
     const std::pair<double, double> got = field.split_bounds(lo, mid, hi, child_lower);
     const bool multilinear = field.multilinear_on(lo, hi);
+    // The case written out (bilinear_split, trilinear_split) takes exactly the multilinear
+    // boxes, and gives the general one's doubles (split_bounds() takes it first).
+    double written_lower[1 << D];
+    std::pair<double, double> written;
+    bool taken;
+    if constexpr (D == 2) {
+      taken = field.bilinear_split(lo, mid, hi, written_lower, written);
+    } else {
+      taken = field.trilinear_split(lo, mid, hi, written_lower, written);
+    }
+    CHECK(taken == multilinear);
     if (multilinear) {
-      // The 2D case written out (bilinear_split) against the general one, bit for bit.
       double lattice_lower[1 << D];
       const std::pair<double, double> lattice = field.lattice_split(lo, mid, hi, lattice_lower);
+      CHECK(std::memcmp(&lattice, &written, sizeof written) == 0);
+      CHECK(std::memcmp(lattice_lower, written_lower, sizeof written_lower) == 0);
       CHECK(std::memcmp(&lattice, &got, sizeof got) == 0);
       CHECK(std::memcmp(lattice_lower, child_lower, sizeof child_lower) == 0);
     }

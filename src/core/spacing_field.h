@@ -500,6 +500,177 @@ class SpacingField {
     return true;
   }
 
+  // split_bounds() in 3D where the map is trilinear on the parent (multilinear_on(), else it
+  // returns false): lattice_split()'s values, the same doubles, written out as bilinear_split()
+  // is in 2D (its comment says why the weights, the orders of the minima and maxima and the
+  // parent's lower bound may be taken otherwise). Lanes, with SSE2: along x the two texel
+  // slices along z at x position 2, and x positions 0 and 1 (one texel, two weights) for each
+  // texel row; along y and z x positions 0 and 1 together, and apart from them x position 2's
+  // values in pairs. The cube roots (3D density) are 9, not split_radii()'s 10: the parent's
+  // lower bound is r of the child whose largest value is the parent's (the same double in, the
+  // same root out; plain_cbrt_n() is not proven monotone, so not the least of the children's r).
+  __attribute__((always_inline)) bool trilinear_split(const double* lo, const double* mid,
+                                                      const double* hi, double* child_lower,
+                                                      std::pair<double, double>& parent) const {
+    static_assert(D == 3, "trilinear_split is the 3D case of lattice_split");
+    // As bilinear_split(): per axis the texels that lo lies between and the weights.
+    double w0[3][3], w1[3][3];
+    std::size_t offset[3][2];
+    for (int a = 0; a < 3; ++a) {
+      const double u[3] = {texel_u(a, lo[a]), texel_u(a, mid[a]), texel_u(a, hi[a])};
+      const auto next_centre = static_cast<std::int64_t>(u[0] + 1.0);
+      if (static_cast<std::int64_t>(u[2] + 1.0) != next_centre &&
+          u[2] != static_cast<double>(next_centre)) {
+        return false;
+      }
+      std::int64_t i = next_centre - 1, j = next_centre;
+      if (periodic_) {
+        if (i < 0) i += n_[a];
+        if (j >= n_[a]) j -= n_[a];
+      } else if (i < 0 || j >= n_[a]) {
+        i = j = i < 0 ? 0 : n_[a] - 1;
+      }
+      offset[a][0] =
+          static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+      offset[a][1] =
+          static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+      const auto floor_lo = static_cast<double>(next_centre - 1);
+      for (int k = 0; k < 3; ++k) {
+        const double f = std::min(std::max(u[k] - floor_lo, 0.0), 1.0);
+        w0[a][k] = 1.0 - f;
+        w1[a][k] = f;
+      }
+    }
+    double t[2][2][2];  // texel (x, y, z), z fastest
+    for (int x = 0; x < 2; ++x) {
+      for (int y = 0; y < 2; ++y) {
+        for (int z = 0; z < 2; ++z) {
+          t[x][y][z] = map_.values[offset[0][x] + offset[1][y] + offset[2][z]];
+        }
+      }
+    }
+    double least[8], most[8];  // each child's (x, y, z bits r, s, b: child r + 2 s + 4 b)
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // (1 - t) p + t q clamped into [min(p, q), max(p, q)], lane by lane.
+    const auto lerp = [](__m128d v0, __m128d v1, __m128d p, __m128d q) {
+      const __m128d v = _mm_add_pd(_mm_mul_pd(v0, p), _mm_mul_pd(v1, q));
+      return _mm_min_pd(_mm_max_pd(v, _mm_min_pd(p, q)), _mm_max_pd(p, q));
+    };
+    const auto at = [](const double(*w)[3], int a, int k) { return _mm_set1_pd(w[a][k]); };
+    // Along x: x01[y][z] = x positions (0, 1) of texel row (y, z); x2[y] = x position 2 of the
+    // texel rows (y, z = 0) and (y, z = 1).
+    const __m128d w0_x01 = _mm_loadu_pd(w0[0]), w1_x01 = _mm_loadu_pd(w1[0]);
+    __m128d x01[2][2], x2[2];
+    for (int y = 0; y < 2; ++y) {
+      for (int z = 0; z < 2; ++z) {
+        x01[y][z] = lerp(w0_x01, w1_x01, _mm_set1_pd(t[0][y][z]), _mm_set1_pd(t[1][y][z]));
+      }
+      x2[y] = lerp(at(w0, 0, 2), at(w1, 0, 2), _mm_loadu_pd(t[0][y]), _mm_loadu_pd(t[1][y]));
+    }
+    // Along y, at y position j: y01[j][z] (x positions 0, 1 of texel slice z), y2[j] (x position
+    // 2, texel slices 0 and 1).
+    __m128d y01[3][2], y2[3];
+    for (int j = 0; j < 3; ++j) {
+      for (int z = 0; z < 2; ++z) {
+        y01[j][z] = lerp(at(w0, 1, j), at(w1, 1, j), x01[0][z], x01[1][z]);
+      }
+      y2[j] = lerp(at(w0, 1, j), at(w1, 1, j), x2[0], x2[1]);
+    }
+    // Along z, at z position k: left[j][k] = lattice points (0, j, k) and (1, j, k); right01[k]
+    // = (2, 0, k) and (2, 1, k); right2 = (2, 2, 0) and (2, 2, 1), right22 (2, 2, 2) in both.
+    __m128d left[3][3], right01[3];
+    const __m128d p01 = _mm_unpacklo_pd(y2[0], y2[1]), q01 = _mm_unpackhi_pd(y2[0], y2[1]);
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        left[j][k] = lerp(at(w0, 2, k), at(w1, 2, k), y01[j][0], y01[j][1]);
+      }
+      right01[k] = lerp(at(w0, 2, k), at(w1, 2, k), p01, q01);
+    }
+    const __m128d p2 = _mm_unpacklo_pd(y2[2], y2[2]), q2 = _mm_unpackhi_pd(y2[2], y2[2]);
+    const __m128d right2 = lerp(_mm_loadu_pd(w0[2]), _mm_loadu_pd(w1[2]), p2, q2);
+    const __m128d right22 = lerp(at(w0, 2, 2), at(w1, 2, 2), p2, q2);
+    // The x ranges at (j, k): points (0, 1) and (1, 2) in two lanes, then the y ranges, then z.
+    const __m128d shifted[3][3] = {
+        {_mm_shuffle_pd(left[0][0], right01[0], 1), _mm_shuffle_pd(left[0][1], right01[1], 1),
+         _mm_shuffle_pd(left[0][2], right01[2], 1)},
+        {_mm_shuffle_pd(left[1][0], right01[0], 3), _mm_shuffle_pd(left[1][1], right01[1], 3),
+         _mm_shuffle_pd(left[1][2], right01[2], 3)},
+        {_mm_shuffle_pd(left[2][0], right2, 1), _mm_shuffle_pd(left[2][1], right2, 3),
+         _mm_shuffle_pd(left[2][2], right22, 1)}};
+    __m128d low[3][3], high[3][3];
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) {
+        low[j][k] = _mm_min_pd(left[j][k], shifted[j][k]);
+        high[j][k] = _mm_max_pd(left[j][k], shifted[j][k]);
+      }
+    }
+    for (int s = 0; s < 2; ++s) {
+      __m128d low_y[3], high_y[3];
+      for (int k = 0; k < 3; ++k) {
+        low_y[k] = _mm_min_pd(low[s][k], low[s + 1][k]);
+        high_y[k] = _mm_max_pd(high[s][k], high[s + 1][k]);
+      }
+      for (int b = 0; b < 2; ++b) {
+        _mm_storeu_pd(least + 2 * s + 4 * b, _mm_min_pd(low_y[b], low_y[b + 1]));
+        _mm_storeu_pd(most + 2 * s + 4 * b, _mm_max_pd(high_y[b], high_y[b + 1]));
+      }
+    }
+#else
+    const auto lerp = [](double v0, double v1, double p, double q) {
+      const double v = v0 * p + v1 * q;
+      return std::min(std::max(v, std::min(p, q)), std::max(p, q));
+    };
+    double x[2][2][3], y[2][3][3], lattice[3][3][3];  // by texel or position, x fastest
+    for (int z = 0; z < 2; ++z) {
+      for (int s = 0; s < 2; ++s) {
+        for (int i = 0; i < 3; ++i) x[z][s][i] = lerp(w0[0][i], w1[0][i], t[0][s][z], t[1][s][z]);
+      }
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) y[z][j][i] = lerp(w0[1][j], w1[1][j], x[z][0][i], x[z][1][i]);
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) {
+          lattice[k][j][i] = lerp(w0[2][k], w1[2][k], y[0][j][i], y[1][j][i]);
+        }
+      }
+    }
+    for (int c = 0; c < 8; ++c) {
+      const int r = c & 1, s = (c >> 1) & 1, b = c >> 2;
+      least[c] = kNoPoint;
+      most[c] = -kNoPoint;
+      for (int corner = 0; corner < 8; ++corner) {
+        const double v = lattice[b + (corner >> 2)][s + ((corner >> 1) & 1)][r + (corner & 1)];
+        least[c] = std::min(least[c], v);
+        most[c] = std::max(most[c], v);
+      }
+    }
+#endif
+    double parent_least = least[0], parent_most = most[0];
+    for (int c = 1; c < 8; ++c) {
+      parent_least = std::min(parent_least, least[c]);
+      parent_most = std::max(parent_most, most[c]);
+    }
+    // split_radii(): the children's lower bounds, then the parent's.
+    if (density_) {
+      double value[9], root[9];
+      for (int c = 0; c < 8; ++c) value[c] = most[c] > 0 ? most[c] : 1.0;
+      value[8] = parent_least > 0 ? parent_least : 1.0;
+      plain_cbrt_n<9>(value, root);
+      for (int c = 0; c < 8; ++c) {
+        child_lower[c] = most[c] > 0 ? std::min(radius_ / root[c], radius_max_) : kNoPoint;
+      }
+      double r_lo = child_lower[0];
+      for (int c = 1; c < 8; ++c) r_lo = most[c] == parent_most ? child_lower[c] : r_lo;
+      parent = {r_lo, parent_least > 0 ? std::min(radius_ / root[8], radius_max_) : radius_max_};
+    } else {
+      for (int c = 0; c < 8; ++c) child_lower[c] = to_radius(least[c]);
+      parent = {to_radius(parent_least), to_radius(parent_most)};
+    }
+    return true;
+  }
+
  private:
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
   // between and their weights (1 - t, t). Points on a grid share it along each axis.
@@ -852,11 +1023,11 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return bounds(lo, hi);
   };
+  std::pair<double, double> parent;
   if constexpr (D == 2) {
-    std::pair<double, double> parent;
     if (bilinear_split(lo, mid, hi, child_lower, parent)) return parent;
-  } else if (multilinear_on(lo, hi)) {
-    return lattice_split(lo, mid, hi, child_lower);
+  } else {
+    if (trilinear_split(lo, mid, hi, child_lower, parent)) return parent;
   }
   // Some texel centre lies inside the parent. Per axis, the grid's positions in order: lo, the
   // centres inside (lo, mid), mid, the centres inside (mid, hi), hi (a centre at mid is mid
