@@ -274,6 +274,26 @@ TEST_CASE("plain_cbrt agrees with the C library", "[spacing]") {
   }
 }
 
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+// The two-lane form against plain_cbrt, bit for bit: every binary exponent (the division by 3 as
+// a product, the remainders 0, 1, 2), several mantissas each, and denormals; the lanes apart.
+TEST_CASE("plain_cbrt_2 gives plain_cbrt's doubles in each lane", "[spacing]") {
+  int checked = 0;
+  for (int e = -1074; e <= 1023; ++e) {
+    for (double mantissa : {1.0, 1.25, 1.5, 1.9999999999999998, 1.3333333333333333}) {
+      const double x = std::ldexp(mantissa, e), other = std::ldexp(1.7, -e / 2);
+      if (!(x > 0) || std::isinf(x)) continue;
+      double got[2];
+      _mm_storeu_pd(got, pdsgen::detail::plain_cbrt_2(_mm_set_pd(other, x)));
+      const double want[2] = {pdsgen::detail::plain_cbrt(x), pdsgen::detail::plain_cbrt(other)};
+      CHECK(std::memcmp(got, want, sizeof got) == 0);
+      ++checked;
+    }
+  }
+  CHECK(checked > 10000);
+}
+#endif
+
 namespace {
 
 // value_at's arithmetic as one loop per point (the form SpacingField had before it shared the

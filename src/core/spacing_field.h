@@ -68,6 +68,39 @@ inline double plain_cbrt(double x) {
   return root;
 }
 
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+// plain_cbrt_n()'s steps for the two lanes of x, the same doubles: the exponent split off by
+// 64-bit shifts, and k = floor((E - 1023) / 3) for the biased exponent E as floor(E / 3) - 341
+// (1023 = 3 * 341), floor(E / 3) as (43691 E) >> 17 (exact for E < 2^16; 3 * 43691 = 2^17 + 1).
+inline __m128d plain_cbrt_2(__m128d x) {
+  const __m128d small = _mm_cmplt_pd(x, _mm_set1_pd(0x1.0p-1000));
+  const __m128d v =
+      _mm_or_pd(_mm_andnot_pd(small, x), _mm_and_pd(small, _mm_mul_pd(x, _mm_set1_pd(0x1.0p54))));
+  const __m128d scale =
+      _mm_or_pd(_mm_andnot_pd(small, _mm_set1_pd(1.0)), _mm_and_pd(small, _mm_set1_pd(0x1.0p-18)));
+  const __m128i bits = _mm_castpd_si128(v);
+  const __m128i e = _mm_srli_epi64(bits, 52);  // v > 0: no sign bit
+  const __m128i q = _mm_srli_epi64(_mm_mul_epu32(e, _mm_set1_epi32(43691)), 17);
+  // m's exponent is that of 2^(E - 3 floor(E / 3)), 2^k's k + 1023 = floor(E / 3) + 682.
+  const __m128i rest = _mm_sub_epi64(e, _mm_add_epi64(q, _mm_add_epi64(q, q)));
+  const __m128d m = _mm_castsi128_pd(
+      _mm_or_si128(_mm_and_si128(bits, _mm_set1_epi64x(0x000fffffffffffffLL)),
+                   _mm_slli_epi64(_mm_add_epi64(rest, _mm_set1_epi64x(1023)), 52)));
+  const __m128d power =
+      _mm_castsi128_pd(_mm_slli_epi64(_mm_add_epi64(q, _mm_set1_epi64x(682)), 52));
+  const auto times = [](__m128d a, double c) { return _mm_mul_pd(_mm_set1_pd(c), a); };
+  __m128d y = _mm_add_pd(times(m, -0.0003469858062649879), _mm_set1_pd(0.007965309291829058));
+  y = _mm_sub_pd(_mm_mul_pd(y, m), _mm_set1_pd(0.07332150805410322));
+  y = _mm_add_pd(_mm_mul_pd(y, m), _mm_set1_pd(0.42290942187970626));
+  y = _mm_add_pd(_mm_mul_pd(y, m), _mm_set1_pd(0.6481279101803055));
+  for (int i = 0; i < 3; ++i) {
+    const __m128d cube = _mm_mul_pd(_mm_mul_pd(y, y), y);
+    y = _mm_sub_pd(y, _mm_div_pd(_mm_sub_pd(cube, m), _mm_mul_pd(times(y, 3.0), y)));
+  }
+  return _mm_mul_pd(_mm_mul_pd(y, power), scale);
+}
+#endif
+
 // r from a density value w > 0: radius / w^(1/d), capped at radius_max.
 inline double density_radius(int dimension, double radius, double radius_max, double w) {
   const double root = dimension == 2 ? std::sqrt(w) : plain_cbrt(w);
@@ -654,16 +687,35 @@ class SpacingField {
     }
     // split_radii(): the children's lower bounds, then the parent's.
     if (density_) {
+      const double x = parent_least > 0 ? parent_least : 1.0;
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      // to_radius() two at a time: radius / cbrt(w) capped, +inf where w is 0.
+      const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
+      const __m128d radius = _mm_set1_pd(radius_), cap = _mm_set1_pd(radius_max_);
+      const __m128d none = _mm_set1_pd(kNoPoint);
+      for (int c = 0; c < 8; c += 2) {
+        const __m128d w = _mm_loadu_pd(most + c);
+        const __m128d positive = _mm_cmpgt_pd(w, zero);
+        const __m128d root =
+            plain_cbrt_2(_mm_or_pd(_mm_and_pd(positive, w), _mm_andnot_pd(positive, one)));
+        const __m128d r = _mm_min_pd(_mm_div_pd(radius, root), cap);
+        _mm_storeu_pd(child_lower + c,
+                      _mm_or_pd(_mm_and_pd(positive, r), _mm_andnot_pd(positive, none)));
+      }
+      const double root_least = _mm_cvtsd_f64(plain_cbrt_2(_mm_set1_pd(x)));
+#else
       double value[9], root[9];
       for (int c = 0; c < 8; ++c) value[c] = most[c] > 0 ? most[c] : 1.0;
-      value[8] = parent_least > 0 ? parent_least : 1.0;
+      value[8] = x;
       plain_cbrt_n<9>(value, root);
       for (int c = 0; c < 8; ++c) {
         child_lower[c] = most[c] > 0 ? std::min(radius_ / root[c], radius_max_) : kNoPoint;
       }
+      const double root_least = root[8];
+#endif
       double r_lo = child_lower[0];
       for (int c = 1; c < 8; ++c) r_lo = most[c] == parent_most ? child_lower[c] : r_lo;
-      parent = {r_lo, parent_least > 0 ? std::min(radius_ / root[8], radius_max_) : radius_max_};
+      parent = {r_lo, parent_least > 0 ? std::min(radius_ / root_least, radius_max_) : radius_max_};
     } else {
       for (int c = 0; c < 8; ++c) child_lower[c] = to_radius(least[c]);
       parent = {to_radius(parent_least), to_radius(parent_most)};
