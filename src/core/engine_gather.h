@@ -60,24 +60,32 @@ inline std::size_t Sampler<D, V>::gather(Worker& w, std::int64_t m, const Index&
 // Only the parts of m and of its neighbours whose boxes reach within reach(r_hi, r_max) of the
 // part are walked, r_max the largest r of the neighbour's points (cell_rmax_): a point lies in
 // the box of the part that kept it, to the rounding of its coordinates, which the margin
-// covers; the test per point then decides as it would over every point. kCut: some cell is
-// cut into parts (else each cell is its one part, first_part_[c] == c, and the walk is plain).
+// covers; the test per point then decides as it would over every point. Of a part that keeps
+// its points by octant only the octants within reach are walked, likewise (SAMPLER.md,
+// "Parts"). kCut: some cell is cut into parts (else each cell is its one part,
+// first_part_[c] == c, and the walk is plain).
 template <int D, bool V>
 template <bool kFilter, bool kCut>
 inline std::size_t Sampler<D, V>::gather_part(Worker& w, std::int64_t m, const Index& im,
                                               double seen, std::size_t& fresh) const {
-  return sum_rule_ ? gather_part_by<kFilter, kCut, true>(w, m, im, seen, fresh)
-                   : gather_part_by<kFilter, kCut, false>(w, m, im, seen, fresh);
+  if constexpr (kCut) {
+    if (octants_) {
+      return sum_rule_ ? gather_part_by<kFilter, true, true, true>(w, m, im, seen, fresh)
+                       : gather_part_by<kFilter, true, false, true>(w, m, im, seen, fresh);
+    }
+  }
+  return sum_rule_ ? gather_part_by<kFilter, kCut, true, false>(w, m, im, seen, fresh)
+                   : gather_part_by<kFilter, kCut, false, false>(w, m, im, seen, fresh);
 }
 
-// gather_part() for one rule (kSum: `sum`), so that no point tests it.
+// gather_part() for one rule (kSum: `sum`), so that no point tests it; kOctants: some part keeps
+// its points by octant (octants_), else no cell is tested for such parts.
 template <int D, bool V>
-template <bool kFilter, bool kCut, bool kSum>
+template <bool kFilter, bool kCut, bool kSum, bool kOctants>
 inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, const Index& im,
                                                  double seen, std::size_t& fresh) const {
   const auto reach = [](double a, double b) { return rule_reach<kSum>(a, b); };
   std::size_t count = 0;
-  fresh = 0;
   Image* const images = w.images.data();
   Image* const fresh_images = w.fresh_images.data();
   PointBlock<D, V>* const* const blocks = points_.chunks();
@@ -90,14 +98,16 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
   // x and y side by side: the same sums, gaps and squares, added in the same order.
   const __m128d origin_xy = _mm_loadu_pd(origin.data()), side_xy = _mm_loadu_pd(side.data());
 #endif
+  // Counted in a local: through the reference, each point's count was stored.
+  std::size_t fresh_count = 0;
   const auto walk = [&](std::uint32_t point, const std::array<double, D>& shift, bool own)
       __attribute__((always_inline)) {
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
     const __m128d shift_xy = _mm_loadu_pd(shift.data());
 #endif
-    while (point != kNoPoint) {
-      const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
-      const std::size_t k = offset(point);
+    // The image of `point` (entry k of block b), kept when within reach; moves `point` on to
+    // the next of its list and returns whether it was kept.
+    const auto step = [&](const PointBlock<D, V>& b, std::size_t k) __attribute__((always_inline)) {
       // The image's coordinates, written to its slot below.
       double x[D];
       double gap2 = 0;
@@ -126,13 +136,61 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       image.r = ry;
       image.point = id;
       count += kept;
-      if constexpr (kFilter) {
-        // From the values, not copied from `image` (see gather()).
-        Image& copy = fresh_images[fresh];
-        for (int a = 0; a < D; ++a) copy.x[a] = x[a];
-        copy.r = ry;
-        copy.point = id;
-        fresh += kept & !own & (b.time[k] > seen);
+      return kept;
+    };
+    if constexpr (kFilter) {
+      // A list is newest first, so its points kept after `seen` come first: only those can be
+      // fresh (few, so the branch that copies one is one the predictor gets right).
+      while (!own && point != kNoPoint) {
+        const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
+        const std::size_t k = offset(point);
+        const bool later = b.time[k] > seen;
+        if (step(b, k) & later) fresh_images[fresh_count++] = images[count - 1];
+        if (!later) break;
+      }
+    }
+    while (point != kNoPoint) step(*blocks[point >> kPointBlockBits], offset(point));
+  };
+  // The parts of cell j (bits) that keep their points by octant (init_octants), placed as
+  // `shift` says; lo: the visited part's box in j's frame. As for a cell below, an octant whose
+  // box, grown by the margin, lies at least reach(r_hi, r_max) from the visited part, r_max the
+  // largest r of its points, holds no point the test keeps. Its box is the half of the part
+  // along each axis that point_list() put the point in.
+  const auto octant_walk = [&](std::int64_t j, std::uint64_t parts,
+                               const std::array<double, D>& shift, const double* lo) {
+    const std::uint32_t first = first_part_[j];
+    const int level = part_level_[j];
+    double part_side[D];
+    for (int a = 0; a < D; ++a) part_side[a] = side_[a] * kLevelSize[level];
+    for (; parts != 0; parts &= parts - 1) {
+      const std::uint32_t q = static_cast<std::uint32_t>(__builtin_ctzll(parts));
+      const std::size_t k = octant_index_[first + q];
+      const std::uint32_t* heads = &octant_head_[k << D];
+      std::uint32_t octants = octant_occupied_[k];
+      if (first + q == w.part) {
+        for (; octants != 0; octants &= octants - 1) walk(heads[__builtin_ctz(octants)], shift, true);
+        continue;
+      }
+      // Per axis, the squared gaps from the visited box to the part's lower and upper halves.
+      double gap2_half[D][2];
+      for (int a = 0; a < D; ++a) {
+        const double part_lo = static_cast<double>(detail::part_index(q, level, a)) * part_side[a];
+        const double part_mid = part_lo + 0.5 * part_side[a];
+        const double hi = lo[a] + side[a];
+        const double low = larger(larger(part_lo - hi, lo[a] - part_mid) - part_margin_[a], 0.0);
+        const double high =
+            larger(larger(part_mid - hi, lo[a] - (part_lo + part_side[a])) - part_margin_[a], 0.0);
+        gap2_half[a][0] = low * low;
+        gap2_half[a][1] = high * high;
+      }
+      const float* rmax = &octant_rmax_[k << D];
+      for (; octants != 0; octants &= octants - 1) {
+        const int o = __builtin_ctz(octants);
+        double gap2 = 0;
+        for (int a = 0; a < D; ++a) gap2 += gap2_half[a][(o >> a) & 1];
+        const double reach_o = reach(r_hi, static_cast<double>(rmax[o]));
+        if (gap2 > 0 && gap2 >= reach_o * reach_o * (1 + 1e-9)) continue;
+        walk(heads[o], shift, false);
       }
     }
   };
@@ -158,17 +216,26 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
     if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
     const std::uint32_t first = first_part_[j];
     const int level = part_level_[j];
+    // The visited part's box in j's frame.
+    double lo[D];
     // Cut once, every part of m touches the visited one: parts_near would return them all
     // (skipped in 2D only: in 3D the test measured dearer than the calls it saved).
     if (level > 1 || (level == 1 && !(D == 2 && self))) {
-      // The visited part's box in j's frame.
-      double lo[D];
       for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
       parts &= detail::parts_near<D>(level, inverse_side_, lo, side.data(), rho, part_margin_);
+    }
+    std::uint64_t by_octant = 0;
+    if constexpr (kOctants) {
+      by_octant = octant_parts_[j] & parts;
+      parts &= ~by_octant;
     }
     for (; parts != 0; parts &= parts - 1) {
       const std::uint32_t q = first + static_cast<std::uint32_t>(__builtin_ctzll(parts));
       walk(head_[q], shift, q == w.part);
+    }
+    if (kOctants && by_octant != 0) {
+      for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
+      octant_walk(j, by_octant, shift, lo);
     }
   };
   cell(m, std::array<double, D>{}, NeighbourBox{}, true);
@@ -176,6 +243,7 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       m, im,
       [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
           __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n], false); });
+  fresh = fresh_count;
   return count;
 }
 

@@ -44,6 +44,7 @@ inline PointSet Sampler<D, V>::collect() {
   part_r_.reset();
   occupied_.reset();
   cell_rmax_.reset();
+  octant_rmax_.reset();
   covers_.clear();
   const std::uint64_t total = kept_points();
   for (Worker& w : workers_) w = Worker(0);
@@ -62,15 +63,25 @@ inline PointSet Sampler<D, V>::collect() {
   for (std::uint64_t c = 0; c < cell_count_; ++c) {
     std::size_t n = 0;
     if constexpr (V) {
-      // The cell's parts, merged newest first as one list would hold them (a cell's times are
-      // distinct: each part's proposals come later than the one before, and two parts' times
-      // are equal with probability 0; a tie would still give the same order every run).
+      // The lists of the cell's parts (or of their octants), merged newest first as one list
+      // would hold them (a cell's times are distinct: each part's proposals come later than
+      // the one before, and two parts' times are equal with probability 0; a tie would still
+      // give the same order every run). A cell whose parts keep octants is cut (parts > 1).
       const std::uint32_t parts = std::uint32_t{1} << (D * part_level_[c]);
-      for (std::uint32_t q = first_part_[c]; q < first_part_[c] + parts; ++q) {
-        for (std::uint32_t p = head_[q]; p != kNoPoint; p = block(p).next[offset(p)]) {
+      const auto add = [&](std::uint32_t head) {
+        for (std::uint32_t p = head; p != kNoPoint; p = block(p).next[offset(p)]) {
           assert(n < max_per_cell_);
           cell_points[n++] = p;
         }
+      };
+      const std::uint64_t by_octant = octants_ ? octant_parts_[c] : 0;
+      for (std::uint32_t q = 0; q < parts; ++q) {
+        if (((by_octant >> q) & 1) == 0) {
+          add(head_[first_part_[c] + q]);
+          continue;
+        }
+        const std::size_t k = octant_index_[first_part_[c] + q];
+        for (std::uint32_t o = 0; o < (1u << D); ++o) add(octant_head_[(k << D) + o]);
       }
       if (parts > 1) {
         std::sort(cell_points.begin(), cell_points.begin() + static_cast<std::ptrdiff_t>(n),
@@ -99,6 +110,77 @@ inline PointSet Sampler<D, V>::collect() {
   }
   assert(time == out.times.data() + out.times.size());
   return out;
+}
+
+// With a map: which parts keep their points by octant (octant_parts_). A point of a
+// neighbouring part's octant that does not touch the visited part lies at least half a part's
+// side from it, and a gather reaches about r from its part: the octants pay only where a part
+// is several times as wide as r and holds many points, where the cut stops short (its deepest
+// level).
+template <int D, bool V>
+inline void Sampler<D, V>::init_octants() {
+  if (!cut_) return;
+  const auto by_octant = [&](std::uint64_t c, std::uint32_t q) {
+    const int level = part_level_[c];
+    return level > 0 && level == part_level_max_ &&
+           side_min_ * kLevelSize[level] >= kOctantWidth * part_r_[first_part_[c] + q].first;
+  };
+  // Counted first: a run without such parts keeps none of the arrays.
+  std::uint64_t count = 0;
+  for (std::uint64_t c = 0; c < cell_count_; ++c) {
+    for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * part_level_[c])); ++q) {
+      count += by_octant(c, q);
+    }
+  }
+  if (count == 0) return;
+  if ((count << D) >= kNoPoint) {
+    throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 octants of parts");
+  }
+  octants_ = true;
+  const std::uint64_t parts =
+      first_part_[cell_count_ - 1] + (std::uint64_t{1} << (D * part_level_[cell_count_ - 1]));
+  octant_parts_.reset(new std::uint64_t[cell_count_]);
+  octant_index_.reset(new std::uint32_t[parts]);
+  std::uint32_t k = 0;
+  for (std::uint64_t c = 0; c < cell_count_; ++c) {
+    octant_parts_[c] = 0;
+    for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * part_level_[c])); ++q) {
+      const bool octants = by_octant(c, q);
+      octant_index_[first_part_[c] + q] = octants ? k++ : kNoPoint;
+      octant_parts_[c] |= static_cast<std::uint64_t>(octants) << q;
+    }
+  }
+  octant_occupied_.reset(new std::uint8_t[count]);
+  octant_head_.reset(new std::uint32_t[count << D]);
+  octant_rmax_.reset(new float[count << D]);
+  std::fill(octant_occupied_.get(), octant_occupied_.get() + count, std::uint8_t{0});
+  std::fill(octant_head_.get(), octant_head_.get() + (count << D), kNoPoint);
+  std::fill(octant_rmax_.get(), octant_rmax_.get() + (count << D), 0.0f);
+}
+
+// The list that a point unit u (of cell m) keeps at box coordinates x, of radius rx, joins: the
+// unit's own, or when the part keeps its points by octant that of its octant (the half of the
+// part's box on each axis that x lies in; a point on the mid-plane goes above it), which this
+// marks as occupied and whose bound of r it raises to rx. The gather relies on it: a point lies
+// in its octant's box up to the rounding of its coordinates (part_margin_).
+template <int D, bool V>
+inline std::uint32_t& Sampler<D, V>::point_list(const Worker& w, std::int64_t m, std::int64_t u,
+                                                const double* x, double rx) {
+  if constexpr (V) {
+    if (octants_ && octant_index_[u] != kNoPoint) {
+      std::uint32_t octant = 0;
+      for (int a = 0; a < D; ++a) {
+        octant |= static_cast<std::uint32_t>(x[a] >= w.origin[a] + 0.5 * w.side[a]) << a;
+      }
+      const std::size_t k = octant_index_[u];
+      const std::size_t list = (k << D) + octant;
+      octant_occupied_[k] = static_cast<std::uint8_t>(octant_occupied_[k] | (1u << octant));
+      octant_rmax_[list] = std::max(octant_rmax_[list], float_above(rx));
+      return octant_head_[list];
+    }
+  }
+  (void)w, (void)m, (void)x, (void)rx;
+  return head_[u];
 }
 
 // A new point's id in worker w's block (a fresh block when it is full).

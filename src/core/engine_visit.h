@@ -276,11 +276,13 @@ inline bool Sampler<D, V>::keep(Worker& w, std::int64_t m, std::int64_t u,
   const std::size_t k = offset(point);
   for (int a = 0; a < D; ++a) b.x[k * D + a] = x[a];
   b.time[k] = unit_time(u);
-  // A unit keeps its points in time order (its list is newest first).
-  assert(head_[u] == kNoPoint || block(head_[u]).time[offset(head_[u])] < unit_time(u));
-  b.next[k] = head_[u];
-  head_[u] = point;
+  // A unit keeps its points in time order (each of its lists is newest first).
+  std::uint32_t& head = point_list(w, m, u, x.data(), rx);
+  assert(head == kNoPoint || block(head).time[offset(head)] < unit_time(u));
+  b.next[k] = head;
+  head = point;
   if constexpr (V) {
+    w.last_kept = point;
     b.r[k] = rx;
     // gather_part() relies on this: a point lies in its part's box up to the margin.
     assert([&] {
@@ -305,8 +307,9 @@ inline bool Sampler<D, V>::keep(Worker& w, std::int64_t m, std::int64_t u,
 template <int D, bool V>
 inline bool Sampler<D, V>::refine_after_keep(Worker& w, std::int64_t m, const Index& im,
                                              std::int64_t u, std::size_t& count, SplitMix64& rng) {
-  // Without a map u is m; indexed by u, the uniform 3D engine took 0.5 % more instructions.
-  const std::uint32_t point = head_[V ? u : m];
+  // Without a map u is m, and its list's head (indexed by u, the uniform 3D engine took 0.5 %
+  // more instructions); with one the point may head an octant's list (point_list()).
+  const std::uint32_t point = V ? w.last_kept : head_[m];
   const double* p = position(point);
   Image& image = w.images[count++];
   for (int a = 0; a < D; ++a) image.x[a] = p[a] - frame_origin(w, im, a);

@@ -91,6 +91,7 @@ static_assert(kEagerLevels < detail::kScratchLevels,
 // 0.5 % fewer instructions at 2 and 16) for 3 % more darts; kEagerBoxesMap2 = 5 stays the best
 // of 3, 5 and 8 with it.
 constexpr int kEagerLevelsMap2 = 0;
+using detail::kOctantWidth;
 // How often sample() calls its progress callback: every so many cells swept or initialised,
 // and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
 // of work without a new cell swept). A few thousand of either take about a millisecond.
@@ -222,6 +223,7 @@ class Sampler {
     if (concurrent_) claim_.reset(new std::atomic<std::uint8_t>[cell_count_]);
     if constexpr (V) {
       init_parts();
+      init_octants();
     } else {
       state_.reset(new std::uint32_t[cell_count_]);
       head_.reset(new std::uint32_t[cell_count_]);
@@ -375,6 +377,7 @@ class Sampler {
     double r_lo = 0;
     double r_hi = 0;
     std::uint32_t part = 0;
+    std::uint32_t last_kept = 0;  // with a map: the point keep() kept last
     std::uint32_t next_point = 0;  // the next id of the worker's block
     std::uint32_t block_end = 0;   // one past the block's last id
     std::uint64_t kept = 0;
@@ -615,6 +618,9 @@ class Sampler {
   void fill_stats(SampleStats& stats) const;
   PointSet collect();
   std::uint32_t new_point(Worker& w);
+  void init_octants();
+  std::uint32_t& point_list(const Worker& w, std::int64_t m, std::int64_t u, const double* x,
+                            double rx);
 
   // engine_parts.h: with a map: the cut of cells into parts and the bounds of r over cells, parts
   // and sub-cells (SAMPLER.md, "Variable density").
@@ -640,7 +646,7 @@ class Sampler {
   template <bool kFilter, bool kCut>
   std::size_t gather_part(Worker& w, std::int64_t m, const Index& im, double seen,
                           std::size_t& fresh) const;
-  template <bool kFilter, bool kCut, bool kSum>
+  template <bool kFilter, bool kCut, bool kSum, bool kOctants>
   std::size_t gather_part_by(Worker& w, std::int64_t m, const Index& im, double seen,
                              std::size_t& fresh) const;
   bool covers_point(const std::array<double, D>& x, double rx, const Image* images,
@@ -746,6 +752,18 @@ class Sampler {
   std::unique_ptr<std::uint32_t[]> first_part_;
   std::unique_ptr<std::uint64_t[]> occupied_;
   std::unique_ptr<float[]> cell_rmax_;
+  // With a map, the parts at least kOctantWidth times as wide as their bound of r
+  // (init_octants) keep their points in 2^D lists, one per octant (half of the part along every
+  // axis; quadrants in 2D), each with the largest r of its points, so that a gather skips the
+  // octants out of its reach. Allocated only where some part does: per cell a bit per such part,
+  // per part its index among them (or kNoPoint), and per such part k a bit per octant that holds
+  // points and its lists (octant o at k 2^D + o).
+  bool octants_ = false;
+  std::unique_ptr<std::uint64_t[]> octant_parts_;
+  std::unique_ptr<std::uint32_t[]> octant_index_;
+  std::unique_ptr<std::uint8_t[]> octant_occupied_;
+  std::unique_ptr<std::uint32_t[]> octant_head_;
+  std::unique_ptr<float[]> octant_rmax_;
   // Per unit (a cell, with a map a part): cover state, kFresh, kDone or the cover slot, and the
   // newest point or kNoPoint; with a map, per part, its next proposal time and bounds of r.
   std::unique_ptr<std::uint32_t[]> state_;

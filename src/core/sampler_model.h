@@ -106,6 +106,18 @@ inline int part_level(int dimension, double side, double r_lo) {
 }
 // The largest part level any cell of the run can have: from the map's smallest r.
 int max_part_level(const SamplerParams& p);
+// Parts of the deepest level at least this many times as wide as their bound of r keep their
+// points by octant (the engine's init_octants): only there do those lists skip enough points to
+// pay for themselves (measured at radius ratio 16 in 3D: at 2 or 3 times, more instructions
+// than none).
+constexpr double kOctantWidth = 4;
+// Whether some part of the run can keep its points by octant.
+bool octant_parts_possible(const SamplerParams& p);
+// Heap bytes per part kept by octant: a bit per octant that holds points and, per octant, the
+// head of its list and the largest r of its points (a float).
+inline std::uint64_t bytes_per_octant_part(int dimension) {
+  return 1 + (std::uint64_t{8} << dimension);
+}
 // Heap bytes per part: next proposal time, cover state, head of its list of points, its bounds
 // of r (two doubles).
 constexpr std::uint64_t kBytesPerPart = 8 + 4 + 4 + 16;

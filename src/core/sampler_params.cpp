@@ -261,15 +261,28 @@ double max_points_per_cell(const SamplerParams& p) {
   return std::min(by_volume, by_packing);
 }
 
-int max_part_level(const SamplerParams& p) {
-  if (!variable_spacing(p)) return 0;
+namespace {
+// The cells' smallest side.
+double cell_side_min(const SamplerParams& p) {
   const double r = cell_radius(p);
   double side = std::numeric_limits<double>::infinity();
   for (int a = 0; a < p.dimension; ++a) {
     side = std::min(side, p.extent[a] / cells_per_axis(p.extent[a], r));
   }
+  return side;
+}
+}  // namespace
+
+int max_part_level(const SamplerParams& p) {
+  if (!variable_spacing(p)) return 0;
   // Less a margin: a cell's lower bound of r may round a little below the map's smallest r.
-  return part_level(p.dimension, side, min_spacing(p) * (1 - 1e-9));
+  return part_level(p.dimension, cell_side_min(p), min_spacing(p) * (1 - 1e-9));
+}
+
+bool octant_parts_possible(const SamplerParams& p) {
+  const int level = max_part_level(p);
+  if (level == 0) return false;
+  return cell_side_min(p) * std::ldexp(1.0, -level) >= kOctantWidth * min_spacing(p) * (1 - 1e-9);
 }
 
 double worker_bytes(const SamplerParams& p) {
@@ -317,10 +330,15 @@ double estimated_peak_bytes(const SamplerParams& p) {
   // With a map a cell also holds its bounds of r (two doubles), the index of its first part
   // (4 bytes), its part level (1), a bit per part (8) and the largest r of its points (a float),
   // and its parts (up to 2^(d L) of them, L the run's largest part level).
+  // Where parts can keep their points by octant, a cell also holds a bit per part (8 bytes) and
+  // a part its index among those (4) and, if it is one, its octants' lists.
   const double parts = std::ldexp(1.0, p.dimension * detail::max_part_level(p));
-  const double per_cell =
+  double per_cell =
       static_cast<double>(kBytesPerCell) +
       (variable ? 16 + 17 + static_cast<double>(detail::kBytesPerPart) * parts : 0);
+  if (variable && detail::octant_parts_possible(p)) {
+    per_cell += 8 + (4 + static_cast<double>(detail::bytes_per_octant_part(p.dimension))) * parts;
+  }
   return fixed + grid_cells(p) * per_cell + saturated * per_point;
 }
 
