@@ -674,18 +674,26 @@ TEST_CASE("with a map: deterministic, the same bytes for 1, 2 and 3 threads", "[
   }
 }
 
-TEST_CASE("with cells cut into parts (radius ratio 4 to 16): the rule, maximality, any threads",
+TEST_CASE("with cells cut into parts (radius ratio 4 to 20): the rule, maximality, any threads",
           "[spacing]") {
   // Where r is small the engine cuts a cell into parts that propose on their own, and a part's
   // visit walks only the neighbouring parts within reach (SAMPLER.md, "Parts"): a point it
-  // skipped but needed would show as a violation, a part left unresolved as a hole.
+  // skipped but needed would show as a violation, a part left unresolved as a hole. At ratio
+  // 20 in 3D (one rule and boundary each: the densest case) the parts where r is least are
+  // more than 4 times as wide as r and keep their points by octant, of which a visit walks
+  // only those within reach.
   for (ConflictRule rule : rules()) {
     for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
-      for (const auto& [d, ratio, side] : {std::tuple{2, 16.0, 4.5}, std::tuple{2, 4.0, 9.0},
-                                           std::tuple{3, 8.0, 4.0}, std::tuple{3, 4.0, 5.0}}) {
+      for (const auto& [d, ratio, side] :
+           {std::tuple{2, 16.0, 4.5}, std::tuple{2, 4.0, 9.0}, std::tuple{3, 8.0, 4.0},
+            std::tuple{3, 4.0, 5.0}, std::tuple{3, 20.0, 3.0}}) {
+        if (ratio > 16 && (rule == ConflictRule::max) != (boundary == Boundary::periodic)) {
+          continue;
+        }
         const Reference ref = reference_of(base(d, boundary, side, wave_map(d, ratio), rule));
         // The cell where r is least is cut at this level.
         REQUIRE(pdsgen::detail::max_part_level(ref.p) >= (ratio > 4 ? 2 : 1));
+        REQUIRE(pdsgen::detail::octant_parts_possible(ref.p) == (ratio > 16));
         SamplerParams p = ref.p;
         p.threads = 1;
         const pdsgen::PointSet one = pdsgen::sample(p);
