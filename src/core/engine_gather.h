@@ -168,7 +168,9 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       const std::uint32_t* heads = &octant_head_[k << D];
       std::uint32_t octants = octant_occupied_[k];
       if (first + q == w.part) {
-        for (; octants != 0; octants &= octants - 1) walk(heads[__builtin_ctz(octants)], shift, true);
+        for (; octants != 0; octants &= octants - 1) {
+          walk(heads[__builtin_ctz(octants)], shift, true);
+        }
         continue;
       }
       // Per axis, the squared gaps from the visited box to the part's lower and upper halves.

@@ -377,7 +377,7 @@ class Sampler {
     double r_lo = 0;
     double r_hi = 0;
     std::uint32_t part = 0;
-    std::uint32_t last_kept = 0;  // with a map: the point keep() kept last
+    std::uint32_t last_kept = 0;   // with a map: the point keep() kept last
     std::uint32_t next_point = 0;  // the next id of the worker's block
     std::uint32_t block_end = 0;   // one past the block's last id
     std::uint64_t kept = 0;

@@ -333,9 +333,8 @@ double estimated_peak_bytes(const SamplerParams& p) {
   // Where parts can keep their points by octant, a cell also holds a bit per part (8 bytes) and
   // a part its index among those (4) and, if it is one, its octants' lists.
   const double parts = std::ldexp(1.0, p.dimension * detail::max_part_level(p));
-  double per_cell =
-      static_cast<double>(kBytesPerCell) +
-      (variable ? 16 + 17 + static_cast<double>(detail::kBytesPerPart) * parts : 0);
+  double per_cell = static_cast<double>(kBytesPerCell) +
+                    (variable ? 16 + 17 + static_cast<double>(detail::kBytesPerPart) * parts : 0);
   if (variable && detail::octant_parts_possible(p)) {
     per_cell += 8 + (4 + static_cast<double>(detail::bytes_per_octant_part(p.dimension))) * parts;
   }
