@@ -108,9 +108,9 @@ inline int part_level(int dimension, double side, double r_lo) {
 int max_part_level(const SamplerParams& p);
 // Parts of the deepest level at least this many times as wide as their bound of r keep their
 // points by octant (the engine's init_octants): only there do those lists skip enough points to
-// pay for themselves (measured at radius ratio 16 in 3D: at 2 or 3 times, more instructions
-// than none).
-constexpr double kOctantWidth = 4;
+// pay for themselves. Measured with callgrind at radius ratio 16 in 3D: 3 the best of 2.5, 3
+// and 4 at 1e5 points; at 1e4 within 0.5 % of 4, where 2 costs more than none.
+constexpr double kOctantWidth = 3;
 // Whether some part of the run can keep its points by octant.
 bool octant_parts_possible(const SamplerParams& p);
 // Heap bytes per part kept by octant: a bit per octant that holds points and, per octant, the
