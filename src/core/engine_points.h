@@ -145,8 +145,8 @@ inline void Sampler<D, V>::init_octants() {
   octants_ = true;
   const std::uint64_t parts =
       first_part_[cell_count_ - 1] + (std::uint64_t{1} << (D * part_level_[cell_count_ - 1]));
-  octant_parts_.reset(new std::uint64_t[cell_count_]);
-  octant_index_.reset(new std::uint32_t[parts]);
+  octant_parts_ = detail::new_large_array<std::uint64_t>(cell_count_);
+  octant_index_ = detail::new_large_array<std::uint32_t>(parts);
   std::uint32_t k = 0;
   for (std::uint64_t c = 0; c < cell_count_; ++c) {
     octant_parts_[c] = 0;
@@ -156,9 +156,9 @@ inline void Sampler<D, V>::init_octants() {
       octant_parts_[c] |= static_cast<std::uint64_t>(octants) << q;
     }
   }
-  octant_occupied_.reset(new std::uint8_t[count]);
-  octant_head_.reset(new std::uint32_t[count << D]);
-  octant_rmax_.reset(new float[count << D]);
+  octant_occupied_ = detail::new_large_array<std::uint8_t>(count);
+  octant_head_ = detail::new_large_array<std::uint32_t>(count << D);
+  octant_rmax_ = detail::new_large_array<float>(count << D);
   std::fill(octant_occupied_.get(), octant_occupied_.get() + count, std::uint8_t{0});
   std::fill(octant_head_.get(), octant_head_.get() + (count << D), kNoPoint);
   std::fill(octant_rmax_.get(), octant_rmax_.get() + (count << D), 0.0f);
