@@ -136,11 +136,21 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       image.r = ry;
       image.point = id;
       count += kept;
+      if constexpr (kFilter && !kOctants) {
+        // From the values, not copied from `image` (see gather()), and counted without a
+        // branch: with short lists the loop below mispredicts, 2-5 % more time at Q = 2 and 4.
+        Image& copy = fresh_images[fresh_count];
+        for (int a = 0; a < D; ++a) copy.x[a] = x[a];
+        copy.r = ry;
+        copy.point = id;
+        fresh_count += kept & !own & (b.time[k] > seen);
+      }
       return kept;
     };
-    if constexpr (kFilter) {
+    if constexpr (kFilter && kOctants) {
       // A list is newest first, so its points kept after `seen` come first: only those can be
-      // fresh (few, so the branch that copies one is one the predictor gets right).
+      // fresh (few, so the branch that copies one is one the predictor gets right; at Q = 16,
+      // where parts keep points by octant, 4 % fewer instructions).
       while (!own && point != kNoPoint) {
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
