@@ -14,9 +14,10 @@ namespace pdsgen::detail {
 // A large box's grid spans hundreds of megabytes that visits read at scattered cells: with
 // 4 KiB pages most of those reads miss the TLB, and every page faults when first touched. Where
 // the kernel grants huge pages on request (Linux, transparent_hugepage "madvise" or "always"),
-// the array's 2 MiB-aligned interior asks for them: at 2D 10^6 and 10^7 points this took 7 % of
-// the CPU time off and 30-60 % of the page faults. Advice only: the values are the same, and
-// where it is unsupported or refused nothing changes.
+// the array's 2 MiB-aligned interior asks for them: at 2D 10^6 and 10^7 points, with the point
+// blocks' groups (ChunkedStore), 8-15 % of the CPU time and 85-97 % of the page faults went
+// (README.md, Performance). Advice only: the values are the same, and where it is unsupported
+// or refused nothing changes.
 inline constexpr std::size_t kHugePageBytes = std::size_t{1} << 21;
 
 inline void advise_huge_pages(const void* data, std::size_t bytes) {
