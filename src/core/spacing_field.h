@@ -378,6 +378,39 @@ class SpacingField {
   }
 
  public:
+  // Axis a of bilinear_split() and trilinear_split(): false where a texel centre lies inside
+  // (lo, hi) (multilinear_on()'s test, on the same doubles); else the two texels that lo lies
+  // between (axis_term()'s offsets) and their weights w0[k], w1[k] at lo, mid and hi (k = 0, 1,
+  // 2).
+  __attribute__((always_inline)) bool split_axis(int a, const double* lo, const double* mid,
+                                                 const double* hi, std::size_t* offset, double* w0,
+                                                 double* w1) const {
+    const double u[3] = {texel_u(a, lo[a]), texel_u(a, mid[a]), texel_u(a, hi[a])};
+    const auto next_centre = static_cast<std::int64_t>(u[0] + 1.0);
+    if (static_cast<std::int64_t>(u[2] + 1.0) != next_centre &&
+        u[2] != static_cast<double>(next_centre)) {
+      return false;
+    }
+    std::int64_t i = next_centre - 1, j = next_centre;
+    if (periodic_) {
+      if (i < 0) i += n_[a];
+      if (j >= n_[a]) j -= n_[a];
+    } else if (i < 0 || j >= n_[a]) {
+      i = j = i < 0 ? 0 : n_[a] - 1;
+    }
+    offset[0] =
+        static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+    offset[1] =
+        static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+    const auto floor_lo = static_cast<double>(next_centre - 1);
+    for (int k = 0; k < 3; ++k) {
+      const double f = std::min(std::max(u[k] - floor_lo, 0.0), 1.0);
+      w0[k] = 1.0 - f;
+      w1[k] = f;
+    }
+    return true;
+  }
+
   // split_bounds() in 2D where the map is bilinear on the parent (multilinear_on(), else it
   // returns false): lattice_split()'s values, the same doubles. The same products, sums and
   // clamps for each lattice value, written out for 3 x 3 positions and 2 x 2 texels (with SSE2
@@ -397,41 +430,11 @@ class SpacingField {
                                                      const double* hi, double* child_lower,
                                                      std::pair<double, double>& parent) const {
     static_assert(D == 2, "bilinear_split is the 2D case of lattice_split");
-    // Per axis a: u of lo, mid and hi (texel_u), the texels that lo lies between (axis_term's
-    // offsets) and the weight of the upper one at each position (f[a][k]).
-    double u[2][3], f[2][3];
+    // Per axis a: the texels that lo lies between and the weights at lo, mid and hi.
+    double w0[2][3], w1[2][3];
     std::size_t offset[2][2];
     for (int a = 0; a < 2; ++a) {
-      u[a][0] = texel_u(a, lo[a]);
-      u[a][1] = texel_u(a, mid[a]);
-      u[a][2] = texel_u(a, hi[a]);
-      // multilinear_on()'s test, on the same doubles.
-      const auto next_centre = static_cast<std::int64_t>(u[a][0] + 1.0);
-      if (static_cast<std::int64_t>(u[a][2] + 1.0) != next_centre &&
-          u[a][2] != static_cast<double>(next_centre)) {
-        return false;
-      }
-      // axis_term()'s texels of lo.
-      std::int64_t i = next_centre - 1, j = next_centre;
-      if (periodic_) {
-        if (i < 0) i += n_[a];
-        if (j >= n_[a]) j -= n_[a];
-      } else if (i < 0 || j >= n_[a]) {
-        i = j = i < 0 ? 0 : n_[a] - 1;
-      }
-      offset[a][0] =
-          static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
-      offset[a][1] =
-          static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
-      const auto floor_lo = static_cast<double>(next_centre - 1);
-      for (int k = 0; k < 3; ++k) f[a][k] = std::min(std::max(u[a][k] - floor_lo, 0.0), 1.0);
-    }
-    double w0[2][3], w1[2][3];
-    for (int a = 0; a < 2; ++a) {
-      for (int k = 0; k < 3; ++k) {
-        w0[a][k] = 1.0 - f[a][k];
-        w1[a][k] = f[a][k];
-      }
+      if (!split_axis(a, lo, mid, hi, offset[a], w0[a], w1[a])) return false;
     }
     const double t00 = map_.values[offset[0][0] + offset[1][0]];
     const double t10 = map_.values[offset[0][1] + offset[1][0]];
@@ -550,29 +553,7 @@ class SpacingField {
     double w0[3][3], w1[3][3];
     std::size_t offset[3][2];
     for (int a = 0; a < 3; ++a) {
-      const double u[3] = {texel_u(a, lo[a]), texel_u(a, mid[a]), texel_u(a, hi[a])};
-      const auto next_centre = static_cast<std::int64_t>(u[0] + 1.0);
-      if (static_cast<std::int64_t>(u[2] + 1.0) != next_centre &&
-          u[2] != static_cast<double>(next_centre)) {
-        return false;
-      }
-      std::int64_t i = next_centre - 1, j = next_centre;
-      if (periodic_) {
-        if (i < 0) i += n_[a];
-        if (j >= n_[a]) j -= n_[a];
-      } else if (i < 0 || j >= n_[a]) {
-        i = j = i < 0 ? 0 : n_[a] - 1;
-      }
-      offset[a][0] =
-          static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
-      offset[a][1] =
-          static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
-      const auto floor_lo = static_cast<double>(next_centre - 1);
-      for (int k = 0; k < 3; ++k) {
-        const double f = std::min(std::max(u[k] - floor_lo, 0.0), 1.0);
-        w0[a][k] = 1.0 - f;
-        w1[a][k] = f;
-      }
+      if (!split_axis(a, lo, mid, hi, offset[a], w0[a], w1[a])) return false;
     }
     double t[2][2][2];  // texel (x, y, z), z fastest
     for (int x = 0; x < 2; ++x) {
