@@ -30,7 +30,9 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // covers on most of the grid, packed between visits, see README.md, Performance), of which
 // about 103 besides the grid, measured before tail sub-cells were packed in 4 to 7 bytes
 // (about 10 less since at 1e4 to 1e6 points in pdsgen_bench; the constant was kept); plus fixed
-// pools of at most 0.1 MiB (2D) and 0.12 MiB (3D). The constants below leave about 25 % above those
+// pools of at most 0.1 MiB (2D) and 0.12 MiB (3D). From about 7e5 points 2D point blocks come in
+// groups of one 2 MiB page (Sampler::point_group): at most one group partly used, 1.4 bytes per
+// point at 1e6, within the headroom. The constants below leave about 25 % above those
 // peaks; tests/test_memory_estimate.cpp checks the bound and that it stays within 2x of the peak on
 // large boxes.
 constexpr double kPeakBytesPerPoint2d = 40;        // besides the grid's kBytesPerCell per cell
