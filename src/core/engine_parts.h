@@ -128,15 +128,7 @@ inline void Sampler<D, V>::split_bounds(const Worker& w, const SubCell& parent,
     hi[a] = w.origin[a] + (parent.corner(a) + size) * w.side[a];
   }
   double child_lower[1 << D];
-  // The common case (no texel centre inside the parent) first, without split_bounds()' setup
-  // for the general one.
-  bool done;
-  if constexpr (D == 2) {
-    done = field_->bilinear_split(lo, mid, hi, child_lower, parent_bounds);
-  } else {
-    done = field_->trilinear_split(lo, mid, hi, child_lower, parent_bounds);
-  }
-  if (!done) parent_bounds = field_->split_bounds(lo, mid, hi, child_lower);
+  parent_bounds = field_->split_bounds(lo, mid, hi, child_lower);
   for (int child = 0; child < (1 << D); ++child) children[child].r_lo = child_lower[child];
 }
 

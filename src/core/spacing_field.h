@@ -284,10 +284,26 @@ class SpacingField {
   // 2^D halves (child c spans [lo, mid] on axis a where bit a of c is 0, [mid, hi] where it is
   // 1), into child_lower[c]: what bounds() gives for each box, up to a few ulp. The boxes'
   // candidate points lie on one grid per axis (lo, mid, hi and the parent's texel centres),
-  // interpolated once, one axis at a time (lattice_extremes where the map is multilinear on the
-  // parent, else interpolate_runs), and each box takes its own from it.
-  std::pair<double, double> split_bounds(const double* lo, const double* mid, const double* hi,
-                                         double* child_lower) const;
+  // interpolated once, one axis at a time (bilinear_split() or trilinear_split() where the map
+  // is multilinear on the parent, else texel_grid_split()), and each box takes its own from it.
+  // Inlined into the engine's split: the common case without a call.
+  __attribute__((always_inline)) std::pair<double, double> split_bounds(const double* lo,
+                                                                        const double* mid,
+                                                                        const double* hi,
+                                                                        double* child_lower) const {
+    std::pair<double, double> parent;
+    if constexpr (D == 2) {
+      if (bilinear_split(lo, mid, hi, child_lower, parent)) return parent;
+    } else {
+      if (trilinear_split(lo, mid, hi, child_lower, parent)) return parent;
+    }
+    return texel_grid_split(lo, mid, hi, child_lower);
+  }
+
+  // split_bounds() where some texel centre lies inside the parent (the written-out multilinear
+  // case returned false): the map over the parent's run of texels, interpolate_runs().
+  std::pair<double, double> texel_grid_split(const double* lo, const double* mid, const double* hi,
+                                             double* child_lower) const;
 
   // split_bounds() where the map is multilinear on the parent (multilinear_on): the values at
   // the 3^D lattice of lo, mid and hi, one axis at a time (lattice_extremes), and each box's
@@ -378,39 +394,6 @@ class SpacingField {
   }
 
  public:
-  // Axis a of bilinear_split() and trilinear_split(): false where a texel centre lies inside
-  // (lo, hi) (multilinear_on()'s test, on the same doubles); else the two texels that lo lies
-  // between (axis_term()'s offsets) and their weights w0[k], w1[k] at lo, mid and hi (k = 0, 1,
-  // 2).
-  __attribute__((always_inline)) bool split_axis(int a, const double* lo, const double* mid,
-                                                 const double* hi, std::size_t* offset, double* w0,
-                                                 double* w1) const {
-    const double u[3] = {texel_u(a, lo[a]), texel_u(a, mid[a]), texel_u(a, hi[a])};
-    const auto next_centre = static_cast<std::int64_t>(u[0] + 1.0);
-    if (static_cast<std::int64_t>(u[2] + 1.0) != next_centre &&
-        u[2] != static_cast<double>(next_centre)) {
-      return false;
-    }
-    std::int64_t i = next_centre - 1, j = next_centre;
-    if (periodic_) {
-      if (i < 0) i += n_[a];
-      if (j >= n_[a]) j -= n_[a];
-    } else if (i < 0 || j >= n_[a]) {
-      i = j = i < 0 ? 0 : n_[a] - 1;
-    }
-    offset[0] =
-        static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
-    offset[1] =
-        static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
-    const auto floor_lo = static_cast<double>(next_centre - 1);
-    for (int k = 0; k < 3; ++k) {
-      const double f = std::min(std::max(u[k] - floor_lo, 0.0), 1.0);
-      w0[k] = 1.0 - f;
-      w1[k] = f;
-    }
-    return true;
-  }
-
   // split_bounds() in 2D where the map is bilinear on the parent (multilinear_on(), else it
   // returns false): lattice_split()'s values, the same doubles. The same products, sums and
   // clamps for each lattice value, written out for 3 x 3 positions and 2 x 2 texels (with SSE2
@@ -509,18 +492,8 @@ class SpacingField {
     // split_radii(): the children's lower bounds, then the parent's.
     if (density_) {
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-      // to_radius() two at a time: radius / sqrt(w) capped, +inf where w is 0.
-      const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-      const __m128d radius = _mm_set1_pd(radius_), cap = _mm_set1_pd(radius_max_);
-      const __m128d none = _mm_set1_pd(kNoPoint);
       for (int k = 0; k < 4; k += 2) {
-        const __m128d w = _mm_loadu_pd(most + k);
-        const __m128d positive = _mm_cmpgt_pd(w, zero);
-        const __m128d root =
-            _mm_sqrt_pd(_mm_or_pd(_mm_and_pd(positive, w), _mm_andnot_pd(positive, one)));
-        const __m128d r = _mm_min_pd(_mm_div_pd(radius, root), cap);
-        _mm_storeu_pd(child_lower + k,
-                      _mm_or_pd(_mm_and_pd(positive, r), _mm_andnot_pd(positive, none)));
+        _mm_storeu_pd(child_lower + k, density_radius_2(_mm_loadu_pd(most + k)));
       }
 #else
       for (int k = 0; k < 4; ++k) child_lower[k] = to_radius(most[k]);
@@ -670,18 +643,8 @@ class SpacingField {
     if (density_) {
       const double x = parent_least > 0 ? parent_least : 1.0;
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-      // to_radius() two at a time: radius / cbrt(w) capped, +inf where w is 0.
-      const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0);
-      const __m128d radius = _mm_set1_pd(radius_), cap = _mm_set1_pd(radius_max_);
-      const __m128d none = _mm_set1_pd(kNoPoint);
       for (int c = 0; c < 8; c += 2) {
-        const __m128d w = _mm_loadu_pd(most + c);
-        const __m128d positive = _mm_cmpgt_pd(w, zero);
-        const __m128d root =
-            plain_cbrt_2(_mm_or_pd(_mm_and_pd(positive, w), _mm_andnot_pd(positive, one)));
-        const __m128d r = _mm_min_pd(_mm_div_pd(radius, root), cap);
-        _mm_storeu_pd(child_lower + c,
-                      _mm_or_pd(_mm_and_pd(positive, r), _mm_andnot_pd(positive, none)));
+        _mm_storeu_pd(child_lower + c, density_radius_2(_mm_loadu_pd(most + c)));
       }
       const double root_least = _mm_cvtsd_f64(plain_cbrt_2(_mm_set1_pd(x)));
 #else
@@ -705,6 +668,57 @@ class SpacingField {
   }
 
  private:
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+  // to_radius() of two density values, lane by lane: radius / w^(1/D) (sqrt, or plain_cbrt's
+  // steps in 3D) capped, +inf where w is 0.
+  __attribute__((always_inline)) __m128d density_radius_2(__m128d w) const {
+    const __m128d positive = _mm_cmpgt_pd(w, _mm_setzero_pd());
+    const __m128d safe =
+        _mm_or_pd(_mm_and_pd(positive, w), _mm_andnot_pd(positive, _mm_set1_pd(1.0)));
+    __m128d root;
+    if constexpr (D == 2) {
+      root = _mm_sqrt_pd(safe);
+    } else {
+      root = plain_cbrt_2(safe);
+    }
+    const __m128d r = _mm_min_pd(_mm_div_pd(_mm_set1_pd(radius_), root), _mm_set1_pd(radius_max_));
+    return _mm_or_pd(_mm_and_pd(positive, r), _mm_andnot_pd(positive, _mm_set1_pd(kNoPoint)));
+  }
+#endif
+
+  // Axis a of bilinear_split() and trilinear_split(): false where a texel centre lies inside
+  // (lo, hi) (multilinear_on()'s test, on the same doubles); else the two texels that lo lies
+  // between (axis_term()'s offsets) and their weights w0[k], w1[k] at lo, mid and hi (k = 0, 1,
+  // 2).
+  __attribute__((always_inline)) bool split_axis(int a, const double* lo, const double* mid,
+                                                 const double* hi, std::size_t* offset, double* w0,
+                                                 double* w1) const {
+    const double u[3] = {texel_u(a, lo[a]), texel_u(a, mid[a]), texel_u(a, hi[a])};
+    const auto next_centre = static_cast<std::int64_t>(u[0] + 1.0);
+    if (static_cast<std::int64_t>(u[2] + 1.0) != next_centre &&
+        u[2] != static_cast<double>(next_centre)) {
+      return false;
+    }
+    std::int64_t i = next_centre - 1, j = next_centre;
+    if (periodic_) {
+      if (i < 0) i += n_[a];
+      if (j >= n_[a]) j -= n_[a];
+    } else if (i < 0 || j >= n_[a]) {
+      i = j = i < 0 ? 0 : n_[a] - 1;
+    }
+    offset[0] =
+        static_cast<std::size_t>(std::min(std::max(i, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+    offset[1] =
+        static_cast<std::size_t>(std::min(std::max(j, std::int64_t{0}), n_[a] - 1)) * stride_[a];
+    const auto floor_lo = static_cast<double>(next_centre - 1);
+    for (int k = 0; k < 3; ++k) {
+      const double f = std::min(std::max(u[k] - floor_lo, 0.0), 1.0);
+      w0[k] = 1.0 - f;
+      w1[k] = f;
+    }
+    return true;
+  }
+
   // value_at's work on one axis at coordinate x: the offsets of the two texels it interpolates
   // between and their weights (1 - t, t). Points on a grid share it along each axis.
   struct AxisTerm {
@@ -1034,9 +1048,9 @@ inline std::pair<double, double> SpacingField<D>::lattice_split(const double* lo
 }
 
 template <int D>
-std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const double* mid,
-                                                        const double* hi,
-                                                        double* child_lower) const {
+std::pair<double, double> SpacingField<D>::texel_grid_split(const double* lo, const double* mid,
+                                                            const double* hi,
+                                                            double* child_lower) const {
   constexpr int kChildren = 1 << D;
   // On each axis a box spans one of three ranges: 0 [lo, mid], 1 [mid, hi], 2 [lo, hi]. Box
   // b < kChildren is child b (range (b >> a) & 1 on axis a), box kChildren the parent (range 2).
@@ -1056,12 +1070,6 @@ std::pair<double, double> SpacingField<D>::split_bounds(const double* lo, const 
     }
     return bounds(lo, hi);
   };
-  std::pair<double, double> parent;
-  if constexpr (D == 2) {
-    if (bilinear_split(lo, mid, hi, child_lower, parent)) return parent;
-  } else {
-    if (trilinear_split(lo, mid, hi, child_lower, parent)) return parent;
-  }
   // Some texel centre lies inside the parent. Per axis, the grid's positions in order: lo, the
   // centres inside (lo, mid), mid, the centres inside (mid, hi), hi (a centre at mid is mid
   // itself), so that on each axis a child's candidates are a run of them: from lo to mid, or
