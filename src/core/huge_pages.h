@@ -15,7 +15,7 @@ namespace pdsgen::detail {
 // 4 KiB pages most of those reads miss the TLB, and every page faults when first touched. Where
 // the kernel grants huge pages on request (Linux, transparent_hugepage "madvise" or "always"),
 // the array's 2 MiB-aligned interior asks for them: at 2D 10^6 and 10^7 points, with the point
-// blocks' groups (ChunkedStore), 8-15 % of the CPU time and 85-97 % of the page faults went
+// blocks' groups (ChunkedStore), 7-15 % of the CPU time and 85-97 % of the page faults went
 // (README.md, Performance). Advice only: the values are the same, and where it is unsupported
 // or refused nothing changes.
 inline constexpr std::size_t kHugePageBytes = std::size_t{1} << 21;
