@@ -195,11 +195,18 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
         gap2_half[a][0] = low * low;
         gap2_half[a][1] = high * high;
       }
+      // Every octant's sum at once, added as the test below added them: summed per occupied
+      // octant, indexed by its bits, they cost twice the instructions (1 % at Q = 16, 3D 1e4).
+      double gap2_octant[1 << D];
+      for (int o = 0; o < (1 << D); ++o) {
+        double gap2 = 0;
+        for (int a = 0; a < D; ++a) gap2 += gap2_half[a][(o >> a) & 1];
+        gap2_octant[o] = gap2;
+      }
       const float* rmax = &octant_rmax_[k << D];
       for (; octants != 0; octants &= octants - 1) {
         const int o = __builtin_ctz(octants);
-        double gap2 = 0;
-        for (int a = 0; a < D; ++a) gap2 += gap2_half[a][(o >> a) & 1];
+        const double gap2 = gap2_octant[o];
         const double reach_o = reach(r_hi, static_cast<double>(rmax[o]));
         if (gap2 > 0 && gap2 >= reach_o * reach_o * (1 + 1e-9)) continue;
         walk(heads[o], shift, false);
