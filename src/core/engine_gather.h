@@ -170,8 +170,24 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
                                const std::array<double, D>& shift, const double* lo) {
     const std::uint32_t first = first_part_[j];
     const int level = part_level_[j];
-    double part_side[D];
-    for (int a = 0; a < D; ++a) part_side[a] = side_[a] * kLevelSize[level];
+    constexpr int kMostPerAxis = 1 << (D == 2 ? detail::kMaxPartLevel2d : detail::kMaxPartLevel3d);
+    // Per axis and part index along it, the squared gaps from the visited box to the lower and
+    // upper halves of the parts of that index: once for all of j's parts, not per part (1 %
+    // fewer instructions at Q = 16, 3D 1e5).
+    double gap2_half[D][kMostPerAxis][2];
+    for (int a = 0; a < D; ++a) {
+      const double part_side = side_[a] * kLevelSize[level];
+      const double hi = lo[a] + side[a];
+      for (int i = 0; i < (1 << level); ++i) {
+        const double part_lo = static_cast<double>(i) * part_side;
+        const double part_mid = part_lo + 0.5 * part_side;
+        const double low = larger(larger(part_lo - hi, lo[a] - part_mid) - part_margin_[a], 0.0);
+        const double high =
+            larger(larger(part_mid - hi, lo[a] - (part_lo + part_side)) - part_margin_[a], 0.0);
+        gap2_half[a][i][0] = low * low;
+        gap2_half[a][i][1] = high * high;
+      }
+    }
     for (; parts != 0; parts &= parts - 1) {
       const std::uint32_t q = static_cast<std::uint32_t>(__builtin_ctzll(parts));
       const std::size_t k = octant_index_[first + q];
@@ -183,24 +199,15 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
         }
         continue;
       }
-      // Per axis, the squared gaps from the visited box to the part's lower and upper halves.
-      double gap2_half[D][2];
-      for (int a = 0; a < D; ++a) {
-        const double part_lo = static_cast<double>(detail::part_index(q, level, a)) * part_side[a];
-        const double part_mid = part_lo + 0.5 * part_side[a];
-        const double hi = lo[a] + side[a];
-        const double low = larger(larger(part_lo - hi, lo[a] - part_mid) - part_margin_[a], 0.0);
-        const double high =
-            larger(larger(part_mid - hi, lo[a] - (part_lo + part_side[a])) - part_margin_[a], 0.0);
-        gap2_half[a][0] = low * low;
-        gap2_half[a][1] = high * high;
-      }
-      // Every octant's sum at once, added as the test below added them: summed per occupied
-      // octant, indexed by its bits, they cost twice the instructions (1 % at Q = 16, 3D 1e4).
+      // Every octant's sum at once, added as the test per occupied octant added them (the same
+      // doubles): summed there, indexed by the octant's bits, they cost twice the instructions
+      // (1 % at Q = 16, 3D 1e4 and 1e5).
+      const double* gap2_axis[D];
+      for (int a = 0; a < D; ++a) gap2_axis[a] = gap2_half[a][detail::part_index(q, level, a)];
       double gap2_octant[1 << D];
       for (int o = 0; o < (1 << D); ++o) {
         double gap2 = 0;
-        for (int a = 0; a < D; ++a) gap2 += gap2_half[a][(o >> a) & 1];
+        for (int a = 0; a < D; ++a) gap2 += gap2_axis[a][(o >> a) & 1];
         gap2_octant[o] = gap2;
       }
       const float* rmax = &octant_rmax_[k << D];
