@@ -109,7 +109,10 @@ int max_part_level(const SamplerParams& p);
 // Parts of the deepest level at least this many times as wide as their bound of r keep their
 // points by octant (the engine's init_octants): only there do those lists skip enough points to
 // pay for themselves. Measured with callgrind at radius ratio 16 in 3D: 3 the best of 2.5, 3
-// and 4 at 1e5 points; at 1e4 within 0.5 % of 4, where 2 costs more than none.
+// and 4 at 1e5 points; at 1e4 within 0.5 % of 4, where 2 costs more than none. Again so with
+// the octant test's gaps taken per cell (engine_gather.h): 4 costs 13 % more at 1e5 and is
+// within 1 % at 1e4, where 2 and 2.5 cost 5-6 % more: a narrower part holds too few points
+// per octant for its lists to pay.
 constexpr double kOctantWidth = 3;
 // Whether some part of the run can keep its points by octant.
 bool octant_parts_possible(const SamplerParams& p);
