@@ -106,8 +106,11 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
     const __m128d shift_xy = _mm_loadu_pd(shift.data());
 #endif
     // The image of `point` (entry k of block b), kept when within reach; moves `point` on to
-    // the next of its list and returns whether it was kept.
-    const auto step = [&](const PointBlock<D, V>& b, std::size_t k) __attribute__((always_inline)) {
+    // the next of its list and returns whether it was kept. kCopy: false where no point can be
+    // fresh, so that no copy is written (nor the time loaded).
+    const auto step = [&](const PointBlock<D, V>& b, std::size_t k,
+                          auto copy_tag) __attribute__((always_inline)) {
+      constexpr bool kCopy = decltype(copy_tag)::value;
       // The image's coordinates, written to its slot below.
       double x[D];
       double gap2 = 0;
@@ -135,16 +138,14 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       for (int a = 0; a < D; ++a) image.x[a] = x[a];
       image.r = ry;
       image.point = id;
-      count += kept;
-      if constexpr (kFilter && !kOctants) {
-        // From the values, not copied from `image` (see gather()), and counted without a
-        // branch: with short lists the loop below mispredicts, 2-5 % more time at Q = 2 and 4.
-        Image& copy = fresh_images[fresh_count];
-        for (int a = 0; a < D; ++a) copy.x[a] = x[a];
-        copy.r = ry;
-        copy.point = id;
-        fresh_count += kept & !own & (b.time[k] > seen);
+      if constexpr (kFilter && !kOctants && kCopy) {
+        // The image's slot, copied from once the walk is done (copied now, the stores just
+        // made would stall the loads; see gather()), and counted without a branch: with short
+        // lists the loop below mispredicts, 2-5 % more time at Q = 2 and 4.
+        fresh_images[fresh_count].point = static_cast<std::uint32_t>(count);
+        fresh_count += kept & (b.time[k] > seen);
       }
+      count += kept;
       return kept;
     };
     if constexpr (kFilter && kOctants) {
@@ -155,11 +156,20 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
         const PointBlock<D, V>& b = *blocks[point >> kPointBlockBits];
         const std::size_t k = offset(point);
         const bool later = b.time[k] > seen;
-        if (step(b, k) & later) fresh_images[fresh_count++] = images[count - 1];
+        if (step(b, k, std::true_type{}) & later) fresh_images[fresh_count++] = images[count - 1];
         if (!later) break;
       }
     }
-    while (point != kNoPoint) step(*blocks[point >> kPointBlockBits], offset(point));
+    if (kFilter && !kOctants && own) {
+      // The visited part's own points are never fresh: no slot to note, no time to load.
+      while (point != kNoPoint) {
+        step(*blocks[point >> kPointBlockBits], offset(point), std::false_type{});
+      }
+    } else {
+      while (point != kNoPoint) {
+        step(*blocks[point >> kPointBlockBits], offset(point), std::true_type{});
+      }
+    }
   };
   // The parts of cell j (bits) that keep their points by octant (init_octants), placed as
   // `shift` says; lo: the visited part's box in j's frame. As for a cell below, an octant whose
@@ -269,6 +279,9 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       m, im,
       [&](std::int64_t j, const std::array<double, D>& shift, std::size_t n)
           __attribute__((always_inline)) { cell(j, shift, neighbour_boxes_[n], false); });
+  if constexpr (kFilter && !kOctants) {
+    for (std::size_t n = 0; n < fresh_count; ++n) fresh_images[n] = images[fresh_images[n].point];
+  }
   fresh = fresh_count;
   return count;
 }
