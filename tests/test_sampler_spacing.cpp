@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -615,6 +616,100 @@ TEST_CASE("bounds of a grid of boxes equal bounds() of each box", "[spacing]") {
       }
     }
   }
+}
+
+namespace {
+
+// texel_grid_split()'s fixed-size grid (3D, at most one texel centre inside the parent on each
+// axis) against its loops (interpolate_runs, run_extremes), bit for bit: dyadic boxes of a
+// cell of side `cell`, some with lo or hi moved onto a texel centre or a few ulp off it, and
+// boxes of any size and place. Returns how many boxes had one centre inside on some axis, how
+// many had one at mid, and how many had one on each axis.
+std::array<int, 3> check_fixed_grid(Boundary boundary, SpacingKind kind, double texel, double cell,
+                                    std::uint64_t seed) {
+  TestDraws draw{seed};
+  const auto next = [&] { return draw.next(); };
+  const SamplerParams p = random_map_params<3>(boundary, kind, texel, draw);
+  const pdsgen::detail::SpacingField<3> field(p, 30.0);
+  std::array<int, 3> cases = {};
+  for (int trial = 0; trial < 6000; ++trial) {
+    const int level = static_cast<int>(next() % 6);
+    const double size = std::ldexp(1.0, -level);
+    double lo[3], mid[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      const auto cells = static_cast<std::uint64_t>(p.extent[a] / cell);
+      if (next() % 4 == 0) {
+        const double width = (next() % 3 == 0 ? 2.5 : 1.1) * texel * draw.uniform();
+        lo[a] = (p.extent[a] - width) * draw.uniform();
+        mid[a] = lo[a] + 0.5 * width;
+        hi[a] = lo[a] + width;
+      } else {
+        const double origin = static_cast<double>(next() % cells) * cell;
+        const double corner = static_cast<double>(next() % (std::uint64_t{1} << level)) * size;
+        lo[a] = origin + corner * cell;
+        mid[a] = origin + (corner + 0.5 * size) * cell;
+        hi[a] = origin + (corner + size) * cell;
+      }
+      const std::uint64_t move = next() % 8;
+      if (move < 2) {
+        // lo (move 0) or hi (1) on a texel centre or a few ulp off it.
+        const auto k = static_cast<double>(next() % p.spacing->size[a]);
+        double x = (k + 0.5) * texel;
+        for (std::uint64_t steps = next() % 3; steps > 0; --steps) {
+          x = std::nextafter(x, next() % 2 == 0 ? 0.0 : 1e9);
+        }
+        const double width = hi[a] - lo[a];
+        if (move == 1) x = std::max(x - width, 0.0);
+        if (x + width <= p.extent[a]) {
+          lo[a] = x;
+          mid[a] = x + 0.5 * width;
+          hi[a] = x + width;
+        }
+      }
+    }
+    for (int a = 0; a < 3; ++a) assert(lo[a] < mid[a] && mid[a] < hi[a]);
+    int ones = 0, at_mid = 0;
+    bool small = true;
+    for (int a = 0; a < 3; ++a) {
+      // The centres strictly inside (lo, hi), as texel units count them.
+      const double u_lo = lo[a] / texel - 0.5, u_hi = hi[a] / texel - 0.5;
+      const double inside = std::ceil(u_hi) - std::floor(u_lo) - 1;
+      small = small && inside <= 1;
+      ones += inside == 1;
+      at_mid += inside == 1 && mid[a] / texel - 0.5 == std::floor(mid[a] / texel - 0.5);
+    }
+    cases[0] += small && ones > 0;
+    cases[1] += small && at_mid > 0;
+    cases[2] += small && ones == 3;
+    double fixed_lower[8], loop_lower[8];
+    const std::pair<double, double> fixed = field.texel_grid_split(lo, mid, hi, fixed_lower);
+    const std::pair<double, double> loops =
+        field.texel_grid_split(lo, mid, hi, loop_lower, false);
+    CHECK(std::memcmp(&fixed, &loops, sizeof fixed) == 0);
+    CHECK(std::memcmp(fixed_lower, loop_lower, sizeof fixed_lower) == 0);
+  }
+  return cases;
+}
+
+}  // namespace
+
+TEST_CASE("3D splits across a texel centre per axis: the fixed-size grid gives the loops' doubles",
+          "[spacing]") {
+  std::uint64_t seed = 200;
+  std::array<int, 3> cases = {};
+  for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
+    for (SpacingKind kind : {SpacingKind::density, SpacingKind::radius}) {
+      // Texels of 1 and 0.5 put centres on dyadic mid-planes (a centre at mid), 2 on faces.
+      for (double texel : {2.0, 1.0, 0.5, 1.3, 0.37}) {
+        const std::array<int, 3> got = check_fixed_grid(boundary, kind, texel, 1.0, ++seed);
+        for (int k = 0; k < 3; ++k) cases[k] += got[k];
+      }
+    }
+  }
+  // Each of the fixed grid's shapes ran: a centre inside a half, at mid, on every axis.
+  CHECK(cases[0] > 5000);
+  CHECK(cases[1] > 500);
+  CHECK(cases[2] > 200);
 }
 
 TEST_CASE("a constant density map of 1 gives the uniform run's bytes", "[spacing]") {

@@ -107,6 +107,12 @@ inline double density_radius(int dimension, double radius, double radius_max, do
   return std::min(radius / root, radius_max);
 }
 
+// fixed_grid_extremes()' sizes as a type: positions and texels per axis.
+template <int P0, int P1, int P2, int T0, int T1, int T2>
+struct FixedGrid {
+  static constexpr int p0 = P0, p1 = P1, p2 = P2, t0 = T0, t1 = T1, t2 = T2;
+};
+
 template <int D>
 class SpacingField {
  public:
@@ -301,9 +307,11 @@ class SpacingField {
   }
 
   // split_bounds() where some texel centre lies inside the parent (the written-out multilinear
-  // case returned false): the map over the parent's run of texels, interpolate_runs().
+  // case returned false): the map over the parent's run of texels, interpolate_runs(). In 3D a
+  // parent with at most one centre inside on each axis (most of them) takes fixed_grid_extremes()
+  // instead, the same doubles; fixed_sizes false takes the loops always (the tests compare them).
   std::pair<double, double> texel_grid_split(const double* lo, const double* mid, const double* hi,
-                                             double* child_lower) const;
+                                             double* child_lower, bool fixed_sizes = true) const;
 
   // split_bounds() where the map is multilinear on the parent (multilinear_on): the values at
   // the 3^D lattice of lo, mid and hi, one axis at a time (lattice_extremes), and each box's
@@ -896,6 +904,111 @@ class SpacingField {
     }
   }
 
+  // interpolate_runs() and run_extremes() in 3D for a grid of P<a> positions and T<a> texels on
+  // axis a (3 and 2 where no centre lies inside the parent, 3 and 3 where one lies at mid, 4 and
+  // 3 where one lies inside a half), sizes known when compiled so that the loops unroll. Each
+  // grid value is the same double as interpolate_runs()' (the same lerp of the same operands:
+  // grid_step()); each box's least and most are taken over the same grid values in another
+  // order, which gives the same values (bilinear_split's comment says why).
+  template <int P0, int P1, int P2, int T0, int T1, int T2>
+  void fixed_grid_extremes(const int* middle, const int (*pick)[kGridSide],
+                           const double (*weight)[kGridSide], const std::size_t (*run)[kGridSide],
+                           double* least, double* most) const {
+    static_assert(D == 3, "the 3D grid");
+    constexpr int kRow = P0 * P1;
+    double texel[T0 * T1 * T2], step0[P0 * T1 * T2], step1[kRow * T2], value[kRow * P2];
+    for (int k2 = 0; k2 < T2; ++k2) {
+      for (int k1 = 0; k1 < T1; ++k1) {
+        const std::size_t base = run[1][k1] + run[2][k2];
+        for (int k0 = 0; k0 < T0; ++k0) {
+          texel[k0 + T0 * (k1 + T1 * k2)] = map_.values[base + run[0][k0]];
+        }
+      }
+    }
+    grid_step<1, P0, T0, T1 * T2>(texel, pick[0], weight[0], step0);
+    grid_step<P0, P1, T1, T2>(step0, pick[1], weight[1], step1);
+    grid_step<kRow, P2, T2, 1>(step1, pick[2], weight[2], value);
+    // Along z, y, then x, as run_extremes(): the children's halves (0: positions up to middle,
+    // 1: from it) from the halves of the axes before, and the parent's whole range from its.
+    double low2[3][kRow], high2[3][kRow];
+    halves<P2, kRow>(value, value, middle[2], low2[0], high2[0], low2[1], high2[1]);
+    whole<P2, kRow>(value, value, low2[2], high2[2]);
+    double low1[5][P0], high1[5][P0];
+    for (int r2 = 0; r2 < 2; ++r2) {
+      halves<P1, P0>(low2[r2], high2[r2], middle[1], low1[2 * r2], high1[2 * r2], low1[2 * r2 + 1],
+                     high1[2 * r2 + 1]);
+    }
+    whole<P1, P0>(low2[2], high2[2], low1[4], high1[4]);
+    for (int r = 0; r < 4; ++r) {
+      halves<P0, 1>(low1[r], high1[r], middle[0], least + 2 * r, most + 2 * r, least + 2 * r + 1,
+                    most + 2 * r + 1);
+    }
+    whole<P0, 1>(low1[4], high1[4], least + 8, most + 8);
+  }
+  // One axis of interpolate_runs(), its sizes known when compiled: the same lerp of the same
+  // operands.
+  template <int Inner, int Count, int Texels, int Outer>
+  static void grid_step(const double* in, const int* pick, const double* weight, double* out) {
+    for (int o = 0; o < Outer; ++o) {
+      for (int i = 0; i < Count; ++i) {
+        const double w1 = weight[i], w0 = 1.0 - w1;
+        const double* low = in + Inner * (pick[i] + Texels * o);
+        const double* high = low + Inner;
+        double* to = out + Inner * (i + Count * o);
+        for (int j = 0; j < Inner; ++j) {
+          const double p = low[j], q = high[j];
+          to[j] = std::min(std::max(w0 * p + w1 * q, std::min(p, q)), std::max(p, q));
+        }
+      }
+    }
+  }
+  // The least and most over positions 0..middle (into low0, high0) and middle..P-1 (low1, high1)
+  // of P arrays of Inner values (position k at in + k Inner): prefix and suffix extremes, then
+  // the one at middle (1 <= middle <= P - 2).
+  template <int P, int Inner>
+  static void halves(const double* in_low, const double* in_high, int middle, double* low0,
+                     double* high0, double* low1, double* high1) {
+    double prefix_low[P][Inner], prefix_high[P][Inner], suffix_low[P][Inner], suffix_high[P][Inner];
+    for (int j = 0; j < Inner; ++j) {
+      prefix_low[0][j] = in_low[j];
+      prefix_high[0][j] = in_high[j];
+      suffix_low[P - 1][j] = in_low[(P - 1) * Inner + j];
+      suffix_high[P - 1][j] = in_high[(P - 1) * Inner + j];
+    }
+    for (int k = 1; k < P - 1; ++k) {
+      for (int j = 0; j < Inner; ++j) {
+        prefix_low[k][j] = std::min(prefix_low[k - 1][j], in_low[k * Inner + j]);
+        prefix_high[k][j] = std::max(prefix_high[k - 1][j], in_high[k * Inner + j]);
+      }
+    }
+    for (int k = P - 2; k >= 1; --k) {
+      for (int j = 0; j < Inner; ++j) {
+        suffix_low[k][j] = std::min(suffix_low[k + 1][j], in_low[k * Inner + j]);
+        suffix_high[k][j] = std::max(suffix_high[k + 1][j], in_high[k * Inner + j]);
+      }
+    }
+    for (int j = 0; j < Inner; ++j) {
+      low0[j] = prefix_low[middle][j];
+      high0[j] = prefix_high[middle][j];
+      low1[j] = suffix_low[middle][j];
+      high1[j] = suffix_high[middle][j];
+    }
+  }
+  // The least and most over all P positions, as halves().
+  template <int P, int Inner>
+  static void whole(const double* in_low, const double* in_high, double* low, double* high) {
+    for (int j = 0; j < Inner; ++j) {
+      low[j] = in_low[j];
+      high[j] = in_high[j];
+    }
+    for (int k = 1; k < P; ++k) {
+      for (int j = 0; j < Inner; ++j) {
+        low[j] = std::min(low[j], in_low[k * Inner + j]);
+        high[j] = std::max(high[j], in_high[k * Inner + j]);
+      }
+    }
+  }
+
   // The least and most of value[] (split_bounds' grid, axis 0 fastest) over each box: child b
   // takes on axis a the positions up to middle[a] (bit a of b is 0) or from it (1), the parent
   // (box 2^D) all of them. One axis at a time from the slowest: after axis a, an array per
@@ -1049,8 +1162,8 @@ inline std::pair<double, double> SpacingField<D>::lattice_split(const double* lo
 
 template <int D>
 std::pair<double, double> SpacingField<D>::texel_grid_split(const double* lo, const double* mid,
-                                                            const double* hi,
-                                                            double* child_lower) const {
+                                                            const double* hi, double* child_lower,
+                                                            bool fixed_sizes) const {
   constexpr int kChildren = 1 << D;
   // On each axis a box spans one of three ranges: 0 [lo, mid], 1 [mid, hi], 2 [lo, hi]. Box
   // b < kChildren is child b (range (b >> a) & 1 on axis a), box kChildren the parent (range 2).
@@ -1131,10 +1244,54 @@ std::pair<double, double> SpacingField<D>::texel_grid_split(const double* lo, co
   // A grid with many points no box takes (boxes taking different centres) costs more than the
   // boxes' own candidates.
   if (grid_points > total) return each();
-  double value[kMostGridPoints];
-  interpolate_runs(count, texels, pick, weight, run, value);
   double least[kChildren + 1], most[kChildren + 1];
-  run_extremes(count, middle, value, least, most);
+  if constexpr (D == 3) {
+    // At most one centre inside the parent on each axis: every box takes candidates (no more
+    // than 3^3 = kMostCandidates), and the grid's sizes are one of three per axis.
+    const auto shape = [&](int a) {
+      return count[a] == 3 && texels[a] == 2 ? 0 : count[a] == 3 && texels[a] == 3 ? 1
+             : count[a] == 4 && texels[a] == 3                                    ? 2
+                                                                                  : 3;
+    };
+    const int shapes = shape(0) + 4 * shape(1) + 16 * shape(2);
+    const auto fixed = [&](auto sizes) {
+      using S = decltype(sizes);
+      fixed_grid_extremes<S::p0, S::p1, S::p2, S::t0, S::t1, S::t2>(middle, pick, weight, run,
+                                                                      least, most);
+      return split_radii(least, most, child_lower);
+    };
+    bool all_take = true;
+    for (int b = 0; b <= kChildren; ++b) all_take = all_take && takes[b];
+    if (fixed_sizes && all_take) {
+      for (int a = 0; a < D; ++a) assert(middle[a] >= 1 && middle[a] <= count[a] - 2);
+      switch (shapes) {
+#define PDSGEN_FIXED_GRID(s0, s1, s2)                                                         \
+  case s0 + 4 * s1 + 16 * s2:                                                                 \
+    return fixed(FixedGrid<s0 == 2 ? 4 : 3, s1 == 2 ? 4 : 3, s2 == 2 ? 4 : 3, s0 == 0 ? 2 : 3, \
+                           s1 == 0 ? 2 : 3, s2 == 0 ? 2 : 3>{});
+#define PDSGEN_FIXED_GRID_ROW(s1, s2) \
+  PDSGEN_FIXED_GRID(0, s1, s2) PDSGEN_FIXED_GRID(1, s1, s2) PDSGEN_FIXED_GRID(2, s1, s2)
+        PDSGEN_FIXED_GRID_ROW(0, 0)
+        PDSGEN_FIXED_GRID_ROW(1, 0)
+        PDSGEN_FIXED_GRID_ROW(2, 0)
+        PDSGEN_FIXED_GRID_ROW(0, 1)
+        PDSGEN_FIXED_GRID_ROW(1, 1)
+        PDSGEN_FIXED_GRID_ROW(2, 1)
+        PDSGEN_FIXED_GRID_ROW(0, 2)
+        PDSGEN_FIXED_GRID_ROW(1, 2)
+        PDSGEN_FIXED_GRID_ROW(2, 2)
+#undef PDSGEN_FIXED_GRID_ROW
+#undef PDSGEN_FIXED_GRID
+        default:
+          break;
+      }
+    }
+  }
+  {
+    double value[kMostGridPoints];
+    interpolate_runs(count, texels, pick, weight, run, value);
+    run_extremes(count, middle, value, least, most);
+  }
   for (int b = 0; b <= kChildren; ++b) {
     if (!takes[b]) {
       least[b] = kNoPoint;
