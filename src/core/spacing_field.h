@@ -377,8 +377,9 @@ class SpacingField {
   static constexpr int kLatticePoints = D == 2 ? 9 : 27;
 
   // A split's results from each box's least and most map value (box b < 2^D child b, box 2^D
-  // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with the 3D
-  // density's cube roots taken together.
+  // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with a
+  // density's roots taken together (two lanes at a time with SSE2: density_radius_2() gives each
+  // lane the double of to_radius(), plain_cbrt_2() plain_cbrt_n()'s steps in 3D).
   std::pair<double, double> split_radii(const double* least, const double* most,
                                         double* child_lower) const {
     constexpr int kChildren = 1 << D;
@@ -386,13 +387,23 @@ class SpacingField {
     for (int b = 0; b < kChildren; ++b) value[b] = density_ ? most[b] : least[b];
     value[kChildren] = density_ ? most[kChildren] : least[kChildren];
     value[kChildren + 1] = density_ ? least[kChildren] : most[kChildren];
-    if (D == 3 && density_) {
-      double x[kChildren + 2], root[kChildren + 2];
-      for (int b = 0; b < kChildren + 2; ++b) x[b] = value[b] > 0 ? value[b] : 1.0;
-      plain_cbrt_n<kChildren + 2>(x, root);
-      for (int b = 0; b < kChildren + 2; ++b) {
-        r[b] = value[b] > 0 ? std::min(radius_ / root[b], radius_max_) : kNoPoint;
+    if (density_) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+      for (int b = 0; b < kChildren + 2; b += 2) {
+        _mm_storeu_pd(r + b, density_radius_2(_mm_loadu_pd(value + b)));
       }
+#else
+      if constexpr (D == 3) {
+        double x[kChildren + 2], root[kChildren + 2];
+        for (int b = 0; b < kChildren + 2; ++b) x[b] = value[b] > 0 ? value[b] : 1.0;
+        plain_cbrt_n<kChildren + 2>(x, root);
+        for (int b = 0; b < kChildren + 2; ++b) {
+          r[b] = value[b] > 0 ? std::min(radius_ / root[b], radius_max_) : kNoPoint;
+        }
+      } else {
+        for (int b = 0; b < kChildren + 2; ++b) r[b] = to_radius(value[b]);
+      }
+#endif
     } else {
       for (int b = 0; b < kChildren + 2; ++b) r[b] = to_radius(value[b]);
     }
@@ -909,14 +920,15 @@ class SpacingField {
   // 3 where one lies inside a half), sizes known when compiled so that the loops unroll. Each
   // grid value is the same double as interpolate_runs()' (the same lerp of the same operands:
   // grid_step()); each box's least and most are taken over the same grid values in another
-  // order, which gives the same values (bilinear_split's comment says why).
+  // order, which gives the same values (bilinear_split's comment says why). With SSE2 two x
+  // positions at a time, (0, 1) and (2, 3): a grid of 3 on x takes its last position twice (the
+  // same double), which changes no box's extremes (it lies in the same ranges).
   template <int P0, int P1, int P2, int T0, int T1, int T2>
   void fixed_grid_extremes(const int* middle, const int (*pick)[kGridSide],
                            const double (*weight)[kGridSide], const std::size_t (*run)[kGridSide],
                            double* least, double* most) const {
     static_assert(D == 3, "the 3D grid");
-    constexpr int kRow = P0 * P1;
-    double texel[T0 * T1 * T2], step0[P0 * T1 * T2], step1[kRow * T2], value[kRow * P2];
+    double texel[T0 * T1 * T2];
     for (int k2 = 0; k2 < T2; ++k2) {
       for (int k1 = 0; k1 < T1; ++k1) {
         const std::size_t base = run[1][k1] + run[2][k2];
@@ -925,50 +937,112 @@ class SpacingField {
         }
       }
     }
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    using E = __m128d;
+    constexpr int kX = 2;  // x positions as lanes of two
+    int pick0[4];
+    double weight0[4];
+    for (int i = 0; i < 4; ++i) {
+      pick0[i] = pick[0][std::min(i, P0 - 1)];
+      weight0[i] = weight[0][std::min(i, P0 - 1)];
+    }
+    E step0[kX * T1 * T2];  // texel row o's x positions (2 h, 2 h + 1) at h + 2 o
+    for (int h = 0; h < kX; ++h) {
+      const E w1 = _mm_loadu_pd(weight0 + 2 * h), w0 = _mm_sub_pd(_mm_set1_pd(1.0), w1);
+      const int i0 = pick0[2 * h], i1 = pick0[2 * h + 1];
+      for (int o = 0; o < T1 * T2; ++o) {
+        const double* row = texel + T0 * o;
+        step0[h + kX * o] =
+            lerp(w0, w1, _mm_set_pd(row[i1], row[i0]), _mm_set_pd(row[i1 + 1], row[i0 + 1]));
+      }
+    }
+#else
+    using E = double;
+    constexpr int kX = P0;
+    E step0[kX * T1 * T2];
     grid_step<1, P0, T0, T1 * T2>(texel, pick[0], weight[0], step0);
-    grid_step<P0, P1, T1, T2>(step0, pick[1], weight[1], step1);
+#endif
+    constexpr int kRow = kX * P1;
+    E step1[kRow * T2], value[kRow * P2];
+    grid_step<kX, P1, T1, T2>(step0, pick[1], weight[1], step1);
     grid_step<kRow, P2, T2, 1>(step1, pick[2], weight[2], value);
     // Along z, y, then x, as run_extremes(): the children's halves (0: positions up to middle,
     // 1: from it) from the halves of the axes before, and the parent's whole range from its.
-    double low2[3][kRow], high2[3][kRow];
+    E low2[3][kRow], high2[3][kRow];
     halves<P2, kRow>(value, value, middle[2], low2[0], high2[0], low2[1], high2[1]);
     whole<P2, kRow>(value, value, low2[2], high2[2]);
-    double low1[5][P0], high1[5][P0];
+    E low1[5][kX], high1[5][kX];
     for (int r2 = 0; r2 < 2; ++r2) {
-      halves<P1, P0>(low2[r2], high2[r2], middle[1], low1[2 * r2], high1[2 * r2], low1[2 * r2 + 1],
+      halves<P1, kX>(low2[r2], high2[r2], middle[1], low1[2 * r2], high1[2 * r2], low1[2 * r2 + 1],
                      high1[2 * r2 + 1]);
     }
-    whole<P1, P0>(low2[2], high2[2], low1[4], high1[4]);
+    whole<P1, kX>(low2[2], high2[2], low1[4], high1[4]);
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    // x positions 0..3 of each range of y and z: the halves split at middle (1 or 2).
+    const int m = middle[0];
+    for (int r = 0; r < 5; ++r) {
+      double l[4], u[4];
+      _mm_storeu_pd(l, low1[r][0]);
+      _mm_storeu_pd(l + 2, low1[r][1]);
+      _mm_storeu_pd(u, high1[r][0]);
+      _mm_storeu_pd(u + 2, high1[r][1]);
+      if (r == 4) {
+        least[8] = std::min(std::min(l[0], l[1]), std::min(l[2], l[3]));
+        most[8] = std::max(std::max(u[0], u[1]), std::max(u[2], u[3]));
+        break;
+      }
+      least[2 * r] = m == 2 ? std::min(std::min(l[0], l[1]), l[2]) : std::min(l[0], l[1]);
+      most[2 * r] = m == 2 ? std::max(std::max(u[0], u[1]), u[2]) : std::max(u[0], u[1]);
+      least[2 * r + 1] = m == 1 ? std::min(std::min(l[2], l[3]), l[1]) : std::min(l[2], l[3]);
+      most[2 * r + 1] = m == 1 ? std::max(std::max(u[2], u[3]), u[1]) : std::max(u[2], u[3]);
+    }
+#else
     for (int r = 0; r < 4; ++r) {
       halves<P0, 1>(low1[r], high1[r], middle[0], least + 2 * r, most + 2 * r, least + 2 * r + 1,
                     most + 2 * r + 1);
     }
     whole<P0, 1>(low1[4], high1[4], least + 8, most + 8);
+#endif
   }
+  // The steps of fixed_grid_extremes() on doubles or, with SSE2, on lanes of two (each lane the
+  // double's step): (1 - t) p + t q clamped into [min(p, q), max(p, q)], as interpolate_runs().
+  static double lane_min(double a, double b) { return std::min(a, b); }
+  static double lane_max(double a, double b) { return std::max(a, b); }
+  static double lerp(double w0, double w1, double p, double q) {
+    return std::min(std::max(w0 * p + w1 * q, std::min(p, q)), std::max(p, q));
+  }
+  static double lerp_at(double w1, double p, double q) { return lerp(1.0 - w1, w1, p, q); }
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+  static __m128d lane_min(__m128d a, __m128d b) { return _mm_min_pd(a, b); }
+  static __m128d lane_max(__m128d a, __m128d b) { return _mm_max_pd(a, b); }
+  static __m128d lerp(__m128d w0, __m128d w1, __m128d p, __m128d q) {
+    const __m128d v = _mm_add_pd(_mm_mul_pd(w0, p), _mm_mul_pd(w1, q));
+    return _mm_min_pd(_mm_max_pd(v, _mm_min_pd(p, q)), _mm_max_pd(p, q));
+  }
+  static __m128d lerp_at(double w1, __m128d p, __m128d q) {
+    return lerp(_mm_set1_pd(1.0 - w1), _mm_set1_pd(w1), p, q);
+  }
+#endif
   // One axis of interpolate_runs(), its sizes known when compiled: the same lerp of the same
   // operands.
-  template <int Inner, int Count, int Texels, int Outer>
-  static void grid_step(const double* in, const int* pick, const double* weight, double* out) {
+  template <int Inner, int Count, int Texels, int Outer, typename E>
+  static void grid_step(const E* in, const int* pick, const double* weight, E* out) {
     for (int o = 0; o < Outer; ++o) {
       for (int i = 0; i < Count; ++i) {
-        const double w1 = weight[i], w0 = 1.0 - w1;
-        const double* low = in + Inner * (pick[i] + Texels * o);
-        const double* high = low + Inner;
-        double* to = out + Inner * (i + Count * o);
-        for (int j = 0; j < Inner; ++j) {
-          const double p = low[j], q = high[j];
-          to[j] = std::min(std::max(w0 * p + w1 * q, std::min(p, q)), std::max(p, q));
-        }
+        const E* low = in + Inner * (pick[i] + Texels * o);
+        const E* high = low + Inner;
+        E* to = out + Inner * (i + Count * o);
+        for (int j = 0; j < Inner; ++j) to[j] = lerp_at(weight[i], low[j], high[j]);
       }
     }
   }
   // The least and most over positions 0..middle (into low0, high0) and middle..P-1 (low1, high1)
   // of P arrays of Inner values (position k at in + k Inner): prefix and suffix extremes, then
   // the one at middle (1 <= middle <= P - 2).
-  template <int P, int Inner>
-  static void halves(const double* in_low, const double* in_high, int middle, double* low0,
-                     double* high0, double* low1, double* high1) {
-    double prefix_low[P][Inner], prefix_high[P][Inner], suffix_low[P][Inner], suffix_high[P][Inner];
+  template <int P, int Inner, typename E>
+  static void halves(const E* in_low, const E* in_high, int middle, E* low0, E* high0, E* low1,
+                     E* high1) {
+    E prefix_low[P][Inner], prefix_high[P][Inner], suffix_low[P][Inner], suffix_high[P][Inner];
     for (int j = 0; j < Inner; ++j) {
       prefix_low[0][j] = in_low[j];
       prefix_high[0][j] = in_high[j];
@@ -977,14 +1051,14 @@ class SpacingField {
     }
     for (int k = 1; k < P - 1; ++k) {
       for (int j = 0; j < Inner; ++j) {
-        prefix_low[k][j] = std::min(prefix_low[k - 1][j], in_low[k * Inner + j]);
-        prefix_high[k][j] = std::max(prefix_high[k - 1][j], in_high[k * Inner + j]);
+        prefix_low[k][j] = lane_min(prefix_low[k - 1][j], in_low[k * Inner + j]);
+        prefix_high[k][j] = lane_max(prefix_high[k - 1][j], in_high[k * Inner + j]);
       }
     }
     for (int k = P - 2; k >= 1; --k) {
       for (int j = 0; j < Inner; ++j) {
-        suffix_low[k][j] = std::min(suffix_low[k + 1][j], in_low[k * Inner + j]);
-        suffix_high[k][j] = std::max(suffix_high[k + 1][j], in_high[k * Inner + j]);
+        suffix_low[k][j] = lane_min(suffix_low[k + 1][j], in_low[k * Inner + j]);
+        suffix_high[k][j] = lane_max(suffix_high[k + 1][j], in_high[k * Inner + j]);
       }
     }
     for (int j = 0; j < Inner; ++j) {
@@ -995,16 +1069,16 @@ class SpacingField {
     }
   }
   // The least and most over all P positions, as halves().
-  template <int P, int Inner>
-  static void whole(const double* in_low, const double* in_high, double* low, double* high) {
+  template <int P, int Inner, typename E>
+  static void whole(const E* in_low, const E* in_high, E* low, E* high) {
     for (int j = 0; j < Inner; ++j) {
       low[j] = in_low[j];
       high[j] = in_high[j];
     }
     for (int k = 1; k < P; ++k) {
       for (int j = 0; j < Inner; ++j) {
-        low[j] = std::min(low[j], in_low[k * Inner + j]);
-        high[j] = std::max(high[j], in_high[k * Inner + j]);
+        low[j] = lane_min(low[j], in_low[k * Inner + j]);
+        high[j] = lane_max(high[j], in_high[k * Inner + j]);
       }
     }
   }
