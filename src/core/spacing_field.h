@@ -377,9 +377,9 @@ class SpacingField {
   static constexpr int kLatticePoints = D == 2 ? 9 : 27;
 
   // A split's results from each box's least and most map value (box b < 2^D child b, box 2^D
-  // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with a
-  // density's roots taken together (two lanes at a time with SSE2: density_radius_2() gives each
-  // lane the double of to_radius(), plain_cbrt_2() plain_cbrt_n()'s steps in 3D).
+  // the parent): child_lower[b] = radius_range().first and the parent's radius_range(), with the 3D
+  // density's cube roots taken together (two lanes at a time with SSE2: density_radius_2() gives
+  // each lane the double of to_radius(), plain_cbrt_2() plain_cbrt_n()'s steps).
   std::pair<double, double> split_radii(const double* least, const double* most,
                                         double* child_lower) const {
     constexpr int kChildren = 1 << D;
@@ -388,22 +388,23 @@ class SpacingField {
     value[kChildren] = density_ ? most[kChildren] : least[kChildren];
     value[kChildren + 1] = density_ ? least[kChildren] : most[kChildren];
     if (density_) {
-#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-      for (int b = 0; b < kChildren + 2; b += 2) {
-        _mm_storeu_pd(r + b, density_radius_2(_mm_loadu_pd(value + b)));
-      }
-#else
       if constexpr (D == 3) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+        for (int b = 0; b < kChildren + 2; b += 2) {
+          _mm_storeu_pd(r + b, density_radius_2(_mm_loadu_pd(value + b)));
+        }
+#else
         double x[kChildren + 2], root[kChildren + 2];
         for (int b = 0; b < kChildren + 2; ++b) x[b] = value[b] > 0 ? value[b] : 1.0;
         plain_cbrt_n<kChildren + 2>(x, root);
         for (int b = 0; b < kChildren + 2; ++b) {
           r[b] = value[b] > 0 ? std::min(radius_ / root[b], radius_max_) : kNoPoint;
         }
+#endif
       } else {
+        // (Lanes took more instructions here than sqrt one value at a time.)
         for (int b = 0; b < kChildren + 2; ++b) r[b] = to_radius(value[b]);
       }
-#endif
     } else {
       for (int b = 0; b < kChildren + 2; ++b) r[b] = to_radius(value[b]);
     }
