@@ -310,8 +310,11 @@ class SpacingField {
   // case returned false): the map over the parent's run of texels, interpolate_runs(). In 3D a
   // parent with at most one centre inside on each axis (most of them) takes fixed_grid_extremes()
   // instead, the same doubles; fixed_sizes false takes the loops always (the tests compare them).
-  std::pair<double, double> texel_grid_split(const double* lo, const double* mid, const double* hi,
-                                             double* child_lower, bool fixed_sizes = true) const;
+  // Never inlined: inlined into the engine's split_bounds() (2D) it kept that from being inlined
+  // into its split(), 1 % more instructions at --ratio 2.
+  __attribute__((noinline)) std::pair<double, double> texel_grid_split(
+      const double* lo, const double* mid, const double* hi, double* child_lower,
+      bool fixed_sizes = true) const;
 
   // split_bounds() where the map is multilinear on the parent (multilinear_on): the values at
   // the 3^D lattice of lo, mid and hi, one axis at a time (lattice_extremes), and each box's
