@@ -683,8 +683,7 @@ std::array<int, 3> check_fixed_grid(Boundary boundary, SpacingKind kind, double 
     cases[2] += small && ones == 3;
     double fixed_lower[8], loop_lower[8];
     const std::pair<double, double> fixed = field.texel_grid_split(lo, mid, hi, fixed_lower);
-    const std::pair<double, double> loops =
-        field.texel_grid_split(lo, mid, hi, loop_lower, false);
+    const std::pair<double, double> loops = field.texel_grid_split(lo, mid, hi, loop_lower, false);
     CHECK(std::memcmp(&fixed, &loops, sizeof fixed) == 0);
     CHECK(std::memcmp(fixed_lower, loop_lower, sizeof fixed_lower) == 0);
   }

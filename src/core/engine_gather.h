@@ -108,8 +108,8 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
     // The image of `point` (entry k of block b), kept when within reach; moves `point` on to
     // the next of its list and returns whether it was kept. kCopy: false where no point can be
     // fresh, so that no copy is written (nor the time loaded).
-    const auto step = [&](const PointBlock<D, V>& b, std::size_t k,
-                          auto copy_tag) __attribute__((always_inline)) {
+    const auto step = [&](const PointBlock<D, V>& b, std::size_t k, auto copy_tag)
+        __attribute__((always_inline)) {
       constexpr bool kCopy = decltype(copy_tag)::value;
       // The image's coordinates, written to its slot below.
       double x[D];

@@ -1010,15 +1010,25 @@ class SpacingField {
   }
   // The steps of fixed_grid_extremes() on doubles or, with SSE2, on lanes of two (each lane the
   // double's step): (1 - t) p + t q clamped into [min(p, q), max(p, q)], as interpolate_runs().
-  static double lane_min(double a, double b) { return std::min(a, b); }
-  static double lane_max(double a, double b) { return std::max(a, b); }
+  static double lane_min(double a, double b) {
+    return std::min(a, b);
+  }
+  static double lane_max(double a, double b) {
+    return std::max(a, b);
+  }
   static double lerp(double w0, double w1, double p, double q) {
     return std::min(std::max(w0 * p + w1 * q, std::min(p, q)), std::max(p, q));
   }
-  static double lerp_at(double w1, double p, double q) { return lerp(1.0 - w1, w1, p, q); }
+  static double lerp_at(double w1, double p, double q) {
+    return lerp(1.0 - w1, w1, p, q);
+  }
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-  static __m128d lane_min(__m128d a, __m128d b) { return _mm_min_pd(a, b); }
-  static __m128d lane_max(__m128d a, __m128d b) { return _mm_max_pd(a, b); }
+  static __m128d lane_min(__m128d a, __m128d b) {
+    return _mm_min_pd(a, b);
+  }
+  static __m128d lane_max(__m128d a, __m128d b) {
+    return _mm_max_pd(a, b);
+  }
   static __m128d lerp(__m128d w0, __m128d w1, __m128d p, __m128d q) {
     const __m128d v = _mm_add_pd(_mm_mul_pd(w0, p), _mm_mul_pd(w1, q));
     return _mm_min_pd(_mm_max_pd(v, _mm_min_pd(p, q)), _mm_max_pd(p, q));
@@ -1327,15 +1337,16 @@ std::pair<double, double> SpacingField<D>::texel_grid_split(const double* lo, co
     // At most one centre inside the parent on each axis: every box takes candidates (no more
     // than 3^3 = kMostCandidates), and the grid's sizes are one of three per axis.
     const auto shape = [&](int a) {
-      return count[a] == 3 && texels[a] == 2 ? 0 : count[a] == 3 && texels[a] == 3 ? 1
-             : count[a] == 4 && texels[a] == 3                                    ? 2
-                                                                                  : 3;
+      return count[a] == 3 && texels[a] == 2   ? 0
+             : count[a] == 3 && texels[a] == 3 ? 1
+             : count[a] == 4 && texels[a] == 3 ? 2
+                                               : 3;
     };
     const int shapes = shape(0) + 4 * shape(1) + 16 * shape(2);
     const auto fixed = [&](auto sizes) {
       using S = decltype(sizes);
       fixed_grid_extremes<S::p0, S::p1, S::p2, S::t0, S::t1, S::t2>(middle, pick, weight, run,
-                                                                      least, most);
+                                                                    least, most);
       return split_radii(least, most, child_lower);
     };
     bool all_take = true;
@@ -1343,6 +1354,8 @@ std::pair<double, double> SpacingField<D>::texel_grid_split(const double* lo, co
     if (fixed_sizes && all_take) {
       for (int a = 0; a < D; ++a) assert(middle[a] >= 1 && middle[a] <= count[a] - 2);
       switch (shapes) {
+// (Unformatted: clang-format spaces the template's angle brackets as comparisons.)
+// clang-format off
 #define PDSGEN_FIXED_GRID(s0, s1, s2)                                                         \
   case s0 + 4 * s1 + 16 * s2:                                                                 \
     return fixed(FixedGrid<s0 == 2 ? 4 : 3, s1 == 2 ? 4 : 3, s2 == 2 ? 4 : 3, s0 == 0 ? 2 : 3, \
@@ -1360,6 +1373,7 @@ std::pair<double, double> SpacingField<D>::texel_grid_split(const double* lo, co
         PDSGEN_FIXED_GRID_ROW(2, 2)
 #undef PDSGEN_FIXED_GRID_ROW
 #undef PDSGEN_FIXED_GRID
+        // clang-format on
         default:
           break;
       }
