@@ -107,7 +107,7 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
 #endif
     // The image of `point` (entry k of block b), kept when within reach; moves `point` on to
     // the next of its list and returns whether it was kept. kCopy: false where no point can be
-    // fresh, so that no copy is written (nor the time loaded).
+    // fresh, so that no fresh slot is noted (nor the time loaded).
     const auto step = [&](const PointBlock<D, V>& b, std::size_t k, auto copy_tag)
         __attribute__((always_inline)) {
       constexpr bool kCopy = decltype(copy_tag)::value;
