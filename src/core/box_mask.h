@@ -111,9 +111,9 @@ class BoxMask {
     alignas(16) double along[D][kSide];
     double nearest[D];
     for (int a = 0; a < D; ++a) nearest[a] = far_faces(a, x[a], along[a]);
-    const double* along_x = along[0];
     const double nearest_x = nearest[0];
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    const double* along_x = along[0];
     const __m128d x01 = _mm_load_pd(along_x), x23 = _mm_load_pd(along_x + 2);
     const __m128d x45 = _mm_load_pd(along_x + 4), x67 = _mm_load_pd(along_x + 6);
     // The boxes of a row whose distance is below the limit, two comparisons at a time.

@@ -53,6 +53,11 @@ pybind11_add_module(pdsgen_python MODULE
   spacing.cpp
 )
 set_target_properties(pdsgen_python PROPERTIES OUTPUT_NAME pdsgen)
+# pybind11 links the module with -flto, whose link step g++ then runs serially with a warning;
+# -flto=auto (after it: the last one counts) runs it on the machine's cores without one.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_link_options(pdsgen_python PRIVATE -flto=auto)
+endif()
 target_link_libraries(pdsgen_python PRIVATE pdsgen::core_internal pdsgen_cli_lib pdsgen_flags)
 # The static libraries it links go into a shared object.
 foreach(library pdsgen_core pdsgen_io pdsgen_cli_lib pdsgen_interrupt)

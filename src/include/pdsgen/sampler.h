@@ -180,7 +180,7 @@ struct SampleOptions {
   // Filled with the work counters of the run when not null.
   SampleStats* stats = nullptr;
   // Called as described at ProgressCallback when set.
-  ProgressCallback progress;
+  ProgressCallback progress = nullptr;
 };
 
 // Samples a point set. Throws pdsgen::Error for invalid parameters, for a job over the memory
