@@ -53,8 +53,9 @@ pybind11_add_module(pdsgen_python MODULE
   spacing.cpp
 )
 set_target_properties(pdsgen_python PROPERTIES OUTPUT_NAME pdsgen)
-# pybind11 links the module with -flto, whose link step g++ then runs serially with a warning;
-# -flto=auto (after it: the last one counts) runs it on the machine's cores without one.
+# pybind11 links the module with -flto, whose link step g++ then runs serially with a warning.
+# With -flto=auto on the same link line (CMake puts it before pybind11's -flto; g++ keeps its
+# job count) the step uses the machine's cores, without the warning.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_link_options(pdsgen_python PRIVATE -flto=auto)
 endif()
