@@ -49,6 +49,12 @@ std::optional<SliceCounter> find_counter(const std::string& path) {
 ImageGrid read_image_grid(const std::string& path, int atlas_depth, std::uint64_t max_pixels) {
   ImageGrid grid;
   if (const std::optional<SliceCounter> counter = find_counter(path)) {
+    // Both would name the slices; taking one silently would read a volume of another depth
+    // than the caller asked for (found by fuzz_mask_image).
+    if (atlas_depth > 0) {
+      refuse(path, "names slices; an atlas depth (" + std::to_string(atlas_depth) +
+                       ") splits one image, so give one or the other");
+    }
     std::vector<detail::DecodedImage> slices;
     std::uint64_t budget = max_pixels;
     for (int z = 0; z < std::numeric_limits<int>::max(); ++z) {

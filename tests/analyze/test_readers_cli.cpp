@@ -174,6 +174,17 @@ TEST_CASE("cli: exit codes and usage errors", "[cli]") {
   CHECK(run_args({(dir / "missing.csv").string(), "--tile", "4"}, nullptr, &err) ==
         ExitCode::failure);
   CHECK(err.find("missing.csv") != std::string::npos);
+  // A slice pattern with --depth: a usage error naming the file (it was read at the slices'
+  // depth, --depth ignored; found by fuzz_mask_image).
+  Mask slice;
+  slice.size = {4, 4, 1};
+  slice.levels = 256;
+  for (int i = 0; i < 16; ++i) slice.values.push_back(i);
+  write_mask((dir / "vol_000.png").string(), slice);
+  CHECK(run_args({(dir / "vol_%03d.png").string(), "--mask", "--depth", "2"}, nullptr, &err) ==
+        ExitCode::usage);
+  CHECK(err.find("vol_%03d.png: names slices; an atlas depth (2)") != std::string::npos);
+  CHECK(run_args({(dir / "vol_%03d.png").string(), "--mask"}) == ExitCode::success);
 }
 
 TEST_CASE("cli: --json prints the documented keys and --plot writes the pictures", "[cli]") {

@@ -32,8 +32,8 @@ struct ImageGrid {
 // --layout atlas). Each image's declared size is checked before its pixels are allocated: more
 // than `max_pixels` in all is refused.
 // Throws pdsgen::Error (field "input") naming the file: io when a file cannot be opened or
-// decoded or is no atlas of `atlas_depth` slices, invalid_argument for a bad pattern or more
-// than `max_pixels`.
+// decoded or is no atlas of `atlas_depth` slices, invalid_argument for a bad pattern, a slice
+// pattern with an atlas depth, or more than `max_pixels`.
 ImageGrid read_image_grid(const std::string& path, int atlas_depth = 0,
                           std::uint64_t max_pixels = kMaxImagePixels);
 
