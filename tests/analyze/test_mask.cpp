@@ -11,9 +11,9 @@
 
 #include <unistd.h>
 
-#include <pdsgen/error.h>
 #include <pdsgen/rng.h>
 
+#include "helpers/error_matcher.h"
 #include "images.h"
 #include "metrics_mask.h"
 
@@ -448,13 +448,10 @@ TEST_CASE("masks are read through OpenImageIO (8 and 16 bit PNG - EXR - slices -
   CHECK(e.size == std::array<std::size_t, 3>{16, 8, 2});
   // Slices and an atlas depth together are refused, not read at the slices' depth (2 here;
   // fuzz_mask_image found the depth ignored).
-  try {
-    (void)read_mask((dir / "vol_%03d.png").string(), 4);
-    FAIL("slices with an atlas depth were read");
-  } catch (const pdsgen::Error& error) {
-    CHECK(error.code() == pdsgen::ErrorCode::invalid_argument);
-    CHECK_THAT(error.what(), Catch::Contains("vol_%03d.png") && Catch::Contains("atlas depth (4)"));
-  }
+  CHECK_THROWS_MATCHES(
+      read_mask((dir / "vol_%03d.png").string(), 4), pdsgen::Error,
+      pdsgen_test::ErrorIs(pdsgen::ErrorCode::invalid_argument, {"input"},
+                           (dir / "vol_%03d.png").string() + ": names slices; an atlas depth (4)"));
   CHECK_THROWS_WITH(read_mask((dir / "missing.png").string()), Catch::Contains("missing.png"));
   // 3D metrics run on the volume: (v + 0.5) / 65536 < 300 / 65536 holds for slices 0-2.
   const MaskMetrics m3 = analyze_mask(d, MaskOptions{{300.0 / 65536}, 1.5, false});
