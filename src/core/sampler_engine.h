@@ -648,6 +648,8 @@ class Sampler {
   void resolve(Worker& w, std::int64_t c, const Index& ic, const Slab* own);
   void find_rival(std::int64_t m, const Index& im, double tm, std::int64_t& rival,
                   double& rival_time) const;
+  void find_rival_by_index(std::int64_t m, const Index& im, std::int64_t& rival,
+                           double& rival_time) const;
 
   // engine_gather.h: the kept points a visit sees, as images in its frame, and the tests of a dart
   // or a sub-cell against their balls.
