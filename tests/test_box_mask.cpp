@@ -9,6 +9,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "box_mask.h"
@@ -283,4 +285,50 @@ TEST_CASE("box mask: the 2D corner lattice finds the boxes whose corners the bal
   // Both outcomes occur often.
   REQUIRE(found > 10000);
   REQUIRE(missed > 10000);
+}
+
+// select_bit() picks a dart's box: the k-th set bit of the mask, for every k below the count,
+// must be the one a plain scan finds (the output depends on it bit for bit). Masks of one word
+// (2D) and eight (3D): random ones of every density, single bits, full and sparse words.
+TEST_CASE("box mask: select_bit finds the k-th set bit") {
+  const auto plain_select = [](const std::uint64_t* mask, int words, std::uint64_t k) {
+    for (int i = 0; i < 64 * words; ++i) {
+      if (mask[i / 64] >> (i % 64) & 1) {
+        if (k == 0) return static_cast<std::uint32_t>(i);
+        --k;
+      }
+    }
+    return ~std::uint32_t{0};
+  };
+  pdsgen::SplitMix64 rng(41);
+  const auto check = [&](const auto& mask) {
+    constexpr int kWords = static_cast<int>(std::tuple_size_v<std::decay_t<decltype(mask)>>);
+    using Boxes = pdsgen::detail::BoxMask<kWords == 1 ? 2 : 3>;
+    std::uint64_t count = 0;
+    for (const std::uint64_t word : mask)
+      count += static_cast<std::uint64_t>(Boxes::popcount(word));
+    for (std::uint64_t k = 0; k < count; ++k) {
+      INFO("k " << k << " of " << count << ", first word " << mask[0]);
+      REQUIRE(Boxes::select_bit(mask.data(), k) == plain_select(mask.data(), kWords, k));
+    }
+  };
+  for (int bit = 0; bit < 64; ++bit) check(std::array<std::uint64_t, 1>{std::uint64_t{1} << bit});
+  check(std::array<std::uint64_t, 1>{~std::uint64_t{0}});
+  for (int n = 0; n < 20000; ++n) {
+    // Densities from sparse (an AND of several words) to dense (an OR).
+    std::uint64_t word = rng.next();
+    const int mix = n % 7;
+    for (int i = 0; i < mix % 4; ++i) word &= rng.next();
+    if (mix >= 4) word |= rng.next();
+    if (word != 0) check(std::array<std::uint64_t, 1>{word});
+  }
+  for (int n = 0; n < 2000; ++n) {
+    std::array<std::uint64_t, 8> mask{};
+    for (std::uint64_t& word : mask) {
+      const std::uint64_t r = rng.next();
+      word = r % 3 == 0 ? 0 : rng.next() & rng.next();
+    }
+    mask[rng.next() % 8] |= std::uint64_t{1} << (rng.next() % 64);
+    check(mask);
+  }
 }

@@ -19,6 +19,19 @@
 
 namespace pdsgen::detail {
 
+// kSelectInByte[b * 8 + r]: the position of bit r among the set bits of byte b (0 past them).
+inline constexpr std::array<std::uint8_t, 256 * 8> kSelectInByte = [] {
+  std::array<std::uint8_t, 256 * 8> table{};
+  for (int b = 0; b < 256; ++b) {
+    int rank = 0;
+    for (int bit = 0; bit < 8; ++bit) {
+      if (b >> bit & 1)
+        table[static_cast<std::size_t>(b * 8 + rank++)] = static_cast<std::uint8_t>(bit);
+    }
+  }
+  return table;
+}();
+
 template <int D>
 class BoxMask {
  public:
@@ -308,7 +321,8 @@ class BoxMask {
     return static_cast<int>((x * 0x0101010101010101ULL) >> 56);
   }
 
-  // The index of the k-th set bit of the mask (k below its count of set bits).
+  // The index of the k-th set bit of the mask (k below its count of set bits): its word by
+  // counts, then the bit within the word (select_in_word()).
   static std::uint32_t select_bit(const std::uint64_t* mask, std::uint64_t k) {
     int w = 0;
     assert([&] {
@@ -321,21 +335,25 @@ class BoxMask {
       if (k < n) break;
       k -= n;
     }
-    std::uint64_t word = mask[w];
-    int base = 0;
-    for (int width = 32; width >= 8; width /= 2) {
-      const std::uint64_t low = word & ((std::uint64_t{1} << width) - 1);
-      const std::uint64_t n = static_cast<std::uint64_t>(popcount(low));
-      if (k >= n) {
-        k -= n;
-        word >>= width;
-        base += width;
-      } else {
-        word = low;
-      }
-    }
-    for (; k > 0; --k) word &= word - 1;
-    return static_cast<std::uint32_t>(w * 64 + base + __builtin_ctzll(word));
+    return static_cast<std::uint32_t>(w * 64 + select_in_word(mask[w], k));
+  }
+
+  // The index of the k-th set bit of x (k below its count), without a branch: broadword select
+  // (Vigna, "Broadword implementation of rank/select queries", 2008). The bytes' running counts
+  // side by side in one word; the bytes whose count is at most k, found by one subtraction (no
+  // borrow crosses a byte: counts are at most 64, below the byte's high bit), give the byte that
+  // holds the bit; a table gives the bit within that byte. A search by halves took a branch per
+  // step, each a coin toss on a dart's random rank.
+  static int select_in_word(std::uint64_t x, std::uint64_t k) {
+    constexpr std::uint64_t kOnes = 0x0101010101010101ULL, kHigh = 0x8080808080808080ULL;
+    std::uint64_t s = x - ((x >> 1) & 0x5555555555555555ULL);
+    s = (s & 0x3333333333333333ULL) + ((s >> 2) & 0x3333333333333333ULL);
+    // Byte i: the bits set in bytes 0 .. i.
+    const std::uint64_t running = ((s + (s >> 4)) & 0x0f0f0f0f0f0f0f0fULL) * kOnes;
+    const std::uint64_t at_most_k = ((k * kOnes | kHigh) - running) & kHigh;
+    const int place = static_cast<int>(((at_most_k >> 7) * kOnes) >> 56) * 8;
+    const std::uint64_t before = ((running << 8) >> place) & 0xff;
+    return place + kSelectInByte[((x >> place) & 0xff) * 8 + (k - before)];
   }
 
  private:
@@ -402,7 +420,12 @@ class BoxMask {
       kept += static_cast<std::size_t>(length);
     }
     index_.assign(index.begin(), index.begin() + static_cast<std::ptrdiff_t>(kept));
-    palette_ = palette.masks();
+    palette_.clear();
+    palette_.reserve(2 * palette.masks().size());
+    for (const std::uint64_t boxes : palette.masks()) {
+      palette_.push_back(boxes);
+      palette_.push_back(mirror_rows(boxes));
+    }
   }
 
   // The boxes (i, j) with far_x[i] + far_y[j] below the limit: those inside every ball centred
@@ -475,11 +498,11 @@ class BoxMask {
     if (!(by < bins_[1])) return 0;
     const Row& row = rows_[static_cast<std::size_t>(by)];
     if (!(bx < row.length)) return 0;
-    std::uint64_t boxes = palette_[index_[row.start + static_cast<std::size_t>(bx)]];
-    // Both reflections computed and chosen by masks, without a branch: the side of the cell's
-    // centre a ball lies on is a coin toss the predictor loses.
-    const std::uint64_t left = 0 - static_cast<std::uint64_t>(dx < 0);
-    boxes = (mirror_rows(boxes) & left) | (boxes & ~left);
+    // The palette holds each mask and its mirror along x side by side: the side of the cell's
+    // centre a ball lies on is a coin toss the predictor loses, so it picks the entry, and the
+    // reflection along y is chosen by masks, without a branch either.
+    const std::size_t entry = index_[row.start + static_cast<std::size_t>(bx)];
+    const std::uint64_t boxes = palette_[2 * entry + static_cast<std::size_t>(dx < 0)];
     const std::uint64_t below = 0 - static_cast<std::uint64_t>(dy < 0);
     // (Rows, bytes, in reverse order.)
     return (__builtin_bswap64(boxes) & below) | (boxes & ~below);
@@ -568,7 +591,7 @@ class BoxMask {
   };
   std::vector<Row> rows_;
   std::vector<PaletteIndex> index_;
-  std::vector<std::uint64_t> palette_;
+  std::vector<std::uint64_t> palette_;  // per distinct mask: it, then its mirror along x
 };
 
 }  // namespace pdsgen::detail
