@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <vector>
 
 #include "sampler_model.h"
@@ -96,16 +97,13 @@ class CellGrid {
     for (const auto& k : offsets_) {
       std::int64_t j = 0;
       std::array<double, D> shift;
-      bool inside = true;
       for (int a = 0; a < D; ++a) {
         const std::size_t e = static_cast<std::size_t>(i[a] + k[a] + reach_[a]);
-        const std::int64_t x = wrap_cell_[a][e];
-        inside = inside && x >= 0;
-        j += x * stride_[a];
+        j += wrap_at_[a][e];
         shift[a] = wrap_shift_[a][e];
       }
-      assert(!inside || (j >= 0 && static_cast<std::uint64_t>(j) < count_));
-      if (inside) visit(j, shift);
+      assert(j < 0 || static_cast<std::uint64_t>(j) < count_);
+      if (j >= 0) visit(j, shift);
     }
   }
 
@@ -124,16 +122,13 @@ class CellGrid {
     for (std::size_t n = 0; n < offsets_.size(); ++n) {
       std::int64_t j = 0;
       std::array<double, D> shift;
-      bool inside = true;
       for (int a = 0; a < D; ++a) {
         const std::size_t e = static_cast<std::size_t>(i[a] + offsets_[n][a] + reach_[a]);
-        const std::int64_t x = wrap_cell_[a][e];
-        inside = inside && x >= 0;
-        j += x * stride_[a];
+        j += wrap_at_[a][e];
         shift[a] = wrap_shift_[a][e];
       }
-      assert(!inside || (j >= 0 && static_cast<std::uint64_t>(j) < count_));
-      if (inside) visit(j, shift, n);
+      assert(j < 0 || static_cast<std::uint64_t>(j) < count_);
+      if (j >= 0) visit(j, shift, n);
     }
   }
 
@@ -168,14 +163,15 @@ class CellGrid {
     }
   }
 
-  // Per axis, for coordinates -reach .. n + reach - 1 (offset by reach): the cell they wrap to
-  // (-1 outside a bounded box) and the shift that maps that cell's points next to them.
+  // Per axis, for coordinates -reach .. n + reach - 1 (offset by reach): the cell they wrap to,
+  // as its share of the flat index (kOutside beyond a bounded box), and the shift that maps that
+  // cell's points next to them.
   void build_wrap_tables() {
     for (int a = 0; a < D; ++a) {
       for (std::int64_t x = -reach_[a]; x < cells_[a] + reach_[a]; ++x) {
         const std::int64_t wraps = x < 0 ? -((-x + cells_[a] - 1) / cells_[a]) : x / cells_[a];
         const bool outside = wraps != 0 && !periodic_;
-        wrap_cell_[a].push_back(outside ? -1 : x - wraps * cells_[a]);
+        wrap_at_[a].push_back(outside ? kOutside : (x - wraps * cells_[a]) * stride_[a]);
         wrap_shift_[a].push_back(static_cast<double>(wraps) * extent_[a]);
       }
     }
@@ -192,7 +188,11 @@ class CellGrid {
   bool periodic_ = true;
   std::vector<std::array<int, D>> offsets_;
   std::vector<std::int64_t> flat_offsets_;
-  std::array<std::vector<std::int64_t>, D> wrap_cell_;
+  // Per axis, coordinate -reach .. n + reach - 1 (offset by reach): its cell's share of the flat
+  // index (coordinate times stride), or kOutside beyond a bounded box, and the image shift.
+  // kOutside keeps any sum of D shares negative, so a neighbour is inside iff its index is not.
+  static constexpr std::int64_t kOutside = std::numeric_limits<std::int64_t>::min() / 4;
+  std::array<std::vector<std::int64_t>, D> wrap_at_;
   std::array<std::vector<double>, D> wrap_shift_;
 };
 
