@@ -132,6 +132,36 @@ class CellGrid {
     }
   }
 
+  // For a cell whose neighbourhood wraps or crosses the box and reaches one cell along every
+  // axis (every neighbour of the 3^D - 1 adjacent cells; only tiny boxes reach further): calls
+  // visit(cell) for each neighbour inside the box, from each axis's three wrapped shares
+  // looked up once. Returns false, visiting none, for any other neighbourhood.
+  template <typename Visit>
+  bool for_each_adjacent_wrapped(const Index& i, Visit&& visit) const {
+    constexpr std::size_t kAdjacent = D == 2 ? 8 : 26;
+    for (int a = 0; a < D; ++a) {
+      if (reach_[a] != 1) return false;
+    }
+    if (offsets_.size() != kAdjacent) return false;
+    std::int64_t share[D][3];
+    for (int a = 0; a < D; ++a) {
+      // Entries i .. i + 2 of the wrap tables are coordinates i - 1 .. i + 1.
+      for (int e = 0; e < 3; ++e) share[a][e] = wrap_at_[a][static_cast<std::size_t>(i[a] + e)];
+    }
+    const int planes = D == 3 ? 3 : 1;
+    for (int z = 0; z < planes; ++z) {
+      const std::int64_t at_z = D == 3 ? share[D - 1][z] : 0;
+      for (int y = 0; y < 3; ++y) {
+        for (int x = 0; x < 3; ++x) {
+          if (x == 1 && y == 1 && (D == 2 || z == 1)) continue;
+          const std::int64_t j = at_z + share[1][y] + share[0][x];
+          if (j >= 0) visit(j);
+        }
+      }
+    }
+    return true;
+  }
+
   // The offset (in cells, per axis) of neighbour n of for_each_neighbour_offset.
   const std::array<int, D>& neighbour_offset(std::size_t n) const { return offsets_[n]; }
 

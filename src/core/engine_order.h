@@ -159,13 +159,16 @@ template <int D, bool V>
                                                           double& rival_time) const {
   rival = -1;
   rival_time = kInfinity;
-  grid_.for_each_neighbour(m, im, [&](std::int64_t j, const std::array<double, D>&) {
+  const auto consider = [&](std::int64_t j) {
     const double t = time_of(j);
     if (t < rival_time || (t == rival_time && j < rival)) {
       rival = j;
       rival_time = t;
     }
-  });
+  };
+  if (grid_.for_each_adjacent_wrapped(im, consider)) return;
+  grid_.for_each_neighbour(m, im,
+                           [&](std::int64_t j, const std::array<double, D>&) { consider(j); });
 }
 
 }  // namespace
