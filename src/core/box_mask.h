@@ -25,8 +25,9 @@ inline constexpr std::array<std::uint8_t, 256 * 8> kSelectInByte = [] {
   for (int b = 0; b < 256; ++b) {
     int rank = 0;
     for (int bit = 0; bit < 8; ++bit) {
-      if (b >> bit & 1)
+      if (b >> bit & 1) {
         table[static_cast<std::size_t>(b * 8 + rank++)] = static_cast<std::uint8_t>(bit);
+      }
     }
   }
   return table;
