@@ -331,6 +331,7 @@ class BoxMask {
       for (int i = 0; i < kWords; ++i) set += static_cast<std::uint64_t>(popcount(mask[i]));
       return k < set;
     }());
+    if constexpr (kWords == 1) return static_cast<std::uint32_t>(select_in_word(mask[0], k));
     for (;; ++w) {
       const std::uint64_t n = static_cast<std::uint64_t>(popcount(mask[w]));
       if (k < n) break;
