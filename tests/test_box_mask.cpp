@@ -288,9 +288,10 @@ TEST_CASE("box mask: the 2D corner lattice finds the boxes whose corners the bal
 }
 
 // select_bit() picks a dart's box: the k-th set bit of the mask, for every k below the count,
-// must be the one a plain scan finds (the output depends on it bit for bit). Masks of one word
+// must be the one a plain scan finds, and count() must count the mask's set bits (the output
+// depends on both bit for bit). Masks of one word
 // (2D) and eight (3D): random ones of every density, single bits, full and sparse words.
-TEST_CASE("box mask: select_bit finds the k-th set bit") {
+TEST_CASE("box mask: select_bit finds the k-th set bit, count() counts them") {
   const auto plain_select = [](const std::uint64_t* mask, int words, std::uint64_t k) {
     for (int i = 0; i < 64 * words; ++i) {
       if (mask[i / 64] >> (i % 64) & 1) {
@@ -305,8 +306,8 @@ TEST_CASE("box mask: select_bit finds the k-th set bit") {
     constexpr int kWords = static_cast<int>(std::tuple_size_v<std::decay_t<decltype(mask)>>);
     using Boxes = pdsgen::detail::BoxMask<kWords == 1 ? 2 : 3>;
     std::uint64_t count = 0;
-    for (const std::uint64_t word : mask)
-      count += static_cast<std::uint64_t>(Boxes::popcount(word));
+    for (int i = 0; i < 64 * kWords; ++i) count += mask[i / 64] >> (i % 64) & 1;
+    REQUIRE(static_cast<std::uint64_t>(Boxes::count(mask.data())) == count);
     for (std::uint64_t k = 0; k < count; ++k) {
       INFO("k " << k << " of " << count << ", first word " << mask[0]);
       REQUIRE(Boxes::select_bit(mask.data(), k) == plain_select(mask.data(), kWords, k));

@@ -322,6 +322,28 @@ class BoxMask {
     return static_cast<int>((x * 0x0101010101010101ULL) >> 56);
   }
 
+  // The boxes set in the whole mask. 3D with SSE2: the same byte counts as popcount(), two
+  // words to a register, summed by psadbw.
+  static int count(const std::uint64_t* mask) {
+#if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
+    if constexpr (kWords % 2 == 0) {
+      const __m128i m1 = _mm_set1_epi8(0x55), m2 = _mm_set1_epi8(0x33), m4 = _mm_set1_epi8(0x0f);
+      __m128i total = _mm_setzero_si128();
+      for (int w = 0; w < kWords; w += 2) {
+        __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(mask + w));
+        x = _mm_sub_epi64(x, _mm_and_si128(_mm_srli_epi64(x, 1), m1));
+        x = _mm_add_epi64(_mm_and_si128(x, m2), _mm_and_si128(_mm_srli_epi64(x, 2), m2));
+        x = _mm_and_si128(_mm_add_epi64(x, _mm_srli_epi64(x, 4)), m4);
+        total = _mm_add_epi64(total, _mm_sad_epu8(x, _mm_setzero_si128()));
+      }
+      return _mm_cvtsi128_si32(_mm_add_epi64(total, _mm_unpackhi_epi64(total, total)));
+    }
+#endif
+    int set = 0;
+    for (int w = 0; w < kWords; ++w) set += popcount(mask[w]);
+    return set;
+  }
+
   // The index of the k-th set bit of the mask (k below its count of set bits): its word by
   // counts, then the bit within the word (select_in_word()).
   static std::uint32_t select_bit(const std::uint64_t* mask, std::uint64_t k) {

@@ -120,8 +120,7 @@ inline bool Sampler<D, V>::split_corner_covered(Worker& w, Cover& cover, std::si
 // Recounts the cover's boxes and its volume, in cell volumes, from its mask and tail.
 template <int D, bool V>
 inline double Sampler<D, V>::update_measure(Cover& cover) {
-  int boxes = 0;
-  for (const std::uint64_t word : cover.mask) boxes += Mask::popcount(word);
+  const int boxes = Mask::count(cover.mask);
   assert(boxes <= Mask::kBoxes);
   cover.boxes = static_cast<std::uint32_t>(boxes);
   double measure = boxes * kLevelMeasure[kMaskLevel];
