@@ -289,8 +289,8 @@ TEST_CASE("box mask: the 2D corner lattice finds the boxes whose corners the bal
 
 // select_bit() picks a dart's box: the k-th set bit of the mask, for every k below the count,
 // must be the one a plain scan finds, and count() must count the mask's set bits (the output
-// depends on both bit for bit). Masks of one word
-// (2D) and eight (3D): random ones of every density, single bits, full and sparse words.
+// depends on both bit for bit). Masks of one word (2D) and eight (3D): random ones of every
+// density, single bits, full and sparse words.
 TEST_CASE("box mask: select_bit finds the k-th set bit, count() counts them") {
   const auto plain_select = [](const std::uint64_t* mask, int words, std::uint64_t k) {
     for (int i = 0; i < 64 * words; ++i) {
