@@ -347,13 +347,9 @@ class BoxMask {
   // The index of the k-th set bit of the mask (k below its count of set bits): its word by
   // counts, then the bit within the word (select_in_word()).
   static std::uint32_t select_bit(const std::uint64_t* mask, std::uint64_t k) {
-    int w = 0;
-    assert([&] {
-      std::uint64_t set = 0;
-      for (int i = 0; i < kWords; ++i) set += static_cast<std::uint64_t>(popcount(mask[i]));
-      return k < set;
-    }());
+    assert(k < static_cast<std::uint64_t>(count(mask)));
     if constexpr (kWords == 1) return static_cast<std::uint32_t>(select_in_word(mask[0], k));
+    int w = 0;
     for (;; ++w) {
       const std::uint64_t n = static_cast<std::uint64_t>(popcount(mask[w]));
       if (k < n) break;

@@ -44,7 +44,16 @@ class CellGrid {
     periodic_ = params.boundary == Boundary::periodic;
     build_offsets(radius * radius);
     build_wrap_tables();
+    bool one_cell = offsets_.size() == kAdjacent;
+    for (int a = 0; a < D; ++a) one_cell = one_cell && reach_[a] == 1;
+    adjacent_only_ = one_cell;
   }
+
+  // The 3^D - 1 cells adjacent to a cell.
+  static constexpr std::size_t kAdjacent = D == 2 ? 8 : 26;
+  // Whether every neighbourhood is the adjacent cells: it reaches one cell along every axis
+  // (only tiny boxes, whose cells are narrower than R, reach further).
+  bool adjacent_only() const { return adjacent_only_; }
 
   std::uint64_t count() const { return count_; }
   double side(int axis) const { return side_[axis]; }
@@ -132,17 +141,13 @@ class CellGrid {
     }
   }
 
-  // For a cell whose neighbourhood wraps or crosses the box and reaches one cell along every
-  // axis (every neighbour of the 3^D - 1 adjacent cells; only tiny boxes reach further): calls
-  // visit(cell) for each neighbour inside the box, from each axis's three wrapped shares
-  // looked up once. Returns false, visiting none, for any other neighbourhood.
+  // For a cell whose neighbourhood wraps or crosses the box, where every neighbourhood is the
+  // adjacent cells (adjacent_only()): calls visit(cell) for each neighbour inside the box, from
+  // each axis's three wrapped shares looked up once. Returns false, visiting none, for any other
+  // neighbourhood.
   template <typename Visit>
   bool for_each_adjacent_wrapped(const Index& i, Visit&& visit) const {
-    constexpr std::size_t kAdjacent = D == 2 ? 8 : 26;
-    for (int a = 0; a < D; ++a) {
-      if (reach_[a] != 1) return false;
-    }
-    if (offsets_.size() != kAdjacent) return false;
+    if (!adjacent_only_) return false;
     std::int64_t share[D][3];
     for (int a = 0; a < D; ++a) {
       // Entries i .. i + 2 of the wrap tables are coordinates i - 1 .. i + 1.
@@ -216,6 +221,7 @@ class CellGrid {
   std::uint64_t count_ = 0;
   double cell_volume_ = 1.0;
   bool periodic_ = true;
+  bool adjacent_only_ = false;
   std::vector<std::array<int, D>> offsets_;
   std::vector<std::int64_t> flat_offsets_;
   // Per axis, coordinate -reach .. n + reach - 1 (offset by reach): its cell's share of the flat

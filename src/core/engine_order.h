@@ -132,8 +132,9 @@ inline void Sampler<D, V>::find_rival(std::int64_t m, const Index& im, double tm
     double best;
     std::int64_t best_delta;
 #if defined(__SSE2__) && !defined(PDSGEN_NO_SIMD)
-    constexpr std::size_t kAdjacent = D == 2 ? 8 : 26;
-    if (offsets.size() == kAdjacent) {
+    constexpr std::size_t kAdjacent = detail::CellGrid<D>::kAdjacent;
+    if (grid_.adjacent_only()) {
+      assert(offsets.size() == kAdjacent);
       earliest_time_pairs<kAdjacent>(time, offsets.data(), best, best_delta);
     } else {
       earliest_time(time, offsets.data(), offsets.size(), best, best_delta);

@@ -108,11 +108,7 @@ class PackedCover {
     }
     cover.boxes = boxes;
     cover.measure = measure;
-    assert([&] {
-      int set = 0;
-      for (const std::uint64_t word : cover.mask) set += Mask::popcount(word);
-      return static_cast<std::uint32_t>(set) == boxes;
-    }());
+    assert(static_cast<std::uint32_t>(Mask::count(cover.mask)) == boxes);
   }
 
  private:
