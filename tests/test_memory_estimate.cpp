@@ -257,6 +257,12 @@ TEST_CASE("the memory estimate bounds the sampler's heap peak with a spacing map
         p.stop = StopRule::time;
         p.time = 1;
         check(p, false);
+        // A count stops at a time first, as a time stop does, and then takes its earliest.
+        SamplerParams counted = p;
+        counted.stop = StopRule::saturation;
+        counted.count = pdsgen::sample(counted).size() / 3;
+        counted.stop = StopRule::count;
+        check(counted, false);
       }
     }
   }

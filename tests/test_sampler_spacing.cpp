@@ -875,6 +875,24 @@ TEST_CASE("with a map: a time stop is a prefix of saturation, a count its earlie
         if (t <= last) want_t.push_back(t);
       }
       CHECK(first.times == want_t);
+      // A count stops at a time first (it need not saturate): a tenth of the points takes far
+      // fewer darts than saturation, which throws about three a point (a run that saturated
+      // first would throw exactly as many), and is still the earliest points.
+      SamplerParams saturating = p;
+      saturating.stop = StopRule::saturation;
+      pdsgen::SampleStats all, tenth;
+      pdsgen::SampleOptions options;
+      options.stats = &all;
+      pdsgen::sample(saturating, options);
+      p.count = full.size() / 10;
+      options.stats = &tenth;
+      const pdsgen::PointSet few = pdsgen::sample(p, options);
+      std::vector<double> want_few;
+      for (double t : full.times) {
+        if (t <= sorted[p.count - 1]) want_few.push_back(t);
+      }
+      CHECK(few.times == want_few);
+      CHECK(tenth.darts < all.darts / 2);
       p.count = full.size() + 1;
       CHECK_THROWS_MATCHES(pdsgen::sample(p), pdsgen::Error,
                            pdsgen_test::ErrorIs(pdsgen::ErrorCode::unsatisfiable, {"count"}));

@@ -47,6 +47,7 @@
 #include <string>
 #include <system_error>
 #include <thread>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 // SSE2 (every x86-64) takes two comparisons at a time; elsewhere, or with PDSGEN_NO_SIMD (to
@@ -200,16 +201,24 @@ class Sampler {
   // saturation (fewer in 3D); more takes a further sweep or two. Near saturation the extra sweeps,
   // each over a grid whose cells all hold covers, cost more than saturating: from 0.9 theta_J on
   // the run saturates (measured at 0.1 to 0.96 theta_J, 2D and 3D).
+  //
+  // With a map, where the relative density w = (R / r)^d varies: a region's own time is tau / w
+  // (its balls are 1 / w as large), so the count is taken against the map's mean w (theta_N is
+  // then the fraction of the saturated count, times theta_J) and the time scaled by the mean w
+  // of the points, where most of them lie. This is only the first guess of a limit that grows
+  // until the count is reached; the points are the same whatever it is.
   double first_limit() const {
     if (params_.stop == StopRule::time) return params_.time;
-    // With a map the count's time is not known from the coverage: a count saturates.
-    if (params_.stop != StopRule::count || V) return kNoLimit;
+    if (params_.stop != StopRule::count) return kNoLimit;
     double volume = 1;
     for (int a = 0; a < D; ++a) volume *= extent_[a];
-    const double theta = static_cast<double>(params_.count) * tau_per_time_ / volume;
+    double density = 1, scale = 1;
+    if constexpr (V) std::tie(density, scale) = field_->density_means();
+    if (!(density > 0)) return kNoLimit;
+    const double theta = static_cast<double>(params_.count) * tau_per_time_ / (volume * density);
     const double saturated = D == 2 ? detail::kSaturation2d : detail::kSaturation3d;
     if (!(theta < 0.9 * saturated)) return kNoLimit;
-    return 1.5 * theta / (1 - theta / saturated);
+    return scale * 1.5 * theta / (1 - theta / saturated);
   }
 
   PointSet run(SampleStats* stats, const ProgressCallback& progress) {

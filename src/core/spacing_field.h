@@ -367,6 +367,23 @@ class SpacingField {
     return std::min(value, radius_max_);
   }
 
+  // The relative point density (radius / r)^d of each texel's own value (0 where the density is
+  // 0), averaged over the texels (mean) and over the points they would hold (the sum of its
+  // squares over its sum): a count's first time limit (the engine's first_limit) needs no more.
+  // The interpolation between texels is not taken into account.
+  std::pair<double, double> density_means() const {
+    double sum = 0, squares = 0;
+    for (const float value : map_.values) {
+      const double r = to_radius(value);
+      if (r == kNoPoint) continue;
+      const double w = std::pow(radius_ / r, D);
+      sum += w;
+      squares += w * w;
+    }
+    const double mean = sum / static_cast<double>(map_.values.size());
+    return {mean, sum > 0 ? squares / sum : 0.0};
+  }
+
  private:
   // Points a box's bounds evaluate the map at, at most, before they take the texels instead.
   static constexpr std::int64_t kMostCandidates = D == 2 ? 16 : 27;
