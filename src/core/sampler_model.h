@@ -86,6 +86,11 @@ unsigned sampler_threads(const SamplerParams& p);
 // disjoint and lie in the cell grown by that on every side; in 2D a packing inequality bounds
 // it tighter (sampler_params.cpp).
 double max_points_per_cell(const SamplerParams& p);
+// The most images one gather can collect: the points of a cell's neighbourhood (the cells within
+// reach along each axis), bounded as one box, whose points are all at least the spacing apart,
+// where that is tighter than a bound per cell (3D without a map: 978 against 3 483 at cells of
+// side R). The engine sizes a worker's buffers by it.
+double max_images(const SamplerParams& p);
 
 // With a map, a cell where r is small against its side is cut into parts, 2^L equal boxes per
 // axis, each a process of its own (its darts, cover, time and list of points; SAMPLER.md,

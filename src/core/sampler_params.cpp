@@ -238,29 +238,59 @@ unsigned sampler_threads(const SamplerParams& p) {
   return static_cast<unsigned>(std::max(1.0, std::min(static_cast<double>(threads), thick)));
 }
 
-double max_points_per_cell(const SamplerParams& p) {
-  const double r = cell_radius(p);
-  // The map's smallest r, less a margin for the rounding of r(x) (its cube root is within a few
-  // ulp, not monotone to the last bit).
-  const double spacing = min_spacing(p) * (variable_spacing(p) ? 1 - 1e-9 : 1.0);
+namespace {
+// At most how many points at mutual distances of at least `spacing` lie in a box with these
+// sides: balls of radius spacing / 2 around them are disjoint and lie in the box grown by that
+// on every side; in 2D a packing inequality bounds it tighter. A compact convex set of area A and
+// perimeter P holds at most 2A / sqrt(3) + P / 2 + 1 points at mutual distances of at least 1
+// (Folkman & Graham, "A packing inequality for compact convex subsets of the plane", 1969, after
+// Oler): 4 in a cell of side R where the disjoint balls allow 6. In units of the spacing, with
+// margins for a distance or a face that rounding puts a little off.
+double packing_bound(int dimension, const double* sides, double spacing) {
   double grown = 1;
-  for (int a = 0; a < p.dimension; ++a) {
-    grown *= p.extent[a] / cells_per_axis(p.extent[a], r) + spacing;
-  }
-  const double by_volume = std::floor(grown / ball_volume(p.dimension, spacing / 2)) + 1;
-  if (p.dimension == 3) return by_volume;
-  // 2D, tighter: a compact convex set of area A and perimeter P holds at most
-  // 2A / sqrt(3) + P / 2 + 1 points at mutual distances of at least 1 (Folkman & Graham, "A
-  // packing inequality for compact convex subsets of the plane", 1969, after Oler): 4 in a cell
-  // of side R where the disjoint balls allow 6. In units of the spacing, with margins for a
-  // distance or a cell's edge that rounding puts a little off.
+  for (int a = 0; a < dimension; ++a) grown *= sides[a] + spacing;
+  const double by_volume = std::floor(grown / ball_volume(dimension, spacing / 2)) + 1;
+  if (dimension == 3) return by_volume;
   double side[2];
-  for (int a = 0; a < 2; ++a) {
-    side[a] = p.extent[a] / cells_per_axis(p.extent[a], r) * (1 + 1e-9) / (spacing * (1 - 1e-9));
-  }
+  for (int a = 0; a < 2; ++a) side[a] = sides[a] * (1 + 1e-9) / (spacing * (1 - 1e-9));
   const double by_packing =
       std::floor(2 / std::sqrt(3.0) * side[0] * side[1] + (side[0] + side[1]) + 1);
   return std::min(by_volume, by_packing);
+}
+
+// The smallest spacing of two kept points: with a map the map's smallest r, less a margin for
+// the rounding of r(x) (its cube root is within a few ulp, not monotone to the last bit).
+double kept_spacing(const SamplerParams& p) {
+  return min_spacing(p) * (variable_spacing(p) ? 1 - 1e-9 : 1.0);
+}
+}  // namespace
+
+double max_points_per_cell(const SamplerParams& p) {
+  const double r = cell_radius(p);
+  double side[3];
+  for (int a = 0; a < p.dimension; ++a) side[a] = p.extent[a] / cells_per_axis(p.extent[a], r);
+  return packing_bound(p.dimension, side, kept_spacing(p));
+}
+
+double max_images(const SamplerParams& p) {
+  // As CellGrid takes them: the cells' sides, and along each axis the cells within reach.
+  const double r = cell_radius(p);
+  double cells = 1;
+  double block[3];
+  bool apart = true;
+  for (int a = 0; a < p.dimension; ++a) {
+    const double side = p.extent[a] / cells_per_axis(p.extent[a], r);
+    const double across = 2 * std::ceil(r / side) + 1;
+    cells *= across;
+    block[a] = across * side;
+    apart = apart && p.extent[a] >= r;
+  }
+  const double per_cell = cells * max_points_per_cell(p);
+  // The images lie in the block of those cells, and two images are as far apart as their points
+  // or, images of one point across a periodic box, a multiple of an extent: at least the spacing
+  // where every extent is at least r (a box narrower than r holds one cell, whose images crowd).
+  if (!apart) return per_cell;
+  return std::min(per_cell, packing_bound(p.dimension, block, kept_spacing(p)));
 }
 
 namespace {
@@ -288,12 +318,11 @@ bool octant_parts_possible(const SamplerParams& p) {
 }
 
 double worker_bytes(const SamplerParams& p) {
-  // As the engine sizes them: the images of a cell's neighbourhood (at most 3^d cells, each
-  // with at most max_points_per_cell points), once per live split level and twice more, with a
-  // lattice mask per image and level; and one block of the point store. With a map an image
-  // also holds its radius.
+  // As the engine sizes them: the images of a cell's neighbourhood (max_images), once per live
+  // split level and twice more, with a lattice mask per image and level; and one block of the
+  // point store. With a map an image also holds its radius.
   const bool variable = variable_spacing(p);
-  const double images = (p.dimension == 2 ? 9 : 27) * max_points_per_cell(p);
+  const double images = max_images(p);
   const double image_bytes = 8.0 * p.dimension + (variable ? 16 : 8);
   const double levels = kScratchLevels;
   const double block_bytes =
