@@ -181,9 +181,8 @@ class Sampler {
     // The points per cell bound the images of a gather.
     max_per_cell_ = static_cast<std::size_t>(detail::max_points_per_cell(params));
     // detail::worker_bytes() models these buffers for the memory estimate.
-    const std::size_t images =
-        std::min((grid_.neighbours() + 1) * max_per_cell_,
-                 static_cast<std::size_t>(detail::max_images(params)));
+    const std::size_t images = std::min((grid_.neighbours() + 1) * max_per_cell_,
+                                        static_cast<std::size_t>(detail::max_images(params)));
     for (unsigned t = 0; t < threads_; ++t) workers_.emplace_back(images);
     deferred_.resize(slab_count_);
     slab_swept_.reset(new std::atomic<bool>[slab_count_]);
