@@ -192,9 +192,10 @@ class Sampler {
 
   // A limit above every finite time: the run goes on to saturation.
   static constexpr double kNoLimit = std::numeric_limits<double>::max();
-  // Count mode (first_limit): each further sweep multiplies the limit by this; past
-  // kSaturateAbove, or when the count is near saturation, it saturates instead.
-  static constexpr double kCountLimitGrowth = 4;
+  // Count mode (first_limit, next_limit): a further sweep multiplies the limit by at most
+  // kCountLimitGrowth; past kSaturateAbove, or when the count is near saturation, it saturates
+  // instead.
+  static constexpr double kCountLimitGrowth = 64;
   static constexpr double kSaturateAbove = 1e4;
 
   // The first stop time of the sweep. For a count, theta_N = count * v / V: theta(tau) <= tau,
@@ -208,7 +209,7 @@ class Sampler {
   // then the fraction of the saturated count, times theta_J) and the time scaled by the mean w
   // of the points, where most of them lie. This is only the first guess of a limit that grows
   // until the count is reached; the points are the same whatever it is.
-  double first_limit() const {
+  double first_limit() {
     if (params_.stop == StopRule::time) return params_.time;
     if (params_.stop != StopRule::count) return kNoLimit;
     double volume = 1;
@@ -218,8 +219,29 @@ class Sampler {
     if (!(density > 0)) return kNoLimit;
     const double theta = static_cast<double>(params_.count) * tau_per_time_ / (volume * density);
     const double saturated = D == 2 ? detail::kSaturation2d : detail::kSaturation3d;
+    expected_saturated_ = saturated * volume * density / tau_per_time_;
     if (!(theta < 0.9 * saturated)) return kNoLimit;
     return scale * 1.5 * theta / (1 - theta / saturated);
+  }
+
+  // The limit of the sweep after one to `limit` that kept `kept` points, short of the count.
+  // Near saturation RSA's coverage approaches theta_J as theta_J - theta ~ tau^(-1/d) (Feder
+  // 1980, Pomeau 1980, Swendsen 1981), so the count's fraction of the expected saturation is
+  // reached near limit * ((1 - have) / (1 - want))^d, have the fraction kept: that times a
+  // margin of 1.2, from 1.5 to kCountLimitGrowth times the limit. Further from saturation the
+  // law overestimates the time (theta grows faster), which errs towards one sweep; the least
+  // growth bounds the sweeps where the expected saturation is too high (with a map it is an
+  // estimate). Like the first limit this only sets how many sweeps run: the points are the
+  // same.
+  double next_limit(double limit, std::uint64_t kept) const {
+    if (!(limit < kSaturateAbove)) return kNoLimit;
+    const double have = static_cast<double>(kept) / expected_saturated_;
+    const double want = static_cast<double>(params_.count) / expected_saturated_;
+    if (!(want < 1 && have < want)) return 4 * limit;
+    const double ratio = (1 - have) / (1 - want);
+    double growth = 1.2;
+    for (int a = 0; a < D; ++a) growth *= ratio;
+    return std::clamp(growth, 1.5, kCountLimitGrowth) * limit;
   }
 
   PointSet run(SampleStats* stats, const ProgressCallback& progress) {
@@ -270,7 +292,7 @@ class Sampler {
           tau_limit_ == kNoLimit) {
         break;
       }
-      tau_limit_ = tau_limit_ < kSaturateAbove ? kCountLimitGrowth * tau_limit_ : kNoLimit;
+      tau_limit_ = next_limit(tau_limit_, kept_points());
       progress_base_ += progress_span_;
       progress_span_ *= 0.25;
     }
@@ -763,6 +785,7 @@ class Sampler {
   double cell_volume_ = 0;
   double tau_per_time_ = 1;  // tau = t * v
   double tau_limit_ = kInfinity;
+  double expected_saturated_ = 0;               // count mode: the points saturation holds, expected
   const ProgressCallback* progress_ = nullptr;  // run()'s
   double progress_base_ = 0;                    // the bar this sweep fills: base + span * swept
   double progress_span_ = 1;
