@@ -231,8 +231,8 @@ class Sampler {
   // margin of 1.2, from 1.5 to kCountLimitGrowth times the limit. Further from saturation the
   // law overestimates the time (theta grows faster), which errs towards one sweep; the least
   // growth bounds the sweeps where the expected saturation is too high (with a map it is an
-  // estimate). Like the first limit this only sets how many sweeps run: the points are the
-  // same.
+  // estimate); fourfold where it says nothing (a count at or above the expected saturation).
+  // Like the first limit this only sets how many sweeps run: the points are the same.
   double next_limit(double limit, std::uint64_t kept) const {
     if (!(limit < kSaturateAbove)) return kNoLimit;
     const double have = static_cast<double>(kept) / expected_saturated_;

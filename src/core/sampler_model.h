@@ -88,8 +88,8 @@ unsigned sampler_threads(const SamplerParams& p);
 double max_points_per_cell(const SamplerParams& p);
 // The most images one gather can collect: the points of a cell's neighbourhood (the cells within
 // reach along each axis), bounded as one box, whose points are all at least the spacing apart,
-// where that is tighter than a bound per cell (3D without a map: 978 against 3 483 at cells of
-// side R). The engine sizes a worker's buffers by it.
+// where that is tighter than a bound per cell (3D without a map, a 30-wide cube: 123 against
+// 27 x 16 = 432). The engine sizes a worker's buffers by it.
 double max_images(const SamplerParams& p);
 
 // With a map, a cell where r is small against its side is cut into parts, 2^L equal boxes per
