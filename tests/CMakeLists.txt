@@ -54,7 +54,8 @@ catch_discover_tests(pdsgen_thread_tests TEST_PREFIX "threads." PROPERTIES LABEL
 # replaces operator new to count the bytes.
 add_executable(pdsgen_memory_tests helpers/catch_main.cpp test_memory_estimate.cpp
                helpers/counting_new.cpp)
-target_include_directories(pdsgen_memory_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(pdsgen_memory_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                   ${PROJECT_SOURCE_DIR}/src/core)
 target_link_libraries(pdsgen_memory_tests PRIVATE pdsgen::core_internal Catch2::Catch2 pdsgen_flags)
 catch_discover_tests(pdsgen_memory_tests TEST_PREFIX "memory." PROPERTIES LABELS unit)
 

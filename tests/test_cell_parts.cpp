@@ -151,7 +151,7 @@ TEST_CASE("parts are numbered x fastest, and a box out of reach of the cell gets
   CHECK(pdsgen::detail::parts_near<2>(2, inverse_side, far, extent, 0.1, margin) == 0);
 }
 
-TEST_CASE("a cell is cut while a part's side stays at least its smallest r, up to 64 parts") {
+TEST_CASE("a cell is cut while a part's side stays at least its smallest r, up to 8 per axis") {
   using pdsgen::detail::part_level;
   CHECK(part_level(2, 1.0, 0.51) == 0);  // more than half the side: not cut
   CHECK(part_level(2, 1.0, 0.5) == 1);
@@ -160,7 +160,15 @@ TEST_CASE("a cell is cut while a part's side stays at least its smallest r, up t
   CHECK(part_level(2, 1.0, 0.125) == 3);
   CHECK(part_level(2, 1.0, 1e-6) == 3);  // 8 x 8 parts at most in 2D
   CHECK(part_level(3, 1.0, 0.25) == 2);
-  CHECK(part_level(3, 1.0, 1e-6) == 2);  // 4 x 4 x 4 in 3D
+  CHECK(part_level(3, 1.0, 0.1) == 3);  // 8 x 8 x 8 in 3D, parts 1.25 r_lo wide
+  CHECK(part_level(3, 1.0, 0.125) == 3);
+  // Parts of the deepest level kWidestDeepPart3d = 6 times as wide as r_lo or more: a level
+  // less, where the parts keep their points by octant.
+  CHECK(part_level(3, 1.0, 0.021) == 3);
+  CHECK(part_level(3, 1.0, 0.02) == 2);
+  CHECK(part_level(3, 1.0, 1e-6) == 2);
+  CHECK(pdsgen::detail::deepest_part_level(3, 1.0, 1e-6) == 3);
+  CHECK(part_level(2, 1.0, 1e-6) == 3);  // 2D keeps the deepest level: its octants are there
   // Without a map no cell is cut.
   SamplerParams p;
   p.dimension = 2;

@@ -21,6 +21,7 @@
 #include "pdsgen/error.h"
 #include "pdsgen/mask.h"
 #include "pdsgen/sampler.h"
+#include "sampler_model.h"
 
 namespace {
 
@@ -236,10 +237,13 @@ TEST_CASE("describe_bytes") {
 TEST_CASE("the memory estimate bounds the sampler's heap peak with a spacing map") {
   // Smooth periodic density maps from 1 to ratio^d (radius down to 1 / ratio), both rules; the
   // estimate counts the map's points and the buffers that grow with the ratio. From a ratio of 2
-  // cells where r is small are cut into parts (detail::part_level), up to 64 of them.
+  // cells where r is small are cut into parts (detail::part_level), up to 8 per axis: in 3D at
+  // ratio 16 (s cubed, so that r reaches 1 where s is least; a smaller box) 8 x 8 x 8, a word of
+  // occupied parts per plane.
   for (const int dimension : {2, 3}) {
-    for (const double ratio : {2.0, 4.0, 8.0}) {
-      if (dimension == 3 && ratio > 4) continue;
+    for (const double ratio : {2.0, 4.0, 8.0, 16.0}) {
+      if (dimension == 2 && ratio > 8) continue;
+      if (dimension == 3 && ratio > 4 && ratio < 16) continue;
       for (const auto rule : {pdsgen::ConflictRule::max, pdsgen::ConflictRule::sum}) {
         auto map = std::make_shared<pdsgen::SpacingMap>();
         const std::size_t n = 8;
@@ -247,10 +251,16 @@ TEST_CASE("the memory estimate bounds the sampler's heap peak with a spacing map
         for (std::size_t k = 0; k < (dimension == 3 ? n * n * n : n * n); ++k) {
           const double u = (k % n + 0.5) / n, v = (k / n % n + 0.5) / n;
           const double s = (0.5 + 0.5 * std::cos(6.283185307179586 * u)) * (0.5 + 0.5 * v);
-          map->values.push_back(static_cast<float>(1 + (std::pow(ratio, dimension) - 1) * s));
+          const double w = ratio > 8 ? s * s * s : s;
+          map->values.push_back(static_cast<float>(1 + (std::pow(ratio, dimension) - 1) * w));
         }
-        SamplerParams p = box(dimension, dimension == 2 ? 160 : 16, 1, Boundary::periodic);
+        SamplerParams p = box(dimension,
+                              dimension == 2 ? 160
+                              : ratio > 4    ? 4
+                                             : 16,
+                              1, Boundary::periodic);
         p.spacing = map;
+        if (dimension == 3 && ratio > 4) REQUIRE(pdsgen::detail::max_part_level(p) == 3);
         p.conflict = rule;
         check(p, dimension == 2);
         p.boundary = Boundary::bounded;

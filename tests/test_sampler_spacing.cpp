@@ -131,6 +131,16 @@ std::shared_ptr<SpacingMap> wave_map(int d, double ratio, std::size_t n = 16) {
   });
 }
 
+// wave_map() with its shape to the eighth power: a narrower peak, where fewer points crowd.
+std::shared_ptr<SpacingMap> peak_map(int d, double ratio) {
+  const double top = std::pow(ratio, d);
+  return make_map(d, 16, SpacingKind::density, [=](const double* u) {
+    double s = 1;
+    for (int a = 0; a < d; ++a) s *= 0.5 + 0.5 * std::cos(2 * kPi * u[a]);
+    return 1 + (top - 1) * std::pow(s, 8);
+  });
+}
+
 // Density 1 with a block of 0 (no points) and a block of 4 (half or 0.63 the radius).
 std::shared_ptr<SpacingMap> blocks_map(int d) {
   return make_map(d, 8, SpacingKind::density, [](const double* u) {
@@ -807,26 +817,30 @@ TEST_CASE("with a map: deterministic, the same bytes for 1, 2 and 3 threads", "[
   }
 }
 
-TEST_CASE("with cells cut into parts (radius ratio 4 to 20): the rule, maximality, any threads",
+TEST_CASE("with cells cut into parts (radius ratio 4 to 56): the rule, maximality, any threads",
           "[spacing]") {
   // Where r is small the engine cuts a cell into parts that propose on their own, and a part's
   // visit walks only the neighbouring parts within reach (SAMPLER.md, "Parts"): a point it
   // skipped but needed would show as a violation, a part left unresolved as a hole. At ratio
-  // 20 in 3D (one rule and boundary each: the densest case) the parts where r is least are
-  // more than 4 times as wide as r and keep their points by octant, of which a visit walks
-  // only those within reach.
+  // 20 in 3D (one rule and boundary each, as at 56: the densest cases) the cells where r is
+  // least are cut into 8 x 8 x 8 parts, whose occupied parts are a word per plane. At 56 (a
+  // narrower peak, peak_map) the parts of that cut would be more than 6 times as wide as r, so
+  // those cells are cut into 4 x 4 x 4 parts that keep their points by octant, of which a visit
+  // walks only those within reach, next to cells of 8 x 8 x 8 parts (detail::part_level).
   for (ConflictRule rule : rules()) {
     for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
       for (const auto& [d, ratio, side] :
            {std::tuple{2, 16.0, 4.5}, std::tuple{2, 4.0, 9.0}, std::tuple{3, 8.0, 4.0},
-            std::tuple{3, 4.0, 5.0}, std::tuple{3, 20.0, 3.0}}) {
+            std::tuple{3, 4.0, 5.0}, std::tuple{3, 20.0, 3.0}, std::tuple{3, 56.0, 2.8}}) {
         if (ratio > 16 && (rule == ConflictRule::max) != (boundary == Boundary::periodic)) {
           continue;
         }
-        const Reference ref = reference_of(base(d, boundary, side, wave_map(d, ratio), rule));
+        const auto map = ratio > 30 ? peak_map(d, ratio) : wave_map(d, ratio);
+        const Reference ref = reference_of(base(d, boundary, side, map, rule));
         // The cell where r is least is cut at this level.
         REQUIRE(pdsgen::detail::max_part_level(ref.p) >= (ratio > 4 ? 2 : 1));
-        REQUIRE(pdsgen::detail::octant_parts_possible(ref.p) == (ratio > 16));
+        if (d == 3 && ratio > 16) REQUIRE(pdsgen::detail::max_part_level(ref.p) == 3);
+        REQUIRE(pdsgen::detail::octant_parts_possible(ref.p) == (ratio > (d == 2 ? 16 : 40)));
         SamplerParams p = ref.p;
         p.threads = 1;
         const pdsgen::PointSet one = pdsgen::sample(p);
@@ -1094,21 +1108,19 @@ TEST_CASE("with a piecewise-constant map the coverage far from borders is the un
   }
 }
 
-// Where the cut into parts stops short of r (in 3D at level 2, a quarter of a cell of side about
-// r_max), a part is at least twice as wide as r and its corner split takes the wider gate
-// (sampler_engine.h, eager_gate()). A constant density 512 under radius_max 1 puts every part
-// there: r = 1/8 everywhere on a grid sized for 1, so the run is uniform RSA at radius 1/8 and its
-// saturation coverage the uniform 3D value (a side of 26 r: finite-size bias below 1e-4; cells of
-// side 1.1, parts of 2.2 r). One rule: with a single radius both are the same. Compared within 3
-// combined errors as above.
-TEST_CASE("with 3D parts wider than twice r the coverage is the uniform one",
+// At the deepest cut in 3D (8 x 8 x 8 parts, whose occupied parts are a word per plane): a
+// constant density 512 under radius_max 1 puts every part there, r = 1/8 everywhere on a grid
+// sized for 1, so the run is uniform RSA at radius 1/8 and its saturation coverage the uniform
+// 3D value (a side of 26 r: finite-size bias below 1e-4; cells of side 1.1, parts of 1.1 r).
+// One rule: with a single radius both are the same. Compared within 3 combined errors as above.
+TEST_CASE("with 3D cells cut into 8 x 8 x 8 parts the coverage is the uniform one",
           "[spacing][statistical]") {
   const auto dense = [](const double*) { return 512.0; };
   auto map = make_map(3, 2, SpacingKind::density, dense, 1.0);
   const double side = 3.3;
   SamplerParams p = base(3, Boundary::periodic, side, map, ConflictRule::max);
   p.extent = {side, side, side};
-  REQUIRE(pdsgen::detail::max_part_level(p) == 2);
+  REQUIRE(pdsgen::detail::max_part_level(p) == 3);
   const double radius = 0.125;
   std::vector<double> theta;
   for (int run = 0; run < 60; ++run) {

@@ -1,8 +1,9 @@
 // Internal to the core: the parts of a grid cell. With a spacing map the variable-density engine
 // cuts a cell where r is small into 2^level equal boxes per axis (detail::part_level), each a
 // process of its own; parts are numbered x fastest, and a cell's parts are the bits of a 64-bit
-// word. This is the geometry a visit needs: a part's index per axis, and which parts of a
-// neighbouring cell can hold a point near a given box.
+// word (a 3D cell of 8 x 8 x 8 parts: a word per plane of them, part_ranges). This is the geometry
+// a visit needs: a part's index per axis, and which parts of a neighbouring cell can hold a point
+// near a given box.
 #pragma once
 
 #include <algorithm>
@@ -42,6 +43,28 @@ inline constexpr std::array<std::uint64_t, 5 * 8 * 8> kSpread = [] {
   return spread;
 }();
 
+// The ranges of part indices [first[a], last[a]] per axis whose boxes come within `reach` of the
+// box [lo, lo + extent) along that axis, for parts_near below; false where none does along some
+// axis. A 3D cell of 8 x 8 x 8 parts takes these directly, as its parts are more than the bits
+// of a word: the x-y word of a range of planes.
+template <int D>
+__attribute__((always_inline)) inline bool part_ranges(
+    int level, const std::array<double, D>& inverse_side, const double* lo, const double* extent,
+    double reach, const std::array<double, D>& margin, int* first, int* last) {
+  const int per_axis = 1 << level;
+  for (int a = 0; a < D; ++a) {
+    // In units of the parts' side.
+    const double scale = inverse_side[a] * per_axis;
+    const double from = (lo[a] - reach - margin[a]) * scale;
+    const double to = (lo[a] + extent[a] + reach + margin[a]) * scale;
+    if (!(to >= 0 && from < per_axis)) return false;
+    // Truncation: a negative `from` gives 0 either way, and `to` is not negative.
+    first[a] = std::max(0, static_cast<int>(from));
+    last[a] = std::min(per_axis - 1, static_cast<int>(to));
+  }
+  return true;
+}
+
 // The parts (bits) of a cell of sides 1 / inverse_side cut at `level` (1 or more) whose boxes
 // come within `reach` of the box [lo, lo + extent) along every axis, lo in the cell's frame (its
 // corner at 0); 0 when the box is out of reach of the whole cell. A part's box coming within
@@ -53,13 +76,13 @@ __attribute__((always_inline)) inline std::uint64_t parts_near(
     double reach, const std::array<double, D>& margin) {
   const int per_axis = 1 << level;
   int first[D], last[D];
+  // part_ranges(), written out: its result through a return value measured 0.2 % more
+  // instructions (2D and 3D, ratio 4).
   for (int a = 0; a < D; ++a) {
-    // In units of the parts' side.
     const double scale = inverse_side[a] * per_axis;
     const double from = (lo[a] - reach - margin[a]) * scale;
     const double to = (lo[a] + extent[a] + reach + margin[a]) * scale;
     if (!(to >= 0 && from < per_axis)) return 0;
-    // Truncation: a negative `from` gives 0 either way, and `to` is not negative.
     first[a] = std::max(0, static_cast<int>(from));
     last[a] = std::min(per_axis - 1, static_cast<int>(to));
   }

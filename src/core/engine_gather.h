@@ -69,19 +69,25 @@ template <bool kFilter, bool kCut>
 inline std::size_t Sampler<D, V>::gather_part(Worker& w, std::int64_t m, const Index& im,
                                               double seen, std::size_t& fresh) const {
   if constexpr (kCut) {
+    // A run whose parts keep octants has cells of 8 x 8 x 8 parts too (3D; in 2D kDeep is moot).
     if (octants_) {
-      return sum_rule_ ? gather_part_by<kFilter, true, true, true>(w, m, im, seen, fresh)
-                       : gather_part_by<kFilter, true, false, true>(w, m, im, seen, fresh);
+      return sum_rule_ ? gather_part_by<kFilter, true, true, true, true>(w, m, im, seen, fresh)
+                       : gather_part_by<kFilter, true, false, true, true>(w, m, im, seen, fresh);
+    }
+    if (deep_cut_) {
+      return sum_rule_ ? gather_part_by<kFilter, true, true, false, true>(w, m, im, seen, fresh)
+                       : gather_part_by<kFilter, true, false, false, true>(w, m, im, seen, fresh);
     }
   }
-  return sum_rule_ ? gather_part_by<kFilter, kCut, true, false>(w, m, im, seen, fresh)
-                   : gather_part_by<kFilter, kCut, false, false>(w, m, im, seen, fresh);
+  return sum_rule_ ? gather_part_by<kFilter, kCut, true, false, false>(w, m, im, seen, fresh)
+                   : gather_part_by<kFilter, kCut, false, false, false>(w, m, im, seen, fresh);
 }
 
 // gather_part() for one rule (kSum: `sum`), so that no point tests it; kOctants: some part keeps
-// its points by octant (octants_), else no cell is tested for such parts.
+// its points by octant (octants_), else no cell is tested for such parts; kDeep: some 3D cell is
+// cut into 8 x 8 x 8 parts (deep_cut_), else no cell is tested for that.
 template <int D, bool V>
-template <bool kFilter, bool kCut, bool kSum, bool kOctants>
+template <bool kFilter, bool kCut, bool kSum, bool kOctants, bool kDeep>
 inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, const Index& im,
                                                  double seen, std::size_t& fresh) const {
   const auto reach = [](double a, double b) { return rule_reach<kSum>(a, b); };
@@ -242,7 +248,42 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
       walk(head_[j], shift, j == m);
       return;
     }
-    std::uint64_t parts = occupied_[j];
+    if constexpr (D == 3 && kDeep) {
+      // A cell of 8 x 8 x 8 parts: its occupied parts a word per plane (x-y bits), the parts
+      // within reach the range parts_near would give, plane by plane; none keeps octants
+      // (detail::part_level). Walked in part order, as the word below is.
+      if (part_level_[j] == 3) {
+        // No point yet (a kept point's r is positive).
+        const double r_max = static_cast<double>(cell_rmax_[j]);
+        if (r_max == 0) return;
+        const double rho = reach(r_hi, r_max);
+        double gap2 = 0;
+        for (int a = 0; a < D; ++a) gap2 += gap2_at[a][box.side[a]];
+        if (gap2 > 0 && gap2 >= rho * rho * (1 + 1e-9)) return;
+        double lo[D];
+        for (int a = 0; a < D; ++a) lo[a] = w.part_lo[a] - box.corner[a];
+        int first_at[D], last_at[D];
+        if (!detail::part_ranges<D>(3, inverse_side_, lo, side.data(), rho, part_margin_, first_at,
+                                    last_at)) {
+          return;
+        }
+        const std::uint64_t row = ((std::uint64_t{2} << (last_at[0] - first_at[0])) - 1)
+                                  << first_at[0];
+        const std::uint64_t xy =
+            row * detail::kSpread[detail::spread_index(3, first_at[1], last_at[1])];
+        const std::uint32_t first = first_part_[j];
+        for (int z = first_at[2]; z <= last_at[2]; ++z) {
+          for (std::uint64_t bits = occupied_[j * kPartWords + z] & xy; bits != 0;
+               bits &= bits - 1) {
+            const std::uint32_t q = first + 64 * static_cast<std::uint32_t>(z) +
+                                    static_cast<std::uint32_t>(__builtin_ctzll(bits));
+            walk(head_[q], shift, q == w.part);
+          }
+        }
+        return;
+      }
+    }
+    std::uint64_t parts = occupied_[j * kPartWords];
     if (parts == 0) return;
     // reach(r_hi, r(y)) is at most rho for j's points, so none is kept when j's whole box is
     // out of reach (detail::neighbour_gaps2).

@@ -58,6 +58,7 @@ inline void Sampler<D, V>::init_parts() {
     first_part_[c] = static_cast<std::uint32_t>(parts);
     parts += std::uint64_t{1} << (D * part_level_[c]);
     cut_ = cut_ || part_level_[c] > 0;
+    deep_cut_ = deep_cut_ || (D == 3 && part_level_[c] == 3);
     if (parts >= kNoPoint) {
       throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 parts of cells");
     }
@@ -66,14 +67,14 @@ inline void Sampler<D, V>::init_parts() {
   state_ = detail::new_large_array<std::uint32_t>(parts);
   head_ = detail::new_large_array<std::uint32_t>(parts);
   part_r_ = detail::new_large_array<std::pair<double, double>>(parts);
-  occupied_ = detail::new_large_array<std::uint64_t>(cell_count_);
+  occupied_ = detail::new_large_array<std::uint64_t>(cell_count_ * kPartWords);
   cell_rmax_ = detail::new_large_array<float>(cell_count_);
   run_workers([&](Worker& w, unsigned slab) {
     const auto [begin, end] = slab_range(slab);
     for (std::int64_t c = begin; c < end; ++c) {
       if ((c - begin) % kCellsPerProgress == 0) check_progress(w);
       if (concurrent_) claim_[c].store(0, std::memory_order_relaxed);
-      occupied_[c] = 0;
+      for (int k = 0; k < kPartWords; ++k) occupied_[c * kPartWords + k] = 0;
       cell_rmax_[c] = 0;
       const int level = part_level_[c];
       const Index ic = grid_.unflatten(c);

@@ -82,7 +82,8 @@ inline PointSet Sampler<D, V>::collect() {
       };
       const std::uint64_t by_octant = octants_ ? octant_parts_[c] : 0;
       for (std::uint32_t q = 0; q < parts; ++q) {
-        if (((by_octant >> q) & 1) == 0) {
+        // (A cell of more than 64 parts has none by octant.)
+        if (q >= 64 || ((by_octant >> q) & 1) == 0) {
           add(head_[first_part_[c] + q]);
           continue;
         }
@@ -128,7 +129,9 @@ inline void Sampler<D, V>::init_octants() {
   if (!cut_) return;
   const auto by_octant = [&](std::uint64_t c, std::uint32_t q) {
     const int level = part_level_[c];
-    return level > 0 && level == part_level_max_ &&
+    // Only parts at the cap of the cut, or a level less in 3D (detail::part_level), can be this
+    // wide; not those of a 3D cell cut at the cap, whose parts are more than the bits of a word.
+    return level > 0 && !(D == 3 && level == detail::kMaxPartLevel3d) &&
            side_min_ * kLevelSize[level] >= kOctantWidth * part_r_[first_part_[c] + q].first;
   };
   // Counted first: a run without such parts keeps none of the arrays.
@@ -153,7 +156,8 @@ inline void Sampler<D, V>::init_octants() {
     for (std::uint32_t q = 0; q < (std::uint32_t{1} << (D * part_level_[c])); ++q) {
       const bool octants = by_octant(c, q);
       octant_index_[first_part_[c] + q] = octants ? k++ : kNoPoint;
-      octant_parts_[c] |= static_cast<std::uint64_t>(octants) << q;
+      assert(!octants || q < 64);
+      if (octants) octant_parts_[c] |= std::uint64_t{1} << q;
     }
   }
   octant_occupied_ = detail::new_large_array<std::uint8_t>(count);

@@ -295,7 +295,10 @@ inline bool Sampler<D, V>::keep(Worker& w, std::int64_t m, std::int64_t u,
       return true;
     }());
     // The part now holds a point, and the cell's bound of its points' r may rise.
-    occupied_[m] |= std::uint64_t{1} << (static_cast<std::uint32_t>(u) - first_part_[m]);
+    {
+      const std::uint32_t bit = static_cast<std::uint32_t>(u) - first_part_[m];
+      occupied_[m * kPartWords + (bit >> 6)] |= std::uint64_t{1} << (bit & 63);
+    }
     cell_rmax_[m] = std::max(cell_rmax_[m], float_above(rx));
   }
   return true;

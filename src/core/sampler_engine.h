@@ -691,7 +691,7 @@ class Sampler {
   template <bool kFilter, bool kCut>
   std::size_t gather_part(Worker& w, std::int64_t m, const Index& im, double seen,
                           std::size_t& fresh) const;
-  template <bool kFilter, bool kCut, bool kSum, bool kOctants>
+  template <bool kFilter, bool kCut, bool kSum, bool kOctants, bool kDeep>
   std::size_t gather_part_by(Worker& w, std::int64_t m, const Index& im, double seen,
                              std::size_t& fresh) const;
   bool covers_point(const std::array<double, D>& x, double rx, const Image* images,
@@ -765,7 +765,8 @@ class Sampler {
   // masks of the parts' frames (part_mask).
   int part_level_max_ = 0;
   double side_min_ = 0;
-  bool cut_ = false;  // some cell is cut into parts
+  bool cut_ = false;       // some cell is cut into parts
+  bool deep_cut_ = false;  // some 3D cell is cut into 8 x 8 x 8 parts (a word per plane)
   // gather_part(): per axis, 1 / the cells' side, and the margin of a part's box (the rounding
   // of its points' coordinates and of their images; detail::parts_near).
   std::array<double, D> inverse_side_{};
@@ -798,6 +799,8 @@ class Sampler {
   std::unique_ptr<std::uint8_t[]> part_level_;
   std::unique_ptr<std::uint32_t[]> first_part_;
   std::unique_ptr<std::uint64_t[]> occupied_;
+  // Words of occupied_ per cell: a 3D cell cut at level 3 has 512 parts, a word per plane.
+  static constexpr int kPartWords = D == 3 ? 8 : 1;
   std::unique_ptr<float[]> cell_rmax_;
   // With a map, the parts at least kOctantWidth times as wide as their bound of r
   // (init_octants) keep their points in 2^D lists, one per octant (half of the part along every

@@ -5,6 +5,7 @@
 
 #include <pdsgen/sampler.h>
 
+#include <cmath>
 #include <cstdint>
 
 namespace pdsgen::detail {
@@ -97,28 +98,52 @@ double max_images(const SamplerParams& p);
 // "Parts"): the cells are sized for the largest r, and where r is small a part of about that
 // side holds about one point, as a cell does where r is largest, so a visit gathers and tests
 // about as many points as a uniform run's. L is the most for which the part's side stays at
-// least the cell's smallest r (r_lo), up to kMaxPartLevel (a cell's parts are bits of a 64-bit
-// word). Measured at radius ratios 2 to 16: parts of side r_lo / 2 or less cost more than they
-// save (more parts than points, each with a gather and a cover), and so do parts of 2 r_lo at
-// ratio 4.
+// least the cell's smallest r (r_lo), up to kMaxPartLevel: 8 parts per axis (a 2D cell's parts
+// are the bits of a 64-bit word, a 3D cell's plane of parts is one). Measured at radius ratios 2
+// to 16: parts of side r_lo / 2 or less cost more than they save (more parts than points, each
+// with a gather and a cover), and so do parts of 2 r_lo at ratio 4. In 3D, parts of the deepest
+// level that would be kWidestDeepPart3d times as wide as r_lo or more are not made: such a cell
+// is cut a level less and its parts keep their points by octant. Where the cut stopped at 4 parts
+// per axis in 3D (before 8), a part near the smallest r held about 9 points, and a visit
+// gathered 80 (ratio 16: 5 times the uniform run's CPU per point at 1e5 points, 4 times with 8
+// per axis).
 constexpr int kMaxPartLevel2d = 3;
-constexpr int kMaxPartLevel3d = 2;
-inline int part_level(int dimension, double side, double r_lo) {
-  const int most = dimension == 2 ? kMaxPartLevel2d : kMaxPartLevel3d;
-  int level = 0;
-  while (level < most && side * 0x1.0p-1 >= r_lo * static_cast<double>(1 << level)) ++level;
-  return level;
-}
-// The largest part level any cell of the run can have: from the map's smallest r.
-int max_part_level(const SamplerParams& p);
+constexpr int kMaxPartLevel3d = 3;
 // Parts of the deepest level at least this many times as wide as their bound of r keep their
 // points by octant (the engine's init_octants): only there do those lists skip enough points to
 // pay for themselves. Measured with callgrind at radius ratio 16 in 3D: 3 the best of 2.5, 3
 // and 4 at 1e5 points; at 1e4 within 0.5 % of 4, where 2 costs more than none. Again so with
 // the octant test's gaps taken per cell (engine_gather.h): 4 costs 13 % more at 1e5 and is
 // within 1 % at 1e4, where 2 and 2.5 cost 5-6 % more: a narrower part holds too few points
-// per octant for its lists to pay.
+// per octant for its lists to pay. (Those were measured with 4 parts per axis at most in 3D.)
 constexpr double kOctantWidth = 3;
+// 3D parts of the deepest level (8 per axis) at least this many times as wide as r_lo are not
+// made (part_level). Measured at 1e5 points (pdsgen_bench --ratio): 8 x 8 x 8 parts of 4.1 r_lo
+// (ratio 32) took 27 % less CPU than 4 x 4 x 4 parts with octant lists, of 8.3 r_lo (ratio 64)
+// 12 % more.
+constexpr double kWidestDeepPart3d = 6;
+// The most levels, up to the cap, at which a part's side stays at least r_lo.
+inline int deepest_part_level(int dimension, double side, double r_lo) {
+  const int most = dimension == 2 ? kMaxPartLevel2d : kMaxPartLevel3d;
+  int level = 0;
+  while (level < most && side * 0x1.0p-1 >= r_lo * static_cast<double>(1 << level)) ++level;
+  return level;
+}
+// A cell's part level: deepest_part_level(), a level less for 3D parts that would be at least
+// kWidestDeepPart3d times as wide as r_lo at the deepest level (see above). A part below the cap
+// is less than twice as wide as r_lo, so only parts at the cap or cut a level less for this can
+// be kOctantWidth times as wide: those keep their points by octant, except 3D parts at the cap
+// (more than the bits of a word; the engine's init_octants).
+inline int part_level(int dimension, double side, double r_lo) {
+  const int level = deepest_part_level(dimension, side, r_lo);
+  if (dimension == 3 && level == kMaxPartLevel3d &&
+      side * std::ldexp(1.0, -level) >= kWidestDeepPart3d * r_lo) {
+    return level - 1;
+  }
+  return level;
+}
+// The largest part level any cell of the run can have: from the map's smallest r.
+int max_part_level(const SamplerParams& p);
 // Whether some part of the run can keep its points by octant.
 bool octant_parts_possible(const SamplerParams& p);
 // Heap bytes per part kept by octant: a bit per octant that holds points and, per octant, the

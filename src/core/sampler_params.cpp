@@ -308,13 +308,17 @@ double cell_side_min(const SamplerParams& p) {
 int max_part_level(const SamplerParams& p) {
   if (!variable_spacing(p)) return 0;
   // Less a margin: a cell's lower bound of r may round a little below the map's smallest r.
-  return part_level(p.dimension, cell_side_min(p), min_spacing(p) * (1 - 1e-9));
+  return deepest_part_level(p.dimension, cell_side_min(p), min_spacing(p) * (1 - 1e-9));
 }
 
 bool octant_parts_possible(const SamplerParams& p) {
   const int level = max_part_level(p);
   if (level == 0) return false;
-  return cell_side_min(p) * std::ldexp(1.0, -level) >= kOctantWidth * min_spacing(p) * (1 - 1e-9);
+  // In 3D only a cell cut a level short of the cap keeps octants (part_level): one whose parts
+  // at the cap would be kWidestDeepPart3d times as wide as r_lo (so twice that a level less).
+  if (p.dimension == 3 && level < kMaxPartLevel3d) return false;
+  const double width = p.dimension == 3 ? kWidestDeepPart3d : kOctantWidth;
+  return cell_side_min(p) * std::ldexp(1.0, -level) >= width * min_spacing(p) * (1 - 1e-9);
 }
 
 double worker_bytes(const SamplerParams& p) {
@@ -359,13 +363,15 @@ double estimated_peak_bytes(const SamplerParams& p) {
   const double fixed = (p.dimension == 3 ? kFixedPeakBytes3d : kFixedPeakBytes2d) +
                        (detail::sampler_threads(p) - (variable ? 0 : 1)) * detail::worker_bytes(p);
   // With a map a cell also holds its bounds of r (two doubles), the index of its first part
-  // (4 bytes), its part level (1), a bit per part (8) and the largest r of its points (a float),
-  // and its parts (up to 2^(d L) of them, L the run's largest part level).
+  // (4 bytes), its part level (1), a bit per part (a word, in 3D eight) and the largest r of its
+  // points (a float), and its parts (up to 2^(d L) of them, L the run's largest part level).
   // Where parts can keep their points by octant, a cell also holds a bit per part (8 bytes) and
   // a part its index among those (4) and, if it is one, its octants' lists.
   const double parts = std::ldexp(1.0, p.dimension * detail::max_part_level(p));
   double per_cell = static_cast<double>(kBytesPerCell) +
-                    (variable ? 16 + 17 + static_cast<double>(detail::kBytesPerPart) * parts : 0);
+                    (variable ? 16 + 4 + 1 + (p.dimension == 3 ? 64 : 8) + 4 +
+                                    static_cast<double>(detail::kBytesPerPart) * parts
+                              : 0);
   if (variable && detail::octant_parts_possible(p)) {
     per_cell += 8 + (4 + static_cast<double>(detail::bytes_per_octant_part(p.dimension))) * parts;
   }
