@@ -104,9 +104,9 @@ double max_images(const SamplerParams& p);
 // with a gather and a cover), and so do parts of 2 r_lo at ratio 4. In 3D, parts of the deepest
 // level that would be kWidestDeepPart3d times as wide as r_lo or more are not made: such a cell
 // is cut a level less and its parts keep their points by octant. Where the cut stopped at 4 parts
-// per axis in 3D (before 8), a part near the smallest r held about 9 points, and a visit
-// gathered 80 (ratio 16: 5 times the uniform run's CPU per point at 1e5 points, 4 times with 8
-// per axis).
+// per axis in 3D (before 8), a part near the smallest r at ratio 16 was 4 to 5 times as wide as
+// r_lo (cells are about r_max wide) and held some 50 points, by octant; 8 per axis hold 6 to 10
+// (ratio 16 at 1e5 points: 5 times the uniform run's CPU per point before, 4 times now).
 constexpr int kMaxPartLevel2d = 3;
 constexpr int kMaxPartLevel3d = 3;
 // Parts of the deepest level at least this many times as wide as their bound of r keep their
