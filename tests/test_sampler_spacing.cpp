@@ -131,12 +131,14 @@ std::shared_ptr<SpacingMap> wave_map(int d, double ratio, std::size_t n = 16) {
   });
 }
 
-// wave_map() with its shape to the eighth power: a narrower peak, where fewer points crowd.
+// wave_map() with its shape to the eighth power: a narrower peak, where fewer points crowd,
+// centred a quarter of the box from its corner, so that with two cells per axis it lies inside
+// one cell and its neighbours see only its tail.
 std::shared_ptr<SpacingMap> peak_map(int d, double ratio) {
   const double top = std::pow(ratio, d);
   return make_map(d, 16, SpacingKind::density, [=](const double* u) {
     double s = 1;
-    for (int a = 0; a < d; ++a) s *= 0.5 + 0.5 * std::cos(2 * kPi * u[a]);
+    for (int a = 0; a < d; ++a) s *= 0.5 + 0.5 * std::cos(2 * kPi * (u[a] - 0.25));
     return 1 + (top - 1) * std::pow(s, 8);
   });
 }
@@ -825,8 +827,9 @@ TEST_CASE("with cells cut into parts (radius ratio 4 to 56): the rule, maximalit
   // 20 in 3D (one rule and boundary each, as at 56: the densest cases) the cells where r is
   // least are cut into 8 x 8 x 8 parts, whose occupied parts are a word per plane. At 56 (a
   // narrower peak, peak_map) the parts of that cut would be more than 6 times as wide as r, so
-  // those cells are cut into 4 x 4 x 4 parts that keep their points by octant, of which a visit
-  // walks only those within reach, next to cells of 8 x 8 x 8 parts (detail::part_level).
+  // the peak's cell is cut into 4 x 4 x 4 parts that keep their points by octant, of which a
+  // visit walks only those within reach, next to cells of 8 x 8 x 8 parts (detail::part_level).
+  // The run's statistics confirm each cut.
   for (ConflictRule rule : rules()) {
     for (Boundary boundary : {Boundary::periodic, Boundary::bounded}) {
       for (const auto& [d, ratio, side] :
@@ -843,7 +846,15 @@ TEST_CASE("with cells cut into parts (radius ratio 4 to 56): the rule, maximalit
         REQUIRE(pdsgen::detail::octant_parts_possible(ref.p) == (ratio > (d == 2 ? 16 : 40)));
         SamplerParams p = ref.p;
         p.threads = 1;
-        const pdsgen::PointSet one = pdsgen::sample(p);
+        pdsgen::SampleStats stats;
+        pdsgen::SampleOptions options;
+        options.stats = &stats;
+        const pdsgen::PointSet one = pdsgen::sample(p, options);
+        // The run made the cuts named above: some cell into parts; at 20 and 56 in 3D some into
+        // 8 x 8 x 8; by octant only at 56.
+        CHECK(stats.parts > stats.cells);
+        if (d == 3 && ratio > 16) CHECK(stats.finest_cut_cells > 0);
+        CHECK((stats.octant_parts > 0) == (ratio > 40));
         check_rule(one, ref);
         CHECK(uncovered_probes(one, ref, d == 2 ? 0.04 : 0.15) == 0);
         p.threads = 3;

@@ -76,8 +76,8 @@ __attribute__((always_inline)) inline std::uint64_t parts_near(
     double reach, const std::array<double, D>& margin) {
   const int per_axis = 1 << level;
   int first[D], last[D];
-  // part_ranges(), written out: calling it measured about 0.05 % more instructions (callgrind,
-  // 2D 1e5 and 3D 1e4 at ratio 4).
+  // part_ranges(), written out: calling it measured more instructions (callgrind, sampling
+  // call): 0.07 % at 2D 1e5 and 0.1 % at 3D 3e4, ratio 4; 1.3 % at 3D 1e4, ratio 16.
   for (int a = 0; a < D; ++a) {
     const double scale = inverse_side[a] * per_axis;
     const double from = (lo[a] - reach - margin[a]) * scale;

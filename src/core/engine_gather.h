@@ -251,7 +251,9 @@ inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, cons
     if constexpr (D == 3 && kDeep) {
       // A cell of 8 x 8 x 8 parts: its occupied parts a word per plane (x-y bits), the parts
       // within reach the range parts_near would give, plane by plane; none keeps octants
-      // (detail::part_level). Walked in part order, as the word below is.
+      // (detail::part_level). Walked in part order, as the word below is. (The emptiness and
+      // reach tests repeat those below: taken once before the branch, they measured 0.8 % more
+      // instructions at 3D 1e4, ratio 16, and 0.5 % at 2D 1e5, ratio 4.)
       if (part_level_[j] == 3) {
         // No point yet (a kept point's r is positive).
         const double r_max = static_cast<double>(cell_rmax_[j]);

@@ -53,16 +53,19 @@ inline void Sampler<D, V>::init_parts() {
     }
   });
   first_part_ = detail::new_large_array<std::uint32_t>(cell_count_);
-  std::uint64_t parts = 0;
+  std::uint64_t parts = 0, finest = 0;
   for (std::uint64_t c = 0; c < cell_count_; ++c) {
     first_part_[c] = static_cast<std::uint32_t>(parts);
     parts += std::uint64_t{1} << (D * part_level_[c]);
     cut_ = cut_ || part_level_[c] > 0;
     deep_cut_ = deep_cut_ || (D == 3 && part_level_[c] == 3);
+    finest += part_level_[c] == (D == 2 ? detail::kMaxPartLevel2d : detail::kMaxPartLevel3d);
     if (parts >= kNoPoint) {
       throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 parts of cells");
     }
   }
+  part_count_ = parts;
+  finest_cut_cells_ = finest;
   part_time_ = detail::new_large_array<double>(parts);
   state_ = detail::new_large_array<std::uint32_t>(parts);
   head_ = detail::new_large_array<std::uint32_t>(parts);

@@ -30,6 +30,9 @@ inline void Sampler<D, V>::fill_stats(SampleStats& stats) const {
     stats.deferred += w.deferred;
     stats.peak_subcells += w.peak_subcells;
   }
+  stats.parts = part_count_;
+  stats.finest_cut_cells = finest_cut_cells_;
+  stats.octant_parts = octant_part_count_;
 }
 
 // The output in a canonical order that no schedule changes: cells in index order, each
@@ -141,6 +144,7 @@ inline void Sampler<D, V>::init_octants() {
       count += by_octant(c, q);
     }
   }
+  octant_part_count_ = count;
   if (count == 0) return;
   if ((count << D) >= kNoPoint) {
     throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 octants of parts");

@@ -767,6 +767,10 @@ class Sampler {
   double side_min_ = 0;
   bool cut_ = false;       // some cell is cut into parts
   bool deep_cut_ = false;  // some 3D cell is cut into 8 x 8 x 8 parts (a word per plane)
+  // For the statistics: the parts, the cells cut into the most of them, the parts by octant.
+  std::uint64_t part_count_ = 0;
+  std::uint64_t finest_cut_cells_ = 0;
+  std::uint64_t octant_part_count_ = 0;
   // gather_part(): per axis, 1 / the cells' side, and the margin of a part's box (the rounding
   // of its points' coordinates and of their images; detail::parts_near).
   std::array<double, D> inverse_side_{};

@@ -168,6 +168,10 @@ struct SampleStats {
   std::uint64_t clashes = 0;          // visits put off because a neighbour was being visited
   std::uint64_t deferred = 0;         // cells whose walk was put off to spare another thread's
                                       // private cells (SAMPLER.md, "Threads")
+  // With a map (SAMPLER.md, "Parts"); 0 without one.
+  std::uint64_t parts = 0;             // the parts cells are cut into (a cell not cut is one)
+  std::uint64_t finest_cut_cells = 0;  // cells cut into the most parts (8 per axis)
+  std::uint64_t octant_parts = 0;      // parts that keep their points by octant
 };
 
 // Called from within sample() at least every few milliseconds of work with the fraction of the
