@@ -81,8 +81,12 @@ constexpr int kEagerLevels = 1;
 // gains nothing (0.1 % at 3 or 4 boxes), so it is off there (0). In 3D with a map, parts at
 // least twice as wide as their bound of r (only where the cut stops short, ratio 16 here) take
 // 160: at ratio 16 5.6 % fewer than 48 (96: 2.8 %, 256: 1.6 %), 9.9 % at 1e5 points; a wider
-// gate from 1.5 times r on costs 7-12 % at ratios 2 and 4.
+// gate from 1.5 times r on costs 7-12 % at ratios 2 and 4. A 3D part whose r varies by less
+// than kFlatPart over it takes the gate without a map: at ratio 1.01 15 % fewer than 48, 1.1
+// 13 %, 1.3 3.4 %, 1.5 1 %; 2, 4 and 16 within 0.15 % (3D 1e4; 1.02 or 1.1 gain less at 1.1 and
+// 2). In 2D no such gate gains more than 1 % (ratio 1.01 to 4).
 constexpr std::uint32_t kEagerBoxes = 12;
+constexpr double kFlatPart = 1.05;
 constexpr std::uint32_t kEagerBoxesMap3 = 48;
 constexpr std::uint32_t kEagerBoxesCoarse3 = 160;
 constexpr std::uint32_t kEagerBoxesMap2 = 5;
@@ -606,12 +610,14 @@ class Sampler {
       V ? (D == 3 ? kEagerBoxesMap3 : kEagerBoxesMap2) : (D == 3 ? kEagerBoxes : 0);
   // With a map in 3D a part whose side is at least twice its bound r_lo (the cut stops at
   // level 2, SAMPLER.md "Parts") holds many points, and its boxes need several balls together:
-  // there more boxes are worth splitting (kEagerBoxesCoarse3).
+  // there more boxes are worth splitting (kEagerBoxesCoarse3). One over which r varies by less
+  // than kFlatPart is split as a cell without a map is (kEagerBoxes).
   std::uint32_t eager_gate(const Worker& w) const {
     if constexpr (V && D == 3) {
       double side = w.side[0];
       for (int a = 1; a < D; ++a) side = std::min(side, w.side[a]);
       if (side >= 2 * w.r_lo) return kEagerBoxesCoarse3;
+      if (w.r_hi < kFlatPart * w.r_lo) return kEagerBoxes;
     }
     (void)w;
     return kEagerGate;
