@@ -225,7 +225,7 @@ inline bool Sampler<D, V>::propose(Worker& w, std::int64_t m, const Index& im, s
   }
   if (refine) {
     if (hit.level < kMaxLevel) {
-      split(w, hit, w.images.data(), count, V && D == 2 ? kEagerLevelsMap2 : kEagerLevels, tail);
+      split(w, hit, w.images.data(), count, V ? kEagerLevelsMap : kEagerLevels, tail);
     } else {
       ++w.dropped;
     }

@@ -92,11 +92,12 @@ constexpr std::uint32_t kEagerBoxesCoarse3 = 160;
 constexpr std::uint32_t kEagerBoxesMap2 = 5;
 static_assert(kEagerLevels < detail::kScratchLevels,
               "a worker keeps scratch for kEagerLevels + 1 levels");
-// kEagerLevels with a map in 2D: 0. A part's frame is smaller than a cell, and each extra split
-// costs bounds of r; measured (2D 1e5) 1 % fewer instructions and CPU time at ratio 4 (2 % and
+// kEagerLevels with a map: 0. A part's frame is smaller than a cell, and each extra split costs
+// bounds of r. Measured in 2D (1e5): 1 % fewer instructions and CPU time at ratio 4 (2 % and
 // 0.5 % fewer instructions at 2 and 16) for 3 % more darts; kEagerBoxesMap2 = 5 stays the best
-// of 3, 5 and 8 with it.
-constexpr int kEagerLevelsMap2 = 0;
+// of 3, 5 and 8 with it. In 3D: 2.9 % and 1.8 % fewer instructions at ratios 2 and 4 (1e4),
+// 0.3 % more at 16; CPU 0.95-0.97 at ratio 2 (1e5, 3e5), 0.98 at 4, level at 16 (3e5).
+constexpr int kEagerLevelsMap = 0;
 using detail::kOctantWidth;
 // How often sample() calls its progress callback: every so many cells swept or initialised,
 // and every so many visits (the first cells' resolution can reach most of a 3D grid, seconds
