@@ -117,6 +117,7 @@ inline void Sampler<D, V>::run_part(Worker& w, std::int64_t m, const Index& im, 
   w.r_lo = part_r_[u].first;
   w.r_hi = part_r_[u].second;
   w.part = u;
+  w.eager_levels = eager_levels(level);
   const bool fresh_part = state_[u] == kFresh;
   std::size_t fresh = 0;
   std::size_t count;
@@ -225,7 +226,7 @@ inline bool Sampler<D, V>::propose(Worker& w, std::int64_t m, const Index& im, s
   }
   if (refine) {
     if (hit.level < kMaxLevel) {
-      split(w, hit, w.images.data(), count, V ? kEagerLevelsMap : kEagerLevels, tail);
+      split(w, hit, w.images.data(), count, V ? w.eager_levels : kEagerLevels, tail);
     } else {
       ++w.dropped;
     }

@@ -95,8 +95,9 @@ static_assert(kEagerLevels < detail::kScratchLevels,
 // kEagerLevels with a map: 0. A part's frame is smaller than a cell, and each extra split costs
 // bounds of r. Measured in 2D (1e5): 1 % fewer instructions and CPU time at ratio 4 (2 % and
 // 0.5 % fewer instructions at 2 and 16) for 3 % more darts; kEagerBoxesMap2 = 5 stays the best
-// of 3, 5 and 8 with it. In 3D: 2.9 % and 1.8 % fewer instructions at ratios 2 and 4 (1e4),
-// 0.3 % more at 16; CPU 0.95-0.97 at ratio 2 (1e5, 3e5), 0.98 at 4, level at 16 (3e5).
+// of 3, 5 and 8 with it. In 3D: 2.7 % and 1.7 % fewer instructions at ratios 2 and 4 (1e4),
+// CPU 0.95-0.97 at ratio 2 (1e5, 3e5), 0.98 at 4; but parts of the deepest cut (8 x 8 x 8, from
+// ratio 8) keep kEagerLevels: with 0 for them too, ratio 16 took 1.5 % more CPU (1e5).
 constexpr int kEagerLevelsMap = 0;
 using detail::kOctantWidth;
 // How often sample() calls its progress callback: every so many cells swept or initialised,
@@ -406,7 +407,8 @@ class Sampler {
     Cover* cover = nullptr;  // the visited cell's cover: 2D its slot, 3D `unpacked`
     Cover unpacked;          // 3D: the visited cell's cover, unpacked from its slot
     // With a map, the part being visited: its corner in box coordinates and in its cell's frame,
-    // its sides, volume and mask, its bounds of r and its unit index.
+    // its sides, volume and mask, its bounds of r, its unit index and its split budget
+    // (eager_levels()).
     std::array<double, D> origin{};
     std::array<double, D> part_lo{};
     std::array<double, D> side{};
@@ -415,6 +417,7 @@ class Sampler {
     double r_lo = 0;
     double r_hi = 0;
     std::uint32_t part = 0;
+    int eager_levels = kEagerLevels;
     std::uint32_t last_kept = 0;   // with a map: the point keep() kept last
     std::uint32_t next_point = 0;  // the next id of the worker's block
     std::uint32_t block_end = 0;   // one past the block's last id
@@ -622,6 +625,11 @@ class Sampler {
     }
     (void)w;
     return kEagerGate;
+  }
+  // With a map, how many levels below a wasted dart's sub-cell a part at this level of the cut
+  // splits at once: kEagerLevelsMap, but kEagerLevels for 3D parts of the deepest cut.
+  static int eager_levels(int level) {
+    return D == 3 && level == detail::kMaxPartLevel3d ? kEagerLevels : kEagerLevelsMap;
   }
   // The box of the mask with this index (x fastest) as a sub-cell.
   static SubCell box(std::uint32_t index) {
