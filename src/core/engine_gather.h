@@ -70,11 +70,11 @@ inline std::size_t Sampler<D, V>::gather_part(Worker& w, std::int64_t m, const I
                                               double seen, std::size_t& fresh) const {
   if constexpr (kCut) {
     // A run whose parts keep octants has cells of 8 x 8 x 8 parts too (3D; in 2D kDeep is moot).
-    if (octants_) {
+    if (octant_part_count_ != 0) {
       return sum_rule_ ? gather_part_by<kFilter, true, true, true, true>(w, m, im, seen, fresh)
                        : gather_part_by<kFilter, true, false, true, true>(w, m, im, seen, fresh);
     }
-    if (deep_cut_) {
+    if (D == 3 && finest_cut_cells_ != 0) {
       return sum_rule_ ? gather_part_by<kFilter, true, true, false, true>(w, m, im, seen, fresh)
                        : gather_part_by<kFilter, true, false, false, true>(w, m, im, seen, fresh);
     }
@@ -84,8 +84,8 @@ inline std::size_t Sampler<D, V>::gather_part(Worker& w, std::int64_t m, const I
 }
 
 // gather_part() for one rule (kSum: `sum`), so that no point tests it; kOctants: some part keeps
-// its points by octant (octants_), else no cell is tested for such parts; kDeep: some 3D cell is
-// cut into 8 x 8 x 8 parts (deep_cut_), else no cell is tested for that.
+// its points by octant (octant_part_count_), else no cell is tested for such parts; kDeep: some
+// 3D cell is cut into 8 x 8 x 8 parts (finest_cut_cells_), else no cell is tested for that.
 template <int D, bool V>
 template <bool kFilter, bool kCut, bool kSum, bool kOctants, bool kDeep>
 inline std::size_t Sampler<D, V>::gather_part_by(Worker& w, std::int64_t m, const Index& im,

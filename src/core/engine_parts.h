@@ -58,7 +58,6 @@ inline void Sampler<D, V>::init_parts() {
     first_part_[c] = static_cast<std::uint32_t>(parts);
     parts += std::uint64_t{1} << (D * part_level_[c]);
     cut_ = cut_ || part_level_[c] > 0;
-    deep_cut_ = deep_cut_ || (D == 3 && part_level_[c] == 3);
     finest += part_level_[c] == (D == 2 ? detail::kMaxPartLevel2d : detail::kMaxPartLevel3d);
     if (parts >= kNoPoint) {
       throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 parts of cells");

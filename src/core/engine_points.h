@@ -83,7 +83,7 @@ inline PointSet Sampler<D, V>::collect() {
           cell_points[n++] = p;
         }
       };
-      const std::uint64_t by_octant = octants_ ? octant_parts_[c] : 0;
+      const std::uint64_t by_octant = octant_part_count_ != 0 ? octant_parts_[c] : 0;
       for (std::uint32_t q = 0; q < parts; ++q) {
         // (A cell of more than 64 parts has none by octant.)
         if (q >= 64 || ((by_octant >> q) & 1) == 0) {
@@ -149,7 +149,6 @@ inline void Sampler<D, V>::init_octants() {
   if ((count << D) >= kNoPoint) {
     throw Error(ErrorCode::resource_limit, "extent", "more than 2^32 - 2 octants of parts");
   }
-  octants_ = true;
   const std::uint64_t parts =
       first_part_[cell_count_ - 1] + (std::uint64_t{1} << (D * part_level_[cell_count_ - 1]));
   octant_parts_ = detail::new_large_array<std::uint64_t>(cell_count_);
@@ -181,7 +180,7 @@ template <int D, bool V>
 inline std::uint32_t& Sampler<D, V>::point_list(const Worker& w, std::int64_t m, std::int64_t u,
                                                 const double* x, double rx) {
   if constexpr (V) {
-    if (octants_ && octant_index_[u] != kNoPoint) {
+    if (octant_part_count_ != 0 && octant_index_[u] != kNoPoint) {
       std::uint32_t octant = 0;
       for (int a = 0; a < D; ++a) {
         octant |= static_cast<std::uint32_t>(x[a] >= w.origin[a] + 0.5 * w.side[a]) << a;

@@ -780,9 +780,10 @@ class Sampler {
   // masks of the parts' frames (part_mask).
   int part_level_max_ = 0;
   double side_min_ = 0;
-  bool cut_ = false;       // some cell is cut into parts
-  bool deep_cut_ = false;  // some 3D cell is cut into 8 x 8 x 8 parts (a word per plane)
-  // For the statistics: the parts, the cells cut into the most of them, the parts by octant.
+  bool cut_ = false;  // some cell is cut into parts
+  // The parts, the cells cut into the most of them (in 3D a word of occupied parts per plane)
+  // and the parts that keep their points by octant: for the statistics, and the last two for
+  // the gathers (whether any cell needs their paths).
   std::uint64_t part_count_ = 0;
   std::uint64_t finest_cut_cells_ = 0;
   std::uint64_t octant_part_count_ = 0;
@@ -827,7 +828,6 @@ class Sampler {
   // octants out of its reach. Allocated only where some part does: per cell a bit per such part,
   // per part its index among them (or kNoPoint), and per such part k a bit per octant that holds
   // points and its lists (octant o at k 2^D + o).
-  bool octants_ = false;
   std::unique_ptr<std::uint64_t[]> octant_parts_;
   std::unique_ptr<std::uint32_t[]> octant_index_;
   std::unique_ptr<std::uint8_t[]> octant_occupied_;
